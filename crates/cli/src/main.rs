@@ -1,0 +1,2 @@
+//! The softplan command-line tool.
+fn main() {}

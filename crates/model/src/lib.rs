@@ -1,0 +1,1 @@
+//! softplan-model (being built).

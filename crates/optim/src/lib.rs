@@ -1,0 +1,1 @@
+//! softplan-optim: the optimizer plugin layer (being built).

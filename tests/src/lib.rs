@@ -1,0 +1,1 @@
+//! Shared fixtures for softplan's workspace-level integration tests.
