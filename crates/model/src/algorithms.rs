@@ -1,0 +1,410 @@
+//! The algorithms, as free functions over `(&model, &mut data, ...)` (Pinocchio style). Each
+//! documents its inputs (SI units, `q` in the model's coordinate order) and where its result is
+//! stored in [`Data`].
+//!
+//! Sign conventions: `inverse_dynamics` returns the full right-hand side of the paper's Eq. 1,
+//! `tau = M qdd + C qd + G + K q + D qd`, i.e. the actuation torque `K_prs p` that produces `qdd`.
+
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use num_dual::Dual64;
+
+use crate::error::ModelError;
+use crate::model::RobotModel;
+use crate::spatial::{V6, cross, mv};
+use crate::workspace::{Workspace, rnea_pass, tip_pose, update_kinematics};
+
+/// Per-thread scratch and results for one model (the Data of the Model/Data split). Create it
+/// with [`RobotModel::create_data`]; every algorithm writes its result into a named field.
+#[derive(Clone, Debug)]
+pub struct Data {
+    pub(crate) ws: Workspace<f64>,
+    pub(crate) wsd: Workspace<Dual64>,
+    pub(crate) qd_buf: [Vec<Dual64>; 4],
+    pub(crate) chol: Vec<f64>,
+    pub(crate) unit: Vec<f64>,
+    pub(crate) column: Vec<f64>,
+    /// Joint torques of the last `rnea` / `inverse_dynamics` / `gravity` / `bias` call [N m or N].
+    pub tau: DVector<f64>,
+    /// Mass matrix of the last `mass_matrix` or derivative call (nq x nq, symmetric).
+    pub mass_matrix: DMatrix<f64>,
+    /// Geometric tip Jacobian of the last `tip_jacobian` call (6 x nq): rows 0..3 the tip point's
+    /// linear velocity, rows 3..6 the angular velocity, both in world coordinates.
+    pub tip_jacobian: DMatrix<f64>,
+    /// `d tau / d q` of the last `inverse_dynamics_derivatives` call (nq x nq).
+    pub dtau_dq: DMatrix<f64>,
+    /// `d tau / d qd` of the last `inverse_dynamics_derivatives` call (nq x nq).
+    pub dtau_dqd: DMatrix<f64>,
+    /// Accelerations of the last `forward_dynamics` call [rad/s^2].
+    pub qdd: DVector<f64>,
+}
+
+impl Data {
+    /// Scratch for a model with the given chain.
+    pub fn new(chain: &crate::chain::Chain) -> Self {
+        let n = chain.nq();
+        Data {
+            ws: Workspace::new(chain),
+            wsd: Workspace::new(chain),
+            qd_buf: [
+                vec![Dual64::from(0.0); n],
+                vec![Dual64::from(0.0); n],
+                vec![Dual64::from(0.0); n],
+                vec![Dual64::from(0.0); n],
+            ],
+            chol: vec![0.0; n * n],
+            unit: vec![0.0; n],
+            column: vec![0.0; n],
+            tau: DVector::zeros(n),
+            mass_matrix: DMatrix::zeros(n, n),
+            tip_jacobian: DMatrix::zeros(6, n),
+            dtau_dq: DMatrix::zeros(n, n),
+            dtau_dqd: DMatrix::zeros(n, n),
+            qdd: DVector::zeros(n),
+        }
+    }
+}
+
+/// The world pose of the tip: position [m] and rotation (tip axes in world coordinates).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TipPose {
+    /// Tip position in the world [m].
+    pub position: Vector3<f64>,
+    /// Tip rotation (columns: tip axes in world coordinates).
+    pub rotation: Matrix3<f64>,
+}
+
+fn check_len(what: &'static str, expected: usize, got: usize) -> Result<(), ModelError> {
+    if expected == got {
+        Ok(())
+    } else {
+        Err(ModelError::DimensionMismatch {
+            what,
+            expected,
+            got,
+        })
+    }
+}
+
+/// Forward kinematics at `q`: world poses of every frame (see [`frame_poses`]) and the tip pose.
+pub fn forward_kinematics(
+    model: &dyn RobotModel,
+    data: &mut Data,
+    q: &[f64],
+) -> Result<TipPose, ModelError> {
+    let chain = model.chain();
+    check_len("q", chain.nq(), q.len())?;
+    update_kinematics(chain, &mut data.ws, q, None, true);
+    let t = tip_pose(chain, &data.ws);
+    Ok(TipPose {
+        position: Vector3::new(t.p[0], t.p[1], t.p[2]),
+        rotation: Matrix3::from_fn(|i, j| t.r[i][j]),
+    })
+}
+
+/// World poses `(rotation, origin)` of every chain frame from the last [`forward_kinematics`] (or
+/// [`tip_jacobian`]) call, root first.
+pub fn frame_poses(data: &Data) -> impl Iterator<Item = (Matrix3<f64>, Vector3<f64>)> + '_ {
+    data.ws.world.iter().map(|w| {
+        (
+            Matrix3::from_fn(|i, j| w.r[i][j]),
+            Vector3::new(w.p[0], w.p[1], w.p[2]),
+        )
+    })
+}
+
+/// Geometric tip Jacobian at `q`, stored in `data.tip_jacobian` (6 x nq, rows `[linear; angular]`,
+/// world coordinates, linear part for the tip point). Also returns the tip pose.
+pub fn tip_jacobian(
+    model: &dyn RobotModel,
+    data: &mut Data,
+    q: &[f64],
+) -> Result<TipPose, ModelError> {
+    let tip = forward_kinematics(model, data, q)?;
+    let chain = model.chain();
+    let pt = [tip.position[0], tip.position[1], tip.position[2]];
+    data.tip_jacobian.fill(0.0);
+    for (i, fr) in chain.frames.iter().enumerate() {
+        let Some(c0) = fr.joint.coord() else { continue };
+        let w = &data.ws.world[i];
+        let al = fr.joint.fraction();
+        let r = [w.p[0] - pt[0], w.p[1] - pt[1], w.p[2] - pt[2]];
+        for col in 0..fr.joint.dofs() {
+            let s: &V6<f64> = &data.ws.s[i][col];
+            let om = mv(&w.r, &[s[0], s[1], s[2]]);
+            let vo = mv(&w.r, &[s[3], s[4], s[5]]);
+            // velocity of the tip point = v_origin + omega x (p_tip - p_origin) = v_o + r x omega
+            let vt = cross(&r, &om);
+            for k in 0..3 {
+                data.tip_jacobian[(k, c0 + col)] += al * (vo[k] + vt[k]);
+                data.tip_jacobian[(3 + k, c0 + col)] += al * om[k];
+            }
+        }
+    }
+    Ok(tip)
+}
+
+/// Rigid-body inverse dynamics `tau = M(q) qdd + C(q, qd) qd + G(q)` (no spring, damping or
+/// actuation), stored in `data.tau`.
+pub fn rnea<'d>(
+    model: &dyn RobotModel,
+    data: &'d mut Data,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> Result<&'d DVector<f64>, ModelError> {
+    let chain = model.chain();
+    let n = chain.nq();
+    check_len("q", n, q.len())?;
+    check_len("qd", n, qd.len())?;
+    check_len("qdd", n, qdd.len())?;
+    update_kinematics(chain, &mut data.ws, q, Some(qd), false);
+    rnea_pass(
+        chain,
+        &mut data.ws,
+        Some(qd),
+        Some(qdd),
+        true,
+        data.tau.as_mut_slice(),
+    );
+    Ok(&data.tau)
+}
+
+/// Gravity torques `G(q)`, stored in `data.tau`.
+pub fn gravity<'d>(
+    model: &dyn RobotModel,
+    data: &'d mut Data,
+    q: &[f64],
+) -> Result<&'d DVector<f64>, ModelError> {
+    let chain = model.chain();
+    check_len("q", chain.nq(), q.len())?;
+    update_kinematics(chain, &mut data.ws, q, None, false);
+    rnea_pass(
+        chain,
+        &mut data.ws,
+        None,
+        None,
+        true,
+        data.tau.as_mut_slice(),
+    );
+    Ok(&data.tau)
+}
+
+/// Bias torques `C(q, qd) qd + G(q)` (no spring or damping), stored in `data.tau`.
+pub fn bias<'d>(
+    model: &dyn RobotModel,
+    data: &'d mut Data,
+    q: &[f64],
+    qd: &[f64],
+) -> Result<&'d DVector<f64>, ModelError> {
+    let chain = model.chain();
+    check_len("q", chain.nq(), q.len())?;
+    check_len("qd", chain.nq(), qd.len())?;
+    update_kinematics(chain, &mut data.ws, q, Some(qd), false);
+    rnea_pass(
+        chain,
+        &mut data.ws,
+        Some(qd),
+        None,
+        true,
+        data.tau.as_mut_slice(),
+    );
+    Ok(&data.tau)
+}
+
+/// The full right-hand side of Eq. 1: `tau = M qdd + C qd + G + K q + D qd` (the model's passive
+/// spring and damping included), stored in `data.tau`.
+pub fn inverse_dynamics<'d>(
+    model: &dyn RobotModel,
+    data: &'d mut Data,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> Result<&'d DVector<f64>, ModelError> {
+    rnea(model, data, q, qd, qdd)?;
+    if let Some(p) = model.passive() {
+        for i in 0..q.len() {
+            data.tau[i] += p.stiffness[i] * (q[i] - p.rest[i]) + p.damping[i] * qd[i];
+        }
+    }
+    Ok(&data.tau)
+}
+
+/// Mass matrix `M(q)` (RNEA columns on the expanded chain, no gravity), stored in
+/// `data.mass_matrix`.
+pub fn mass_matrix<'d>(
+    model: &dyn RobotModel,
+    data: &'d mut Data,
+    q: &[f64],
+) -> Result<&'d DMatrix<f64>, ModelError> {
+    let chain = model.chain();
+    let n = chain.nq();
+    check_len("q", n, q.len())?;
+    update_kinematics(chain, &mut data.ws, q, None, false);
+    mass_matrix_columns(model, data);
+    Ok(&data.mass_matrix)
+}
+
+/// Mass-matrix columns from an already updated kinematics pass in `data.ws`.
+fn mass_matrix_columns(model: &dyn RobotModel, data: &mut Data) {
+    let chain = model.chain();
+    let n = chain.nq();
+    data.unit.iter_mut().for_each(|x| *x = 0.0);
+    for j in 0..n {
+        data.unit[j] = 1.0;
+        rnea_pass(
+            chain,
+            &mut data.ws,
+            None,
+            Some(&data.unit),
+            false,
+            &mut data.column,
+        );
+        for i in 0..n {
+            data.mass_matrix[(i, j)] = data.column[i];
+        }
+        data.unit[j] = 0.0;
+    }
+    // Symmetrize against round-off.
+    for i in 0..n {
+        for j in (i + 1)..n {
+            let m = 0.5 * (data.mass_matrix[(i, j)] + data.mass_matrix[(j, i)]);
+            data.mass_matrix[(i, j)] = m;
+            data.mass_matrix[(j, i)] = m;
+        }
+    }
+}
+
+/// Forward dynamics: `qdd = M^{-1} (tau_act - C qd - G - K q - D qd)` for an actuation torque
+/// `tau_act` (for a pressure-driven arm `K_prs p`, see
+/// [`crate::actuation::PressureActuation::torque`]). Stored in `data.qdd`; `data.mass_matrix` holds
+/// `M(q)` afterwards.
+pub fn forward_dynamics<'d>(
+    model: &dyn RobotModel,
+    data: &'d mut Data,
+    q: &[f64],
+    qd: &[f64],
+    tau_act: &[f64],
+) -> Result<&'d DVector<f64>, ModelError> {
+    let chain = model.chain();
+    let n = chain.nq();
+    check_len("tau_act", n, tau_act.len())?;
+    check_len("q", n, q.len())?;
+    check_len("qd", n, qd.len())?;
+    update_kinematics(chain, &mut data.ws, q, Some(qd), false);
+    rnea_pass(
+        chain,
+        &mut data.ws,
+        Some(qd),
+        None,
+        true,
+        data.tau.as_mut_slice(),
+    );
+    if let Some(p) = model.passive() {
+        for i in 0..n {
+            data.tau[i] += p.stiffness[i] * (q[i] - p.rest[i]) + p.damping[i] * qd[i];
+        }
+    }
+    // Kinematics in data.ws are those at q (with qd); the M columns ignore the rates.
+    mass_matrix_columns(model, data);
+    for i in 0..n {
+        data.qdd[i] = tau_act[i] - data.tau[i];
+    }
+    cholesky_solve(&data.mass_matrix, &mut data.chol, data.qdd.as_mut_slice())?;
+    Ok(&data.qdd)
+}
+
+/// Solve `M x = b` in place by a Cholesky factorization into `l` (no allocation).
+pub(crate) fn cholesky_solve(
+    m: &DMatrix<f64>,
+    l: &mut [f64],
+    b: &mut [f64],
+) -> Result<(), ModelError> {
+    let n = m.nrows();
+    for j in 0..n {
+        let mut d = m[(j, j)];
+        for k in 0..j {
+            d -= l[j * n + k] * l[j * n + k];
+        }
+        if d <= 0.0 || !d.is_finite() {
+            return Err(ModelError::NotPositiveDefinite { index: j, pivot: d });
+        }
+        let d = d.sqrt();
+        l[j * n + j] = d;
+        for i in (j + 1)..n {
+            let mut s = m[(i, j)];
+            for k in 0..j {
+                s -= l[i * n + k] * l[j * n + k];
+            }
+            l[i * n + j] = s / d;
+        }
+    }
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[i * n + k] * b[k];
+        }
+        b[i] = s / l[i * n + i];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in (i + 1)..n {
+            s -= l[k * n + i] * b[k];
+        }
+        b[i] = s / l[i * n + i];
+    }
+    Ok(())
+}
+
+/// Exact derivatives of the full Eq. 1 right-hand side (see [`inverse_dynamics`]) by forward-mode
+/// dual numbers: `data.dtau_dq`, `data.dtau_dqd`, and `data.mass_matrix` (`= d tau / d qdd`); also
+/// `data.tau` itself.
+pub fn inverse_dynamics_derivatives(
+    model: &dyn RobotModel,
+    data: &mut Data,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> Result<(), ModelError> {
+    inverse_dynamics(model, data, q, qd, qdd)?;
+    let chain = model.chain();
+    let n = chain.nq();
+    // d/dq: one dual pass per coordinate.
+    let [qb, qdb, qddb, taub] = &mut data.qd_buf;
+    for i in 0..n {
+        qdb[i] = Dual64::from(qd[i]);
+        qddb[i] = Dual64::from(qdd[i]);
+    }
+    for j in 0..n {
+        for i in 0..n {
+            qb[i] = Dual64::new(q[i], if i == j { 1.0 } else { 0.0 });
+        }
+        update_kinematics(chain, &mut data.wsd, qb, Some(qdb), false);
+        rnea_pass(chain, &mut data.wsd, Some(qdb), Some(qddb), true, taub);
+        for i in 0..n {
+            data.dtau_dq[(i, j)] = taub[i].eps;
+        }
+    }
+    // d/dqd: the kinematics at q do not depend on qd except through c_J, recomputed per pass.
+    for i in 0..n {
+        qb[i] = Dual64::from(q[i]);
+    }
+    for j in 0..n {
+        for i in 0..n {
+            qdb[i] = Dual64::new(qd[i], if i == j { 1.0 } else { 0.0 });
+        }
+        update_kinematics(chain, &mut data.wsd, qb, Some(qdb), false);
+        rnea_pass(chain, &mut data.wsd, Some(qdb), Some(qddb), true, taub);
+        for i in 0..n {
+            data.dtau_dqd[(i, j)] = taub[i].eps;
+        }
+    }
+    if let Some(p) = model.passive() {
+        for i in 0..n {
+            data.dtau_dq[(i, i)] += p.stiffness[i];
+            data.dtau_dqd[(i, i)] += p.damping[i];
+        }
+    }
+    update_kinematics(chain, &mut data.ws, q, None, false);
+    mass_matrix_columns(model, data);
+    Ok(())
+}

@@ -1,0 +1,312 @@
+//! The versioned TOML robot-description format for hybrid chains of constant-curvature soft joints
+//! and rigid links.
+//!
+//! # Units and frames
+//! SI throughout: lengths in m, masses in kg, angles in rad, inertias in kg m^2, stiffness in
+//! N m/rad, damping in N m s/rad, **pressures in Pa (gauge)**, areas in m^2, times in s. The world
+//! frame has z up; `gravity` is a vector in it. Each segment's frame is the previous segment's
+//! distal frame (for a soft joint, its top plate; for a rigid link, the end of its placement).
+//!
+//! # Format (`format_version = 1`)
+//! ```toml
+//! format_version = 1
+//! name = "my_arm"
+//! gravity = [0.0, 0.0, -9.81]          # optional, world frame
+//! [base]                                # optional: pose of the first segment's frame in the world
+//! translation = [0.0, 0.0, 0.0]
+//! [tool]                                # optional: tool point in the last frame
+//! translation = [0.0, 0.0, 0.01]
+//! [allocation]                          # optional: common-mode rule of the pressure allocation
+//! mode = "mid-range"                    # or: mode = "fixed", pressure = 100000.0
+//!
+//! [[segment]]
+//! kind = "soft-joint"
+//! name = "joint0"
+//! length = 0.2                          # spine length h
+//! mass = 2.653
+//! radius = 0.125
+//! disks = 5                             # N, midpoint rule
+//! stiffness = [136.0, 136.0]            # per axis (u, v)
+//! damping = [7.5, 7.5]
+//! lower = [-0.87, -0.87]                # angle limits per axis
+//! upper = [0.87, 0.87]
+//! [[segment.chamber]]
+//! name = "+u"
+//! angle = 1.5707963267948966            # around the spine, from +x toward +y
+//! moment_arm = 0.10
+//! area = 1.9635e-3                      # one bellows
+//! count = 2                             # bellows acting together (pairing)
+//! p_min = 0.0
+//! p_max = 310000.0
+//! tau_p = 0.2                           # first-order pressure time constant
+//!
+//! [[segment]]
+//! kind = "rigid-link"
+//! name = "link0"
+//! mass = 3.881
+//! com = [0.0, 0.0, 0.115]
+//! inertia = [0.108, 0.108, 0.023, 0.0, 0.0, 0.0]   # ixx iyy izz ixy ixz iyz about the CoM
+//! [segment.placement]                   # the next segment's frame in this one
+//! translation = [-0.0197, 0.0197, 0.2783]
+//! axis = [0.7071067811865476, 0.7071067811865476, 0.0]
+//! angle = -0.7853981633974483           # or: rpy = [roll, pitch, yaw]
+//! ```
+//! Unknown keys are rejected; missing required keys are errors naming the key.
+
+use serde::{Deserialize, Serialize};
+
+use crate::actuation::Bias;
+use crate::error::ModelError;
+use crate::spatial::{Pose, axis_angle, rpy};
+
+/// The only format version this build reads.
+pub const FORMAT_VERSION: u32 = 1;
+
+fn default_gravity() -> [f64; 3] {
+    [0.0, 0.0, -9.81]
+}
+fn default_bias() -> Bias {
+    Bias::MidRange
+}
+fn default_count() -> u32 {
+    1
+}
+
+/// A robot description file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotDescription {
+    /// Must be [`FORMAT_VERSION`].
+    pub format_version: u32,
+    /// Robot name.
+    pub name: String,
+    /// Gravity in the world frame [m/s^2].
+    #[serde(default = "default_gravity")]
+    pub gravity: [f64; 3],
+    /// Pose of the first segment's frame in the world.
+    #[serde(default)]
+    pub base: Placement,
+    /// Tool point (tip frame) in the last segment's distal frame.
+    #[serde(default)]
+    pub tool: Placement,
+    /// Common-mode rule of the torque-to-pressure allocation.
+    #[serde(default = "default_bias")]
+    pub allocation: Bias,
+    /// The segments, from the base outward.
+    #[serde(rename = "segment")]
+    pub segments: Vec<Segment>,
+}
+
+/// One segment of the chain.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum Segment {
+    /// A constant-curvature soft joint with two angles `(u, v)`.
+    SoftJoint(SoftJoint),
+    /// A rigid body fixed to the previous frame, and the placement of the next frame.
+    RigidLink(RigidLink),
+}
+
+/// A constant-curvature soft joint (model-spec §1-§3).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SoftJoint {
+    /// Name (coordinates are `name.u`, `name.v`).
+    pub name: String,
+    /// Spine length `h` [m].
+    pub length: f64,
+    /// Mass of the soft segment [kg].
+    pub mass: f64,
+    /// Radius of the disks [m].
+    pub radius: f64,
+    /// Number of disks `N` (midpoint rule).
+    pub disks: u32,
+    /// Stiffness per axis `(u, v)` [N m/rad].
+    pub stiffness: [f64; 2],
+    /// Damping per axis `(u, v)` [N m s/rad].
+    pub damping: [f64; 2],
+    /// Lower angle limits `(u, v)` [rad].
+    pub lower: [f64; 2],
+    /// Upper angle limits `(u, v)` [rad].
+    pub upper: [f64; 2],
+    /// The pressure chambers.
+    #[serde(rename = "chamber", default)]
+    pub chambers: Vec<ChamberDesc>,
+}
+
+/// A chamber of a soft joint.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChamberDesc {
+    /// Name, e.g. `+u`.
+    pub name: String,
+    /// Angle around the spine, from +x toward +y [rad].
+    pub angle: f64,
+    /// Distance from the spine [m].
+    pub moment_arm: f64,
+    /// Effective area of one bellows [m^2].
+    pub area: f64,
+    /// Bellows acting together.
+    #[serde(default = "default_count")]
+    pub count: u32,
+    /// Lowest pressure [Pa].
+    pub p_min: f64,
+    /// Highest pressure [Pa].
+    pub p_max: f64,
+    /// Pressure time constant [s].
+    pub tau_p: f64,
+}
+
+/// A rigid link.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RigidLink {
+    /// Name.
+    pub name: String,
+    /// Mass [kg].
+    pub mass: f64,
+    /// Centre of mass in the segment's frame [m].
+    pub com: [f64; 3],
+    /// Inertia about the centre of mass `[ixx, iyy, izz, ixy, ixz, iyz]` [kg m^2].
+    pub inertia: [f64; 6],
+    /// Pose of the next segment's frame in this one.
+    #[serde(default)]
+    pub placement: Placement,
+}
+
+/// A rigid placement: a translation and an optional rotation (axis-angle or roll-pitch-yaw).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Placement {
+    /// Translation [m].
+    #[serde(default)]
+    pub translation: [f64; 3],
+    /// Rotation axis (any non-zero length; normalized), with `angle`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub axis: Option<[f64; 3]>,
+    /// Rotation angle about `axis` [rad].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub angle: Option<f64>,
+    /// Roll, pitch, yaw [rad], `R = Rz(yaw) Ry(pitch) Rx(roll)`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rpy: Option<[f64; 3]>,
+}
+
+pub(crate) struct Ctx<'a> {
+    pub(crate) source: &'a str,
+}
+
+impl Ctx<'_> {
+    pub(crate) fn invalid(
+        &self,
+        field: impl Into<String>,
+        value: impl std::fmt::Display,
+        reason: impl Into<String>,
+    ) -> ModelError {
+        ModelError::InvalidParameter {
+            source_name: self.source.to_string(),
+            field: field.into(),
+            value: value.to_string(),
+            reason: reason.into(),
+        }
+    }
+    pub(crate) fn finite(&self, field: &str, x: f64) -> Result<f64, ModelError> {
+        if x.is_finite() {
+            Ok(x)
+        } else {
+            Err(self.invalid(field, x, "must be a finite number"))
+        }
+    }
+    pub(crate) fn positive(&self, field: &str, x: f64) -> Result<f64, ModelError> {
+        self.finite(field, x)?;
+        if x > 0.0 {
+            Ok(x)
+        } else {
+            Err(self.invalid(field, x, "must be positive"))
+        }
+    }
+    pub(crate) fn non_negative(&self, field: &str, x: f64) -> Result<f64, ModelError> {
+        self.finite(field, x)?;
+        if x >= 0.0 {
+            Ok(x)
+        } else {
+            Err(self.invalid(field, x, "must not be negative"))
+        }
+    }
+    pub(crate) fn finite_vec(&self, field: &str, v: &[f64]) -> Result<(), ModelError> {
+        for (i, &x) in v.iter().enumerate() {
+            self.finite(&format!("{field}[{i}]"), x)?;
+        }
+        Ok(())
+    }
+}
+
+impl Placement {
+    /// Validate and convert to a pose.
+    pub(crate) fn to_pose(&self, ctx: &Ctx<'_>, field: &str) -> Result<Pose<f64>, ModelError> {
+        ctx.finite_vec(&format!("{field}.translation"), &self.translation)?;
+        let r = match (self.axis, self.angle, self.rpy) {
+            (None, None, None) => axis_angle(&[0.0, 0.0, 1.0], 0.0),
+            (Some(axis), Some(angle), None) => {
+                ctx.finite_vec(&format!("{field}.axis"), &axis)?;
+                ctx.finite(&format!("{field}.angle"), angle)?;
+                let n = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
+                if n < 1e-12 {
+                    return Err(ctx.invalid(
+                        format!("{field}.axis"),
+                        format!("{axis:?}"),
+                        "rotation axis must be non-zero",
+                    ));
+                }
+                axis_angle(&axis, angle)
+            }
+            (None, None, Some(r)) => {
+                ctx.finite_vec(&format!("{field}.rpy"), &r)?;
+                rpy(r[0], r[1], r[2])
+            }
+            (Some(_), None, _) | (None, Some(_), _) => {
+                return Err(ctx.invalid(
+                    format!("{field}.axis/angle"),
+                    "one of them",
+                    "`axis` and `angle` must be given together",
+                ));
+            }
+            (_, _, Some(_)) => {
+                return Err(ctx.invalid(
+                    format!("{field}.rpy"),
+                    "both forms",
+                    "give either `axis` + `angle` or `rpy`, not both",
+                ));
+            }
+        };
+        Ok(Pose {
+            r,
+            p: self.translation,
+        })
+    }
+}
+
+impl RobotDescription {
+    /// Parse from TOML text; `source_name` (a path or `<string>`) is used in errors.
+    pub fn from_toml_str(text: &str, source_name: &str) -> Result<Self, ModelError> {
+        toml::from_str(text).map_err(|e| ModelError::Parse {
+            source_name: source_name.to_string(),
+            message: e.to_string(),
+        })
+    }
+    /// Read and parse a TOML file.
+    pub fn from_path(path: &std::path::Path) -> Result<Self, ModelError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io {
+            path: path.to_path_buf(),
+            source: e,
+        })?;
+        Self::from_toml_str(&text, &path.display().to_string())
+    }
+    /// Serialize to TOML text (round-trips through [`Self::from_toml_str`]).
+    pub fn to_toml_string(&self) -> Result<String, ModelError> {
+        toml::to_string(self).map_err(|e| ModelError::Parse {
+            source_name: self.name.clone(),
+            message: format!("cannot serialize: {e}"),
+        })
+    }
+}

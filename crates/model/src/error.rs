@@ -1,0 +1,87 @@
+//! The crate's error type.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong in `softplan-model`: bad input (dimensions, descriptions) and
+/// numerical failures. Descriptions errors name the source (file path or `<string>`), the field,
+/// and the offending value.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ModelError {
+    /// A vector had the wrong length.
+    #[error("{what} has length {got}, expected {expected}")]
+    DimensionMismatch {
+        /// Which argument.
+        what: &'static str,
+        /// Expected length.
+        expected: usize,
+        /// Given length.
+        got: usize,
+    },
+    /// A value given to an algorithm was not finite.
+    #[error("{what}[{index}] is not finite ({value})")]
+    NonFinite {
+        /// Which argument.
+        what: &'static str,
+        /// Index in it.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// The mass matrix (or another matrix to factor) was not positive definite.
+    #[error("matrix not positive definite: pivot {index} is {pivot}")]
+    NotPositiveDefinite {
+        /// Pivot index.
+        index: usize,
+        /// Pivot value.
+        pivot: f64,
+    },
+    /// A description file could not be read.
+    #[error("cannot read {path}: {source}", path = path.display())]
+    Io {
+        /// The path.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// A description could not be parsed (syntax, missing or unknown keys, wrong types).
+    #[error("{source_name}: {message}")]
+    Parse {
+        /// File path or `<string>`.
+        source_name: String,
+        /// The parser's message, with the line and key.
+        message: String,
+    },
+    /// A description parsed but a value is invalid.
+    #[error("{source_name}: field `{field}` = {value}: {reason}")]
+    InvalidParameter {
+        /// File path or `<string>`.
+        source_name: String,
+        /// Dotted path of the field, e.g. `segment[2].mass`.
+        field: String,
+        /// The offending value, as written.
+        value: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A URDF feature that is not supported (e.g. a floating or planar joint).
+    #[error("{source_name}: {what}")]
+    Unsupported {
+        /// File path or `<string>`.
+        source_name: String,
+        /// What is unsupported, naming the element.
+        what: String,
+    },
+    /// A file whose extension names no known description format.
+    #[error("{path}: unknown robot description format (expected .toml or .urdf)", path = path.display())]
+    UnknownFormat {
+        /// The path.
+        path: PathBuf,
+    },
+    /// An operation needs pressure actuation, which this model does not have.
+    #[error("robot `{robot}` has no pressure actuation")]
+    NotPressureActuated {
+        /// The robot's name.
+        robot: String,
+    },
+}

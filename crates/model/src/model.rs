@@ -1,0 +1,60 @@
+//! The plugin point: the [`RobotModel`] trait that every robot implements.
+
+use crate::actuation::PressureActuation;
+use crate::algorithms::Data;
+use crate::chain::Chain;
+
+/// Linear passive elements per coordinate: `tau_passive = K (q - q_rest) + D qd` with diagonal
+/// stiffness `K` [N m/rad] and damping `D` [N m s/rad].
+#[derive(Clone, Debug, PartialEq)]
+pub struct PassiveElements {
+    /// Diagonal stiffness per coordinate.
+    pub stiffness: Vec<f64>,
+    /// Diagonal damping per coordinate.
+    pub damping: Vec<f64>,
+    /// Rest configuration (zero for the soft arm).
+    pub rest: Vec<f64>,
+}
+
+/// Position limits of the coordinates.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointLimits {
+    /// Lower limit per coordinate [rad or m] (may be `-inf`).
+    pub lower: Vec<f64>,
+    /// Upper limit per coordinate [rad or m] (may be `+inf`).
+    pub upper: Vec<f64>,
+}
+
+/// A robot model: an immutable, thread-safe description that the algorithms of
+/// [`crate::algorithms`] evaluate with per-thread scratch from [`RobotModel::create_data`].
+///
+/// A new robot implements this trait by compiling itself to a [`Chain`] (frames reached through
+/// fixed placements and fixed / revolute / prismatic / constant-curvature joints, each with a lumped
+/// inertia), and by naming its passive elements and actuation, if any. The continuum arm
+/// ([`crate::SoftArm`]) and the URDF chain ([`crate::UrdfChain`]) are the first two.
+pub trait RobotModel: Send + Sync + std::fmt::Debug {
+    /// Short name of the robot.
+    fn name(&self) -> &str;
+    /// The kinematic chain all algorithms run on.
+    fn chain(&self) -> &Chain;
+    /// Names of the coordinates, in `q` order (e.g. `joint0.u`).
+    fn coordinate_names(&self) -> &[String];
+    /// Position limits.
+    fn limits(&self) -> &JointLimits;
+    /// Spring and damping, if the robot has any (soft joints do; URDF chains do not).
+    fn passive(&self) -> Option<&PassiveElements> {
+        None
+    }
+    /// The pressure actuation, if the robot is pressure driven.
+    fn actuation(&self) -> Option<&PressureActuation> {
+        None
+    }
+    /// Number of coordinates (= velocities).
+    fn nq(&self) -> usize {
+        self.chain().nq()
+    }
+    /// Fresh scratch for the algorithms.
+    fn create_data(&self) -> Data {
+        Data::new(self.chain())
+    }
+}
