@@ -1,0 +1,4 @@
+//! The optimizer backends. Each module defines one backend type implementing
+//! [`Optimizer`](crate::Optimizer) and its registry name `NAME`.
+
+pub mod cobyla;
