@@ -274,7 +274,7 @@ mod tests {
             (-1.4, 0.9),
         ] {
             let p = cc_pose(u, v, 0.2);
-            let phi: f64 = (u * u + v * v as f64).sqrt();
+            let phi: f64 = (u * u + v * v).sqrt();
             let expected = if phi > 0.0 {
                 axis_angle(&[u / phi, v / phi, 0.0], phi)
             } else {

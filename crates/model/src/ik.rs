@@ -72,14 +72,14 @@ pub fn inverse_kinematics(
             });
         }
     }
-    if let Some(s) = start {
-        if s.len() != n {
-            return Err(ModelError::DimensionMismatch {
-                what: "start",
-                expected: n,
-                got: s.len(),
-            });
-        }
+    if let Some(s) = start
+        && s.len() != n
+    {
+        return Err(ModelError::DimensionMismatch {
+            what: "start",
+            expected: n,
+            got: s.len(),
+        });
     }
     let lim = model.limits();
     let clamp = |q: &mut [f64]| {

@@ -227,16 +227,16 @@ pub(crate) fn rnea_pass<T: Scalar>(
         let x = &ws.local[i];
         let mut v = x.motion_to_child(&v_parent);
         let mut a = x.motion_to_child(&a_parent);
-        if let Some(qd) = qd {
-            if let Some(vj) = joint_motion(&fr.joint, &ws.s[i], qd) {
-                v = add6(&v, &vj);
-                a = add6(&a, &add6(&ws.c_j[i], &cross_motion(&v, &vj)));
-            }
+        if let Some(qd) = qd
+            && let Some(vj) = joint_motion(&fr.joint, &ws.s[i], qd)
+        {
+            v = add6(&v, &vj);
+            a = add6(&a, &add6(&ws.c_j[i], &cross_motion(&v, &vj)));
         }
-        if let Some(qdd) = qdd {
-            if let Some(aj) = joint_motion(&fr.joint, &ws.s[i], qdd) {
-                a = add6(&a, &aj);
-            }
+        if let Some(qdd) = qdd
+            && let Some(aj) = joint_motion(&fr.joint, &ws.s[i], qdd)
+        {
+            a = add6(&a, &aj);
         }
         let f = body_force(&fr.body, &v, &a, qd.is_some());
         ws.v[i] = v;

@@ -42,7 +42,7 @@ fn ik_of_the_paper_points_and_mirror_symmetry() {
     let c0 = inverse_kinematics(&arm, &mut d, [-0.769, 0.075, 0.541], None, &s).unwrap();
     let goal = inverse_kinematics(&arm, &mut d, [-0.075, 0.769, 0.541], None, &s).unwrap();
     assert!(c0.converged && goal.converged, "{c0:?} {goal:?}");
-    println!("c0 {:?}\ngoal {:?}", deg(&c0.q), deg(&goal.q));
+    assert!(deg(&c0.q).iter().all(|x| x.abs() < 50.0));
     for j in 0..3 {
         assert!(
             (c0.q[2 * j] - goal.q[2 * j + 1]).abs() < 1e-6,
@@ -58,10 +58,6 @@ fn ik_of_the_paper_points_and_mirror_symmetry() {
     let act = arm.actuation().unwrap();
     let f = act.check(d.tau.as_slice());
     assert!(f.feasible, "{f:?}");
-    println!(
-        "pressures kPa {:?}",
-        f.pressures.iter().map(|p| p / 1e3).collect::<Vec<_>>()
-    );
 }
 
 fn lcg(seed: &mut u64) -> f64 {
