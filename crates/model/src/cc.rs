@@ -267,7 +267,7 @@ mod tests {
     #[test]
     fn rotation_is_matrix_exponential() {
         for &(u, v) in &[
-            (0.3, -0.7),
+            (0.3f64, -0.7f64),
             (1.2, 0.4),
             (1e-5, 2e-5),
             (0.0, 0.0),
