@@ -82,7 +82,9 @@ pub enum OptimError {
     },
     /// The settings ask for a capability the problem does not provide
     /// (e.g. an exact Hessian from a problem without one).
-    #[error("backend `{backend}` needs capability `{capability}`, which the problem does not provide")]
+    #[error(
+        "backend `{backend}` needs capability `{capability}`, which the problem does not provide"
+    )]
     MissingCapability {
         /// Backend name.
         backend: &'static str,

@@ -75,7 +75,12 @@ pub(crate) struct Outcome {
 }
 
 impl Outcome {
-    pub(crate) fn new(status: Status, x: Vec<f64>, iterations: usize, backend_status: String) -> Self {
+    pub(crate) fn new(
+        status: Status,
+        x: Vec<f64>,
+        iterations: usize,
+        backend_status: String,
+    ) -> Self {
         Self {
             status,
             x,
@@ -117,7 +122,12 @@ pub(crate) fn validate_input(problem: &dyn Problem, start: &WarmStart) -> Result
         });
     }
     for i in 0..n {
-        if lb[i].is_nan() || ub[i].is_nan() || lb[i] > ub[i] || lb[i] == f64::INFINITY || ub[i] == f64::NEG_INFINITY {
+        if lb[i].is_nan()
+            || ub[i].is_nan()
+            || lb[i] > ub[i]
+            || lb[i] == f64::INFINITY
+            || ub[i] == f64::NEG_INFINITY
+        {
             return Err(OptimError::InvalidBounds {
                 index: i,
                 lower: lb[i],
@@ -252,7 +262,9 @@ impl<'p, 'o> Evaluator<'p, 'o> {
             counts: EvalCounts::default(),
             fd_use: FiniteDifferenceUse::default(),
             fd: opts.finite_difference,
-            fd_step: opts.fd_step.unwrap_or(opts.finite_difference.default_step()),
+            fd_step: opts
+                .fd_step
+                .unwrap_or(opts.finite_difference.default_step()),
             start: Instant::now(),
             max_time: opts.max_time_s.map(Duration::from_secs_f64),
             max_evals: opts.max_evaluations,
@@ -369,10 +381,18 @@ impl<'p, 'o> Evaluator<'p, 'o> {
     fn record(&mut self, x: &[f64], f: f64, viol: f64) {
         if viol <= self.feas_tol {
             if self.best_feasible.as_ref().is_none_or(|b| f < b.f) {
-                self.best_feasible = Some(Point { x: x.to_vec(), f, viol });
+                self.best_feasible = Some(Point {
+                    x: x.to_vec(),
+                    f,
+                    viol,
+                });
             }
         } else if self.least_infeasible.as_ref().is_none_or(|b| viol < b.viol) {
-            self.least_infeasible = Some(Point { x: x.to_vec(), f, viol });
+            self.least_infeasible = Some(Point {
+                x: x.to_vec(),
+                f,
+                viol,
+            });
         }
         if self.recent.len() == 4 {
             if let Some(mut p) = self.recent.pop_front() {
@@ -383,7 +403,11 @@ impl<'p, 'o> Evaluator<'p, 'o> {
                 return;
             }
         }
-        self.recent.push_back(Point { x: x.to_vec(), f, viol });
+        self.recent.push_back(Point {
+            x: x.to_vec(),
+            f,
+            viol,
+        });
     }
 
     /// `f(x)`, `g(x)`, `h(x)` in one call. Counts, checks limits and finiteness, tracks the
@@ -396,16 +420,24 @@ impl<'p, 'o> Evaluator<'p, 'o> {
         }
         let f = match self.problem.evaluate(x, g, h) {
             Ok(f) => f,
-            Err(e) => return self.fail(Abort::Evaluation(format!("problem evaluation failed: {e}"))),
+            Err(e) => {
+                return self.fail(Abort::Evaluation(format!("problem evaluation failed: {e}")));
+            }
         };
         if !f.is_finite() {
             return self.fail(Abort::Evaluation(format!("cost is {f}")));
         }
         if let Some(i) = g.iter().position(|v| !v.is_finite()) {
-            return self.fail(Abort::Evaluation(format!("inequality constraint {i} is {}", g[i])));
+            return self.fail(Abort::Evaluation(format!(
+                "inequality constraint {i} is {}",
+                g[i]
+            )));
         }
         if let Some(i) = h.iter().position(|v| !v.is_finite()) {
-            return self.fail(Abort::Evaluation(format!("equality constraint {i} is {}", h[i])));
+            return self.fail(Abort::Evaluation(format!(
+                "equality constraint {i} is {}",
+                h[i]
+            )));
         }
         let viol = self.violation(x, g, h);
         self.record(x, f, viol);
@@ -471,7 +503,9 @@ impl<'p, 'o> Evaluator<'p, 'o> {
             r
         };
         if let Err(e) = res {
-            return self.fail(Abort::Evaluation(format!("derivative evaluation failed: {e}")));
+            return self.fail(Abort::Evaluation(format!(
+                "derivative evaluation failed: {e}"
+            )));
         }
         if !(ag && aj) {
             let gr = if ag { None } else { Some(&mut *grad) };
@@ -482,7 +516,9 @@ impl<'p, 'o> Evaluator<'p, 'o> {
             return self.fail(Abort::Evaluation("cost gradient is not finite".into()));
         }
         if jg.iter().chain(jh.iter()).any(|v| !v.is_finite()) {
-            return self.fail(Abort::Evaluation("constraint Jacobian is not finite".into()));
+            return self.fail(Abort::Evaluation(
+                "constraint Jacobian is not finite".into(),
+            ));
         }
         Ok(())
     }
@@ -517,7 +553,8 @@ impl<'p, 'o> Evaluator<'p, 'o> {
             let step = self.fd_step * xj.abs().max(1.0);
             let room_up = self.ub[j] - xj;
             let room_dn = xj - self.lb[j];
-            let central = self.fd == FiniteDifference::Central && room_up >= step && room_dn >= step;
+            let central =
+                self.fd == FiniteDifference::Central && room_up >= step && room_dn >= step;
             if central {
                 xs[j] = xj + step;
                 let fp = if need_con {
@@ -655,7 +692,9 @@ impl<'p, 'o> Evaluator<'p, 'o> {
     }
 
     fn best(&self) -> Option<&Point> {
-        self.best_feasible.as_ref().or(self.least_infeasible.as_ref())
+        self.best_feasible
+            .as_ref()
+            .or(self.least_infeasible.as_ref())
     }
 
     /// Builds the report. Applies the crate-wide rules: an aborted solve reports the abort
@@ -668,7 +707,11 @@ impl<'p, 'o> Evaluator<'p, 'o> {
         for i in 0..self.n.min(x.len()) {
             x[i] = x[i].clamp(self.lb[i], self.ub[i]);
         }
-        let mut values = if x.len() == self.n { self.lookup(&x) } else { None };
+        let mut values = if x.len() == self.n {
+            self.lookup(&x)
+        } else {
+            None
+        };
         if let Some(a) = self.abort.clone() {
             status = a.status();
             if !message.is_empty() {
@@ -690,7 +733,10 @@ impl<'p, 'o> Evaluator<'p, 'o> {
                 }
             }
         }
-        let use_best = match (values, self.abort.is_some() || status == Status::EvaluationFailed) {
+        let use_best = match (
+            values,
+            self.abort.is_some() || status == Status::EvaluationFailed,
+        ) {
             (_, true) => true,
             (None, _) => true,
             (Some((f, viol)), false) => {
@@ -699,7 +745,10 @@ impl<'p, 'o> Evaluator<'p, 'o> {
                 } else {
                     match &self.best_feasible {
                         Some(b) => viol > self.feas_tol || b.f < f,
-                        None => self.least_infeasible.as_ref().is_some_and(|b| b.viol < viol),
+                        None => self
+                            .least_infeasible
+                            .as_ref()
+                            .is_some_and(|b| b.viol < viol),
                     }
                 }
             }

@@ -9,13 +9,16 @@ mod problem;
 mod registry;
 mod report;
 mod settings;
+pub mod test_problems;
 
 pub use error::{EvalError, OptimError};
 pub use observer::{Control, History, IterationRecord, Observer, StopFlag};
 pub use problem::{
     Constraints, Cost, Domain, GaussNewtonHessian, Gradient, Jacobians, LagrangianHessian, Problem,
 };
-pub use registry::{BackendInfo, Entry, MakeFn, REGISTRY, backend_info, backend_names, backends, create};
+pub use registry::{
+    BackendInfo, Entry, MakeFn, REGISTRY, backend_info, backend_names, backends, create,
+};
 pub use report::{EvalCounts, FiniteDifferenceUse, Report, Status, WarmStart};
 pub use settings::{
     AugLagSettings, CobylaSettings, FiniteDifference, HessianMode, NloptLocal, NloptSettings,

@@ -52,26 +52,26 @@ const NLOPT_BUILT: bool = cfg!(feature = "nlopt");
 
 #[allow(clippy::unnecessary_wraps)]
 fn make_cobyla(s: &SolverSettings) -> Result<Box<dyn Optimizer>, OptimError> {
-    Ok(Box::new(crate::backends::cobyla::Cobyla::new(s.cobyla.clone())?))
+    Ok(Box::new(crate::backends::cobyla::Cobyla::new(
+        s.cobyla.clone(),
+    )?))
 }
 
 /// Every backend, in the order `softplan solvers` lists them.
-pub static REGISTRY: &[Entry] = &[
-    Entry {
-        info: BackendInfo {
-            name: crate::backends::cobyla::NAME,
-            summary: "COBYLA, pure Rust (cobyla crate, a translation of NLopt's COBYLA); derivative-free",
-            uses_derivatives: false,
-            inequality: true,
-            equality: true,
-            bounds: true,
-            built: true,
-            feature: None,
-            settings: "cobyla",
-        },
-        make: make_cobyla,
+pub static REGISTRY: &[Entry] = &[Entry {
+    info: BackendInfo {
+        name: crate::backends::cobyla::NAME,
+        summary: "COBYLA, pure Rust (cobyla crate, a translation of NLopt's COBYLA); derivative-free",
+        uses_derivatives: false,
+        inequality: true,
+        equality: true,
+        bounds: true,
+        built: true,
+        feature: None,
+        settings: "cobyla",
     },
-];
+    make: make_cobyla,
+}];
 
 /// Metadata of every registered backend (built or not).
 pub fn backends() -> Vec<BackendInfo> {
@@ -85,7 +85,10 @@ pub fn backend_names() -> Vec<&'static str> {
 
 /// Metadata of one backend.
 pub fn backend_info(name: &str) -> Option<BackendInfo> {
-    REGISTRY.iter().find(|e| e.info.name == name).map(|e| e.info)
+    REGISTRY
+        .iter()
+        .find(|e| e.info.name == name)
+        .map(|e| e.info)
 }
 
 /// Creates the backend registered as `name`, configured from its part of `settings`

@@ -80,11 +80,21 @@ fn check_time(backend: &'static str, t: Option<f64>) -> Result<(), OptimError> {
 }
 
 fn check_nonneg(backend: &'static str, field: &'static str, v: f64) -> Result<(), OptimError> {
-    check(backend, field, v.is_finite() && v >= 0.0, "must be finite and >= 0")
+    check(
+        backend,
+        field,
+        v.is_finite() && v >= 0.0,
+        "must be finite and >= 0",
+    )
 }
 
 fn check_pos(backend: &'static str, field: &'static str, v: f64) -> Result<(), OptimError> {
-    check(backend, field, v.is_finite() && v > 0.0, "must be finite and > 0")
+    check(
+        backend,
+        field,
+        v.is_finite() && v > 0.0,
+        "must be finite and > 0",
+    )
 }
 
 fn check_fd_step(backend: &'static str, step: Option<f64>) -> Result<(), OptimError> {
@@ -137,7 +147,12 @@ impl CobylaSettings {
     /// Checks every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), OptimError> {
         const B: &str = "cobyla";
-        check(B, "max_evaluations", self.max_evaluations > 0, "must be > 0")?;
+        check(
+            B,
+            "max_evaluations",
+            self.max_evaluations > 0,
+            "must be > 0",
+        )?;
         check(
             B,
             "max_evaluations",
@@ -233,7 +248,12 @@ impl SqpSettings {
     pub fn validate(&self) -> Result<(), OptimError> {
         const B: &str = "sqp";
         check(B, "max_iterations", self.max_iterations > 0, "must be > 0")?;
-        check(B, "max_evaluations", self.max_evaluations > 0, "must be > 0")?;
+        check(
+            B,
+            "max_evaluations",
+            self.max_evaluations > 0,
+            "must be > 0",
+        )?;
         check_time(B, self.max_time_s)?;
         check_pos(B, "stationarity_tol", self.stationarity_tol)?;
         check_pos(B, "feasibility_tol", self.feasibility_tol)?;
@@ -260,7 +280,12 @@ impl SqpSettings {
             self.bfgs_damping > 0.0 && self.bfgs_damping < 1.0,
             "must be in (0, 1)",
         )?;
-        check(B, "qp_max_iterations", self.qp_max_iterations > 0, "must be > 0")
+        check(
+            B,
+            "qp_max_iterations",
+            self.qp_max_iterations > 0,
+            "must be > 0",
+        )
     }
 }
 
@@ -330,7 +355,12 @@ impl AugLagSettings {
             self.max_inner_iterations > 0,
             "must be > 0",
         )?;
-        check(B, "max_evaluations", self.max_evaluations > 0, "must be > 0")?;
+        check(
+            B,
+            "max_evaluations",
+            self.max_evaluations > 0,
+            "must be > 0",
+        )?;
         check_time(B, self.max_time_s)?;
         check(B, "lbfgs_memory", self.lbfgs_memory > 0, "must be > 0")?;
         check_pos(B, "penalty_initial", self.penalty_initial)?;
@@ -414,7 +444,12 @@ impl NloptSettings {
     /// Checks every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), OptimError> {
         const B: &str = "nlopt";
-        check(B, "max_evaluations", self.max_evaluations > 0, "must be > 0")?;
+        check(
+            B,
+            "max_evaluations",
+            self.max_evaluations > 0,
+            "must be > 0",
+        )?;
         check(
             B,
             "max_evaluations",
@@ -429,7 +464,10 @@ impl NloptSettings {
         check(
             B,
             "xtol_rel",
-            self.ftol_rel > 0.0 || self.ftol_abs > 0.0 || self.xtol_rel > 0.0 || self.xtol_abs > 0.0,
+            self.ftol_rel > 0.0
+                || self.ftol_abs > 0.0
+                || self.xtol_rel > 0.0
+                || self.xtol_abs > 0.0,
             "at least one of ftol_rel, ftol_abs, xtol_rel, xtol_abs must be > 0",
         )?;
         check_nonneg(B, "constraint_tol", self.constraint_tol)?;

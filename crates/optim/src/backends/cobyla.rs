@@ -8,7 +8,10 @@ use std::panic::{AssertUnwindSafe, catch_unwind, resume_unwind};
 use cobyla::{FailStatus, RhoBeg, StopTols, SuccessStatus};
 
 use crate::eval::{Abort, EvalOptions, Evaluator, Outcome};
-use crate::{CobylaSettings, FiniteDifference, Observer, OptimError, Optimizer, Problem, Report, Status, WarmStart};
+use crate::{
+    CobylaSettings, FiniteDifference, Observer, OptimError, Optimizer, Problem, Report, Status,
+    WarmStart,
+};
 
 /// Registry name of this backend.
 pub const NAME: &str = "cobyla";
@@ -70,7 +73,11 @@ impl State<'_, '_> {
                 self.valid = true;
                 self.evaluations += 1;
                 let viol = self.ev.violation(x, &self.g, &self.h);
-                if self.ev.observe(self.evaluations, x, f, viol, None, None).is_err() {
+                if self
+                    .ev
+                    .observe(self.evaluations, x, f, viol, None, None)
+                    .is_err()
+                {
                     self.interrupt();
                 }
             }
@@ -177,7 +184,10 @@ impl Optimizer for Cobyla {
                 if !payload.is::<Interrupt>() {
                     resume_unwind(payload);
                 }
-                let st = ev.aborted().map(Abort::status).unwrap_or(Status::NumericalFailure);
+                let st = ev
+                    .aborted()
+                    .map(Abort::status)
+                    .unwrap_or(Status::NumericalFailure);
                 Outcome::new(st, start.x.clone(), iterations, "interrupted".into())
             }
             Ok(Ok((code, x, _f))) => {
