@@ -1,2 +1,44 @@
-//! The softplan command-line tool.
-fn main() {}
+//! The softplan command-line tool: robot models, solvers, planning, simulation and the paper's
+//! experiments. Libraries never print; this binary does (results on stdout, progress on stderr).
+
+use clap::{Parser, Subcommand};
+
+mod cmd_model;
+mod cmd_solvers;
+mod output;
+mod robot;
+
+/// softplan: dynamically feasible trajectories for soft robots, proven in simulation.
+#[derive(Debug, Parser)]
+#[command(name = "softplan", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Inspect and evaluate a robot model (kinematics, dynamics, pressures, IK).
+    #[command(subcommand)]
+    Model(cmd_model::ModelCommand),
+    /// List every registered optimizer backend.
+    Solvers(cmd_solvers::SolversArgs),
+}
+
+fn main() -> std::process::ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Model(c) => cmd_model::run(c),
+        Command::Solvers(a) => cmd_solvers::run(a),
+    };
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            #[allow(clippy::print_stderr)]
+            {
+                eprintln!("error: {e:#}");
+            }
+            std::process::ExitCode::FAILURE
+        }
+    }
+}

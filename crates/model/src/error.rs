@@ -37,7 +37,7 @@ pub enum ModelError {
         pivot: f64,
     },
     /// A description file could not be read.
-    #[error("cannot read {path}: {source}", path = path.display())]
+    #[error("cannot read {path}", path = path.display())]
     Io {
         /// The path.
         path: PathBuf,

@@ -1,0 +1,482 @@
+//! `softplan model info | eval | ik`.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, bail};
+use clap::{Args, Subcommand};
+use serde::Serialize;
+use softplan_model::algorithms::{
+    bias, forward_kinematics, gravity, inverse_dynamics, mass_matrix,
+};
+use softplan_model::{IkSettings, JointKind, inverse_kinematics};
+
+use crate::{output, robot};
+
+/// `softplan model` subcommands.
+#[derive(Debug, Subcommand)]
+pub enum ModelCommand {
+    /// DOF, joints, limits, masses and length of a robot.
+    Info(InfoArgs),
+    /// Kinematics and dynamics at one state (SI units, gravity from the description).
+    Eval(EvalArgs),
+    /// Inverse kinematics of the tip position within the joint limits.
+    Ik(IkArgs),
+}
+
+/// Which robot.
+#[derive(Debug, Args)]
+pub struct RobotArgs {
+    /// Robot description: `.toml` (soft arm) or `.urdf` (rigid chain). Default: the shipped
+    /// robots/bellows_arm.toml.
+    #[arg(long)]
+    robot: Option<PathBuf>,
+    /// Tip link of a URDF chain (default: the last link).
+    #[arg(long)]
+    tip: Option<String>,
+}
+
+/// Arguments of `softplan model info`.
+#[derive(Debug, Args)]
+pub struct InfoArgs {
+    #[command(flatten)]
+    robot: RobotArgs,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Arguments of `softplan model eval`.
+#[derive(Debug, Args)]
+pub struct EvalArgs {
+    #[command(flatten)]
+    robot: RobotArgs,
+    /// Joint positions, comma separated [rad or m].
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        required = true
+    )]
+    q: Vec<f64>,
+    /// Joint velocities (default zero).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    qd: Option<Vec<f64>>,
+    /// Joint accelerations (default zero).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    qdd: Option<Vec<f64>>,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Arguments of `softplan model ik`.
+#[derive(Debug, Args)]
+pub struct IkArgs {
+    /// Robot description: `.toml` (soft arm) or `.urdf` (rigid chain). Default: the shipped
+    /// robots/bellows_arm.toml.
+    #[arg(long)]
+    robot: Option<PathBuf>,
+    /// Tip link of a URDF chain (default: the last link).
+    #[arg(long)]
+    tip_link: Option<String>,
+    /// Target tip position x,y,z [m] in the world frame.
+    #[arg(
+        long = "tip",
+        alias = "target",
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        required = true
+    )]
+    target: Vec<f64>,
+    /// Number of IK seeds (the first is q = 0).
+    #[arg(long, default_value_t = 8)]
+    seeds: usize,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Run a `softplan model` subcommand.
+pub fn run(cmd: ModelCommand) -> anyhow::Result<()> {
+    match cmd {
+        ModelCommand::Info(a) => info(a),
+        ModelCommand::Eval(a) => eval(a),
+        ModelCommand::Ik(a) => ik(a),
+    }
+}
+
+#[derive(Serialize)]
+struct CoordInfo {
+    name: String,
+    lower: f64,
+    upper: f64,
+}
+
+#[derive(Serialize)]
+struct ChamberInfo {
+    name: String,
+    p_min_pa: f64,
+    p_max_pa: f64,
+    tau_p_s: f64,
+    torque_per_kpa_nm: [f64; 2],
+}
+
+#[derive(Serialize)]
+struct Info {
+    name: String,
+    dof: usize,
+    coordinates: Vec<CoordInfo>,
+    frames: usize,
+    total_mass_kg: f64,
+    bodies: Vec<(String, f64)>,
+    backbone_length_m: f64,
+    tip_at_zero_m: [f64; 3],
+    chambers: Vec<ChamberInfo>,
+}
+
+fn info(a: InfoArgs) -> anyhow::Result<()> {
+    let model = robot::load(a.robot.robot.as_deref(), a.robot.tip.as_deref())?;
+    let chain = model.chain();
+    let lim = model.limits();
+    let mut d = model.create_data();
+    let tip = forward_kinematics(model.as_ref(), &mut d, &vec![0.0; model.nq()])?;
+    // Backbone length: arc lengths of CC joints plus the lengths of fixed offsets.
+    let norm = |p: &[f64; 3]| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+    let mut length = norm(&chain.tip().p);
+    for f in chain.frames() {
+        length += norm(&f.placement.p);
+        if let JointKind::ConstantCurvature {
+            fraction,
+            length: h,
+            ..
+        } = f.joint
+        {
+            length += fraction * h;
+        }
+    }
+    let info = Info {
+        name: model.name().to_string(),
+        dof: model.nq(),
+        coordinates: model
+            .coordinate_names()
+            .iter()
+            .enumerate()
+            .map(|(i, n)| CoordInfo {
+                name: n.clone(),
+                lower: lim.lower[i],
+                upper: lim.upper[i],
+            })
+            .collect(),
+        frames: chain.frames().len(),
+        total_mass_kg: chain.total_mass(),
+        bodies: chain
+            .frames()
+            .iter()
+            .filter(|f| f.body.mass > 0.0)
+            .map(|f| (f.name.clone(), f.body.mass))
+            .collect(),
+        backbone_length_m: length,
+        tip_at_zero_m: [tip.position[0], tip.position[1], tip.position[2]],
+        chambers: model
+            .actuation()
+            .map(|act| {
+                act.chambers()
+                    .iter()
+                    .map(|c| {
+                        let t = c.torque_per_pascal();
+                        ChamberInfo {
+                            name: c.name.clone(),
+                            p_min_pa: c.p_min,
+                            p_max_pa: c.p_max,
+                            tau_p_s: c.tau_p,
+                            torque_per_kpa_nm: [t[0] * 1e3, t[1] * 1e3],
+                        }
+                    })
+                    .collect()
+            })
+            .unwrap_or_default(),
+    };
+    if a.json {
+        return output::json(&info);
+    }
+    output::line(format!("robot        {}", info.name))?;
+    output::line(format!(
+        "dof          {}   ({} chain frames)",
+        info.dof, info.frames
+    ))?;
+    output::line(format!(
+        "moving mass  {:.3} kg   backbone length {:.4} m   tip at q=0 ({:.4}, {:.4}, {:.4}) m",
+        info.total_mass_kg,
+        info.backbone_length_m,
+        info.tip_at_zero_m[0],
+        info.tip_at_zero_m[1],
+        info.tip_at_zero_m[2]
+    ))?;
+    output::line("coordinates  (limits in rad, deg)")?;
+    for c in &info.coordinates {
+        output::line(format!(
+            "  {:<14} [{:>8.4}, {:>8.4}]  [{:>7.1}, {:>7.1}]",
+            c.name,
+            c.lower,
+            c.upper,
+            c.lower.to_degrees(),
+            c.upper.to_degrees()
+        ))?;
+    }
+    output::line("bodies (kg)")?;
+    for (n, m) in &info.bodies {
+        output::line(format!("  {n:<14} {m:.4}"))?;
+    }
+    if !info.chambers.is_empty() {
+        output::line("chambers     (pressures in kPa; torque per kPa on (u, v) in N m)")?;
+        for c in &info.chambers {
+            output::line(format!(
+                "  {:<14} [{:>5.0}, {:>5.0}]  tau_p {:.2} s  ({:>7.4}, {:>7.4})",
+                c.name,
+                c.p_min_pa / 1e3,
+                c.p_max_pa / 1e3,
+                c.tau_p_s,
+                c.torque_per_kpa_nm[0],
+                c.torque_per_kpa_nm[1]
+            ))?;
+        }
+    }
+    Ok(())
+}
+
+#[derive(Serialize)]
+struct Eval {
+    robot: String,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    qdd: Vec<f64>,
+    tip_position: [f64; 3],
+    tip_rotation: [[f64; 3]; 3],
+    tau: Vec<f64>,
+    gravity: Vec<f64>,
+    bias: Vec<f64>,
+    mass_matrix: Vec<Vec<f64>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pressures: Option<Vec<f64>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pressures_feasible: Option<bool>,
+}
+
+fn check_vec(name: &str, v: &[f64], n: usize) -> anyhow::Result<()> {
+    if v.len() != n {
+        bail!(
+            "--{name} has {} values, the robot has {n} coordinates",
+            v.len()
+        );
+    }
+    if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+        bail!("--{name}[{i}] = {x} is not finite");
+    }
+    Ok(())
+}
+
+fn eval(a: EvalArgs) -> anyhow::Result<()> {
+    let model = robot::load(a.robot.robot.as_deref(), a.robot.tip.as_deref())?;
+    let m = model.as_ref();
+    let n = m.nq();
+    let qd = a.qd.unwrap_or_else(|| vec![0.0; n]);
+    let qdd = a.qdd.unwrap_or_else(|| vec![0.0; n]);
+    check_vec("q", &a.q, n)?;
+    check_vec("qd", &qd, n)?;
+    check_vec("qdd", &qdd, n)?;
+    let mut d = m.create_data();
+    let tip = forward_kinematics(m, &mut d, &a.q)?;
+    let tau = inverse_dynamics(m, &mut d, &a.q, &qd, &qdd)?
+        .as_slice()
+        .to_vec();
+    let g = gravity(m, &mut d, &a.q)?.as_slice().to_vec();
+    let h = bias(m, &mut d, &a.q, &qd)?.as_slice().to_vec();
+    let mm = mass_matrix(m, &mut d, &a.q)?;
+    let mass: Vec<Vec<f64>> = (0..n)
+        .map(|i| (0..n).map(|j| mm[(i, j)]).collect())
+        .collect();
+    let (pressures, feasible) = match m.actuation() {
+        Some(act) => {
+            let f = act.check(&tau);
+            (Some(f.pressures), Some(f.feasible))
+        }
+        None => (None, None),
+    };
+    let out = Eval {
+        robot: m.name().to_string(),
+        q: a.q.clone(),
+        qd,
+        qdd,
+        tip_position: [tip.position[0], tip.position[1], tip.position[2]],
+        tip_rotation: [
+            [
+                tip.rotation[(0, 0)],
+                tip.rotation[(0, 1)],
+                tip.rotation[(0, 2)],
+            ],
+            [
+                tip.rotation[(1, 0)],
+                tip.rotation[(1, 1)],
+                tip.rotation[(1, 2)],
+            ],
+            [
+                tip.rotation[(2, 0)],
+                tip.rotation[(2, 1)],
+                tip.rotation[(2, 2)],
+            ],
+        ],
+        tau,
+        gravity: g,
+        bias: h,
+        mass_matrix: mass,
+        pressures,
+        pressures_feasible: feasible,
+    };
+    if a.json {
+        return output::json(&out);
+    }
+    let fmt = |v: &[f64]| {
+        v.iter()
+            .map(|x| format!("{x:>11.5}"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    output::line(format!("robot         {}", out.robot))?;
+    output::line(format!("tip_position  {} m", fmt(&out.tip_position)))?;
+    for (i, r) in out.tip_rotation.iter().enumerate() {
+        output::line(format!(
+            "{}  {}",
+            if i == 0 {
+                "tip_rotation"
+            } else {
+                "            "
+            },
+            fmt(r)
+        ))?;
+    }
+    output::line(format!(
+        "tau           {}  (M qdd + C qd + G + K q + D qd)",
+        fmt(&out.tau)
+    ))?;
+    output::line(format!("gravity       {}", fmt(&out.gravity)))?;
+    output::line(format!("bias          {}  (C qd + G)", fmt(&out.bias)))?;
+    for (i, r) in out.mass_matrix.iter().enumerate() {
+        output::line(format!(
+            "{}  {}",
+            if i == 0 {
+                "mass_matrix "
+            } else {
+                "            "
+            },
+            fmt(r)
+        ))?;
+    }
+    if let Some(p) = &out.pressures {
+        let kpa: Vec<f64> = p.iter().map(|x| x / 1e3).collect();
+        output::line(format!(
+            "pressures     {} kPa{}",
+            fmt(&kpa),
+            if out.pressures_feasible == Some(false) {
+                "  (OUTSIDE the pressure limits)"
+            } else {
+                ""
+            }
+        ))?;
+    }
+    Ok(())
+}
+
+#[derive(Serialize)]
+struct IkOut {
+    q: Vec<f64>,
+    q_deg: Vec<f64>,
+    residual_m: f64,
+    converged: bool,
+    seed_index: usize,
+    iterations: usize,
+    tip_position: [f64; 3],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    static_pressures: Option<Vec<f64>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    static_pressures_feasible: Option<bool>,
+}
+
+fn ik(a: IkArgs) -> anyhow::Result<()> {
+    let model = robot::load(a.robot.as_deref(), a.tip_link.as_deref())?;
+    let m = model.as_ref();
+    if a.target.len() != 3 {
+        bail!("--tip needs 3 values x,y,z, got {}", a.target.len());
+    }
+    let target = [a.target[0], a.target[1], a.target[2]];
+    let mut d = m.create_data();
+    let settings = IkSettings {
+        seeds: a.seeds.max(1),
+        ..IkSettings::default()
+    };
+    let sol =
+        inverse_kinematics(m, &mut d, target, None, &settings).context("inverse kinematics")?;
+    let tip = forward_kinematics(m, &mut d, &sol.q)?;
+    let (sp, feas) = match m.actuation() {
+        Some(act) => {
+            let n = m.nq();
+            let tau = inverse_dynamics(m, &mut d, &sol.q, &vec![0.0; n], &vec![0.0; n])?;
+            let f = act.check(tau.as_slice());
+            (Some(f.pressures), Some(f.feasible))
+        }
+        None => (None, None),
+    };
+    let out = IkOut {
+        q_deg: sol.q.iter().map(|x| x.to_degrees()).collect(),
+        q: sol.q,
+        residual_m: sol.residual,
+        converged: sol.converged,
+        seed_index: sol.seed_index,
+        iterations: sol.iterations,
+        tip_position: [tip.position[0], tip.position[1], tip.position[2]],
+        static_pressures: sp,
+        static_pressures_feasible: feas,
+    };
+    if a.json {
+        return output::json(&out);
+    }
+    output::line(format!(
+        "q          {}",
+        out.q
+            .iter()
+            .map(|x| format!("{x:.6}"))
+            .collect::<Vec<_>>()
+            .join(",")
+    ))?;
+    output::line(format!(
+        "q [deg]    {}",
+        out.q_deg
+            .iter()
+            .map(|x| format!("{x:.2}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    ))?;
+    output::line(format!(
+        "residual   {:.3e} m ({})",
+        out.residual_m,
+        if out.converged {
+            "converged"
+        } else {
+            "NOT converged: closest reachable point"
+        }
+    ))?;
+    if let Some(p) = &out.static_pressures {
+        output::line(format!(
+            "static p   {} kPa{}",
+            p.iter()
+                .map(|x| format!("{:.1}", x / 1e3))
+                .collect::<Vec<_>>()
+                .join(", "),
+            if out.static_pressures_feasible == Some(false) {
+                "  (OUTSIDE the limits)"
+            } else {
+                ""
+            }
+        ))?;
+    }
+    Ok(())
+}
