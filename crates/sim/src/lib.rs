@@ -1,0 +1,1 @@
+//! softplan-sim (work in progress).
