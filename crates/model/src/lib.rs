@@ -33,6 +33,7 @@ pub mod model;
 pub mod scalar;
 pub mod soft_arm;
 pub mod spatial;
+pub mod urdf;
 pub mod workspace;
 
 pub use actuation::{Bias, Chamber, PressureActuation, TorqueFeasibility};
@@ -45,3 +46,4 @@ pub use model::{JointLimits, PassiveElements, RobotModel};
 pub use scalar::Scalar;
 pub use soft_arm::SoftArm;
 pub use spatial::{Inertia, Pose};
+pub use urdf::{UrdfChain, load_robot};

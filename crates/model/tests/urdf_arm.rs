@@ -1,0 +1,158 @@
+//! A 7-DOF URDF arm with a gripper side branch (tests/data/panda_like.urdf): values against
+//! Pinocchio, lumping against a hand-merged URDF, and the dynamics identities.
+
+mod common;
+
+use common::{data, json_matrix, json_vec, panda, rel_err};
+use nalgebra::{DMatrix, DVector};
+use softplan_model::algorithms::{
+    bias, forward_dynamics, forward_kinematics, gravity, inverse_dynamics_derivatives, mass_matrix,
+    rnea, tip_jacobian,
+};
+use softplan_model::{RobotModel, UrdfChain};
+
+fn reference() -> serde_json::Value {
+    let text = std::fs::read_to_string(data("panda_like_pinocchio.json")).unwrap();
+    serde_json::from_str(&text).unwrap()
+}
+
+#[test]
+fn structure_tip_and_lumped_links() {
+    let arm = panda();
+    assert_eq!(arm.nq(), 7);
+    assert_eq!(arm.tip_link(), "panda_hand");
+    assert_eq!(arm.root_link(), "panda_link0");
+    let names: Vec<&str> = arm.coordinate_names().iter().map(|s| s.as_str()).collect();
+    assert_eq!(
+        names,
+        (1..=7)
+            .map(|i| format!("panda_joint{i}"))
+            .collect::<Vec<_>>()
+    );
+    let lumped = arm.lumped_links();
+    for l in [
+        "panda_link4_cable_box",
+        "panda_hand",
+        "panda_leftfinger",
+        "panda_rightfinger",
+    ] {
+        assert!(lumped.iter().any(|x| x == l), "{l} not lumped: {lumped:?}");
+    }
+    assert_eq!(arm.limits().lower[3], -3.0718);
+    assert_eq!(arm.limits().upper[5], 3.7525);
+    // Moving mass: links 1-7 + box + hand + fingers (the base link0 does not move).
+    let m = arm.chain().total_mass();
+    let expected = 4.970 + 0.646 + 3.228 + 3.587 + 0.21 + 1.225 + 1.666 + 0.735 + 0.73 + 0.03;
+    assert!((m - expected).abs() < 1e-12, "{m} vs {expected}");
+}
+
+/// Every algorithm against Pinocchio 4.1.0 (reference data from tests/data/make_reference.py);
+/// the issue asks for 1e-9, the agreement is about 1e-14.
+#[test]
+fn agrees_with_pinocchio_to_1e_9() {
+    let arm = panda();
+    let mut d = arm.create_data();
+    let r = reference();
+    let states = r["states"].as_array().unwrap();
+    assert!(states.len() >= 10);
+    for (k, s) in states.iter().enumerate() {
+        let (q, qd, qdd) = (json_vec(&s["q"]), json_vec(&s["qd"]), json_vec(&s["qdd"]));
+        let col = |v: &[f64]| DMatrix::from_column_slice(v.len(), 1, v);
+        let tau = rnea(&arm, &mut d, &q, &qd, &qdd).unwrap().clone();
+        let e = rel_err(&col(tau.as_slice()), &col(&json_vec(&s["tau"])));
+        assert!(e < 1e-12, "state {k}: rnea {e:e}");
+        let g = gravity(&arm, &mut d, &q).unwrap().clone();
+        let e = rel_err(&col(g.as_slice()), &col(&json_vec(&s["gravity"])));
+        assert!(e < 1e-12, "state {k}: gravity {e:e}");
+        let h = bias(&arm, &mut d, &q, &qd).unwrap().clone();
+        let e = rel_err(&col(h.as_slice()), &col(&json_vec(&s["bias"])));
+        assert!(e < 1e-12, "state {k}: bias {e:e}");
+        let m = mass_matrix(&arm, &mut d, &q).unwrap().clone();
+        let e = rel_err(&m, &json_matrix(&s["mass_matrix"]));
+        assert!(e < 1e-12, "state {k}: mass matrix {e:e}");
+        let tip = tip_jacobian(&arm, &mut d, &q).unwrap();
+        let e = rel_err(
+            &DMatrix::from_column_slice(3, 1, tip.position.as_slice()),
+            &col(&json_vec(&s["tip_position"])),
+        );
+        assert!(e < 1e-12, "state {k}: tip position {e:e}");
+        let rot = DMatrix::from_fn(3, 3, |i, j| tip.rotation[(i, j)]);
+        let e = rel_err(&rot, &json_matrix(&s["tip_rotation"]));
+        assert!(e < 1e-12, "state {k}: tip rotation {e:e}");
+        let e = rel_err(&d.tip_jacobian, &json_matrix(&s["tip_jacobian"]));
+        assert!(e < 1e-12, "state {k}: tip jacobian {e:e}");
+        inverse_dynamics_derivatives(&arm, &mut d, &q, &qd, &qdd).unwrap();
+        let e = rel_err(&d.dtau_dq, &json_matrix(&s["dtau_dq"]));
+        assert!(e < 1e-12, "state {k}: dtau/dq {e:e}");
+        let e = rel_err(&d.dtau_dqd, &json_matrix(&s["dtau_dqd"]));
+        assert!(e < 1e-12, "state {k}: dtau/dqd {e:e}");
+        let qdd_fd = forward_dynamics(&arm, &mut d, &q, &qd, tau.as_slice())
+            .unwrap()
+            .clone();
+        let e = rel_err(&col(qdd_fd.as_slice()), &col(&json_vec(&s["aba_qdd"])));
+        assert!(e < 1e-11, "state {k}: forward dynamics vs aba {e:e}");
+    }
+}
+
+/// A named tip further out: the TCP, 0.1034 m along the hand's z axis.
+#[test]
+fn named_tip_is_the_tcp() {
+    let arm = UrdfChain::from_path(&data("panda_like.urdf"), Some("panda_hand_tcp")).unwrap();
+    assert_eq!(arm.tip_link(), "panda_hand_tcp");
+    let mut d = arm.create_data();
+    for s in reference()["states"].as_array().unwrap() {
+        let q = json_vec(&s["q"]);
+        let p = forward_kinematics(&arm, &mut d, &q).unwrap().position;
+        let expected = json_vec(&s["tcp_position"]);
+        for i in 0..3 {
+            assert!((p[i] - expected[i]).abs() < 1e-12);
+        }
+    }
+}
+
+/// The loader's lumping equals a URDF whose hand, fingers and cable box were merged into their
+/// carrier links by hand (tests/data/panda_like_merged.urdf, computed with numpy).
+#[test]
+fn lumped_model_equals_hand_merged_urdf() {
+    let arm = panda();
+    let merged = UrdfChain::from_path(&data("panda_like_merged.urdf"), None).unwrap();
+    assert_eq!(merged.tip_link(), "panda_hand");
+    assert!(merged.lumped_links().is_empty());
+    let (mut da, mut dm) = (arm.create_data(), merged.create_data());
+    let mut seed = 3;
+    for _ in 0..20 {
+        let q = common::sample_q(&arm, &mut seed, 3.0);
+        let qd = common::sample(7, &mut seed, 2.0);
+        let qdd = common::sample(7, &mut seed, 5.0);
+        let a = rnea(&arm, &mut da, &q, &qd, &qdd).unwrap().clone();
+        let b = rnea(&merged, &mut dm, &q, &qd, &qdd).unwrap().clone();
+        assert!((&a - &b).amax() < 1e-12 * b.amax().max(1.0), "{a} vs {b}");
+        let ma = mass_matrix(&arm, &mut da, &q).unwrap().clone();
+        let mb = mass_matrix(&merged, &mut dm, &q).unwrap().clone();
+        assert!(rel_err(&ma, &mb) < 1e-12);
+        let ta = forward_kinematics(&arm, &mut da, &q).unwrap();
+        let tb = forward_kinematics(&merged, &mut dm, &q).unwrap();
+        assert!((ta.position - tb.position).norm() < 1e-14);
+        assert!((ta.rotation - tb.rotation).norm() < 1e-14);
+    }
+}
+
+#[test]
+fn mass_matrix_spd_and_tau_is_m_qdd_plus_bias() {
+    let arm = panda();
+    let mut d = arm.create_data();
+    let mut seed = 17;
+    for _ in 0..50 {
+        let q = common::sample_q(&arm, &mut seed, 3.0);
+        let qd = common::sample(7, &mut seed, 2.0);
+        let qdd = common::sample(7, &mut seed, 5.0);
+        let tau = rnea(&arm, &mut d, &q, &qd, &qdd).unwrap().clone();
+        let h = bias(&arm, &mut d, &q, &qd).unwrap().clone();
+        let m = mass_matrix(&arm, &mut d, &q).unwrap().clone();
+        assert!((&m - m.transpose()).amax() < 1e-15);
+        let eig = m.clone().symmetric_eigen().eigenvalues;
+        assert!(eig.min() > 1e-4, "M not PD: {eig}");
+        let pred = &m * DVector::from_column_slice(&qdd) + &h;
+        assert!((pred - &tau).amax() < 1e-12 * tau.amax().max(1.0));
+    }
+}
