@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand};
 mod cmd_model;
 mod cmd_solvers;
 mod output;
+mod paper;
 mod plot;
 mod robot;
 

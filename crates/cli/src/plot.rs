@@ -349,7 +349,9 @@ mod tests {
             y_label: "x [m]".into(),
             series: vec![Series {
                 label: "planned".into(),
-                points: (0..50).map(|i| (i as f64 * 0.1, (i as f64 * 0.1).sin())).collect(),
+                points: (0..50)
+                    .map(|i| (i as f64 * 0.1, (i as f64 * 0.1).sin()))
+                    .collect(),
                 color: 0,
                 style: Style::Solid,
             }],
@@ -365,7 +367,13 @@ mod tests {
         assert!(s.contains("<svg") && s.contains("planned"));
         let p = std::fs::read(&png).unwrap();
         assert_eq!(&p[1..4], b"PNG");
-        let [bs, _] = write_bar_chart(&dir.join("bars"), "t", "s", &[("a".into(), 1.0), ("b".into(), 2.0)]).unwrap();
+        let [bs, _] = write_bar_chart(
+            &dir.join("bars"),
+            "t",
+            "s",
+            &[("a".into(), 1.0), ("b".into(), 2.0)],
+        )
+        .unwrap();
         assert!(std::fs::read_to_string(bs).unwrap().contains("<svg"));
         std::fs::remove_dir_all(&dir).ok();
     }

@@ -10,11 +10,7 @@ use softplan_model::{RobotModel, SoftArm};
 pub fn load(path: Option<&Path>, tip: Option<&str>) -> anyhow::Result<Box<dyn RobotModel>> {
     match path {
         None => Ok(Box::new(SoftArm::default_robot())),
-        Some(p) => {
-            let _ = tip;
-            let arm =
-                SoftArm::from_path(p).with_context(|| format!("loading robot {}", p.display()))?;
-            Ok(Box::new(arm))
-        }
+        Some(p) => softplan_model::load_robot(p, tip)
+            .with_context(|| format!("loading robot {}", p.display())),
     }
 }

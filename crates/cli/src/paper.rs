@@ -1,0 +1,89 @@
+//! The seed paper's published numbers (Sanders & Killpack, Tables I and II, section V), for
+//! side-by-side comparison in reports.
+
+use serde::Serialize;
+
+/// Mean, median or max of the absolute error per axis and of the total magnitude [m].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct AxisErrors {
+    /// `|e_x|`.
+    pub x: f64,
+    /// `|e_y|`.
+    pub y: f64,
+    /// `|e_z|`.
+    pub z: f64,
+    /// `|e|`.
+    pub total: f64,
+}
+
+/// One row group of Tables I/II.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct ErrorTable {
+    /// Mean [m].
+    pub mean: AxisErrors,
+    /// Median [m].
+    pub median: AxisErrors,
+    /// Max [m].
+    pub max: AxisErrors,
+}
+
+const fn ax(x: f64, y: f64, z: f64, total: f64) -> AxisErrors {
+    AxisErrors { x, y, z, total }
+}
+
+/// The paper's numbers for one experiment.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct PaperExperiment {
+    /// Its "Simulation" rows.
+    pub simulation: ErrorTable,
+    /// Its "Hardware" rows.
+    pub hardware: ErrorTable,
+    /// Planned duration [s].
+    pub planned_duration_s: f64,
+}
+
+/// Table I (the line).
+pub const LINE: PaperExperiment = PaperExperiment {
+    simulation: ErrorTable {
+        mean: ax(0.034, 0.027, 0.018, 0.051),
+        median: ax(0.011, 0.003, 0.008, 0.015),
+        max: ax(0.279, 0.167, 0.079, 0.320),
+    },
+    hardware: ErrorTable {
+        mean: ax(0.039, 0.023, 0.024, 0.056),
+        median: ax(0.020, 0.007, 0.022, 0.032),
+        max: ax(0.159, 0.097, 0.081, 0.183),
+    },
+    planned_duration_s: 4.3,
+};
+
+/// Table II (the circle).
+pub const CIRCLE: PaperExperiment = PaperExperiment {
+    simulation: ErrorTable {
+        mean: ax(0.011, 0.010, 0.002, 0.017),
+        median: ax(0.011, 0.009, 0.002, 0.019),
+        max: ax(0.025, 0.028, 0.006, 0.029),
+    },
+    hardware: ErrorTable {
+        mean: ax(0.018, 0.011, 0.006, 0.025),
+        median: ax(0.016, 0.007, 0.004, 0.025),
+        max: ax(0.060, 0.042, 0.029, 0.072),
+    },
+    planned_duration_s: 18.9,
+};
+
+/// Markdown rows `| label Mean (m) | x | y | z | total |` for each statistic of a table.
+pub fn markdown_rows(label: &str, t: &ErrorTable) -> String {
+    let mut s = String::new();
+    for (name, a) in [("Mean", &t.mean), ("Median", &t.median), ("Max", &t.max)] {
+        s.push_str(&format!(
+            "| {label} {name} (m) | {:.3} | {:.3} | {:.3} | {:.3} |\n",
+            a.x, a.y, a.z, a.total
+        ));
+    }
+    s
+}
+
+/// The header of a Tables I/II style Markdown table.
+pub const TABLE_HEADER: &str =
+    "| Cartesian directions | x | y | z | Total |\n|---|---|---|---|---|\n";

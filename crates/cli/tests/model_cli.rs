@@ -1,0 +1,163 @@
+//! `softplan model ...` and `softplan solvers` end to end, through the binary.
+
+use std::process::Command;
+
+fn softplan(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_softplan"))
+        .args(args)
+        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
+        .output()
+        .expect("run softplan");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn floats(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+#[test]
+fn eval_json_has_the_documented_keys_and_consistent_values() {
+    let (ok, out, err) = softplan(&[
+        "model",
+        "eval",
+        "--robot",
+        "robots/bellows_arm.toml",
+        "--q",
+        "0.3,-0.2,0.4,0.1,-0.5,0.2",
+        "--qd",
+        "0.5,-0.4,0.3,0.2,-0.1,0.6",
+        "--qdd",
+        "1,-2,0.5,0.3,-1,2",
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for key in [
+        "tip_position",
+        "tip_rotation",
+        "tau",
+        "gravity",
+        "bias",
+        "mass_matrix",
+        "pressures",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    // tau = M qdd + bias + K q + D qd (default arm: K, D diagonal per joint).
+    let q = [0.3, -0.2, 0.4, 0.1, -0.5, 0.2];
+    let qd = [0.5, -0.4, 0.3, 0.2, -0.1, 0.6];
+    let qdd = [1.0, -2.0, 0.5, 0.3, -1.0, 2.0];
+    let k = [136.0, 136.0, 27.0, 27.0, 27.0, 27.0];
+    let d = [7.5, 7.5, 2.0, 2.0, 2.0, 2.0];
+    let tau = floats(&v["tau"]);
+    let bias = floats(&v["bias"]);
+    let m: Vec<Vec<f64>> = v["mass_matrix"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(floats)
+        .collect();
+    for i in 0..6 {
+        let mq: f64 = (0..6).map(|j| m[i][j] * qdd[j]).sum();
+        let expect = mq + bias[i] + k[i] * q[i] + d[i] * qd[i];
+        assert!((tau[i] - expect).abs() < 1e-9 * (1.0 + tau[i].abs()), "{i}");
+    }
+    let rot: Vec<Vec<f64>> = v["tip_rotation"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(floats)
+        .collect();
+    // Rotation is orthonormal (row-major 3x3).
+    for i in 0..3 {
+        for j in 0..3 {
+            let dot: f64 = (0..3).map(|k| rot[i][k] * rot[j][k]).sum();
+            assert!((dot - if i == j { 1.0 } else { 0.0 }).abs() < 1e-12);
+        }
+    }
+    assert_eq!(floats(&v["pressures"]).len(), 12);
+}
+
+#[test]
+fn default_robot_is_used_without_robot_flag_and_info_works() {
+    let (ok, out, err) = softplan(&["model", "info", "--json"]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["dof"], 6);
+    assert_eq!(v["chambers"].as_array().unwrap().len(), 12);
+    let m = v["total_mass_kg"].as_f64().unwrap();
+    assert!((m - 12.66).abs() < 0.01);
+}
+
+#[test]
+fn ik_finds_the_papers_start_within_limits() {
+    let (ok, out, err) = softplan(&["model", "ik", "--tip", "-0.769,0.075,0.541", "--json"]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["converged"], true);
+    assert!(v["residual_m"].as_f64().unwrap() < 1e-6);
+    assert_eq!(v["static_pressures_feasible"], true);
+}
+
+#[test]
+fn bad_input_gives_clear_errors() {
+    let (ok, _, err) = softplan(&["model", "eval", "--q", "1,2"]);
+    assert!(!ok && err.contains("--q has 2 values"), "{err}");
+    let (ok, _, err) = softplan(&["model", "info", "--robot", "no/such/robot.toml"]);
+    assert!(!ok && err.contains("no/such/robot.toml"), "{err}");
+    let (ok, _, err) = softplan(&["model", "eval", "--q", "0,0,0,0,0,nan"]);
+    assert!(!ok && err.contains("not finite"), "{err}");
+    let (ok, _, err) = softplan(&["model", "ik", "--tip", "1,2"]);
+    assert!(!ok && err.contains("--tip needs 3 values"), "{err}");
+}
+
+#[test]
+fn solvers_lists_the_registry() {
+    let (ok, out, err) = softplan(&["solvers", "--json"]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let names: Vec<&str> = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|b| b["name"].as_str().unwrap())
+        .collect();
+    assert!(names.contains(&"cobyla"), "{names:?}");
+    assert!(names.iter().any(|n| n.starts_with("nlopt-")), "{names:?}");
+}
+
+#[test]
+fn urdf_chains_evaluate_without_pressures() {
+    let (ok, out, err) = softplan(&[
+        "model",
+        "eval",
+        "--robot",
+        "crates/model/tests/data/panda_like.urdf",
+        "--q",
+        "0.1,0.2,0.3,-1.0,0.1,1.0,0.2",
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(v.get("pressures").is_none());
+    assert_eq!(floats(&v["tau"]).len(), 7);
+    // No passive terms: at rest tau equals gravity.
+    let tau = floats(&v["tau"]);
+    let g = floats(&v["gravity"]);
+    for i in 0..7 {
+        assert!((tau[i] - g[i]).abs() < 1e-12);
+    }
+    let (ok, _, err) = softplan(&["model", "info", "--robot", "README.md"]);
+    assert!(
+        !ok && err.contains("unknown robot description format"),
+        "{err}"
+    );
+}
