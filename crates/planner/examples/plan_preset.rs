@@ -1,0 +1,34 @@
+//! Plan a preset and print the summary: `cargo run -p softplan-planner --example plan_preset -- paper-line sqp`.
+#![allow(clippy::print_stdout)]
+use softplan_model::SoftArm;
+use softplan_planner::{CheckSettings, Planner, preset};
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().collect();
+    let name = args.get(1).map(String::as_str).unwrap_or("paper-line");
+    let robot = SoftArm::default_robot();
+    let mut file = preset(name)?;
+    if let Some(s) = args.get(2) {
+        file.planner.solver = s.clone();
+    }
+    let (start, task, settings) = file.resolve(&robot)?;
+    println!("start q = {:?}\nstart p = {:?}", start.q, start.p);
+    let plan = Planner::new(&robot, settings)?.plan(&start, &task, None)?;
+    let s = plan.summary();
+    println!(
+        "outcome {:?}: {}\nduration {:.2} s, steps {}, final distance {:.4} m, wall {:.3} s (solver {:.3} s), evals {:?}\nmargins {:?}",
+        plan.outcome, s.message, s.duration_s, s.steps, s.final_distance_m, s.wall_time_s, s.totals.solver_time_s, s.totals.evaluations, s.margins
+    );
+    let cs = CheckSettings { rate_limit: file.planner.rate_limit, ..Default::default() };
+    let k = plan.trajectory.check(&robot, &cs)?;
+    println!("knots feasible {} ({} violations) margins {:?}", k.feasible, k.violations.len(), k.margins);
+    let r = plan.trajectory.resample(&robot, 200.0)?.check(&robot, &cs)?;
+    println!("200 Hz feasible {} ({} violations) margins {:?}", r.feasible, r.violations.len(), r.margins);
+    let mut times: Vec<String> = r.violations.iter().map(|v| format!("{:.3}:{}:{:.0}", v.t, v.name, v.amount)).collect();
+    times.dedup();
+    println!("  {}", times.join(" "));
+    for st in s.per_step.iter().take(3).chain(s.per_step.iter().rev().take(2)) {
+        println!("  step {} {} it {} ev {:?} {:.4}s d {:.4}", st.step, st.status, st.iterations, st.evaluations, st.wall_time_s, st.distance_m);
+    }
+    Ok(())
+}

@@ -1,0 +1,135 @@
+//! The crate's error type. Bad input (settings, tasks, start states, files) is an `Err`; how a
+//! plan ended (reached, stalled, ...) is data in [`crate::Outcome`].
+
+use std::path::PathBuf;
+
+use softplan_model::ModelError;
+use softplan_optim::OptimError;
+
+/// Everything that can go wrong in `softplan-planner`.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PlanError {
+    /// The robot model rejected an evaluation (dimension mismatch, non-finite input, ...).
+    #[error("robot model: {0}")]
+    Model(#[from] ModelError),
+    /// The optimizer layer rejected a backend name, its settings or a start point.
+    #[error("optimizer: {0}")]
+    Optim(#[from] OptimError),
+    /// The planner needs a pressure-driven robot.
+    #[error("robot `{robot}` has no pressure actuation; the planner constrains chamber pressures")]
+    NotPressureActuated {
+        /// The robot's name.
+        robot: String,
+    },
+    /// A planner setting is invalid.
+    #[error("invalid planner setting `{field}` = {value}: {reason}")]
+    InvalidSetting {
+        /// Field name (dotted for nested fields, e.g. `weights.r`).
+        field: String,
+        /// The offending value, as written.
+        value: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A task (goal, way points, circle, start) is invalid.
+    #[error("invalid task field `{field}` = {value}: {reason}")]
+    InvalidTask {
+        /// Field name (dotted, e.g. `task.radius_m` or `task.points[3]`).
+        field: String,
+        /// The offending value, as written.
+        value: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A task point lies farther from the robot's base than the robot can reach.
+    #[error(
+        "task field `{field}` = {point:?} is outside the workspace: {distance_m:.3} m from the base, the robot reaches at most {reach_m:.3} m"
+    )]
+    OutsideWorkspace {
+        /// Field name (e.g. `task.goal`).
+        field: String,
+        /// The point [m].
+        point: [f64; 3],
+        /// Its distance from the base [m].
+        distance_m: f64,
+        /// The robot's reach (backbone length) [m].
+        reach_m: f64,
+    },
+    /// Inverse kinematics found no configuration within the joint limits that puts the tip at
+    /// the Cartesian start point.
+    #[error(
+        "start position {position:?} is not reachable within the joint limits (closest tip {residual_m:.4} m away)"
+    )]
+    StartUnreachable {
+        /// The requested start [m].
+        position: [f64; 3],
+        /// Distance of the closest tip found [m].
+        residual_m: f64,
+    },
+    /// Holding the start configuration at rest needs pressures outside the chamber limits.
+    #[error("infeasible start: {}", describe(violations))]
+    InfeasibleStart {
+        /// Every violated bound at the start.
+        violations: Vec<crate::check::Violation>,
+    },
+    /// No preset has this name.
+    #[error("unknown preset `{name}`; known presets: {}", known.join(", "))]
+    UnknownPreset {
+        /// The name asked for.
+        name: String,
+        /// Every preset name.
+        known: Vec<String>,
+    },
+    /// A task or trajectory file could not be parsed.
+    #[error("{source_name}: {message}")]
+    Parse {
+        /// File path or `<string>`.
+        source_name: String,
+        /// The parser's message (line, key).
+        message: String,
+    },
+    /// A file could not be read or written.
+    #[error("{path}: {source}", path = path.display())]
+    Io {
+        /// The path.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// A trajectory file has a schema version this build does not read.
+    #[error("{source_name}: trajectory schema_version {found} is not supported (this build reads {supported})")]
+    UnsupportedSchema {
+        /// File path or `<string>`.
+        source_name: String,
+        /// The version in the file.
+        found: u32,
+        /// The version this build reads and writes.
+        supported: u32,
+    },
+}
+
+fn describe(v: &[crate::check::Violation]) -> String {
+    let mut s: Vec<String> = v.iter().take(6).map(|x| x.to_string()).collect();
+    if v.len() > 6 {
+        s.push(format!("... and {} more", v.len() - 6));
+    }
+    s.join("; ")
+}
+
+impl PlanError {
+    pub(crate) fn setting(field: &str, value: impl std::fmt::Debug, reason: &str) -> Self {
+        PlanError::InvalidSetting {
+            field: field.to_string(),
+            value: format!("{value:?}"),
+            reason: reason.to_string(),
+        }
+    }
+    pub(crate) fn task(field: impl Into<String>, value: impl std::fmt::Debug, reason: &str) -> Self {
+        PlanError::InvalidTask {
+            field: field.into(),
+            value: format!("{value:?}"),
+            reason: reason.to_string(),
+        }
+    }
+}

@@ -1,0 +1,808 @@
+//! One horizon of Eq. 2 as an optimization problem for `softplan-optim`: design variables,
+//! the knot scheme, cost, constraints, and their exact derivatives.
+//!
+//! Layout. `x = [X_0, ..., X_{N-1}]`, `N = T/dt` blocks of `nq` joint values each (knot angles
+//! for [`Scheme::BackwardDifference`], B-spline control points for [`Scheme::Bspline`]). Knot `k`
+//! (time `t_i + (k+1) dt`) has `q_k, qd_k, qdd_k` from a three-point stencil over
+//! `X_k, X_{k-1}, X_{k-2}`, where `X_{-1}, X_{-2}` are carried over from the previous step
+//! ([`CarriedState`]).
+//!
+//! Constraints, `4 * nc` rows per knot, in this order, each divided by the chamber's range
+//! `p_max - p_min` (so values are fractions of the range, the same scale for every chamber):
+//! `p_k - p_hi`, `p_lo - p_k`, then for [`RateLimit::Lag`] `u_k - p_hi` and `p_lo - u_k` with the
+//! lag-compensating command `u_k = p_k + tau_p (p_k - p_{k-1})/dt`, or for
+//! [`RateLimit::ConstantBox`] `(pd_k - r)/r` and `(-r - pd_k)/r` with `pd_k = (p_k - p_{k-1})/dt`
+//! (the `r` rows are divided by `r` instead). `p_lo`, `p_hi` are the chamber limits moved inwards by
+//! the margin. The joint limits are the variable bounds.
+//!
+//! Derivatives are exact: `p_k = offset + A tau_k` with `A = dp/dtau` (the allocation), and
+//! `d tau_k / d X_{k-s} = cq_s dtau/dq + cv_s dtau/dqd + ca_s M` from the model's dual-number
+//! `inverse_dynamics_derivatives`; the cost gradient uses the tip Jacobian. One model evaluation
+//! per `x` is cached (values, and derivatives on demand), so cost, constraints and their
+//! derivatives at the same `x` share it; nothing allocates after construction.
+
+use softplan_model::{Data, PressureActuation, RobotModel, algorithms};
+use softplan_optim::{
+    Constraints, Cost, Domain, EvalError, GaussNewtonHessian, Gradient, Jacobians, Problem,
+};
+
+use crate::error::PlanError;
+use crate::settings::{PlannerSettings, RateLimit, Scheme};
+
+/// Stencil weights of `X_k, X_{k-1}, X_{k-2}` for a knot's angle, velocity and acceleration.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Stencil {
+    /// Weights of the knot angle `q_k`.
+    pub cq: [f64; 3],
+    /// Weights of the knot velocity `qd_k` [1/s].
+    pub cv: [f64; 3],
+    /// Weights of the knot acceleration `qdd_k` [1/s^2].
+    pub ca: [f64; 3],
+}
+
+impl Stencil {
+    /// The stencil of `scheme` for knot spacing `dt`.
+    pub fn new(scheme: Scheme, dt: f64) -> Self {
+        let a = [1.0 / (dt * dt), -2.0 / (dt * dt), 1.0 / (dt * dt)];
+        match scheme {
+            Scheme::BackwardDifference => Stencil {
+                cq: [1.0, 0.0, 0.0],
+                cv: [1.0 / dt, -1.0 / dt, 0.0],
+                ca: a,
+            },
+            Scheme::Bspline => Stencil {
+                cq: [1.0 / 6.0, 4.0 / 6.0, 1.0 / 6.0],
+                cv: [0.5 / dt, 0.0, -0.5 / dt],
+                ca: a,
+            },
+        }
+    }
+
+    /// The carried blocks `(X_{-1}, X_{-2})` that reproduce a knot state `(q, qd, qdd)`
+    /// (exactly for the B-spline; the backward scheme keeps `q` and `qd`).
+    pub fn carried_from_state(
+        scheme: Scheme,
+        dt: f64,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+    ) -> (Vec<f64>, Vec<f64>) {
+        match scheme {
+            Scheme::BackwardDifference => (
+                q.to_vec(),
+                q.iter().zip(qd).map(|(q, v)| q - dt * v).collect(),
+            ),
+            Scheme::Bspline => {
+                // centre P = q - a dt^2/6; X_{-1} = P + dt v + a dt^2/2 (the next one ahead).
+                let c: Vec<f64> = q
+                    .iter()
+                    .zip(qdd)
+                    .map(|(q, a)| q - a * dt * dt / 6.0)
+                    .collect();
+                let ahead = c
+                    .iter()
+                    .zip(qd.iter().zip(qdd))
+                    .map(|(c, (v, a))| c + dt * v + a * dt * dt / 2.0)
+                    .collect();
+                (ahead, c)
+            }
+        }
+    }
+}
+
+/// What a horizon solve starts from: the last two design-variable blocks and the last accepted
+/// knot's angles, pressures and tip.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CarriedState {
+    /// `X_{-1}` [rad].
+    pub x_prev: Vec<f64>,
+    /// `X_{-2}` [rad].
+    pub x_prev2: Vec<f64>,
+    /// Angles of the last accepted knot `q_{-1}` [rad].
+    pub q: Vec<f64>,
+    /// Its chamber pressures `p_{-1}` [Pa].
+    pub p: Vec<f64>,
+    /// Its tip position `c_{-1}` [m].
+    pub tip: [f64; 3],
+}
+
+/// The state at one knot.
+#[derive(Clone, Debug, PartialEq)]
+pub struct KnotState {
+    /// Joint angles [rad].
+    pub q: Vec<f64>,
+    /// Joint velocities [rad/s].
+    pub qd: Vec<f64>,
+    /// Joint accelerations [rad/s^2].
+    pub qdd: Vec<f64>,
+    /// Chamber pressures [Pa].
+    pub p: Vec<f64>,
+    /// Pressure rates `(p_k - p_{k-1})/dt` [Pa/s].
+    pub p_dot: Vec<f64>,
+    /// Tip position [m].
+    pub tip: [f64; 3],
+}
+
+#[derive(Clone, Debug)]
+enum Rate {
+    Lag,
+    Box(Vec<f64>),
+}
+
+/// Eq. 2 over one horizon (see the module docs for the layout).
+#[derive(Debug)]
+pub struct HorizonProblem<'m> {
+    model: &'m dyn RobotModel,
+    act: &'m PressureActuation,
+    nq: usize,
+    nc: usize,
+    nk: usize,
+    n: usize,
+    dt: f64,
+    st: Stencil,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    w_q: [f64; 3],
+    w_r: Vec<f64>,
+    w_h: [f64; 3],
+    rate: Rate,
+    p_lo: Vec<f64>,
+    p_hi: Vec<f64>,
+    range: Vec<f64>,
+    tau_p: Vec<f64>,
+    // carried state and targets
+    state: CarriedState,
+    target: [f64; 3],
+    future: Vec<([f64; 3], f64)>,
+    // cache
+    data: Data,
+    cx: Vec<f64>,
+    values_ok: bool,
+    derivs_ok: bool,
+    kq: Vec<f64>,
+    kv: Vec<f64>,
+    ka: Vec<f64>,
+    tips: Vec<[f64; 3]>,
+    jac: Vec<f64>,
+    p: Vec<f64>,
+    dp: Vec<f64>,
+    dmat: Vec<f64>,
+    kgrad: Vec<f64>,
+    khess: Vec<f64>,
+    evaluations: usize,
+}
+
+impl<'m> HorizonProblem<'m> {
+    /// Build the problem for `model` (which must be pressure driven) with validated `settings`.
+    /// The state starts at rest at `q = 0` with the static pressures there; call
+    /// [`Self::set_state`] and [`Self::set_target`] before solving.
+    pub fn new(model: &'m dyn RobotModel, settings: &PlannerSettings) -> Result<Self, PlanError> {
+        let nq = model.nq();
+        settings.validate(nq)?;
+        let act = model
+            .actuation()
+            .ok_or_else(|| PlanError::NotPressureActuated {
+                robot: model.name().to_string(),
+            })?;
+        let nc = act.num_chambers();
+        let nk = settings.knots();
+        let n = nk * nq;
+        let dt = settings.dt_s;
+        let lim = model.limits();
+        let mut lower = Vec::with_capacity(n);
+        let mut upper = Vec::with_capacity(n);
+        for _ in 0..nk {
+            lower.extend_from_slice(&lim.lower);
+            upper.extend_from_slice(&lim.upper);
+        }
+        let ch = act.chambers();
+        let range: Vec<f64> = ch.iter().map(|c| c.p_max - c.p_min).collect();
+        let m = settings.pressure_margin;
+        let p_lo = ch
+            .iter()
+            .zip(&range)
+            .map(|(c, r)| c.p_min + m * r)
+            .collect();
+        let p_hi = ch
+            .iter()
+            .zip(&range)
+            .map(|(c, r)| c.p_max - m * r)
+            .collect();
+        let tau_p: Vec<f64> = ch.iter().map(|c| c.tau_p).collect();
+        let rate = match settings.rate_limit {
+            RateLimit::Lag => Rate::Lag,
+            RateLimit::ConstantBox { rate_pa_s } => Rate::Box(
+                (0..nc)
+                    .map(|c| rate_pa_s.unwrap_or(range[c] / tau_p[c]))
+                    .collect(),
+            ),
+        };
+        let mut data = model.create_data();
+        let q0 = vec![0.0; nq];
+        let zero = vec![0.0; nq];
+        let tip0 = algorithms::forward_kinematics(model, &mut data, &q0)?.position;
+        let tau = algorithms::inverse_dynamics(model, &mut data, &q0, &zero, &zero)?;
+        let mut p0 = vec![0.0; nc];
+        act.allocate(tau.as_slice(), &mut p0);
+        let state = CarriedState {
+            x_prev: q0.clone(),
+            x_prev2: q0.clone(),
+            q: q0,
+            p: p0,
+            tip: [tip0[0], tip0[1], tip0[2]],
+        };
+        Ok(HorizonProblem {
+            model,
+            act,
+            nq,
+            nc,
+            nk,
+            n,
+            dt,
+            st: Stencil::new(settings.scheme, dt),
+            lower,
+            upper,
+            w_q: settings.weights.q,
+            w_r: settings.weights.r_diag(nq),
+            w_h: settings.weights.h,
+            rate,
+            p_lo,
+            p_hi,
+            range,
+            tau_p,
+            state,
+            target: [0.0; 3],
+            future: Vec::new(),
+            data,
+            cx: vec![f64::NAN; n],
+            values_ok: false,
+            derivs_ok: false,
+            kq: vec![0.0; n],
+            kv: vec![0.0; n],
+            ka: vec![0.0; n],
+            tips: vec![[0.0; 3]; nk],
+            jac: vec![0.0; nk * 3 * nq],
+            p: vec![0.0; nk * nc],
+            dp: vec![0.0; nk * nc * n],
+            dmat: vec![0.0; nq * nq],
+            kgrad: vec![0.0; n],
+            khess: vec![0.0; n * n],
+            evaluations: 0,
+        })
+    }
+
+    /// Number of knots `N`.
+    pub fn knots(&self) -> usize {
+        self.nk
+    }
+    /// Coordinates per knot.
+    pub fn nq(&self) -> usize {
+        self.nq
+    }
+    /// Chambers.
+    pub fn nc(&self) -> usize {
+        self.nc
+    }
+    /// Inequality rows per knot (`4 nc`).
+    pub fn rows_per_knot(&self) -> usize {
+        4 * self.nc
+    }
+    /// The knot stencil.
+    pub fn stencil(&self) -> Stencil {
+        self.st
+    }
+    /// Model evaluations (knot passes over the whole horizon) so far.
+    pub fn model_evaluations(&self) -> usize {
+        self.evaluations
+    }
+    /// The carried state.
+    pub fn state(&self) -> &CarriedState {
+        &self.state
+    }
+
+    /// Set the state carried into the next solve.
+    pub fn set_state(&mut self, state: CarriedState) -> Result<(), PlanError> {
+        for (what, v, len) in [
+            ("state.x_prev", &state.x_prev, self.nq),
+            ("state.x_prev2", &state.x_prev2, self.nq),
+            ("state.q", &state.q, self.nq),
+            ("state.p", &state.p, self.nc),
+        ] {
+            if v.len() != len {
+                return Err(PlanError::setting(what, v.len(), &format!("needs {len} entries")));
+            }
+        }
+        self.state = state;
+        self.invalidate();
+        Ok(())
+    }
+
+    /// Set the tip target `c_e` and the future way points with their (relative) weights: each
+    /// adds `w (c - c_f)^T Q (c - c_f)` per knot.
+    pub fn set_target(&mut self, target: [f64; 3], future: &[([f64; 3], f64)]) {
+        self.target = target;
+        self.future.clear();
+        self.future.extend_from_slice(future);
+        self.invalidate();
+    }
+
+    fn invalidate(&mut self) {
+        self.values_ok = false;
+        self.derivs_ok = false;
+    }
+
+    /// A start that holds the current configuration: every block set to `X_{-1}`, clamped into
+    /// the bounds.
+    pub fn hold_start(&self) -> Vec<f64> {
+        let mut x = Vec::with_capacity(self.n);
+        for _ in 0..self.nk {
+            x.extend_from_slice(&self.state.x_prev);
+        }
+        self.clamp(&mut x);
+        x
+    }
+
+    /// Clamp `x` into the variable bounds.
+    pub fn clamp(&self, x: &mut [f64]) {
+        for (i, v) in x.iter_mut().enumerate() {
+            *v = v.clamp(self.lower[i], self.upper[i]);
+        }
+    }
+
+    #[inline]
+    fn block<'a>(&'a self, x: &'a [f64], j: isize) -> &'a [f64] {
+        let nq = self.nq;
+        match j {
+            -1 => &self.state.x_prev,
+            -2 => &self.state.x_prev2,
+            _ => &x[j as usize * nq..(j as usize + 1) * nq],
+        }
+    }
+
+    fn knot_states(&mut self, x: &[f64]) {
+        let nq = self.nq;
+        for k in 0..self.nk {
+            for i in 0..nq {
+                let (mut q, mut v, mut a) = (0.0, 0.0, 0.0);
+                for s in 0..3 {
+                    let xv = self.block(x, k as isize - s as isize)[i];
+                    q += self.st.cq[s] * xv;
+                    v += self.st.cv[s] * xv;
+                    a += self.st.ca[s] * xv;
+                }
+                self.kq[k * nq + i] = q;
+                self.kv[k * nq + i] = v;
+                self.ka[k * nq + i] = a;
+            }
+        }
+    }
+
+    fn check_x(&self, x: &[f64]) -> Result<(), EvalError> {
+        if x.len() != self.n {
+            return Err(EvalError::new(format!(
+                "horizon problem: x has length {}, expected {}",
+                x.len(),
+                self.n
+            )));
+        }
+        Ok(())
+    }
+
+    fn ensure_values(&mut self, x: &[f64]) -> Result<(), EvalError> {
+        if self.values_ok && self.cx == x {
+            return Ok(());
+        }
+        self.check_x(x)?;
+        self.cx.copy_from_slice(x);
+        self.derivs_ok = false;
+        self.values_ok = false;
+        self.knot_states(x);
+        let (nq, nc) = (self.nq, self.nc);
+        for k in 0..self.nk {
+            let r = k * nq..(k + 1) * nq;
+            let tip = algorithms::forward_kinematics(self.model, &mut self.data, &self.kq[r.clone()])
+                .map_err(|e| EvalError::new(e.to_string()))?;
+            self.tips[k] = [tip.position[0], tip.position[1], tip.position[2]];
+            let tau = algorithms::inverse_dynamics(
+                self.model,
+                &mut self.data,
+                &self.kq[r.clone()],
+                &self.kv[r.clone()],
+                &self.ka[r],
+            )
+            .map_err(|e| EvalError::new(e.to_string()))?;
+            self.act
+                .allocate(tau.as_slice(), &mut self.p[k * nc..(k + 1) * nc]);
+        }
+        self.evaluations += 1;
+        self.values_ok = true;
+        Ok(())
+    }
+
+    fn ensure_derivatives(&mut self, x: &[f64]) -> Result<(), EvalError> {
+        if self.derivs_ok && self.cx == x {
+            return Ok(());
+        }
+        self.check_x(x)?;
+        self.cx.copy_from_slice(x);
+        self.values_ok = false;
+        self.derivs_ok = false;
+        self.knot_states(x);
+        let (nq, nc, n) = (self.nq, self.nc, self.n);
+        self.dp.iter_mut().for_each(|v| *v = 0.0);
+        let a_mat = self.act.allocation_matrix();
+        for k in 0..self.nk {
+            let r = k * nq..(k + 1) * nq;
+            let tip = algorithms::tip_jacobian(self.model, &mut self.data, &self.kq[r.clone()])
+                .map_err(|e| EvalError::new(e.to_string()))?;
+            self.tips[k] = [tip.position[0], tip.position[1], tip.position[2]];
+            for row in 0..3 {
+                for col in 0..nq {
+                    self.jac[(k * 3 + row) * nq + col] = self.data.tip_jacobian[(row, col)];
+                }
+            }
+            algorithms::inverse_dynamics_derivatives(
+                self.model,
+                &mut self.data,
+                &self.kq[r.clone()],
+                &self.kv[r.clone()],
+                &self.ka[r],
+            )
+            .map_err(|e| EvalError::new(e.to_string()))?;
+            self.act
+                .allocate(self.data.tau.as_slice(), &mut self.p[k * nc..(k + 1) * nc]);
+            for s in 0..3 {
+                let j = k as isize - s as isize;
+                if j < 0 {
+                    continue;
+                }
+                let j = j as usize;
+                let (cq, cv, ca) = (self.st.cq[s], self.st.cv[s], self.st.ca[s]);
+                for i in 0..nq {
+                    for c in 0..nq {
+                        self.dmat[i * nq + c] = cq * self.data.dtau_dq[(i, c)]
+                            + cv * self.data.dtau_dqd[(i, c)]
+                            + ca * self.data.mass_matrix[(i, c)];
+                    }
+                }
+                for ch in 0..nc {
+                    let row = &mut self.dp[(k * nc + ch) * n..(k * nc + ch + 1) * n];
+                    for c in 0..nq {
+                        let mut acc = 0.0;
+                        for i in 0..nq {
+                            acc += a_mat[(ch, i)] * self.dmat[i * nq + c];
+                        }
+                        row[j * nq + c] = acc;
+                    }
+                }
+            }
+        }
+        self.evaluations += 1;
+        self.values_ok = true;
+        self.derivs_ok = true;
+        Ok(())
+    }
+
+    fn cost_value(&self) -> f64 {
+        let nq = self.nq;
+        let mut f = 0.0;
+        for k in 0..self.nk {
+            let c = &self.tips[k];
+            let cp = if k == 0 { &self.state.tip } else { &self.tips[k - 1] };
+            for d in 0..3 {
+                let e = c[d] - self.target[d];
+                f += self.w_q[d] * e * e;
+                for (wp, w) in &self.future {
+                    let e = c[d] - wp[d];
+                    f += w * self.w_q[d] * e * e;
+                }
+                let dc = c[d] - cp[d];
+                f += self.w_h[d] * dc * dc;
+            }
+            for i in 0..nq {
+                let qp = if k == 0 {
+                    self.state.q[i]
+                } else {
+                    self.kq[(k - 1) * nq + i]
+                };
+                let dq = self.kq[k * nq + i] - qp;
+                f += self.w_r[i] * dq * dq;
+            }
+        }
+        f
+    }
+
+    /// Previous knot's pressure of chamber `c` for knot `k`.
+    #[inline]
+    fn p_prev(&self, k: usize, c: usize) -> f64 {
+        if k == 0 {
+            self.state.p[c]
+        } else {
+            self.p[(k - 1) * self.nc + c]
+        }
+    }
+
+    fn ineq_values(&self, g: &mut [f64]) {
+        let nc = self.nc;
+        for k in 0..self.nk {
+            let base = k * 4 * nc;
+            for c in 0..nc {
+                let p = self.p[k * nc + c];
+                let s = 1.0 / self.range[c];
+                g[base + c] = (p - self.p_hi[c]) * s;
+                g[base + nc + c] = (self.p_lo[c] - p) * s;
+                let pd = (p - self.p_prev(k, c)) / self.dt;
+                match &self.rate {
+                    Rate::Lag => {
+                        let u = p + self.tau_p[c] * pd;
+                        g[base + 2 * nc + c] = (u - self.p_hi[c]) * s;
+                        g[base + 3 * nc + c] = (self.p_lo[c] - u) * s;
+                    }
+                    Rate::Box(r) => {
+                        g[base + 2 * nc + c] = (pd - r[c]) / r[c];
+                        g[base + 3 * nc + c] = (-r[c] - pd) / r[c];
+                    }
+                }
+            }
+        }
+    }
+
+    /// The knot states at `x` (angles, velocities, accelerations, pressures, rates, tips).
+    pub fn knots_at(&mut self, x: &[f64]) -> Result<Vec<KnotState>, PlanError> {
+        self.ensure_values(x)
+            .map_err(|e| PlanError::setting("x", x.len(), &e.to_string()))?;
+        let (nq, nc) = (self.nq, self.nc);
+        Ok((0..self.nk)
+            .map(|k| KnotState {
+                q: self.kq[k * nq..(k + 1) * nq].to_vec(),
+                qd: self.kv[k * nq..(k + 1) * nq].to_vec(),
+                qdd: self.ka[k * nq..(k + 1) * nq].to_vec(),
+                p: self.p[k * nc..(k + 1) * nc].to_vec(),
+                p_dot: (0..nc)
+                    .map(|c| (self.p[k * nc + c] - self.p_prev(k, c)) / self.dt)
+                    .collect(),
+                tip: self.tips[k],
+            })
+            .collect())
+    }
+
+    /// The state carried into the next solve after accepting the first knot of `x`.
+    pub fn advance(&mut self, x: &[f64]) -> Result<(CarriedState, KnotState), PlanError> {
+        let first = self.knots_at(x)?.swap_remove(0);
+        let next = CarriedState {
+            x_prev: x[..self.nq].to_vec(),
+            x_prev2: self.state.x_prev.clone(),
+            q: first.q.clone(),
+            p: first.p.clone(),
+            tip: first.tip,
+        };
+        Ok((next, first))
+    }
+
+    fn knot_gradient(&mut self) {
+        let nq = self.nq;
+        let nk = self.nk;
+        self.kgrad.iter_mut().for_each(|v| *v = 0.0);
+        for k in 0..nk {
+            // d f / d c_k
+            let mut gc = [0.0; 3];
+            let c = self.tips[k];
+            let cp = if k == 0 { self.state.tip } else { self.tips[k - 1] };
+            for d in 0..3 {
+                gc[d] += 2.0 * self.w_q[d] * (c[d] - self.target[d]);
+                for (wp, w) in &self.future {
+                    gc[d] += 2.0 * w * self.w_q[d] * (c[d] - wp[d]);
+                }
+                gc[d] += 2.0 * self.w_h[d] * (c[d] - cp[d]);
+                if k + 1 < nk {
+                    gc[d] -= 2.0 * self.w_h[d] * (self.tips[k + 1][d] - c[d]);
+                }
+            }
+            for i in 0..nq {
+                let mut g = 0.0;
+                for d in 0..3 {
+                    g += self.jac[(k * 3 + d) * nq + i] * gc[d];
+                }
+                let qp = if k == 0 {
+                    self.state.q[i]
+                } else {
+                    self.kq[(k - 1) * nq + i]
+                };
+                g += 2.0 * self.w_r[i] * (self.kq[k * nq + i] - qp);
+                if k + 1 < nk {
+                    g -= 2.0 * self.w_r[i] * (self.kq[(k + 1) * nq + i] - self.kq[k * nq + i]);
+                }
+                self.kgrad[k * nq + i] = g;
+            }
+        }
+    }
+
+    /// Scatter knot-level gradient blocks to the design variables through the stencil.
+    fn scatter_gradient(&self, grad: &mut [f64]) {
+        let nq = self.nq;
+        grad.iter_mut().for_each(|v| *v = 0.0);
+        for k in 0..self.nk {
+            for s in 0..3 {
+                let j = k as isize - s as isize;
+                if j < 0 {
+                    continue;
+                }
+                let j = j as usize;
+                for i in 0..nq {
+                    grad[j * nq + i] += self.st.cq[s] * self.kgrad[k * nq + i];
+                }
+            }
+        }
+    }
+}
+
+impl Domain for HorizonProblem<'_> {
+    fn dim(&self) -> usize {
+        self.n
+    }
+    fn bounds(&self) -> (&[f64], &[f64]) {
+        (&self.lower, &self.upper)
+    }
+}
+
+impl Cost for HorizonProblem<'_> {
+    fn cost(&mut self, x: &[f64]) -> Result<f64, EvalError> {
+        self.ensure_values(x)?;
+        Ok(self.cost_value())
+    }
+}
+
+impl Constraints for HorizonProblem<'_> {
+    fn num_ineq(&self) -> usize {
+        self.nk * 4 * self.nc
+    }
+    fn ineq(&mut self, x: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
+        self.ensure_values(x)?;
+        self.ineq_values(g);
+        Ok(())
+    }
+}
+
+impl Gradient for HorizonProblem<'_> {
+    fn gradient(&mut self, x: &[f64], grad: &mut [f64]) -> Result<(), EvalError> {
+        self.ensure_derivatives(x)?;
+        self.knot_gradient();
+        self.scatter_gradient(grad);
+        Ok(())
+    }
+}
+
+impl Jacobians for HorizonProblem<'_> {
+    fn ineq_jacobian(&mut self, x: &[f64], jac: &mut [f64]) -> Result<(), EvalError> {
+        self.ensure_derivatives(x)?;
+        let (nc, n) = (self.nc, self.n);
+        jac.iter_mut().for_each(|v| *v = 0.0);
+        for k in 0..self.nk {
+            let base = k * 4 * nc;
+            for c in 0..nc {
+                let s = 1.0 / self.range[c];
+                let cur = (k * nc + c) * n;
+                let prev = if k > 0 { Some(((k - 1) * nc + c) * n) } else { None };
+                let (wc, wp) = match &self.rate {
+                    Rate::Lag => {
+                        let r = self.tau_p[c] / self.dt;
+                        ((1.0 + r) * s, r * s)
+                    }
+                    Rate::Box(r) => (1.0 / (self.dt * r[c]), 1.0 / (self.dt * r[c])),
+                };
+                for col in 0..n {
+                    let d = self.dp[cur + col];
+                    let dprev = prev.map_or(0.0, |p| self.dp[p + col]);
+                    jac[(base + c) * n + col] = d * s;
+                    jac[(base + nc + c) * n + col] = -d * s;
+                    let du = wc * d - wp * dprev;
+                    jac[(base + 2 * nc + c) * n + col] = du;
+                    jac[(base + 3 * nc + c) * n + col] = -du;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+impl GaussNewtonHessian for HorizonProblem<'_> {
+    fn gauss_newton_hessian(&mut self, x: &[f64], hess: &mut [f64]) -> Result<(), EvalError> {
+        self.ensure_derivatives(x)?;
+        let (nq, nk, n) = (self.nq, self.nk, self.n);
+        let wsum: f64 = 1.0 + self.future.iter().map(|(_, w)| w).sum::<f64>();
+        self.khess.iter_mut().for_each(|v| *v = 0.0);
+        let jac = &self.jac;
+        let jt = |k: usize, d: usize, i: usize| jac[(k * 3 + d) * nq + i];
+        for k in 0..nk {
+            // diagonal: 2 J^T (wsum Q + H [+ H from the next term]) J + 2R [+ 2R]
+            let next = k + 1 < nk;
+            for i in 0..nq {
+                for j in 0..nq {
+                    let mut h = 0.0;
+                    for d in 0..3 {
+                        let w = wsum * self.w_q[d]
+                            + self.w_h[d] * if next { 2.0 } else { 1.0 };
+                        h += 2.0 * w * jt(k, d, i) * jt(k, d, j);
+                    }
+                    if i == j {
+                        h += 2.0 * self.w_r[i] * if next { 2.0 } else { 1.0 };
+                    }
+                    self.khess[(k * nq + i) * n + k * nq + j] = h;
+                }
+            }
+            if next {
+                for i in 0..nq {
+                    for j in 0..nq {
+                        let mut h = 0.0;
+                        for d in 0..3 {
+                            h -= 2.0 * self.w_h[d] * jt(k, d, i) * jt(k + 1, d, j);
+                        }
+                        if i == j {
+                            h -= 2.0 * self.w_r[i];
+                        }
+                        self.khess[(k * nq + i) * n + (k + 1) * nq + j] = h;
+                        self.khess[((k + 1) * nq + j) * n + k * nq + i] = h;
+                    }
+                }
+            }
+        }
+        hess.iter_mut().for_each(|v| *v = 0.0);
+        for k in 0..nk {
+            for l in 0..nk {
+                for s in 0..3 {
+                    let a = k as isize - s as isize;
+                    if a < 0 {
+                        continue;
+                    }
+                    for t in 0..3 {
+                        let b = l as isize - t as isize;
+                        if b < 0 {
+                            continue;
+                        }
+                        let w = self.st.cq[s] * self.st.cq[t];
+                        if w == 0.0 {
+                            continue;
+                        }
+                        let (a, b) = (a as usize, b as usize);
+                        for i in 0..nq {
+                            for j in 0..nq {
+                                hess[(a * nq + i) * n + b * nq + j] +=
+                                    w * self.khess[(k * nq + i) * n + l * nq + j];
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Problem for HorizonProblem<'_> {
+    fn as_gradient(&mut self) -> Option<&mut dyn Gradient> {
+        Some(self)
+    }
+    fn as_jacobians(&mut self) -> Option<&mut dyn Jacobians> {
+        Some(self)
+    }
+    fn as_gauss_newton_hessian(&mut self) -> Option<&mut dyn GaussNewtonHessian> {
+        Some(self)
+    }
+    fn evaluate(&mut self, x: &[f64], g: &mut [f64], h: &mut [f64]) -> Result<f64, EvalError> {
+        let _ = h;
+        self.ensure_values(x)?;
+        self.ineq_values(g);
+        Ok(self.cost_value())
+    }
+    fn evaluate_derivatives(
+        &mut self,
+        x: &[f64],
+        grad: &mut [f64],
+        jac_ineq: &mut [f64],
+        jac_eq: &mut [f64],
+    ) -> Result<(), EvalError> {
+        let _ = jac_eq;
+        self.gradient(x, grad)?;
+        self.ineq_jacobian(x, jac_ineq)
+    }
+}

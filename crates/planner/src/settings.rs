@@ -1,0 +1,262 @@
+//! Planner settings: the horizon, the cost weights of Eq. 2, the constraint options, the stopping
+//! rules of Algorithm 1 and the optimizer backend. Plain data with `Default`, serde and
+//! [`PlannerSettings::validate`]; the paper's experiments are named presets in [`crate::task`].
+//!
+//! Units: SI (m, s, rad), pressures in Pa, pressure rates in Pa/s.
+
+use serde::{Deserialize, Serialize};
+use softplan_optim::SolverSettings;
+
+use crate::error::PlanError;
+
+/// How knot velocities and accelerations follow from the design variables (see `docs/planner.md`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Scheme {
+    /// The design variables are the control points `P_k` of a uniform cubic B-spline with knot
+    /// spacing `dt`; knot `k` is the spline at the breakpoint between `P_{k-1}` and its
+    /// neighbours: `q_k = (P_k + 4 P_{k-1} + P_{k-2})/6`, `qd_k = (P_k - P_{k-2})/(2 dt)`,
+    /// `qdd_k = (P_k - 2 P_{k-1} + P_{k-2})/dt^2`. The trajectory is C2 (continuous
+    /// pressures) and the knot values are exact, so resampling it (constant jerk between knots)
+    /// reproduces the planned motion exactly.
+    #[default]
+    Bspline,
+    /// The paper's differencing (its Algorithm 2): the design variables are the knot angles,
+    /// `qd_k = (q_k - q_{k-1})/dt`, `qdd_k = (q_k - 2 q_{k-1} + q_{k-2})/dt^2`. The knots are
+    /// not exactly consistent with any C2 motion, so the resampled trajectory can exceed the
+    /// limits slightly between knots (the checker shows by how much).
+    BackwardDifference,
+}
+
+/// The bound on the pressure rate `p_dot`, per chamber.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case", tag = "kind", deny_unknown_fields)]
+pub enum RateLimit {
+    /// The bound the chambers' first-order lag implies (model-spec §3.4):
+    /// `(p_min - p)/tau_p <= p_dot <= (p_max - p)/tau_p`, i.e. the lag-compensating command
+    /// `p + tau_p p_dot` stays within `[p_min, p_max]`.
+    #[default]
+    Lag,
+    /// The paper's constant box `|p_dot| <= rate` for every chamber; without `rate_pa_s`, each
+    /// chamber's envelope `(p_max - p_min)/tau_p`.
+    ConstantBox {
+        /// The bound [Pa/s]; `None` for each chamber's `(p_max - p_min)/tau_p`.
+        #[serde(default)]
+        rate_pa_s: Option<f64>,
+    },
+}
+
+/// The weights of Eq. 2 (diagonals of Q, R, H).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Weights {
+    /// `diag(Q)`: tip distance to the target [1/m^2].
+    pub q: [f64; 3],
+    /// `diag(R)`: joint-space smoothness, one per coordinate or a single value for all [1/rad^2].
+    pub r: Vec<f64>,
+    /// `diag(H)`: Cartesian smoothness of the tip [1/m^2].
+    pub h: [f64; 3],
+}
+
+impl Default for Weights {
+    /// The paper's weights: `Q = diag(5,5,5)`, `R = diag(10,...,10)`, `H = diag(5,5,5)`.
+    fn default() -> Self {
+        Weights {
+            q: [5.0; 3],
+            r: vec![10.0; 6],
+            h: [5.0; 3],
+        }
+    }
+}
+
+impl Weights {
+    /// `diag(R)` expanded to `nq` entries.
+    pub fn r_diag(&self, nq: usize) -> Vec<f64> {
+        if self.r.len() == 1 {
+            vec![self.r[0]; nq]
+        } else {
+            self.r.clone()
+        }
+    }
+}
+
+/// Everything that configures [`crate::Planner`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PlannerSettings {
+    /// Optimization horizon `T` [s] (the paper: 0.3 s).
+    pub horizon_s: f64,
+    /// Knot spacing `dt` [s] (the paper: 0.1 s). `T/dt` must be a whole number of knots.
+    pub dt_s: f64,
+    /// Cost weights.
+    pub weights: Weights,
+    /// Knot scheme (how velocities and accelerations follow from the design variables).
+    pub scheme: Scheme,
+    /// Pressure-rate bound.
+    pub rate_limit: RateLimit,
+    /// Safety margin kept from every pressure bound, as a fraction of each chamber's range
+    /// `p_max - p_min` (applied to the pressure box and to the lag bound; the checker tests the
+    /// true limits).
+    pub pressure_margin: f64,
+    /// Algorithm 1 stops with `reached` when the predicted tip is within this distance of the
+    /// final goal [m]. Default 0.01 m (the paper gives no value).
+    pub epsilon_m: f64,
+    /// Stop with `step-limit` after this many receding-horizon steps.
+    pub max_steps: usize,
+    /// Stop with `step-limit` when the planned duration reaches this [s].
+    pub max_duration_s: f64,
+    /// Stop with `stalled` when the remaining distance has not shrunk by `stall_tolerance_m`
+    /// within this many steps.
+    pub stall_window: usize,
+    /// Progress that counts against a stall [m].
+    pub stall_tolerance_m: f64,
+    /// Registry name of the optimizer backend (`softplan solvers` lists them).
+    pub solver: String,
+    /// Settings of every backend (each reads its own part).
+    pub solver_settings: SolverSettings,
+    /// Warm start each solve from the shifted previous solution (with multipliers and Hessian
+    /// for backends that use them); otherwise from the held current configuration.
+    pub warm_start: bool,
+}
+
+/// The default backend: `sqp` when it is built into this `softplan-optim`, else `cobyla`.
+pub fn default_solver() -> String {
+    match softplan_optim::backend_info("sqp") {
+        Some(info) if info.built => "sqp".to_string(),
+        _ => "cobyla".to_string(),
+    }
+}
+
+/// Solver settings tuned for the horizon problem (design variables in rad, changes of a few
+/// hundredths of a radian per knot; constraints scaled to fractions of the pressure range).
+pub fn default_solver_settings() -> SolverSettings {
+    let mut s = SolverSettings::default();
+    s.cobyla.rho_begin = 0.05;
+    s.cobyla.rho_end = 1e-4;
+    s.cobyla.max_evaluations = 4000;
+    s.cobyla.constraint_tol = 1e-6;
+    s
+}
+
+impl Default for PlannerSettings {
+    fn default() -> Self {
+        PlannerSettings {
+            horizon_s: 0.3,
+            dt_s: 0.1,
+            weights: Weights::default(),
+            scheme: Scheme::default(),
+            rate_limit: RateLimit::default(),
+            pressure_margin: 0.0,
+            epsilon_m: 0.01,
+            max_steps: 2000,
+            max_duration_s: 120.0,
+            stall_window: 30,
+            stall_tolerance_m: 1e-3,
+            solver: default_solver(),
+            solver_settings: default_solver_settings(),
+            warm_start: true,
+        }
+    }
+}
+
+impl PlannerSettings {
+    /// Number of knots in the horizon, `round(T/dt)`.
+    pub fn knots(&self) -> usize {
+        (self.horizon_s / self.dt_s).round() as usize
+    }
+
+    /// Checks every field; the error names the first bad one.
+    pub fn validate(&self, nq: usize) -> Result<(), PlanError> {
+        let pos = |f: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(PlanError::setting(f, v, "must be finite and > 0"))
+            }
+        };
+        pos("dt_s", self.dt_s)?;
+        pos("horizon_s", self.horizon_s)?;
+        let n = self.horizon_s / self.dt_s;
+        if n.round() < 1.0 || (n - n.round()).abs() > 1e-6 {
+            return Err(PlanError::setting(
+                "horizon_s",
+                self.horizon_s,
+                "must be a whole (>= 1) multiple of dt_s",
+            ));
+        }
+        let w = &self.weights;
+        for (name, v) in [("weights.q", &w.q[..]), ("weights.h", &w.h[..])] {
+            if v.iter().any(|x| !x.is_finite() || *x < 0.0) {
+                return Err(PlanError::setting(name, v, "must be finite and >= 0"));
+            }
+        }
+        if w.r.len() != 1 && w.r.len() != nq {
+            return Err(PlanError::setting(
+                "weights.r",
+                &w.r,
+                &format!("needs 1 or {nq} (the robot's coordinates) entries"),
+            ));
+        }
+        if w.r.iter().any(|x| !x.is_finite() || *x < 0.0) {
+            return Err(PlanError::setting("weights.r", &w.r, "must be finite and >= 0"));
+        }
+        if w.q.iter().all(|&x| x == 0.0) {
+            return Err(PlanError::setting(
+                "weights.q",
+                w.q,
+                "at least one entry must be > 0 (nothing would drive the tip to the goal)",
+            ));
+        }
+        if let RateLimit::ConstantBox { rate_pa_s: Some(r) } = self.rate_limit
+            && !(r.is_finite() && r > 0.0)
+        {
+            return Err(PlanError::setting(
+                "rate_limit.rate_pa_s",
+                r,
+                "must be finite and > 0",
+            ));
+        }
+        if !(0.0..0.5).contains(&self.pressure_margin) {
+            return Err(PlanError::setting(
+                "pressure_margin",
+                self.pressure_margin,
+                "must be in [0, 0.5)",
+            ));
+        }
+        pos("epsilon_m", self.epsilon_m)?;
+        pos("max_duration_s", self.max_duration_s)?;
+        if self.max_steps == 0 {
+            return Err(PlanError::setting("max_steps", 0, "must be >= 1"));
+        }
+        if self.stall_window == 0 {
+            return Err(PlanError::setting("stall_window", 0, "must be >= 1"));
+        }
+        if !(self.stall_tolerance_m.is_finite() && self.stall_tolerance_m >= 0.0) {
+            return Err(PlanError::setting(
+                "stall_tolerance_m",
+                self.stall_tolerance_m,
+                "must be finite and >= 0",
+            ));
+        }
+        match softplan_optim::backend_info(&self.solver) {
+            None => {
+                return Err(PlanError::Optim(softplan_optim::OptimError::UnknownBackend {
+                    name: self.solver.clone(),
+                    known: softplan_optim::backend_names()
+                        .iter()
+                        .map(|s| s.to_string())
+                        .collect(),
+                }));
+            }
+            Some(info) if !info.built => {
+                return Err(PlanError::Optim(softplan_optim::OptimError::BackendNotBuilt {
+                    name: self.solver.clone(),
+                    feature: info.feature.unwrap_or("?").to_string(),
+                }));
+            }
+            Some(_) => {}
+        }
+        self.solver_settings.validate()?;
+        Ok(())
+    }
+}
