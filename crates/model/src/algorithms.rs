@@ -11,7 +11,7 @@ use num_dual::Dual64;
 use crate::error::ModelError;
 use crate::model::RobotModel;
 use crate::spatial::{V6, cross, mv};
-use crate::workspace::{Workspace, rnea_pass, tip_pose, update_kinematics};
+use crate::workspace::{CrbaScratch, Workspace, crba, rnea_pass, tip_pose, update_kinematics};
 
 /// Per-thread scratch and results for one model (the Data of the Model/Data split). Create it
 /// with [`RobotModel::create_data`]; every algorithm writes its result into a named field.
@@ -21,8 +21,7 @@ pub struct Data {
     pub(crate) wsd: Workspace<Dual64>,
     pub(crate) qd_buf: [Vec<Dual64>; 4],
     pub(crate) chol: Vec<f64>,
-    pub(crate) unit: Vec<f64>,
-    pub(crate) column: Vec<f64>,
+    pub(crate) crba: CrbaScratch,
     /// Joint torques of the last `rnea` / `inverse_dynamics` / `gravity` / `bias` call [N m or N].
     pub tau: DVector<f64>,
     /// Mass matrix of the last `mass_matrix` or derivative call (nq x nq, symmetric).
@@ -52,8 +51,7 @@ impl Data {
                 vec![Dual64::from(0.0); n],
             ],
             chol: vec![0.0; n * n],
-            unit: vec![0.0; n],
-            column: vec![0.0; n],
+            crba: CrbaScratch::new(chain),
             tau: DVector::zeros(n),
             mass_matrix: DMatrix::zeros(n, n),
             tip_jacobian: DMatrix::zeros(6, n),
@@ -229,8 +227,9 @@ pub fn inverse_dynamics<'d>(
     Ok(&data.tau)
 }
 
-/// Mass matrix `M(q)` (RNEA columns on the expanded chain, no gravity), stored in
-/// `data.mass_matrix`.
+/// Mass matrix `M(q)` (composite-rigid-body algorithm on the expanded chain, contracted with the
+/// sub-joint fractions), stored in `data.mass_matrix`. Also updates the frame poses of
+/// [`frame_poses`].
 pub fn mass_matrix<'d>(
     model: &dyn RobotModel,
     data: &'d mut Data,
@@ -239,30 +238,31 @@ pub fn mass_matrix<'d>(
     let chain = model.chain();
     let n = chain.nq();
     check_len("q", n, q.len())?;
-    update_kinematics(chain, &mut data.ws, q, None, false);
-    mass_matrix_columns(model, data);
+    update_kinematics(chain, &mut data.ws, q, None, true);
+    crba(
+        chain,
+        &data.ws,
+        &mut data.crba,
+        data.mass_matrix.as_mut_slice(),
+    );
     Ok(&data.mass_matrix)
 }
 
-/// Mass-matrix columns from an already updated kinematics pass in `data.ws`.
+/// Mass-matrix columns `M e_j = RNEA(q, 0, e_j)` without gravity from an already updated
+/// kinematics pass in `data.ws`: the reference that the CRBA is tested against.
+#[cfg(test)]
 fn mass_matrix_columns(model: &dyn RobotModel, data: &mut Data) {
     let chain = model.chain();
     let n = chain.nq();
-    data.unit.iter_mut().for_each(|x| *x = 0.0);
+    let mut unit = vec![0.0; n];
+    let mut column = vec![0.0; n];
     for j in 0..n {
-        data.unit[j] = 1.0;
-        rnea_pass(
-            chain,
-            &mut data.ws,
-            None,
-            Some(&data.unit),
-            false,
-            &mut data.column,
-        );
+        unit[j] = 1.0;
+        rnea_pass(chain, &mut data.ws, None, Some(&unit), false, &mut column);
         for i in 0..n {
-            data.mass_matrix[(i, j)] = data.column[i];
+            data.mass_matrix[(i, j)] = column[i];
         }
-        data.unit[j] = 0.0;
+        unit[j] = 0.0;
     }
     // Symmetrize against round-off.
     for i in 0..n {
@@ -290,7 +290,7 @@ pub fn forward_dynamics<'d>(
     check_len("tau_act", n, tau_act.len())?;
     check_len("q", n, q.len())?;
     check_len("qd", n, qd.len())?;
-    update_kinematics(chain, &mut data.ws, q, Some(qd), false);
+    update_kinematics(chain, &mut data.ws, q, Some(qd), true);
     rnea_pass(
         chain,
         &mut data.ws,
@@ -304,8 +304,13 @@ pub fn forward_dynamics<'d>(
             data.tau[i] += p.stiffness[i] * (q[i] - p.rest[i]) + p.damping[i] * qd[i];
         }
     }
-    // Kinematics in data.ws are those at q (with qd); the M columns ignore the rates.
-    mass_matrix_columns(model, data);
+    // Kinematics in data.ws are those at q (with qd); the CRBA ignores the rates.
+    crba(
+        chain,
+        &data.ws,
+        &mut data.crba,
+        data.mass_matrix.as_mut_slice(),
+    );
     for i in 0..n {
         data.qdd[i] = tau_act[i] - data.tau[i];
     }
@@ -404,7 +409,66 @@ pub fn inverse_dynamics_derivatives(
             data.dtau_dqd[(i, i)] += p.damping[i];
         }
     }
-    update_kinematics(chain, &mut data.ws, q, None, false);
-    mass_matrix_columns(model, data);
+    update_kinematics(chain, &mut data.ws, q, None, true);
+    crba(
+        chain,
+        &data.ws,
+        &mut data.crba,
+        data.mass_matrix.as_mut_slice(),
+    );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::soft_arm::SoftArm;
+
+    fn lcg(seed: &mut u64) -> f64 {
+        *seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    }
+
+    const PENDULUM: &str = r#"<robot name="p">
+      <link name="a"/>
+      <link name="b"><inertial><origin xyz="0.1 0 -0.3" rpy="0.2 0.1 0"/><mass value="1.5"/>
+        <inertia ixx="0.02" ixy="0.001" ixz="0" iyy="0.03" iyz="0" izz="0.01"/></inertial></link>
+      <link name="c"><inertial><origin xyz="0 0.05 -0.2"/><mass value="0.7"/>
+        <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.004"/></inertial></link>
+      <link name="d"><inertial><origin xyz="0 0 0.1"/><mass value="0.3"/>
+        <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial></link>
+      <joint name="j1" type="revolute"><parent link="a"/><child link="b"/>
+        <origin xyz="0 0 1" rpy="0.3 0 0"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" velocity="1"/></joint>
+      <joint name="j2" type="prismatic"><parent link="b"/><child link="c"/>
+        <origin xyz="0 0 -0.6"/><axis xyz="1 0 1"/><limit lower="-1" upper="1" velocity="1"/></joint>
+      <joint name="j3" type="continuous"><parent link="c"/><child link="d"/>
+        <origin xyz="0.1 0 -0.4" rpy="0 0 0.5"/><axis xyz="0 0 1"/></joint>
+    </robot>"#;
+
+    /// The production CRBA equals the RNEA-column mass matrix on the soft arm (including the
+    /// straight configuration) and on a rigid chain with revolute, prismatic and continuous joints.
+    #[test]
+    fn crba_equals_rnea_columns() {
+        let arm = SoftArm::default_robot();
+        let rigid = crate::urdf::UrdfChain::from_str(PENDULUM, "<string>", None).unwrap();
+        let models: [&dyn RobotModel; 2] = [&arm, &rigid];
+        let mut seed = 5;
+        for model in models {
+            let n = model.nq();
+            let mut d = model.create_data();
+            for case in 0..20 {
+                let scale = [0.0, 1e-9, 1e-4, 0.9][case % 4];
+                let q: Vec<f64> = (0..n).map(|_| scale * lcg(&mut seed)).collect();
+                let m = mass_matrix(model, &mut d, &q).unwrap().clone();
+                update_kinematics(model.chain(), &mut d.ws, &q, None, false);
+                mass_matrix_columns(model, &mut d);
+                let reference = d.mass_matrix.clone();
+                let err = (&m - &reference).amax();
+                assert!(err < 1e-13 * reference.amax(), "{}: {err:e}", model.name());
+                assert_eq!(m, m.transpose());
+            }
+        }
+    }
 }

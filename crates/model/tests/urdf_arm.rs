@@ -1,5 +1,6 @@
-//! A 7-DOF URDF arm with a gripper side branch (tests/data/panda_like.urdf): values against
-//! Pinocchio, lumping against a hand-merged URDF, and the dynamics identities.
+//! URDF arms: a 7-DOF arm with a gripper side branch (tests/data/panda_like.urdf) and a 6-DOF arm
+//! (tests/data/ur5_like.urdf): values against Pinocchio, lumping against a hand-merged URDF, and
+//! the dynamics identities.
 
 mod common;
 
@@ -11,8 +12,8 @@ use softplan_model::algorithms::{
 };
 use softplan_model::{RobotModel, UrdfChain};
 
-fn reference() -> serde_json::Value {
-    let text = std::fs::read_to_string(data("panda_like_pinocchio.json")).unwrap();
+fn reference(name: &str) -> serde_json::Value {
+    let text = std::fs::read_to_string(data(name)).unwrap();
     serde_json::from_str(&text).unwrap()
 }
 
@@ -50,27 +51,35 @@ fn structure_tip_and_lumped_links() {
 /// the issue asks for 1e-9, the agreement is about 1e-14.
 #[test]
 fn agrees_with_pinocchio_to_1e_9() {
-    let arm = panda();
+    let panda = panda();
+    let ur5 = UrdfChain::from_path(&data("ur5_like.urdf"), Some("ee_link")).unwrap();
+    assert_eq!(ur5.nq(), 6);
+    check_against_pinocchio(&panda, "panda_like_pinocchio.json");
+    check_against_pinocchio(&ur5, "ur5_like_pinocchio.json");
+}
+
+fn check_against_pinocchio(arm: &UrdfChain, reference_file: &str) {
     let mut d = arm.create_data();
-    let r = reference();
+    let r = reference(reference_file);
+    assert_eq!(r["tip_frame"].as_str(), Some(arm.tip_link()));
     let states = r["states"].as_array().unwrap();
     assert!(states.len() >= 10);
     for (k, s) in states.iter().enumerate() {
         let (q, qd, qdd) = (json_vec(&s["q"]), json_vec(&s["qd"]), json_vec(&s["qdd"]));
         let col = |v: &[f64]| DMatrix::from_column_slice(v.len(), 1, v);
-        let tau = rnea(&arm, &mut d, &q, &qd, &qdd).unwrap().clone();
+        let tau = rnea(arm, &mut d, &q, &qd, &qdd).unwrap().clone();
         let e = rel_err(&col(tau.as_slice()), &col(&json_vec(&s["tau"])));
         assert!(e < 1e-12, "state {k}: rnea {e:e}");
-        let g = gravity(&arm, &mut d, &q).unwrap().clone();
+        let g = gravity(arm, &mut d, &q).unwrap().clone();
         let e = rel_err(&col(g.as_slice()), &col(&json_vec(&s["gravity"])));
         assert!(e < 1e-12, "state {k}: gravity {e:e}");
-        let h = bias(&arm, &mut d, &q, &qd).unwrap().clone();
+        let h = bias(arm, &mut d, &q, &qd).unwrap().clone();
         let e = rel_err(&col(h.as_slice()), &col(&json_vec(&s["bias"])));
         assert!(e < 1e-12, "state {k}: bias {e:e}");
-        let m = mass_matrix(&arm, &mut d, &q).unwrap().clone();
+        let m = mass_matrix(arm, &mut d, &q).unwrap().clone();
         let e = rel_err(&m, &json_matrix(&s["mass_matrix"]));
         assert!(e < 1e-12, "state {k}: mass matrix {e:e}");
-        let tip = tip_jacobian(&arm, &mut d, &q).unwrap();
+        let tip = tip_jacobian(arm, &mut d, &q).unwrap();
         let e = rel_err(
             &DMatrix::from_column_slice(3, 1, tip.position.as_slice()),
             &col(&json_vec(&s["tip_position"])),
@@ -81,12 +90,12 @@ fn agrees_with_pinocchio_to_1e_9() {
         assert!(e < 1e-12, "state {k}: tip rotation {e:e}");
         let e = rel_err(&d.tip_jacobian, &json_matrix(&s["tip_jacobian"]));
         assert!(e < 1e-12, "state {k}: tip jacobian {e:e}");
-        inverse_dynamics_derivatives(&arm, &mut d, &q, &qd, &qdd).unwrap();
+        inverse_dynamics_derivatives(arm, &mut d, &q, &qd, &qdd).unwrap();
         let e = rel_err(&d.dtau_dq, &json_matrix(&s["dtau_dq"]));
         assert!(e < 1e-12, "state {k}: dtau/dq {e:e}");
         let e = rel_err(&d.dtau_dqd, &json_matrix(&s["dtau_dqd"]));
         assert!(e < 1e-12, "state {k}: dtau/dqd {e:e}");
-        let qdd_fd = forward_dynamics(&arm, &mut d, &q, &qd, tau.as_slice())
+        let qdd_fd = forward_dynamics(arm, &mut d, &q, &qd, tau.as_slice())
             .unwrap()
             .clone();
         let e = rel_err(&col(qdd_fd.as_slice()), &col(&json_vec(&s["aba_qdd"])));
@@ -100,10 +109,12 @@ fn named_tip_is_the_tcp() {
     let arm = UrdfChain::from_path(&data("panda_like.urdf"), Some("panda_hand_tcp")).unwrap();
     assert_eq!(arm.tip_link(), "panda_hand_tcp");
     let mut d = arm.create_data();
-    for s in reference()["states"].as_array().unwrap() {
+    let r = reference("panda_like_pinocchio.json");
+    assert_eq!(r["extra_frame"].as_str(), Some("panda_hand_tcp"));
+    for s in r["states"].as_array().unwrap() {
         let q = json_vec(&s["q"]);
         let p = forward_kinematics(&arm, &mut d, &q).unwrap().position;
-        let expected = json_vec(&s["tcp_position"]);
+        let expected = json_vec(&s["extra_position"]);
         for i in 0..3 {
             assert!((p[i] - expected[i]).abs() < 1e-12);
         }

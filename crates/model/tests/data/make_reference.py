@@ -4,9 +4,10 @@
 1. `panda_like_merged.urdf`: `panda_like.urdf` with every link that is rigidly attached to a moving
    body (through fixed joints, and the fingers locked at zero) merged by the parallel-axis theorem
    into that body, computed here with numpy (independently of the crate's `Inertia::combine`).
-2. `panda_like_pinocchio.json`: Pinocchio's RNEA, CRBA, gravity, nonlinear effects, tip placement,
-   tip Jacobian and RNEA derivatives at seeded random states of `panda_like.urdf`, its finger
-   joints locked at zero with `buildReducedModel` (Pinocchio's own lumping).
+2. `panda_like_pinocchio.json`, `ur5_like_pinocchio.json`: Pinocchio's RNEA, CRBA, gravity,
+   nonlinear effects, ABA, tip placement, tip Jacobian and RNEA derivatives at seeded random states
+   of `panda_like.urdf` (its finger joints locked at zero with `buildReducedModel`, Pinocchio's own
+   lumping) and `ur5_like.urdf`.
 
 Run with a Python that has `pin` (Pinocchio, tested with 4.1.0) and numpy:
     python3 -m venv /tmp/pinenv && /tmp/pinenv/bin/pip install pin numpy
@@ -135,24 +136,24 @@ def make_merged():
         f.write(text + "\n")
 
 
-def make_pinocchio():
+def make_pinocchio(urdf, locked, tip, extra, out, seed):
     import pinocchio as pin
 
-    full = pin.buildModelFromUrdf(SRC)
-    lock = [full.getJointId(n) for n in ("panda_finger_joint1", "panda_finger_joint2")]
-    model = pin.buildReducedModel(full, lock, pin.neutral(full))
+    full = pin.buildModelFromUrdf(os.path.join(HERE, urdf))
+    lock = [full.getJointId(n) for n in locked]
+    model = pin.buildReducedModel(full, lock, pin.neutral(full)) if lock else full
     data = model.createData()
-    assert model.nq == 7
-    tip = model.getFrameId("panda_hand")
-    tcp = model.getFrameId("panda_hand_tcp")
-    rng = np.random.default_rng(20240611)
+    nq = model.nq
+    tip_id = model.getFrameId(tip)
+    extra_id = model.getFrameId(extra)
+    rng = np.random.default_rng(seed)
     states = []
     for k in range(12):
-        q = rng.uniform(model.lowerPositionLimit, model.upperPositionLimit)
+        q = rng.uniform(np.maximum(model.lowerPositionLimit, -3.0), np.minimum(model.upperPositionLimit, 3.0))
         if k == 0:
-            q = np.zeros(7)
-        qd = rng.uniform(-2.0, 2.0, 7)
-        qdd = rng.uniform(-5.0, 5.0, 7)
+            q = np.zeros(nq)
+        qd = rng.uniform(-2.0, 2.0, nq)
+        qdd = rng.uniform(-5.0, 5.0, nq)
         tau = pin.rnea(model, data, q, qd, qdd).copy()
         m = pin.crba(model, data, q)
         m = np.triu(m) + np.triu(m, 1).T
@@ -162,29 +163,32 @@ def make_pinocchio():
         dq, dv = data.dtau_dq.copy(), data.dtau_dv.copy()
         pin.forwardKinematics(model, data, q)
         pin.updateFramePlacements(model, data)
-        pose = data.oMf[tip]
-        pose_tcp = data.oMf[tcp]
-        jac = pin.computeFrameJacobian(model, data, q, tip, pin.LOCAL_WORLD_ALIGNED)
+        pose = data.oMf[tip_id]
+        pose_extra = data.oMf[extra_id]
+        jac = pin.computeFrameJacobian(model, data, q, tip_id, pin.LOCAL_WORLD_ALIGNED)
         qdd_fd = pin.aba(model, data, q, qd, tau)
         states.append({
             "q": q.tolist(), "qd": qd.tolist(), "qdd": qdd.tolist(),
             "tau": tau.tolist(), "mass_matrix": m.tolist(), "gravity": g.tolist(),
             "bias": nle.tolist(), "dtau_dq": dq.tolist(), "dtau_dqd": dv.tolist(),
             "tip_position": pose.translation.tolist(), "tip_rotation": pose.rotation.tolist(),
-            "tcp_position": pose_tcp.translation.tolist(),
+            "extra_position": pose_extra.translation.tolist(),
             "tip_jacobian": jac.tolist(), "aba_qdd": qdd_fd.tolist(),
         })
     ref = {
         "generator": "make_reference.py",
         "library": "pinocchio " + pin.__version__,
-        "urdf": "panda_like.urdf, finger joints locked at 0 by buildReducedModel",
-        "tip_frame": "panda_hand",
+        "urdf": urdf + (", joints locked at 0 by buildReducedModel: " + ", ".join(locked) if locked else ""),
+        "tip_frame": tip,
+        "extra_frame": extra,
         "states": states,
     }
-    with open(os.path.join(HERE, "panda_like_pinocchio.json"), "w") as f:
+    with open(os.path.join(HERE, out), "w") as f:
         json.dump(ref, f, indent=1)
 
 
 if __name__ == "__main__":
     make_merged()
-    make_pinocchio()
+    make_pinocchio("panda_like.urdf", ["panda_finger_joint1", "panda_finger_joint2"], "panda_hand",
+                   "panda_hand_tcp", "panda_like_pinocchio.json", 20240611)
+    make_pinocchio("ur5_like.urdf", [], "ee_link", "tool0", "ur5_like_pinocchio.json", 5)
