@@ -222,8 +222,8 @@ impl UrdfChain {
             let f = |k: &str| format!("joint[{}].{k}", j.name);
             if !is_moving(&j.joint_type) && j.joint_type != JointType::Fixed {
                 return Err(src.unsupported(format!(
-                    "joint `{}` has type `{}`: only revolute, continuous, prismatic and fixed \
-                     joints are supported",
+                    "joint `{}` has type `{}`, which is not supported: only revolute, \
+                     continuous, prismatic and fixed joints are",
                     j.name,
                     joint_type_name(&j.joint_type)
                 )));
