@@ -91,6 +91,15 @@ pub enum OptimError {
         /// Capability name (e.g. `"LagrangianHessian"`).
         capability: &'static str,
     },
+    /// The backend cannot take this kind of problem (e.g. equality constraints given to an
+    /// inequality-only algorithm); see [`BackendInfo`](crate::BackendInfo) for what each takes.
+    #[error("backend `{backend}` cannot solve this problem: {reason}")]
+    UnsupportedProblem {
+        /// Backend name.
+        backend: &'static str,
+        /// Why.
+        reason: String,
+    },
     /// The backend itself broke (an internal invariant failed, or the underlying library
     /// rejected arguments that passed our validation).
     #[error("optimizer backend `{backend}` failed: {message}")]

@@ -50,28 +50,72 @@ impl std::fmt::Debug for Entry {
 
 const NLOPT_BUILT: bool = cfg!(feature = "nlopt");
 
-#[allow(clippy::unnecessary_wraps)]
-fn make_cobyla(s: &SolverSettings) -> Result<Box<dyn Optimizer>, OptimError> {
-    Ok(Box::new(crate::backends::cobyla::Cobyla::new(
-        s.cobyla.clone(),
-    )?))
+/// Shorthand for a registry line's metadata.
+#[allow(clippy::too_many_arguments)]
+const fn info(
+    name: &'static str,
+    summary: &'static str,
+    uses_derivatives: bool,
+    equality: bool,
+    built: bool,
+    feature: Option<&'static str>,
+    settings: &'static str,
+) -> BackendInfo {
+    BackendInfo {
+        name,
+        summary,
+        uses_derivatives,
+        inequality: true,
+        equality,
+        bounds: true,
+        built,
+        feature,
+        settings,
+    }
 }
 
-/// Every backend, in the order `softplan solvers` lists them.
-pub static REGISTRY: &[Entry] = &[Entry {
-    info: BackendInfo {
-        name: crate::backends::cobyla::NAME,
-        summary: "COBYLA, pure Rust (cobyla crate, a translation of NLopt's COBYLA); derivative-free",
-        uses_derivatives: false,
-        inequality: true,
-        equality: true,
-        bounds: true,
-        built: true,
-        feature: None,
-        settings: "cobyla",
-    },
-    make: make_cobyla,
-}];
+fn make_cobyla(s: &SolverSettings) -> Result<Box<dyn Optimizer>, OptimError> {
+    Ok(Box::new(crate::backends::cobyla::Cobyla::new(s.cobyla.clone())?))
+}
+
+fn make_sqp(s: &SolverSettings) -> Result<Box<dyn Optimizer>, OptimError> {
+    Ok(Box::new(crate::backends::sqp::Sqp::new(s.sqp.clone())?))
+}
+
+#[cfg(feature = "nlopt")]
+fn make_nlopt(algo: crate::backends::nlopt::NloptAlgorithm, s: &SolverSettings) -> Result<Box<dyn Optimizer>, OptimError> {
+    use crate::backends::nlopt::{Nlopt, NloptAlgorithm};
+    Ok(Box::new(match algo {
+        NloptAlgorithm::Cobyla => Nlopt::cobyla(s.cobyla.clone())?,
+        a => Nlopt::new(a, s.nlopt.clone())?,
+    }))
+}
+
+#[cfg(feature = "nlopt")]
+macro_rules! nlopt_make {
+    ($variant:ident) => {
+        |s: &SolverSettings| make_nlopt(crate::backends::nlopt::NloptAlgorithm::$variant, s)
+    };
+}
+
+#[cfg(not(feature = "nlopt"))]
+macro_rules! nlopt_make {
+    ($variant:ident) => {
+        |_: &SolverSettings| Err(OptimError::BackendNotBuilt { name: format!("nlopt-{}", stringify!($variant).to_lowercase()), feature: "nlopt".into() })
+    };
+}
+
+/// Every backend, in the order `softplan solvers` lists them. One line per backend.
+#[rustfmt::skip]
+pub static REGISTRY: &[Entry] = &[
+    Entry { info: info("cobyla", "COBYLA in pure Rust (cobyla crate, translated from NLopt); derivative-free", false, true, true, None, "cobyla"), make: make_cobyla },
+    Entry { info: info("sqp", "SQP, clarabel QP subproblems, damped BFGS or exact/Gauss-Newton Hessian, l1 merit + SOC", true, true, true, None, "sqp"), make: make_sqp },
+    Entry { info: info("nlopt-cobyla", "NLopt 2.9.1 LN_COBYLA (C library); derivative-free, same settings as cobyla", false, true, NLOPT_BUILT, Some("nlopt"), "cobyla"), make: nlopt_make!(Cobyla) },
+    Entry { info: info("nlopt-slsqp", "NLopt 2.9.1 LD_SLSQP: sequential least-squares QP (Kraft)", true, true, NLOPT_BUILT, Some("nlopt"), "nlopt"), make: nlopt_make!(Slsqp) },
+    Entry { info: info("nlopt-ccsaq", "NLopt 2.9.1 LD_CCSAQ: conservative convex separable quadratic approximations", true, false, NLOPT_BUILT, Some("nlopt"), "nlopt"), make: nlopt_make!(Ccsaq) },
+    Entry { info: info("nlopt-mma", "NLopt 2.9.1 LD_MMA: method of moving asymptotes (Svanberg)", true, false, NLOPT_BUILT, Some("nlopt"), "nlopt"), make: nlopt_make!(Mma) },
+    Entry { info: info("nlopt-auglag", "NLopt 2.9.1 AUGLAG around a local gradient solver (LD_LBFGS by default)", true, true, NLOPT_BUILT, Some("nlopt"), "nlopt"), make: nlopt_make!(Auglag) },
+];
 
 /// Metadata of every registered backend (built or not).
 pub fn backends() -> Vec<BackendInfo> {
@@ -114,13 +158,3 @@ pub fn create(name: &str, settings: &SolverSettings) -> Result<Box<dyn Optimizer
     }
 }
 
-#[allow(dead_code)]
-fn not_built(name: &'static str) -> Result<Box<dyn Optimizer>, OptimError> {
-    Err(OptimError::BackendNotBuilt {
-        name: name.to_string(),
-        feature: "nlopt".to_string(),
-    })
-}
-
-#[allow(dead_code)]
-const _: bool = NLOPT_BUILT;

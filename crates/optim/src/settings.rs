@@ -217,6 +217,14 @@ pub struct SqpSettings {
     pub bfgs_damping: f64,
     /// Maximum clarabel iterations per QP subproblem.
     pub qp_max_iterations: u32,
+    /// Scale the initial BFGS matrix by `yᵀy / sᵀy` after the first step (Shanno–Phua);
+    /// off by default (the initial matrix is the identity, or the warm-start Hessian).
+    pub bfgs_initial_scaling: bool,
+    /// Leave inequality and bound rows that cannot become active within the last step length
+    /// out of the QP (rows left out are checked after the solve and added back if the step
+    /// violates them, so the QP solution is the same). Cuts the QP cost when most of many
+    /// constraints are inactive.
+    pub qp_screening: bool,
 }
 
 impl Default for SqpSettings {
@@ -239,6 +247,8 @@ impl Default for SqpSettings {
             min_step: 1e-10,
             bfgs_damping: 0.2,
             qp_max_iterations: 200,
+            bfgs_initial_scaling: false,
+            qp_screening: true,
         }
     }
 }

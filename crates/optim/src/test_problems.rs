@@ -744,23 +744,23 @@ impl PlannerLike {
                 row
             })
             .collect();
-        let a = (0..PL_C).map(|_| 0.2 * (2.0 * r.uniform() - 1.0)).collect();
+        let a = (0..PL_C).map(|_| 0.05 * (2.0 * r.uniform() - 1.0)).collect();
         let joint = (0..PL_C).map(|c| c % PL_J).collect();
         let p0 = (0..PL_C).map(|_| 0.1 * (2.0 * r.uniform() - 1.0)).collect();
         Self {
             lengths: [0.3, 0.25, 0.2, 0.15, 0.1, 0.05],
-            targets: [[0.55, 0.55], [0.35, 0.7], [0.1, 0.8]],
+            targets: [[1.0, 0.2], [0.97, 0.3], [0.93, 0.4]],
             q_prev: [0.0; 6],
             k,
             a,
             joint,
             p0,
-            p_min: -0.5,
-            p_max: 0.5,
-            rate: 0.3,
+            p_min: -0.2,
+            p_max: 0.2,
+            rate: 0.12,
             w_p: 10.0,
             w_s: 0.1,
-            w_r: 0.01,
+            w_r: 0.05,
             lb: vec![-1.5; PL_KNOTS * PL_J],
             ub: vec![1.5; PL_KNOTS * PL_J],
             pr: vec![0.0; PL_KNOTS * PL_C],
@@ -1028,8 +1028,7 @@ impl Problem for PlannerLike {
     }
 }
 
-/// The planner-like case (reference optimum computed by `sqp` to 1e-10 and cross-checked
-/// against `nlopt-slsqp`).
+/// The planner-like case (12 of its 180 inequalities are active at the solution).
 pub fn planner_like() -> TestCase {
     TestCase {
         name: "planner_like",
@@ -1040,10 +1039,30 @@ pub fn planner_like() -> TestCase {
     }
 }
 
-/// Reference minimizer of [`PlannerLike`].
-pub const PLANNER_X_STAR: [f64; 18] = [0.0; 18];
+/// Reference minimizer of [`PlannerLike`] (from `examples/reference.rs`: `sqp`, exact
+/// Hessian; `cobyla` and every gradient backend agree on the cost to 1e-9).
+pub const PLANNER_X_STAR: [f64; 18] = [
+    0.10848644039590495,
+    0.05500743477798323,
+    0.05708085279393007,
+    0.07910693738978138,
+    -0.0008790922837528636,
+    -0.014058134908633658,
+    0.21517402418760398,
+    0.05114929103558513,
+    0.045016044407934615,
+    0.11877472479792578,
+    -0.06360534408618601,
+    -0.020894875995364454,
+    0.3228665280518133,
+    -0.023435109394736555,
+    0.005791846174719589,
+    0.074719236563208,
+    -0.14136162845571545,
+    -0.009266536687769207,
+];
 /// Reference optimal cost of [`PlannerLike`].
-pub const PLANNER_F_STAR: f64 = 0.0;
+pub const PLANNER_F_STAR: f64 = 0.14837034592121723;
 
 /// Hides capabilities of a problem (e.g. to test finite-difference fallbacks, or to run a
 /// gradient-based backend on "derivative-free" data).
@@ -1226,9 +1245,6 @@ mod tests {
     #[test]
     fn references_are_feasible() {
         for mut case in all() {
-            if case.name == "planner_like" && PLANNER_F_STAR == 0.0 {
-                continue;
-            }
             let p = &mut case.problem;
             let mut g = vec![0.0; p.num_ineq()];
             let mut h = vec![0.0; p.num_eq()];

@@ -2,3 +2,6 @@
 //! [`Optimizer`](crate::Optimizer) and its registry name `NAME`.
 
 pub mod cobyla;
+pub mod sqp;
+#[cfg(feature = "nlopt")]
+pub mod nlopt;
