@@ -11,6 +11,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Some(s) = args.get(2) {
         file.planner.solver = s.clone();
     }
+    if let Ok(m) = std::env::var("SUBSTEPS") {
+        file.planner.substeps = m.parse()?;
+    }
+    if let Ok(m) = std::env::var("MARGIN") {
+        file.planner.pressure_margin = m.parse()?;
+    }
     let (start, task, settings) = file.resolve(&robot)?;
     println!("start q = {:?}\nstart p = {:?}", start.q, start.p);
     let plan = Planner::new(&robot, settings)?.plan(&start, &task, None)?;

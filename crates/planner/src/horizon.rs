@@ -29,75 +29,95 @@ use softplan_optim::{
 use crate::error::PlanError;
 use crate::settings::{PlannerSettings, RateLimit, Scheme};
 
-/// Stencil weights of `X_k, X_{k-1}, X_{k-2}` for a knot's angle, velocity and acceleration.
+/// Weights of `X_k, X_{k-1}, X_{k-2}, X_{k-3}` for a sample's angle, velocity and acceleration.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Stencil {
-    /// Weights of the knot angle `q_k`.
-    pub cq: [f64; 3],
-    /// Weights of the knot velocity `qd_k` [1/s].
-    pub cv: [f64; 3],
-    /// Weights of the knot acceleration `qdd_k` [1/s^2].
-    pub ca: [f64; 3],
+    /// Weights of the angle `q`.
+    pub cq: [f64; 4],
+    /// Weights of the velocity `qd` [1/s].
+    pub cv: [f64; 4],
+    /// Weights of the acceleration `qdd` [1/s^2].
+    pub ca: [f64; 4],
 }
 
 impl Stencil {
-    /// The stencil of `scheme` for knot spacing `dt`.
-    pub fn new(scheme: Scheme, dt: f64) -> Self {
-        let a = [1.0 / (dt * dt), -2.0 / (dt * dt), 1.0 / (dt * dt)];
+    /// The stencil of `scheme` at fraction `u` in `(0, 1]` of segment `k` (from knot `k-1` to
+    /// knot `k`) for knot spacing `dt`. `u = 1` is knot `k` itself. The backward-difference
+    /// scheme exists only at knots (`u = 1`).
+    pub fn new(scheme: Scheme, dt: f64, u: f64) -> Self {
+        let dt2 = dt * dt;
         match scheme {
             Scheme::BackwardDifference => Stencil {
-                cq: [1.0, 0.0, 0.0],
-                cv: [1.0 / dt, -1.0 / dt, 0.0],
-                ca: a,
+                cq: [1.0, 0.0, 0.0, 0.0],
+                cv: [1.0 / dt, -1.0 / dt, 0.0, 0.0],
+                ca: [1.0 / dt2, -2.0 / dt2, 1.0 / dt2, 0.0],
             },
-            Scheme::Bspline => Stencil {
-                cq: [1.0 / 6.0, 4.0 / 6.0, 1.0 / 6.0],
-                cv: [0.5 / dt, 0.0, -0.5 / dt],
-                ca: a,
-            },
+            Scheme::Bspline => {
+                // Uniform cubic B-spline basis on control points (X_{k-3}, X_{k-2}, X_{k-1}, X_k).
+                let w = 1.0 - u;
+                let b = [
+                    w * w * w / 6.0,
+                    (3.0 * u * u * u - 6.0 * u * u + 4.0) / 6.0,
+                    (-3.0 * u * u * u + 3.0 * u * u + 3.0 * u + 1.0) / 6.0,
+                    u * u * u / 6.0,
+                ];
+                let db = [
+                    -0.5 * w * w,
+                    1.5 * u * u - 2.0 * u,
+                    -1.5 * u * u + u + 0.5,
+                    0.5 * u * u,
+                ];
+                let ddb = [w, 3.0 * u - 2.0, 1.0 - 3.0 * u, u];
+                // Reorder to (X_k, X_{k-1}, X_{k-2}, X_{k-3}).
+                Stencil {
+                    cq: [b[3], b[2], b[1], b[0]],
+                    cv: [db[3] / dt, db[2] / dt, db[1] / dt, db[0] / dt],
+                    ca: [ddb[3] / dt2, ddb[2] / dt2, ddb[1] / dt2, ddb[0] / dt2],
+                }
+            }
         }
     }
 
-    /// The carried blocks `(X_{-1}, X_{-2})` that reproduce a knot state `(q, qd, qdd)`
-    /// (exactly for the B-spline; the backward scheme keeps `q` and `qd`).
+    /// The carried blocks `(X_{-1}, X_{-2}, X_{-3})` that reproduce a knot state
+    /// `(q, qd, qdd)` (exactly for the B-spline; the backward scheme keeps `q` and `qd`).
     pub fn carried_from_state(
         scheme: Scheme,
         dt: f64,
         q: &[f64],
         qd: &[f64],
         qdd: &[f64],
-    ) -> (Vec<f64>, Vec<f64>) {
+    ) -> [Vec<f64>; 3] {
         match scheme {
-            Scheme::BackwardDifference => (
-                q.to_vec(),
-                q.iter().zip(qd).map(|(q, v)| q - dt * v).collect(),
-            ),
+            Scheme::BackwardDifference => {
+                let x2: Vec<f64> = q.iter().zip(qd).map(|(q, v)| q - dt * v).collect();
+                let x3 = x2.iter().zip(qd).map(|(q, v)| q - dt * v).collect();
+                [q.to_vec(), x2, x3]
+            }
             Scheme::Bspline => {
-                // centre P = q - a dt^2/6; X_{-1} = P + dt v + a dt^2/2 (the next one ahead).
+                // centre P = q - a dt^2/6; neighbours P +- dt v + a dt^2/2.
                 let c: Vec<f64> = q
                     .iter()
                     .zip(qdd)
                     .map(|(q, a)| q - a * dt * dt / 6.0)
                     .collect();
-                let ahead = c
-                    .iter()
-                    .zip(qd.iter().zip(qdd))
-                    .map(|(c, (v, a))| c + dt * v + a * dt * dt / 2.0)
-                    .collect();
-                (ahead, c)
+                let side = |sign: f64| -> Vec<f64> {
+                    c.iter()
+                        .zip(qd.iter().zip(qdd))
+                        .map(|(c, (v, a))| c + sign * dt * v + a * dt * dt / 2.0)
+                        .collect()
+                };
+                [side(1.0), c.clone(), side(-1.0)]
             }
         }
     }
 }
 
-/// What a horizon solve starts from: the last two design-variable blocks and the last accepted
-/// knot's angles, pressures and tip.
+/// What a horizon solve starts from: the last three design-variable blocks and the last
+/// accepted knot's angles, pressures and tip.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CarriedState {
-    /// `X_{-1}` [rad].
-    pub x_prev: Vec<f64>,
-    /// `X_{-2}` [rad].
-    pub x_prev2: Vec<f64>,
+    /// `X_{-1}, X_{-2}, X_{-3}` [rad].
+    pub x: [Vec<f64>; 3],
     /// Angles of the last accepted knot `q_{-1}` [rad].
     pub q: Vec<f64>,
     /// Its chamber pressures `p_{-1}` [Pa].
@@ -137,9 +157,10 @@ pub struct HorizonProblem<'m> {
     nq: usize,
     nc: usize,
     nk: usize,
+    m: usize,
     n: usize,
     dt: f64,
-    st: Stencil,
+    stencils: Vec<Stencil>,
     lower: Vec<f64>,
     upper: Vec<f64>,
     w_q: [f64; 3],
@@ -159,13 +180,13 @@ pub struct HorizonProblem<'m> {
     cx: Vec<f64>,
     values_ok: bool,
     derivs_ok: bool,
-    kq: Vec<f64>,
-    kv: Vec<f64>,
-    ka: Vec<f64>,
+    sq: Vec<f64>,
+    sv: Vec<f64>,
+    sa: Vec<f64>,
+    sp: Vec<f64>,
+    sdp: Vec<f64>,
     tips: Vec<[f64; 3]>,
     jac: Vec<f64>,
-    p: Vec<f64>,
-    dp: Vec<f64>,
     dmat: Vec<f64>,
     kgrad: Vec<f64>,
     khess: Vec<f64>,
@@ -186,7 +207,9 @@ impl<'m> HorizonProblem<'m> {
             })?;
         let nc = act.num_chambers();
         let nk = settings.knots();
+        let m = settings.substeps;
         let n = nk * nq;
+        let ns = nk * m;
         let dt = settings.dt_s;
         let lim = model.limits();
         let mut lower = Vec::with_capacity(n);
@@ -197,16 +220,16 @@ impl<'m> HorizonProblem<'m> {
         }
         let ch = act.chambers();
         let range: Vec<f64> = ch.iter().map(|c| c.p_max - c.p_min).collect();
-        let m = settings.pressure_margin;
+        let mg = settings.pressure_margin;
         let p_lo = ch
             .iter()
             .zip(&range)
-            .map(|(c, r)| c.p_min + m * r)
+            .map(|(c, r)| c.p_min + mg * r)
             .collect();
         let p_hi = ch
             .iter()
             .zip(&range)
-            .map(|(c, r)| c.p_max - m * r)
+            .map(|(c, r)| c.p_max - mg * r)
             .collect();
         let tau_p: Vec<f64> = ch.iter().map(|c| c.tau_p).collect();
         let rate = match settings.rate_limit {
@@ -217,6 +240,9 @@ impl<'m> HorizonProblem<'m> {
                     .collect(),
             ),
         };
+        let stencils = (1..=m)
+            .map(|j| Stencil::new(settings.scheme, dt, j as f64 / m as f64))
+            .collect();
         let mut data = model.create_data();
         let q0 = vec![0.0; nq];
         let zero = vec![0.0; nq];
@@ -225,8 +251,7 @@ impl<'m> HorizonProblem<'m> {
         let mut p0 = vec![0.0; nc];
         act.allocate(tau.as_slice(), &mut p0);
         let state = CarriedState {
-            x_prev: q0.clone(),
-            x_prev2: q0.clone(),
+            x: [q0.clone(), q0.clone(), q0.clone()],
             q: q0,
             p: p0,
             tip: [tip0[0], tip0[1], tip0[2]],
@@ -237,9 +262,10 @@ impl<'m> HorizonProblem<'m> {
             nq,
             nc,
             nk,
+            m,
             n,
             dt,
-            st: Stencil::new(settings.scheme, dt),
+            stencils,
             lower,
             upper,
             w_q: settings.weights.q,
@@ -257,13 +283,13 @@ impl<'m> HorizonProblem<'m> {
             cx: vec![f64::NAN; n],
             values_ok: false,
             derivs_ok: false,
-            kq: vec![0.0; n],
-            kv: vec![0.0; n],
-            ka: vec![0.0; n],
+            sq: vec![0.0; ns * nq],
+            sv: vec![0.0; ns * nq],
+            sa: vec![0.0; ns * nq],
+            sp: vec![0.0; ns * nc],
+            sdp: vec![0.0; ns * nc * n],
             tips: vec![[0.0; 3]; nk],
             jac: vec![0.0; nk * 3 * nq],
-            p: vec![0.0; nk * nc],
-            dp: vec![0.0; nk * nc * n],
             dmat: vec![0.0; nq * nq],
             kgrad: vec![0.0; n],
             khess: vec![0.0; n * n],
@@ -283,15 +309,44 @@ impl<'m> HorizonProblem<'m> {
     pub fn nc(&self) -> usize {
         self.nc
     }
-    /// Inequality rows per knot (`4 nc`).
+    /// Pressure samples per knot interval.
+    pub fn substeps(&self) -> usize {
+        self.m
+    }
+    /// Inequality rows per knot: `4 nc`, plus `2 nc (substeps + 1)` when `substeps > 1`.
     pub fn rows_per_knot(&self) -> usize {
-        4 * self.nc
+        4 * self.nc + if self.m > 1 { 2 * self.nc * (self.m + 1) } else { 0 }
     }
-    /// The knot stencil.
-    pub fn stencil(&self) -> Stencil {
-        self.st
+
+    /// The sub-step rate stencil of point `j` (0..=m) of a segment: `(point, coefficient)` pairs
+    /// of the second-order one-sided (ends) or central (inside) difference, over the segment's
+    /// points `0..=m` (point 0 is the previous knot).
+    #[inline]
+    fn rate_stencil(m: usize, j: usize, h: f64) -> [(usize, f64); 3] {
+        let c = 0.5 / h;
+        if j == 0 {
+            [(0, -3.0 * c), (1, 4.0 * c), (2, -c)]
+        } else if j == m {
+            [(m, 3.0 * c), (m - 1, -4.0 * c), (m - 2, c)]
+        } else {
+            [(j + 1, c), (j - 1, -c), (j, 0.0)]
+        }
     }
-    /// Model evaluations (knot passes over the whole horizon) so far.
+
+    /// Sample index of point `j` of segment `k` (`None`: the carried pressure).
+    #[inline]
+    fn point_sample(&self, k: usize, j: usize) -> Option<usize> {
+        if j == 0 {
+            if k == 0 { None } else { Some(k * self.m - 1) }
+        } else {
+            Some(k * self.m + j - 1)
+        }
+    }
+    /// The stencil of the knots.
+    pub fn knot_stencil(&self) -> Stencil {
+        self.stencils[self.m - 1]
+    }
+    /// Model evaluations (passes over the whole horizon) so far.
     pub fn model_evaluations(&self) -> usize {
         self.evaluations
     }
@@ -303,8 +358,9 @@ impl<'m> HorizonProblem<'m> {
     /// Set the state carried into the next solve.
     pub fn set_state(&mut self, state: CarriedState) -> Result<(), PlanError> {
         for (what, v, len) in [
-            ("state.x_prev", &state.x_prev, self.nq),
-            ("state.x_prev2", &state.x_prev2, self.nq),
+            ("state.x[0]", &state.x[0], self.nq),
+            ("state.x[1]", &state.x[1], self.nq),
+            ("state.x[2]", &state.x[2], self.nq),
             ("state.q", &state.q, self.nq),
             ("state.p", &state.p, self.nc),
         ] {
@@ -336,7 +392,7 @@ impl<'m> HorizonProblem<'m> {
     pub fn hold_start(&self) -> Vec<f64> {
         let mut x = Vec::with_capacity(self.n);
         for _ in 0..self.nk {
-            x.extend_from_slice(&self.state.x_prev);
+            x.extend_from_slice(&self.state.x[0]);
         }
         self.clamp(&mut x);
         x
@@ -352,27 +408,40 @@ impl<'m> HorizonProblem<'m> {
     #[inline]
     fn block<'a>(&'a self, x: &'a [f64], j: isize) -> &'a [f64] {
         let nq = self.nq;
-        match j {
-            -1 => &self.state.x_prev,
-            -2 => &self.state.x_prev2,
-            _ => &x[j as usize * nq..(j as usize + 1) * nq],
+        if j < 0 {
+            &self.state.x[(-j - 1) as usize]
+        } else {
+            &x[j as usize * nq..(j as usize + 1) * nq]
         }
     }
 
-    fn knot_states(&mut self, x: &[f64]) {
+    /// Sample index of knot `k`.
+    #[inline]
+    fn knot_sample(&self, k: usize) -> usize {
+        k * self.m + self.m - 1
+    }
+
+    fn sample_states(&mut self, x: &[f64]) {
         let nq = self.nq;
         for k in 0..self.nk {
-            for i in 0..nq {
-                let (mut q, mut v, mut a) = (0.0, 0.0, 0.0);
-                for s in 0..3 {
-                    let xv = self.block(x, k as isize - s as isize)[i];
-                    q += self.st.cq[s] * xv;
-                    v += self.st.cv[s] * xv;
-                    a += self.st.ca[s] * xv;
+            for j in 0..self.m {
+                let st = self.stencils[j];
+                let smp = k * self.m + j;
+                for i in 0..nq {
+                    let (mut q, mut v, mut a) = (0.0, 0.0, 0.0);
+                    for s in 0..4 {
+                        if st.cq[s] == 0.0 && st.cv[s] == 0.0 && st.ca[s] == 0.0 {
+                            continue;
+                        }
+                        let xv = self.block(x, k as isize - s as isize)[i];
+                        q += st.cq[s] * xv;
+                        v += st.cv[s] * xv;
+                        a += st.ca[s] * xv;
+                    }
+                    self.sq[smp * nq + i] = q;
+                    self.sv[smp * nq + i] = v;
+                    self.sa[smp * nq + i] = a;
                 }
-                self.kq[k * nq + i] = q;
-                self.kv[k * nq + i] = v;
-                self.ka[k * nq + i] = a;
             }
         }
     }
@@ -396,23 +465,26 @@ impl<'m> HorizonProblem<'m> {
         self.cx.copy_from_slice(x);
         self.derivs_ok = false;
         self.values_ok = false;
-        self.knot_states(x);
+        self.sample_states(x);
         let (nq, nc) = (self.nq, self.nc);
-        for k in 0..self.nk {
-            let r = k * nq..(k + 1) * nq;
-            let tip = algorithms::forward_kinematics(self.model, &mut self.data, &self.kq[r.clone()])
-                .map_err(|e| EvalError::new(e.to_string()))?;
-            self.tips[k] = [tip.position[0], tip.position[1], tip.position[2]];
+        for smp in 0..self.nk * self.m {
+            let r = smp * nq..(smp + 1) * nq;
+            if smp % self.m == self.m - 1 {
+                let tip =
+                    algorithms::forward_kinematics(self.model, &mut self.data, &self.sq[r.clone()])
+                        .map_err(|e| EvalError::new(e.to_string()))?;
+                self.tips[smp / self.m] = [tip.position[0], tip.position[1], tip.position[2]];
+            }
             let tau = algorithms::inverse_dynamics(
                 self.model,
                 &mut self.data,
-                &self.kq[r.clone()],
-                &self.kv[r.clone()],
-                &self.ka[r],
+                &self.sq[r.clone()],
+                &self.sv[r.clone()],
+                &self.sa[r],
             )
             .map_err(|e| EvalError::new(e.to_string()))?;
             self.act
-                .allocate(tau.as_slice(), &mut self.p[k * nc..(k + 1) * nc]);
+                .allocate(tau.as_slice(), &mut self.sp[smp * nc..(smp + 1) * nc]);
         }
         self.evaluations += 1;
         self.values_ok = true;
@@ -427,37 +499,41 @@ impl<'m> HorizonProblem<'m> {
         self.cx.copy_from_slice(x);
         self.values_ok = false;
         self.derivs_ok = false;
-        self.knot_states(x);
+        self.sample_states(x);
         let (nq, nc, n) = (self.nq, self.nc, self.n);
-        self.dp.iter_mut().for_each(|v| *v = 0.0);
+        self.sdp.iter_mut().for_each(|v| *v = 0.0);
         let a_mat = self.act.allocation_matrix();
-        for k in 0..self.nk {
-            let r = k * nq..(k + 1) * nq;
-            let tip = algorithms::tip_jacobian(self.model, &mut self.data, &self.kq[r.clone()])
-                .map_err(|e| EvalError::new(e.to_string()))?;
-            self.tips[k] = [tip.position[0], tip.position[1], tip.position[2]];
-            for row in 0..3 {
-                for col in 0..nq {
-                    self.jac[(k * 3 + row) * nq + col] = self.data.tip_jacobian[(row, col)];
+        for smp in 0..self.nk * self.m {
+            let (k, j) = (smp / self.m, smp % self.m);
+            let r = smp * nq..(smp + 1) * nq;
+            if j == self.m - 1 {
+                let tip = algorithms::tip_jacobian(self.model, &mut self.data, &self.sq[r.clone()])
+                    .map_err(|e| EvalError::new(e.to_string()))?;
+                self.tips[k] = [tip.position[0], tip.position[1], tip.position[2]];
+                for row in 0..3 {
+                    for col in 0..nq {
+                        self.jac[(k * 3 + row) * nq + col] = self.data.tip_jacobian[(row, col)];
+                    }
                 }
             }
             algorithms::inverse_dynamics_derivatives(
                 self.model,
                 &mut self.data,
-                &self.kq[r.clone()],
-                &self.kv[r.clone()],
-                &self.ka[r],
+                &self.sq[r.clone()],
+                &self.sv[r.clone()],
+                &self.sa[r],
             )
             .map_err(|e| EvalError::new(e.to_string()))?;
             self.act
-                .allocate(self.data.tau.as_slice(), &mut self.p[k * nc..(k + 1) * nc]);
-            for s in 0..3 {
-                let j = k as isize - s as isize;
-                if j < 0 {
+                .allocate(self.data.tau.as_slice(), &mut self.sp[smp * nc..(smp + 1) * nc]);
+            let st = self.stencils[j];
+            for s in 0..4 {
+                let b = k as isize - s as isize;
+                let (cq, cv, ca) = (st.cq[s], st.cv[s], st.ca[s]);
+                if b < 0 || (cq == 0.0 && cv == 0.0 && ca == 0.0) {
                     continue;
                 }
-                let j = j as usize;
-                let (cq, cv, ca) = (self.st.cq[s], self.st.cv[s], self.st.ca[s]);
+                let b = b as usize;
                 for i in 0..nq {
                     for c in 0..nq {
                         self.dmat[i * nq + c] = cq * self.data.dtau_dq[(i, c)]
@@ -466,13 +542,13 @@ impl<'m> HorizonProblem<'m> {
                     }
                 }
                 for ch in 0..nc {
-                    let row = &mut self.dp[(k * nc + ch) * n..(k * nc + ch + 1) * n];
+                    let row = &mut self.sdp[(smp * nc + ch) * n..(smp * nc + ch + 1) * n];
                     for c in 0..nq {
                         let mut acc = 0.0;
                         for i in 0..nq {
                             acc += a_mat[(ch, i)] * self.dmat[i * nq + c];
                         }
-                        row[j * nq + c] = acc;
+                        row[b * nq + c] = acc;
                     }
                 }
             }
@@ -481,6 +557,12 @@ impl<'m> HorizonProblem<'m> {
         self.values_ok = true;
         self.derivs_ok = true;
         Ok(())
+    }
+
+    #[inline]
+    fn knot_q(&self, k: usize) -> &[f64] {
+        let s = self.knot_sample(k);
+        &self.sq[s * self.nq..(s + 1) * self.nq]
     }
 
     fn cost_value(&self) -> f64 {
@@ -499,51 +581,102 @@ impl<'m> HorizonProblem<'m> {
                 let dc = c[d] - cp[d];
                 f += self.w_h[d] * dc * dc;
             }
+            let qk = self.knot_q(k);
+            let qp = if k == 0 { &self.state.q[..] } else { self.knot_q(k - 1) };
             for i in 0..nq {
-                let qp = if k == 0 {
-                    self.state.q[i]
-                } else {
-                    self.kq[(k - 1) * nq + i]
-                };
-                let dq = self.kq[k * nq + i] - qp;
+                let dq = qk[i] - qp[i];
                 f += self.w_r[i] * dq * dq;
             }
         }
         f
     }
 
-    /// Previous knot's pressure of chamber `c` for knot `k`.
+    /// Pressure of chamber `c` at sample `smp - back` (`back` = 1 or `m`), or the carried one
+    /// before the horizon.
     #[inline]
-    fn p_prev(&self, k: usize, c: usize) -> f64 {
-        if k == 0 {
+    fn p_at(&self, smp: usize, back: usize, c: usize) -> f64 {
+        if smp < back {
             self.state.p[c]
         } else {
-            self.p[(k - 1) * self.nc + c]
+            self.sp[(smp - back) * self.nc + c]
+        }
+    }
+
+    /// `(a, b, off_hi, off_lo)` of the rate rows over a spacing `h`: upper row
+    /// `a p + b p_prev + off_hi`, lower row `-(a p + b p_prev) + off_lo`.
+    #[inline]
+    fn rate_coeffs(&self, c: usize, h: f64) -> (f64, f64, f64, f64) {
+        match &self.rate {
+            Rate::Lag => {
+                let s = 1.0 / self.range[c];
+                let r = self.tau_p[c] / h;
+                ((1.0 + r) * s, -r * s, -self.p_hi[c] * s, self.p_lo[c] * s)
+            }
+            Rate::Box(rt) => {
+                let a = 1.0 / (h * rt[c]);
+                (a, -a, -1.0, -1.0)
+            }
         }
     }
 
     fn ineq_values(&self, g: &mut [f64]) {
-        let nc = self.nc;
+        let (nc, m) = (self.nc, self.m);
+        let rows = self.rows_per_knot();
+        let h = self.dt / m as f64;
         for k in 0..self.nk {
-            let base = k * 4 * nc;
+            let base = k * rows;
+            let ks = self.knot_sample(k);
             for c in 0..nc {
-                let p = self.p[k * nc + c];
+                let p = self.sp[ks * nc + c];
                 let s = 1.0 / self.range[c];
                 g[base + c] = (p - self.p_hi[c]) * s;
                 g[base + nc + c] = (self.p_lo[c] - p) * s;
-                let pd = (p - self.p_prev(k, c)) / self.dt;
-                match &self.rate {
-                    Rate::Lag => {
-                        let u = p + self.tau_p[c] * pd;
-                        g[base + 2 * nc + c] = (u - self.p_hi[c]) * s;
-                        g[base + 3 * nc + c] = (self.p_lo[c] - u) * s;
-                    }
-                    Rate::Box(r) => {
-                        g[base + 2 * nc + c] = (pd - r[c]) / r[c];
-                        g[base + 3 * nc + c] = (-r[c] - pd) / r[c];
+                let (a, b, oh, ol) = self.rate_coeffs(c, self.dt);
+                let pp = self.p_at(ks, m, c);
+                g[base + 2 * nc + c] = a * p + b * pp + oh;
+                g[base + 3 * nc + c] = -(a * p + b * pp) + ol;
+                if m > 1 {
+                    let pt = |j: usize| match self.point_sample(k, j) {
+                        Some(i) => self.sp[i * nc + c],
+                        None => self.state.p[c],
+                    };
+                    for j in 0..=m {
+                        let pd: f64 = Self::rate_stencil(m, j, h)
+                            .iter()
+                            .map(|&(i, w)| w * pt(i))
+                            .sum();
+                        let r = base + 4 * nc + 2 * nc * j;
+                        let (hi, lo) = self.rate_rows(c, pt(j), pd);
+                        g[r + c] = hi;
+                        g[r + nc + c] = lo;
                     }
                 }
             }
+        }
+    }
+
+    /// Upper and lower rate rows for pressure `p` and rate `pd` of chamber `c`.
+    #[inline]
+    fn rate_rows(&self, c: usize, p: f64, pd: f64) -> (f64, f64) {
+        match &self.rate {
+            Rate::Lag => {
+                let s = 1.0 / self.range[c];
+                let u = p + self.tau_p[c] * pd;
+                ((u - self.p_hi[c]) * s, (self.p_lo[c] - u) * s)
+            }
+            Rate::Box(r) => ((pd - r[c]) / r[c], (-r[c] - pd) / r[c]),
+        }
+    }
+
+    /// `(d row / d p, d row / d pd)` of the upper rate row (the lower one is its negative).
+    #[inline]
+    fn rate_row_weights(&self, c: usize) -> (f64, f64) {
+        match &self.rate {
+            Rate::Lag => {
+                let s = 1.0 / self.range[c];
+                (s, self.tau_p[c] * s)
+            }
+            Rate::Box(r) => (0.0, 1.0 / r[c]),
         }
     }
 
@@ -553,15 +686,18 @@ impl<'m> HorizonProblem<'m> {
             .map_err(|e| PlanError::setting("x", x.len(), &e.to_string()))?;
         let (nq, nc) = (self.nq, self.nc);
         Ok((0..self.nk)
-            .map(|k| KnotState {
-                q: self.kq[k * nq..(k + 1) * nq].to_vec(),
-                qd: self.kv[k * nq..(k + 1) * nq].to_vec(),
-                qdd: self.ka[k * nq..(k + 1) * nq].to_vec(),
-                p: self.p[k * nc..(k + 1) * nc].to_vec(),
-                p_dot: (0..nc)
-                    .map(|c| (self.p[k * nc + c] - self.p_prev(k, c)) / self.dt)
-                    .collect(),
-                tip: self.tips[k],
+            .map(|k| {
+                let s = self.knot_sample(k);
+                KnotState {
+                    q: self.sq[s * nq..(s + 1) * nq].to_vec(),
+                    qd: self.sv[s * nq..(s + 1) * nq].to_vec(),
+                    qdd: self.sa[s * nq..(s + 1) * nq].to_vec(),
+                    p: self.sp[s * nc..(s + 1) * nc].to_vec(),
+                    p_dot: (0..nc)
+                        .map(|c| (self.sp[s * nc + c] - self.p_at(s, self.m, c)) / self.dt)
+                        .collect(),
+                    tip: self.tips[k],
+                }
             })
             .collect())
     }
@@ -570,8 +706,11 @@ impl<'m> HorizonProblem<'m> {
     pub fn advance(&mut self, x: &[f64]) -> Result<(CarriedState, KnotState), PlanError> {
         let first = self.knots_at(x)?.swap_remove(0);
         let next = CarriedState {
-            x_prev: x[..self.nq].to_vec(),
-            x_prev2: self.state.x_prev.clone(),
+            x: [
+                x[..self.nq].to_vec(),
+                self.state.x[0].clone(),
+                self.state.x[1].clone(),
+            ],
             q: first.q.clone(),
             p: first.p.clone(),
             tip: first.tip,
@@ -584,7 +723,6 @@ impl<'m> HorizonProblem<'m> {
         let nk = self.nk;
         self.kgrad.iter_mut().for_each(|v| *v = 0.0);
         for k in 0..nk {
-            // d f / d c_k
             let mut gc = [0.0; 3];
             let c = self.tips[k];
             let cp = if k == 0 { self.state.tip } else { self.tips[k - 1] };
@@ -603,33 +741,31 @@ impl<'m> HorizonProblem<'m> {
                 for d in 0..3 {
                     g += self.jac[(k * 3 + d) * nq + i] * gc[d];
                 }
-                let qp = if k == 0 {
-                    self.state.q[i]
-                } else {
-                    self.kq[(k - 1) * nq + i]
-                };
-                g += 2.0 * self.w_r[i] * (self.kq[k * nq + i] - qp);
+                let qki = self.knot_q(k)[i];
+                let qp = if k == 0 { self.state.q[i] } else { self.knot_q(k - 1)[i] };
+                g += 2.0 * self.w_r[i] * (qki - qp);
                 if k + 1 < nk {
-                    g -= 2.0 * self.w_r[i] * (self.kq[(k + 1) * nq + i] - self.kq[k * nq + i]);
+                    g -= 2.0 * self.w_r[i] * (self.knot_q(k + 1)[i] - qki);
                 }
                 self.kgrad[k * nq + i] = g;
             }
         }
     }
 
-    /// Scatter knot-level gradient blocks to the design variables through the stencil.
+    /// Scatter knot-level gradient blocks to the design variables through the knot stencil.
     fn scatter_gradient(&self, grad: &mut [f64]) {
         let nq = self.nq;
+        let st = self.knot_stencil();
         grad.iter_mut().for_each(|v| *v = 0.0);
         for k in 0..self.nk {
-            for s in 0..3 {
+            for s in 0..4 {
                 let j = k as isize - s as isize;
-                if j < 0 {
+                if j < 0 || st.cq[s] == 0.0 {
                     continue;
                 }
                 let j = j as usize;
                 for i in 0..nq {
-                    grad[j * nq + i] += self.st.cq[s] * self.kgrad[k * nq + i];
+                    grad[j * nq + i] += st.cq[s] * self.kgrad[k * nq + i];
                 }
             }
         }
@@ -654,7 +790,7 @@ impl Cost for HorizonProblem<'_> {
 
 impl Constraints for HorizonProblem<'_> {
     fn num_ineq(&self) -> usize {
-        self.nk * 4 * self.nc
+        self.nk * self.rows_per_knot()
     }
     fn ineq(&mut self, x: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
         self.ensure_values(x)?;
@@ -675,29 +811,53 @@ impl Gradient for HorizonProblem<'_> {
 impl Jacobians for HorizonProblem<'_> {
     fn ineq_jacobian(&mut self, x: &[f64], jac: &mut [f64]) -> Result<(), EvalError> {
         self.ensure_derivatives(x)?;
-        let (nc, n) = (self.nc, self.n);
+        let (nc, n, m) = (self.nc, self.n, self.m);
+        let rows = self.rows_per_knot();
+        let h = self.dt / m as f64;
         jac.iter_mut().for_each(|v| *v = 0.0);
         for k in 0..self.nk {
-            let base = k * 4 * nc;
+            let base = k * rows;
+            let ks = self.knot_sample(k);
             for c in 0..nc {
                 let s = 1.0 / self.range[c];
-                let cur = (k * nc + c) * n;
-                let prev = if k > 0 { Some(((k - 1) * nc + c) * n) } else { None };
-                let (wc, wp) = match &self.rate {
-                    Rate::Lag => {
-                        let r = self.tau_p[c] / self.dt;
-                        ((1.0 + r) * s, r * s)
-                    }
-                    Rate::Box(r) => (1.0 / (self.dt * r[c]), 1.0 / (self.dt * r[c])),
-                };
+                let cur = (ks * nc + c) * n;
+                let prev = (ks >= m).then(|| ((ks - m) * nc + c) * n);
+                let (a, b, _, _) = self.rate_coeffs(c, self.dt);
                 for col in 0..n {
-                    let d = self.dp[cur + col];
-                    let dprev = prev.map_or(0.0, |p| self.dp[p + col]);
+                    let d = self.sdp[cur + col];
+                    let dprev = prev.map_or(0.0, |p| self.sdp[p + col]);
                     jac[(base + c) * n + col] = d * s;
                     jac[(base + nc + c) * n + col] = -d * s;
-                    let du = wc * d - wp * dprev;
+                    let du = a * d + b * dprev;
                     jac[(base + 2 * nc + c) * n + col] = du;
                     jac[(base + 3 * nc + c) * n + col] = -du;
+                }
+                if m > 1 {
+                    let (wp, wd) = self.rate_row_weights(c);
+                    for j in 0..=m {
+                        let r = base + 4 * nc + 2 * nc * j;
+                        let st = Self::rate_stencil(m, j, h);
+                        // Row = wp * P_j + wd * sum_i w_i P_i: accumulate the sample rows.
+                        let mut terms = [(usize::MAX, 0.0); 4];
+                        terms[0] = (j, wp);
+                        for (t, &(i, w)) in st.iter().enumerate() {
+                            terms[t + 1] = (i, wd * w);
+                        }
+                        for &(i, w) in &terms {
+                            if w == 0.0 {
+                                continue;
+                            }
+                            let Some(smp) = self.point_sample(k, i) else {
+                                continue;
+                            };
+                            let src = (smp * nc + c) * n;
+                            for col in 0..n {
+                                let d = w * self.sdp[src + col];
+                                jac[(r + c) * n + col] += d;
+                                jac[(r + nc + c) * n + col] -= d;
+                            }
+                        }
+                    }
                 }
             }
         }
@@ -714,18 +874,18 @@ impl GaussNewtonHessian for HorizonProblem<'_> {
         let jac = &self.jac;
         let jt = |k: usize, d: usize, i: usize| jac[(k * 3 + d) * nq + i];
         for k in 0..nk {
-            // diagonal: 2 J^T (wsum Q + H [+ H from the next term]) J + 2R [+ 2R]
+            // diagonal: 2 J^T (wsum Q + H [+ H of the next term]) J + 2R [+ 2R]
             let next = k + 1 < nk;
+            let f = if next { 2.0 } else { 1.0 };
             for i in 0..nq {
                 for j in 0..nq {
                     let mut h = 0.0;
                     for d in 0..3 {
-                        let w = wsum * self.w_q[d]
-                            + self.w_h[d] * if next { 2.0 } else { 1.0 };
+                        let w = wsum * self.w_q[d] + self.w_h[d] * f;
                         h += 2.0 * w * jt(k, d, i) * jt(k, d, j);
                     }
                     if i == j {
-                        h += 2.0 * self.w_r[i] * if next { 2.0 } else { 1.0 };
+                        h += 2.0 * self.w_r[i] * f;
                     }
                     self.khess[(k * nq + i) * n + k * nq + j] = h;
                 }
@@ -746,23 +906,21 @@ impl GaussNewtonHessian for HorizonProblem<'_> {
                 }
             }
         }
+        let st = self.knot_stencil();
         hess.iter_mut().for_each(|v| *v = 0.0);
         for k in 0..nk {
             for l in 0..nk {
-                for s in 0..3 {
+                for s in 0..4 {
                     let a = k as isize - s as isize;
-                    if a < 0 {
+                    if a < 0 || st.cq[s] == 0.0 {
                         continue;
                     }
-                    for t in 0..3 {
+                    for t in 0..4 {
                         let b = l as isize - t as isize;
-                        if b < 0 {
+                        if b < 0 || st.cq[t] == 0.0 {
                             continue;
                         }
-                        let w = self.st.cq[s] * self.st.cq[t];
-                        if w == 0.0 {
-                            continue;
-                        }
+                        let w = st.cq[s] * st.cq[t];
                         let (a, b) = (a as usize, b as usize);
                         for i in 0..nq {
                             for j in 0..nq {

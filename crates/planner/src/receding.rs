@@ -429,10 +429,9 @@ fn accumulate(t: &mut SolverTotals, r: &Report) {
 /// The carried state of a start (its knot state `(q, qd, 0)` in the settings' scheme).
 pub fn carried_from_start(s: &PlannerSettings, start: &StartState) -> CarriedState {
     let zero = vec![0.0; start.q.len()];
-    let (x_prev, x_prev2) = Stencil::carried_from_state(s.scheme, s.dt_s, &start.q, &start.qd, &zero);
+    let x = Stencil::carried_from_state(s.scheme, s.dt_s, &start.q, &start.qd, &zero);
     CarriedState {
-        x_prev,
-        x_prev2,
+        x,
         q: start.q.clone(),
         p: start.p.clone(),
         tip: start.tip,

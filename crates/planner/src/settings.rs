@@ -94,6 +94,11 @@ pub struct PlannerSettings {
     pub scheme: Scheme,
     /// Pressure-rate bound.
     pub rate_limit: RateLimit,
+    /// Pressure samples per knot interval for the rate bound (B-spline scheme only): the rate
+    /// rows are imposed on the exact spline at `dt/substeps` spacing as well as across each knot
+    /// interval, so the continuous trajectory (resampled at a controller rate) keeps the bound.
+    /// 1 imposes it at the knots only (the backward scheme requires 1).
+    pub substeps: usize,
     /// Safety margin kept from every pressure bound, as a fraction of each chamber's range
     /// `p_max - p_min` (applied to the pressure box and to the lag bound; the checker tests the
     /// true limits).
@@ -135,6 +140,10 @@ pub fn default_solver_settings() -> SolverSettings {
     s.cobyla.rho_end = 1e-4;
     s.cobyla.max_evaluations = 4000;
     s.cobyla.constraint_tol = 1e-6;
+    s.sqp.hessian = softplan_optim::HessianMode::GaussNewton;
+    s.sqp.stationarity_tol = 1e-6;
+    s.sqp.complementarity_tol = 1e-6;
+    s.sqp.step_tol = 1e-9;
     s
 }
 
@@ -146,7 +155,8 @@ impl Default for PlannerSettings {
             weights: Weights::default(),
             scheme: Scheme::default(),
             rate_limit: RateLimit::default(),
-            pressure_margin: 0.0,
+            substeps: 4,
+            pressure_margin: 0.002,
             epsilon_m: 0.01,
             max_steps: 2000,
             max_duration_s: 120.0,
@@ -214,6 +224,16 @@ impl PlannerSettings {
                 "rate_limit.rate_pa_s",
                 r,
                 "must be finite and > 0",
+            ));
+        }
+        if self.substeps == 0 || self.substeps > 50 {
+            return Err(PlanError::setting("substeps", self.substeps, "must be in 1..=50"));
+        }
+        if self.scheme == Scheme::BackwardDifference && self.substeps != 1 {
+            return Err(PlanError::setting(
+                "substeps",
+                self.substeps,
+                "the backward-difference scheme defines the motion only at the knots: use substeps = 1",
             ));
         }
         if !(0.0..0.5).contains(&self.pressure_margin) {
