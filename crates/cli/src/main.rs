@@ -3,11 +3,13 @@
 
 use clap::{Parser, Subcommand};
 
+mod cmd_experiment;
 mod cmd_model;
 mod cmd_solvers;
 mod output;
 mod paper;
 mod plot;
+mod progress;
 mod robot;
 
 /// softplan: dynamically feasible trajectories for soft robots, proven in simulation.
@@ -25,6 +27,8 @@ enum Command {
     Model(cmd_model::ModelCommand),
     /// List every registered optimizer backend.
     Solvers(cmd_solvers::SolversArgs),
+    /// Reproduce one of the paper's experiments end to end (plan, simulate, report, plots).
+    Experiment(cmd_experiment::ExperimentArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -32,6 +36,7 @@ fn main() -> std::process::ExitCode {
     let result = match cli.command {
         Command::Model(c) => cmd_model::run(c),
         Command::Solvers(a) => cmd_solvers::run(a),
+        Command::Experiment(a) => cmd_experiment::run(a),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

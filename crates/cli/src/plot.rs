@@ -69,6 +69,8 @@ pub struct Panel {
     pub start_end_markers: bool,
     /// Equal axis scales (for paths in a plane).
     pub equal_axes: bool,
+    /// Put the legend in the lower right instead of the upper right.
+    pub legend_lower_right: bool,
 }
 
 const PALETTE: [RGBColor; 8] = [
@@ -201,7 +203,11 @@ where
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .label_font(("sans-serif", 13))
-        .position(SeriesLabelPosition::UpperRight)
+        .position(if panel.legend_lower_right {
+            SeriesLabelPosition::LowerRight
+        } else {
+            SeriesLabelPosition::UpperRight
+        })
         .draw()
         .map_err(|e| anyhow!("plot: {e}"))?;
     Ok(())
@@ -361,6 +367,7 @@ mod tests {
             }],
             start_end_markers: true,
             equal_axes: false,
+            legend_lower_right: false,
         };
         let [svg, png] = write_figure(&dir.join("fig"), &[panel.clone(), panel], 800, 300).unwrap();
         let s = std::fs::read_to_string(&svg).unwrap();
