@@ -58,12 +58,37 @@ fn agrees_with_pinocchio_to_1e_9() {
     check_against_pinocchio(&ur5, "ur5_like_pinocchio.json");
 }
 
+/// Every joint type and both kinds of lumping, against Pinocchio with the camera joint locked.
+#[test]
+fn mixed_chain_agrees_with_pinocchio() {
+    let chain = common::mixed();
+    assert_eq!(chain.tip_link(), "tool");
+    assert_eq!(
+        chain.coordinate_names(),
+        ["slide", "turn", "lift", "extend"]
+    );
+    assert_eq!(chain.limits().lower[1], f64::NEG_INFINITY);
+    let mut lumped = chain.lumped_links().to_vec();
+    lumped.sort();
+    assert_eq!(lumped, ["bracket", "camera", "counterweight", "tool"]);
+    check_against_pinocchio(&chain, "mixed_chain_pinocchio.json");
+}
+
+/// A tip in the middle of the arm: the links beyond it are a locked branch of its body, as
+/// Pinocchio's reduced model with joints 5-7 and the fingers locked at zero.
+#[test]
+fn tip_in_the_middle_locks_the_rest() {
+    let arm = UrdfChain::from_path(&data("panda_like.urdf"), Some("panda_link4")).unwrap();
+    assert_eq!(arm.nq(), 4);
+    check_against_pinocchio(&arm, "panda_like_tip_link4_pinocchio.json");
+}
+
 fn check_against_pinocchio(arm: &UrdfChain, reference_file: &str) {
     let mut d = arm.create_data();
     let r = reference(reference_file);
     assert_eq!(r["tip_frame"].as_str(), Some(arm.tip_link()));
     let states = r["states"].as_array().unwrap();
-    assert!(states.len() >= 10);
+    assert!(states.len() >= 6);
     for (k, s) in states.iter().enumerate() {
         let (q, qd, qdd) = (json_vec(&s["q"]), json_vec(&s["qd"]), json_vec(&s["qdd"]));
         let col = |v: &[f64]| DMatrix::from_column_slice(v.len(), 1, v);
@@ -166,4 +191,27 @@ fn mass_matrix_spd_and_tau_is_m_qdd_plus_bias() {
         let pred = &m * DVector::from_column_slice(&qdd) + &h;
         assert!((pred - &tau).amax() < 1e-12 * tau.amax().max(1.0));
     }
+}
+
+/// Loading from a string, from a path and through `load_robot` gives the same model.
+#[test]
+fn string_path_and_load_robot_agree() {
+    let path = data("panda_like.urdf");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let a = UrdfChain::from_str(&text, "<string>", None).unwrap();
+    let b = panda();
+    let c = softplan_model::load_robot(&path, None).unwrap();
+    assert_eq!(c.name(), "panda_like");
+    let q = [0.1, -0.4, 0.3, -1.2, 0.5, 1.1, -0.2];
+    let qd = [0.3; 7];
+    let models: [&dyn RobotModel; 3] = [&a, &b, c.as_ref()];
+    let outs: Vec<Vec<f64>> = models
+        .iter()
+        .map(|m| {
+            let mut d = m.create_data();
+            rnea(*m, &mut d, &q, &qd, &qd).unwrap().as_slice().to_vec()
+        })
+        .collect();
+    assert_eq!(outs[0], outs[1]);
+    assert_eq!(outs[1], outs[2]);
 }

@@ -24,12 +24,18 @@ pub fn pendulum() -> UrdfChain {
     UrdfChain::from_path(&data("double_pendulum.urdf"), None).unwrap()
 }
 
+/// The mixed-joint fixture (prismatic, continuous, revolute, fixed; tip: `tool`).
+pub fn mixed() -> UrdfChain {
+    UrdfChain::from_path(&data("mixed_chain.urdf"), None).unwrap()
+}
+
 /// Every robot model the conformance checks run on, with a name and a sampler scale for `q`.
 pub fn all_models() -> Vec<(&'static str, Box<dyn RobotModel>)> {
     vec![
         ("bellows_arm", Box::new(SoftArm::default_robot())),
         ("double_pendulum", Box::new(pendulum())),
         ("panda_like", Box::new(panda())),
+        ("mixed_chain", Box::new(mixed())),
     ]
 }
 

@@ -7,7 +7,10 @@
 2. `panda_like_pinocchio.json`, `ur5_like_pinocchio.json`: Pinocchio's RNEA, CRBA, gravity,
    nonlinear effects, ABA, tip placement, tip Jacobian and RNEA derivatives at seeded random states
    of `panda_like.urdf` (its finger joints locked at zero with `buildReducedModel`, Pinocchio's own
-   lumping) and `ur5_like.urdf`.
+   lumping) and `ur5_like.urdf`; `mixed_chain_pinocchio.json` for `mixed_chain.urdf` (camera pan
+   locked); `panda_like_tip_link4_pinocchio.json` for `panda_like.urdf` cut at `panda_link4`
+   (joints 5-7 and the fingers locked). States are angles (Pinocchio's (cos, sin) of continuous
+   joints converted).
 
 Run with a Python that has `pin` (Pinocchio, tested with 4.1.0) and numpy:
     python3 -m venv /tmp/pinenv && /tmp/pinenv/bin/pip install pin numpy
@@ -136,24 +139,32 @@ def make_merged():
         f.write(text + "\n")
 
 
-def make_pinocchio(urdf, locked, tip, extra, out, seed):
+def make_pinocchio(urdf, locked, tip, extra, out, seed, count=12):
     import pinocchio as pin
 
     full = pin.buildModelFromUrdf(os.path.join(HERE, urdf))
     lock = [full.getJointId(n) for n in locked]
     model = pin.buildReducedModel(full, lock, pin.neutral(full)) if lock else full
     data = model.createData()
-    nq = model.nq
     tip_id = model.getFrameId(tip)
     extra_id = model.getFrameId(extra)
     rng = np.random.default_rng(seed)
     states = []
-    for k in range(12):
-        q = rng.uniform(np.maximum(model.lowerPositionLimit, -3.0), np.minimum(model.upperPositionLimit, 3.0))
+    # Pinocchio keeps a continuous joint's angle as (cos, sin); the crate uses the angle.
+    lo = [max(model.lowerPositionLimit[j.idx_q], -3.0) for j in model.joints[1:]]
+    hi = [min(model.upperPositionLimit[j.idx_q], 3.0) if j.nq == 1 else 3.0 for j in model.joints[1:]]
+    lo = [l if j.nq == 1 else -3.0 for l, j in zip(lo, model.joints[1:])]
+    nv = model.nv
+    for k in range(count):
+        angles = rng.uniform(lo, hi)
         if k == 0:
-            q = np.zeros(nq)
-        qd = rng.uniform(-2.0, 2.0, nq)
-        qdd = rng.uniform(-5.0, 5.0, nq)
+            angles = np.zeros(nv)
+        q = []
+        for a, j in zip(angles, model.joints[1:]):
+            q.extend([np.cos(a), np.sin(a)] if j.nq == 2 else [a])
+        q = np.array(q)
+        qd = rng.uniform(-2.0, 2.0, nv)
+        qdd = rng.uniform(-5.0, 5.0, nv)
         tau = pin.rnea(model, data, q, qd, qdd).copy()
         m = pin.crba(model, data, q)
         m = np.triu(m) + np.triu(m, 1).T
@@ -168,7 +179,7 @@ def make_pinocchio(urdf, locked, tip, extra, out, seed):
         jac = pin.computeFrameJacobian(model, data, q, tip_id, pin.LOCAL_WORLD_ALIGNED)
         qdd_fd = pin.aba(model, data, q, qd, tau)
         states.append({
-            "q": q.tolist(), "qd": qd.tolist(), "qdd": qdd.tolist(),
+            "q": angles.tolist(), "qd": qd.tolist(), "qdd": qdd.tolist(),
             "tau": tau.tolist(), "mass_matrix": m.tolist(), "gravity": g.tolist(),
             "bias": nle.tolist(), "dtau_dq": dq.tolist(), "dtau_dqd": dv.tolist(),
             "tip_position": pose.translation.tolist(), "tip_rotation": pose.rotation.tolist(),
@@ -192,3 +203,8 @@ if __name__ == "__main__":
     make_pinocchio("panda_like.urdf", ["panda_finger_joint1", "panda_finger_joint2"], "panda_hand",
                    "panda_hand_tcp", "panda_like_pinocchio.json", 20240611)
     make_pinocchio("ur5_like.urdf", [], "ee_link", "tool0", "ur5_like_pinocchio.json", 5)
+    make_pinocchio("mixed_chain.urdf", ["camera_pan"], "tool", "rod", "mixed_chain_pinocchio.json", 7)
+    # A tip in the middle of the arm: joints 5-7 and the fingers locked at zero.
+    make_pinocchio("panda_like.urdf", ["panda_joint5", "panda_joint6", "panda_joint7",
+                   "panda_finger_joint1", "panda_finger_joint2"], "panda_link4", "panda_hand",
+                   "panda_like_tip_link4_pinocchio.json", 11, count=6)
