@@ -326,7 +326,7 @@ impl<'m> Planner<'m> {
             let solve_time = t_solve.elapsed().as_secs_f64();
             accumulate(&mut totals, &report);
             let (next, knot) = hp.advance(&report.x)?;
-            t += s.dt_s;
+            t = step as f64 * s.dt_s;
             traj.push(
                 t,
                 knot.q.clone(),

@@ -1,0 +1,307 @@
+//! `softplan plan` (plan a preset or a task file, write the trajectory and a summary) and
+//! `softplan check` (run the feasibility checker on a trajectory file).
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, bail};
+use clap::Args;
+use softplan_optim::Control;
+use softplan_planner::{
+    CheckReport, CheckSettings, OutcomeKind, Planner, RateLimit, StepRecord, Summary, TaskFile,
+    Trajectory,
+};
+
+use crate::output;
+use crate::progress;
+use crate::robot;
+
+/// Arguments of `softplan plan`.
+#[derive(Debug, Args)]
+pub struct PlanArgs {
+    /// Robot description (default: the shipped robots/bellows_arm.toml).
+    #[arg(long)]
+    pub robot: Option<PathBuf>,
+    /// A built-in preset: paper-line or paper-circle.
+    #[arg(long, conflicts_with = "task", required_unless_present = "task")]
+    pub preset: Option<String>,
+    /// A task file (TOML, the same fields as the presets).
+    #[arg(long)]
+    pub task: Option<PathBuf>,
+    /// Optimizer backend (see `softplan solvers`); default: the task's or the planner's default.
+    #[arg(long)]
+    pub solver: Option<String>,
+    /// Output directory (default: out/plan-<name>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print the summary as JSON on stdout instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// Controller rate of the resampled trajectory [Hz].
+    #[arg(long, default_value_t = 200.0)]
+    pub rate_hz: f64,
+}
+
+/// Arguments of `softplan check`.
+#[derive(Debug, Args)]
+pub struct CheckArgs {
+    /// Robot description (default: the shipped robots/bellows_arm.toml).
+    #[arg(long)]
+    pub robot: Option<PathBuf>,
+    /// Trajectory JSON (as written by `softplan plan`).
+    #[arg(long)]
+    pub trajectory: PathBuf,
+    /// Check the constant rate box |p_dot| <= RATE [Pa/s] instead of the bound the trajectory was
+    /// planned with (lag bound when it has no summary); 0 for each chamber's (p_max - p_min)/tau_p.
+    #[arg(long)]
+    pub constant_box: Option<f64>,
+    /// Print the report as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(serde::Serialize)]
+struct PlanReport<'a> {
+    task: &'a str,
+    robot: &'a str,
+    summary: &'a Summary,
+    check_knots: CheckBrief,
+    check_resampled: CheckBrief,
+    resampled_rate_hz: f64,
+    files: Vec<String>,
+}
+
+#[derive(serde::Serialize)]
+struct CheckBrief {
+    samples: usize,
+    feasible: bool,
+    violations: usize,
+    margins: softplan_planner::Margins,
+}
+
+impl From<&CheckReport> for CheckBrief {
+    fn from(r: &CheckReport) -> Self {
+        CheckBrief {
+            samples: r.samples,
+            feasible: r.feasible,
+            violations: r.violations.len(),
+            margins: r.margins,
+        }
+    }
+}
+
+fn write(path: &Path, text: &str) -> anyhow::Result<String> {
+    std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
+    Ok(path.display().to_string())
+}
+
+/// Run `softplan plan`.
+pub fn run_plan(a: PlanArgs) -> anyhow::Result<()> {
+    let model = robot::load(a.robot.as_deref(), None)?;
+    let model: &dyn softplan_model::RobotModel = model.as_ref();
+    let mut file = match (&a.preset, &a.task) {
+        (Some(p), _) => softplan_planner::preset(p)?,
+        (None, Some(t)) => TaskFile::from_path(t)?,
+        (None, None) => bail!("give --preset NAME or --task FILE"),
+    };
+    if let Some(s) = &a.solver {
+        file.planner.solver = s.clone();
+    }
+    let (start, task, settings) = file.resolve(model)?;
+    let planner = Planner::new(model, settings.clone())?;
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("out/plan-{}", file.name)));
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+
+    let max_steps = settings
+        .max_steps
+        .min((settings.max_duration_s / settings.dt_s).floor() as usize);
+    let mut bar = progress::Bar::new(&format!("planning {}", file.name), max_steps);
+    let mut observer = |r: &StepRecord<'_>| {
+        bar.set(
+            r.step,
+            &format!(
+                "t = {:5.2} s, target {}/{}, distance {:.3} m",
+                r.t_s,
+                r.target.0 + 1,
+                r.target.1,
+                r.distance_m
+            ),
+        );
+        Control::Continue
+    };
+    let plan = planner.plan(&start, &task, Some(&mut observer))?;
+    let s = plan.summary();
+    bar.finish(&format!("{} after {} steps", s.outcome, s.steps));
+
+    let cs = CheckSettings {
+        rate_limit: settings.rate_limit,
+        ..CheckSettings::default()
+    };
+    let traj = &plan.trajectory;
+    let knots = traj.check(model, &cs)?;
+    let fine_traj = traj.resample(model, a.rate_hz)?;
+    let fine = fine_traj.check(model, &cs)?;
+    let files = vec![
+        write(&out.join("trajectory.json"), &traj.to_json()?)?,
+        write(&out.join("trajectory.csv"), &traj.to_csv())?,
+        write(
+            &out.join("trajectory_resampled.json"),
+            &fine_traj.to_json()?,
+        )?,
+        write(&out.join("trajectory_resampled.csv"), &fine_traj.to_csv())?,
+    ];
+    let mut report = PlanReport {
+        task: &file.name,
+        robot: model.name(),
+        summary: s,
+        check_knots: (&knots).into(),
+        check_resampled: (&fine).into(),
+        resampled_rate_hz: a.rate_hz,
+        files,
+    };
+    let summary_path = out.join("summary.json");
+    report.files.push(summary_path.display().to_string());
+    write(&summary_path, &serde_json::to_string_pretty(&report)?)?;
+    if a.json {
+        output::json(&report)?;
+    } else {
+        print_summary(&report)?;
+    }
+    if s.outcome != OutcomeKind::Reached {
+        bail!("plan ended with outcome `{}`: {}", s.outcome, s.message);
+    }
+    if !knots.feasible || !fine.feasible {
+        bail!(
+            "the plan violates the limits ({} violations at the knots, {} at {} Hz)",
+            knots.violations.len(),
+            fine.violations.len(),
+            a.rate_hz
+        );
+    }
+    Ok(())
+}
+
+fn print_summary(r: &PlanReport<'_>) -> anyhow::Result<()> {
+    let s = r.summary;
+    let per: Vec<f64> = s.per_step.iter().map(|x| x.wall_time_s).collect();
+    let mut sorted = per.clone();
+    sorted.sort_by(|a, b| a.total_cmp(b));
+    let median = sorted.get(sorted.len() / 2).copied().unwrap_or(0.0);
+    let max = sorted.last().copied().unwrap_or(0.0);
+    let steps = s.steps.max(1) as f64;
+    let e = &s.totals.evaluations;
+    let lines = [
+        format!("task            {} on {}", r.task, r.robot),
+        format!("outcome         {} ({})", s.outcome, s.message),
+        format!(
+            "planned         {:.2} s in {} steps of the receding horizon",
+            s.duration_s, s.steps
+        ),
+        format!(
+            "final distance  {:.4} m (closest {:.4} m) to {:?}",
+            s.final_distance_m, s.closest_distance_m, s.goal
+        ),
+        format!(
+            "solver          {}: {:.3} s in total, per step median {:.2} ms, max {:.2} ms; wall {:.3} s",
+            s.solver,
+            s.totals.solver_time_s,
+            1e3 * median,
+            1e3 * max,
+            s.wall_time_s
+        ),
+        format!(
+            "evaluations     {} iterations, {} cost, {} constraints, {} gradients, {} Jacobians, {} Hessians ({:.1} cost evaluations per step)",
+            s.totals.iterations,
+            e.cost,
+            e.constraints,
+            e.gradient,
+            e.jacobian,
+            e.hessian,
+            e.cost as f64 / steps
+        ),
+        format!(
+            "margins (knots) pressure {:.0} Pa above p_min, {:.0} Pa below p_max; rate bound {:.0} / {:.0}; joints {:.3} rad",
+            s.margins.pressure_min_pa,
+            s.margins.pressure_max_pa,
+            s.margins.rate_lower,
+            s.margins.rate_upper,
+            s.margins.joint_rad
+        ),
+        format!(
+            "check           knots: {} ({} violations); {} Hz: {} ({} violations, worst rate margin {:.0})",
+            if r.check_knots.feasible {
+                "feasible"
+            } else {
+                "INFEASIBLE"
+            },
+            r.check_knots.violations,
+            r.resampled_rate_hz,
+            if r.check_resampled.feasible {
+                "feasible"
+            } else {
+                "INFEASIBLE"
+            },
+            r.check_resampled.violations,
+            r.check_resampled
+                .margins
+                .rate_lower
+                .min(r.check_resampled.margins.rate_upper)
+        ),
+        format!("files           {}", r.files.join(", ")),
+    ];
+    for l in lines {
+        output::line(l)?;
+    }
+    Ok(())
+}
+
+/// Run `softplan check`.
+pub fn run_check(a: CheckArgs) -> anyhow::Result<()> {
+    let model = robot::load(a.robot.as_deref(), None)?;
+    let model: &dyn softplan_model::RobotModel = model.as_ref();
+    let traj = Trajectory::read_json(&a.trajectory)?;
+    let rate_limit = match a.constant_box {
+        Some(r) if r > 0.0 => RateLimit::ConstantBox { rate_pa_s: Some(r) },
+        Some(_) => RateLimit::ConstantBox { rate_pa_s: None },
+        None => traj
+            .summary
+            .as_ref()
+            .map(|s| s.rate_limit)
+            .unwrap_or(RateLimit::Lag),
+    };
+    let cs = CheckSettings {
+        rate_limit,
+        ..CheckSettings::default()
+    };
+    let report = traj.check(model, &cs)?;
+    if a.json {
+        output::json(&report.violations)?;
+    } else {
+        output::line(format!(
+            "{}: {} samples over {:.2} s, {} ({} violations)",
+            a.trajectory.display(),
+            report.samples,
+            traj.duration(),
+            if report.feasible {
+                "feasible"
+            } else {
+                "INFEASIBLE"
+            },
+            report.violations.len()
+        ))?;
+        let m = report.margins;
+        output::line(format!(
+            "margins: pressure {:.0} Pa above p_min, {:.0} Pa below p_max; rate bound {:.0} / {:.0}; joints {:.3} rad",
+            m.pressure_min_pa, m.pressure_max_pa, m.rate_lower, m.rate_upper, m.joint_rad
+        ))?;
+        for v in &report.violations {
+            output::line(format!("  {v}"))?;
+        }
+    }
+    if !report.feasible {
+        bail!("{} violated bounds", report.violations.len());
+    }
+    Ok(())
+}
