@@ -1,6 +1,6 @@
-//! Criterion benchmarks of the model algorithms: the default soft arm (6 coordinates, 20 chain
-//! frames at N = 5 disks) and the 7-DOF Panda-like URDF arm of the tests, plus a 6-DOF URDF arm
-//! (the same arm with joint 7 fixed... see `six_dof_arm`).
+//! Criterion benchmarks of the model algorithms on the default soft arm (6 coordinates, 20 chain
+//! frames at N = 5 disks), the 7-DOF Panda-like URDF arm and the 6-DOF UR5-like URDF arm of the
+//! tests (tests/data). Figures and the machine are recorded in docs/model.md.
 
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -19,8 +19,9 @@ fn fixture(name: &str) -> PathBuf {
         .join(name)
 }
 
-/// A state away from the straight configuration (the CC series branch is not taken for the soft
-/// arm's sub-joints at these angles... some are).
+/// A fixed state away from the straight configuration (|q_i| <= 0.3 rad; the soft arm's sub-joints
+/// carry `q/N` and `q/(2N)`, so they evaluate the series branch of the CC functions, as they do in
+/// most of the workspace).
 fn state(n: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let q = (0..n)
         .map(|i| 0.3 * ((i as f64) * 1.3 + 0.4).sin())
@@ -96,7 +97,7 @@ fn benches(c: &mut Criterion) {
     bench_model(c, "bellows_arm", &arm);
     let panda = UrdfChain::from_path(&fixture("panda_like.urdf"), None).unwrap();
     bench_model(c, "panda_like_7dof", &panda);
-    let six = UrdfChain::from_path(&fixture("ur5_like.urdf"), None).unwrap();
+    let six = UrdfChain::from_path(&fixture("ur5_like.urdf"), Some("ee_link")).unwrap();
     bench_model(c, "ur5_like_6dof", &six);
 }
 

@@ -264,6 +264,22 @@ fn body_force<T: Scalar>(body: &Inertia, v: &V6<T>, a: &V6<T>, moving: bool) -> 
     if body.mass == 0.0 {
         return zero6();
     }
+    if body.com == [0.0; 3] {
+        // A body centred on its frame (the disks): I [w; v] = [Ic w; m v].
+        let m = T::cst(body.mass);
+        let ic = &body.inertia_com;
+        let apply = |x: &V6<T>| -> V6<T> {
+            let w = [x[0], x[1], x[2]];
+            let n = crate::spatial::mv_f(ic, &w);
+            [n[0], n[1], n[2], x[3] * m, x[4] * m, x[5] * m]
+        };
+        let ia = apply(a);
+        return if moving {
+            add6(&ia, &cross_force(v, &apply(v)))
+        } else {
+            ia
+        };
+    }
     let ia = body.apply(a);
     if moving {
         add6(&ia, &cross_force(v, &body.apply(v)))
