@@ -1,1 +1,36 @@
-//! softplan-sim (work in progress).
+#![doc = include_str!("../README.md")]
+
+pub mod control;
+pub mod error;
+pub mod integrator;
+pub mod output;
+pub mod perturb;
+pub mod plant;
+pub mod reference;
+pub mod rng;
+pub mod simulation;
+pub mod stats;
+pub mod valve;
+
+pub use control::{
+    ControllerSettings, FeedforwardSettings, JointPid, JointPidSettings, PressurePid,
+    PressurePidSettings,
+};
+pub use error::SimError;
+pub use integrator::{IntegratorMethod, IntegratorSettings};
+pub use output::{Rows, TimeSeries, write_atomic};
+pub use perturb::{Perturbation, PlantSettings};
+pub use plant::{Energy, Plant, PlantData, PlantState};
+pub use reference::{
+    PAPER_LINE_GOAL, PAPER_LINE_START, Reference, ReferenceTrajectory, paper_line_configurations,
+    paper_line_reference,
+};
+pub use rng::Rng;
+pub use simulation::{
+    DivergenceSettings, RunSummary, Simulation, SimulationResult, SimulationSettings,
+};
+pub use stats::{Axes, ErrorTable, TrackingStatistics};
+pub use valve::{
+    CommandKind, FirstOrderLag, OrificeSettings, OrificeSizing, OrificeValves, PressureDynamics,
+    PwmMode, ValveParameter, ValveSettings,
+};

@@ -1,0 +1,101 @@
+//! Fixed-step integration settings of the plant.
+//!
+//! Stability at the default 1 kHz control period (model-spec §2.5: the fastest mode of the default
+//! arm is about -840 1/s): explicit Euler would need `dt < 2.4 ms`, classic RK4 `dt < 3.3 ms`, so
+//! both methods below are stable at 1 ms with one sub-step; sub-steps buy accuracy (or stability
+//! for stiffer robots and valves).
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::SimError;
+
+/// The integration scheme of the plant state `(q, qd, p)`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum IntegratorMethod {
+    /// Classic fourth-order Runge-Kutta on `(q, qd, p)`, four forward-dynamics evaluations per
+    /// sub-step; valve inputs held over the sub-step. Stable for `|lambda| h < 2.78`.
+    Rk4,
+    /// Semi-implicit (symplectic) Euler, one forward-dynamics evaluation per sub-step:
+    /// `(M + h D) (qd' - qd) = h (K_prs p - C qd - G - K q - D qd)`, `q' = q + h qd'` (damping
+    /// implicit, so the damping-dominated fast mode is unconditionally stable), and a linearly
+    /// implicit Euler step `p' = p + h f / (1 - h df/dp)` per chamber. First order; energy
+    /// error bounded but `O(h)`.
+    SemiImplicitEuler,
+}
+
+/// Integrator settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct IntegratorSettings {
+    /// The scheme.
+    pub method: IntegratorMethod,
+    /// Integration sub-steps per pressure-controller period (>= 1).
+    pub substeps: u32,
+    /// Re-evaluate the mass matrix every this many sub-steps (1 = at every evaluation, exact);
+    /// in between, `M` (and its factorization) is held and only the bias `C qd + G` is
+    /// re-evaluated. A speed/accuracy trade-off: `M` varies slowly with `q`.
+    pub mass_matrix_interval: u32,
+}
+
+impl Default for IntegratorSettings {
+    fn default() -> Self {
+        IntegratorSettings {
+            method: IntegratorMethod::Rk4,
+            substeps: 1,
+            mass_matrix_interval: 1,
+        }
+    }
+}
+
+impl IntegratorSettings {
+    /// Names accepted by [`Self::preset`].
+    pub const PRESETS: &'static [&'static str] = &["rk4", "rk4-fine", "fast"];
+
+    /// Named presets: `rk4` (the default: RK4, one sub-step, exact mass matrix), `rk4-fine`
+    /// (RK4 with 4 sub-steps, the reference for accuracy checks), `fast` (semi-implicit Euler, one
+    /// sub-step, mass matrix refreshed every 4 sub-steps).
+    pub fn preset(name: &str) -> Result<Self, SimError> {
+        match name {
+            "rk4" => Ok(Self::default()),
+            "rk4-fine" => Ok(IntegratorSettings {
+                substeps: 4,
+                ..Self::default()
+            }),
+            "fast" => Ok(Self::fast()),
+            _ => Err(SimError::UnknownPreset {
+                kind: "integrator",
+                name: name.to_string(),
+                known: Self::PRESETS.join(", "),
+            }),
+        }
+    }
+
+    /// The `fast` preset.
+    pub fn fast() -> Self {
+        IntegratorSettings {
+            method: IntegratorMethod::SemiImplicitEuler,
+            substeps: 1,
+            mass_matrix_interval: 4,
+        }
+    }
+
+    /// Check every field.
+    pub fn validate(&self) -> Result<(), SimError> {
+        if self.substeps == 0 || self.substeps > 1000 {
+            return Err(SimError::invalid(
+                "integrator.substeps",
+                self.substeps,
+                "must lie in 1..=1000",
+            ));
+        }
+        if self.mass_matrix_interval == 0 {
+            return Err(SimError::invalid(
+                "integrator.mass_matrix_interval",
+                self.mass_matrix_interval,
+                "must be at least 1",
+            ));
+        }
+        Ok(())
+    }
+}

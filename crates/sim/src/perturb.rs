@@ -1,0 +1,261 @@
+//! The plant's deviation from the controller's model: parameter perturbations (masses, stiffness,
+//! damping, `K_prs` gain, pressure time constants), measurement noise and valve deadband, all
+//! seeded. The nominal plant is the controller's model itself; the hardware-like presets are
+//! model-mismatch studies.
+//!
+//! Every perturbed parameter is drawn as a factor uniform in `[1 - delta, 1 + delta]`, one per
+//! parameter instance (per segment mass, per coordinate stiffness and damping, per chamber gain
+//! and time constant), in a fixed order from one random stream of the seed; the noise comes from
+//! a second stream, so changing noise levels does not change the sampled plant.
+
+use serde::{Deserialize, Serialize};
+use softplan_model::{RobotDescription, SoftArm, description::Segment};
+
+use crate::error::{SimError, check};
+use crate::rng::Rng;
+
+/// How the plant differs from the controller's model.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlantSettings {
+    /// Seed of every random draw of the run.
+    pub seed: u64,
+    /// Relative half-width of the mass factors (each segment's mass; a rigid link's inertia
+    /// scales with its mass).
+    pub mass: f64,
+    /// Relative half-width of the joint-stiffness factors (per coordinate).
+    pub stiffness: f64,
+    /// Relative half-width of the joint-damping factors (per coordinate).
+    pub damping: f64,
+    /// Relative half-width of the pressure-to-torque gain factors (per chamber: its area).
+    pub pressure_gain: f64,
+    /// Relative half-width of the pressure time-constant factors (per chamber).
+    pub tau_p: f64,
+    /// Standard deviation of the joint-angle measurement noise [rad] (white, per sample of the
+    /// joint controller; the paper measures angles with HTC Vive trackers).
+    pub joint_noise: f64,
+    /// Standard deviation of the pressure-sensor noise [Pa] (white, per pressure-loop sample).
+    pub pressure_noise: f64,
+    /// Valve deadband, a fraction: PWM duties below it do not open a valve (orifice model);
+    /// pressure errors below it times the chamber's range do not move the chamber (lag model).
+    pub valve_deadband: f64,
+}
+
+impl Default for PlantSettings {
+    fn default() -> Self {
+        Self::nominal()
+    }
+}
+
+/// One perturbed parameter, for the run record.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Perturbation {
+    /// Dotted path in the robot description, e.g. `segment[2].stiffness[1]`.
+    pub parameter: String,
+    /// The controller model's value.
+    pub nominal: f64,
+    /// The plant's value.
+    pub actual: f64,
+    /// `actual / nominal`.
+    pub factor: f64,
+}
+
+impl PlantSettings {
+    /// Names accepted by [`Self::preset`].
+    pub const PRESETS: &'static [&'static str] =
+        &["nominal", "hardware-like", "hardware-like-severe"];
+
+    /// The plant is the controller's model; no noise, no deadband.
+    pub fn nominal() -> Self {
+        PlantSettings {
+            seed: 0,
+            mass: 0.0,
+            stiffness: 0.0,
+            damping: 0.0,
+            pressure_gain: 0.0,
+            tau_p: 0.0,
+            joint_noise: 0.0,
+            pressure_noise: 0.0,
+            valve_deadband: 0.0,
+        }
+    }
+
+    /// A plausible hardware mismatch: masses ±10 %, stiffness ±15 %, damping ±25 %, `K_prs` gain
+    /// ±10 %, `tau_p` ±20 %, joint noise 0.002 rad (about 1 mm at a 0.5 m lever, the order of a
+    /// Vive tracker's jitter), pressure noise 500 Pa, valve deadband 2 %.
+    pub fn hardware_like() -> Self {
+        PlantSettings {
+            seed: 1,
+            mass: 0.10,
+            stiffness: 0.15,
+            damping: 0.25,
+            pressure_gain: 0.10,
+            tau_p: 0.20,
+            joint_noise: 0.002,
+            pressure_noise: 500.0,
+            valve_deadband: 0.02,
+        }
+    }
+
+    /// Twice the hardware-like mismatch (masses ±20 %, stiffness ±30 %, damping ±50 %, gain ±20 %,
+    /// `tau_p` ±40 %), joint noise 0.004 rad, pressure noise 1 kPa, deadband 4 %.
+    pub fn hardware_like_severe() -> Self {
+        PlantSettings {
+            seed: 1,
+            mass: 0.20,
+            stiffness: 0.30,
+            damping: 0.50,
+            pressure_gain: 0.20,
+            tau_p: 0.40,
+            joint_noise: 0.004,
+            pressure_noise: 1000.0,
+            valve_deadband: 0.04,
+        }
+    }
+
+    /// A named preset (see [`Self::PRESETS`]).
+    pub fn preset(name: &str) -> Result<Self, SimError> {
+        match name {
+            "nominal" => Ok(Self::nominal()),
+            "hardware-like" => Ok(Self::hardware_like()),
+            "hardware-like-severe" => Ok(Self::hardware_like_severe()),
+            _ => Err(SimError::UnknownPreset {
+                kind: "plant",
+                name: name.to_string(),
+                known: Self::PRESETS.join(", "),
+            }),
+        }
+    }
+
+    /// Check every field.
+    pub fn validate(&self) -> Result<(), SimError> {
+        for (f, x) in [
+            ("plant.mass", self.mass),
+            ("plant.stiffness", self.stiffness),
+            ("plant.damping", self.damping),
+            ("plant.pressure_gain", self.pressure_gain),
+            ("plant.tau_p", self.tau_p),
+        ] {
+            check::in_range(f, x, 0.0, 0.9)?;
+        }
+        check::non_negative("plant.joint_noise", self.joint_noise)?;
+        check::non_negative("plant.pressure_noise", self.pressure_noise)?;
+        check::in_range("plant.valve_deadband", self.valve_deadband, 0.0, 0.5)?;
+        Ok(())
+    }
+
+    /// `true` when the plant's parameters equal the model's (noise and deadband aside).
+    pub fn is_unperturbed(&self) -> bool {
+        self.mass == 0.0
+            && self.stiffness == 0.0
+            && self.damping == 0.0
+            && self.pressure_gain == 0.0
+            && self.tau_p == 0.0
+    }
+
+    /// The plant's robot: `model` with its parameters perturbed, and the record of every draw.
+    pub fn perturb(&self, model: &SoftArm) -> Result<(SoftArm, Vec<Perturbation>), SimError> {
+        self.validate()?;
+        let mut d: RobotDescription = model.description().clone();
+        let mut rng = Rng::new(self.seed, 0x5eed_0001);
+        let mut record = Vec::new();
+        let mut draw = |path: String, x: &mut f64, delta: f64, rng: &mut Rng| {
+            let f = if delta > 0.0 {
+                rng.uniform_in(1.0 - delta, 1.0 + delta)
+            } else {
+                1.0
+            };
+            let nominal = *x;
+            *x *= f;
+            if delta > 0.0 {
+                record.push(Perturbation {
+                    parameter: path,
+                    nominal,
+                    actual: *x,
+                    factor: f,
+                });
+            }
+        };
+        for (si, seg) in d.segments.iter_mut().enumerate() {
+            match seg {
+                Segment::SoftJoint(j) => {
+                    draw(format!("segment[{si}].mass"), &mut j.mass, self.mass, &mut rng);
+                    for a in 0..2 {
+                        draw(
+                            format!("segment[{si}].stiffness[{a}]"),
+                            &mut j.stiffness[a],
+                            self.stiffness,
+                            &mut rng,
+                        );
+                    }
+                    for a in 0..2 {
+                        draw(
+                            format!("segment[{si}].damping[{a}]"),
+                            &mut j.damping[a],
+                            self.damping,
+                            &mut rng,
+                        );
+                    }
+                    for (ci, c) in j.chambers.iter_mut().enumerate() {
+                        draw(
+                            format!("segment[{si}].chamber[{ci}].area"),
+                            &mut c.area,
+                            self.pressure_gain,
+                            &mut rng,
+                        );
+                        draw(
+                            format!("segment[{si}].chamber[{ci}].tau_p"),
+                            &mut c.tau_p,
+                            self.tau_p,
+                            &mut rng,
+                        );
+                    }
+                }
+                Segment::RigidLink(l) => {
+                    let before = l.mass;
+                    draw(format!("segment[{si}].mass"), &mut l.mass, self.mass, &mut rng);
+                    if before > 0.0 {
+                        let f = l.mass / before;
+                        for x in l.inertia.iter_mut() {
+                            *x *= f;
+                        }
+                    }
+                }
+            }
+        }
+        let name = format!("{} (plant, seed {})", d.name, self.seed);
+        d.name = name.clone();
+        let arm = SoftArm::from_description(d, &name)
+            .map_err(SimError::model("building the perturbed plant"))?;
+        Ok((arm, record))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nominal_changes_nothing_and_hardware_like_is_seeded() {
+        let arm = SoftArm::default_robot();
+        let (p, rec) = PlantSettings::nominal().perturb(&arm).unwrap();
+        assert!(rec.is_empty());
+        assert_eq!(p.description().segments, arm.description().segments);
+        let hw = PlantSettings::hardware_like();
+        let (a, ra) = hw.perturb(&arm).unwrap();
+        let (b, rb) = hw.perturb(&arm).unwrap();
+        assert_eq!(ra, rb);
+        assert_eq!(a.description(), b.description());
+        // 3 masses of soft joints + 2 links, 6 stiffness, 6 damping, 12 areas, 12 tau_p.
+        assert_eq!(ra.len(), 5 + 6 + 6 + 12 + 12);
+        for r in &ra {
+            assert!((r.factor - 1.0).abs() <= 0.25 + 1e-12, "{r:?}");
+        }
+        let other = PlantSettings {
+            seed: 2,
+            ..hw.clone()
+        };
+        let (_, rc) = other.perturb(&arm).unwrap();
+        assert_ne!(ra, rc);
+    }
+}

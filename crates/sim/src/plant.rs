@@ -1,0 +1,475 @@
+//! The plant: the arm's rigid/soft-body dynamics (the paper's Eq. 1, through the model crate's
+//! forward dynamics) coupled to the chamber pressure dynamics, integrated with a fixed step.
+//!
+//! State: `q`, `qd` (nq each) and the chamber pressures `p` (gauge, Pa). The [`Plant`] is the
+//! immutable Model part; [`PlantData`] is its scratch (the model's [`Data`] and every buffer of
+//! the step), created once, so that [`Plant::step`] does not allocate.
+
+use std::sync::Arc;
+
+use nalgebra::DMatrix;
+use serde::{Deserialize, Serialize};
+use softplan_model::{Data, ModelError, PressureActuation, RobotModel, algorithms};
+
+use crate::error::SimError;
+use crate::integrator::{IntegratorMethod, IntegratorSettings};
+use crate::valve::PressureDynamics;
+
+/// The state of the plant.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PlantState {
+    /// Joint angles [rad].
+    pub q: Vec<f64>,
+    /// Joint velocities [rad/s].
+    pub qd: Vec<f64>,
+    /// Chamber pressures, gauge [Pa].
+    pub p: Vec<f64>,
+}
+
+/// Energy of the arm (without the chambers' gas): kinetic `1/2 qd^T M qd`, gravitational
+/// `-sum m g . c` over every body, and spring `1/2 sum K (q - q_rest)^2` [J].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Energy {
+    /// Kinetic energy [J].
+    pub kinetic: f64,
+    /// Gravitational potential energy (zero at the world origin's height) [J].
+    pub gravity: f64,
+    /// Elastic energy of the joint springs [J].
+    pub spring: f64,
+}
+
+impl Energy {
+    /// The sum [J].
+    pub fn total(&self) -> f64 {
+        self.kinetic + self.gravity + self.spring
+    }
+}
+
+/// The plant: robot model (possibly perturbed from the controller's), pressure dynamics, and
+/// integrator settings.
+#[derive(Debug)]
+pub struct Plant {
+    model: Arc<dyn RobotModel>,
+    pressure: Box<dyn PressureDynamics>,
+    settings: IntegratorSettings,
+    nq: usize,
+    nc: usize,
+    stiffness: Vec<f64>,
+    damping: Vec<f64>,
+    rest: Vec<f64>,
+}
+
+/// Scratch of a [`Plant`] (create with [`Plant::create_data`]).
+#[derive(Clone, Debug)]
+pub struct PlantData {
+    data: Data,
+    tau: Vec<f64>,
+    input: Vec<f64>,
+    // RK4 stages: slopes of q, qd, p and the stage state.
+    kq: [Vec<f64>; 4],
+    kv: [Vec<f64>; 4],
+    kp: [Vec<f64>; 4],
+    sq: Vec<f64>,
+    sv: Vec<f64>,
+    sp: Vec<f64>,
+    rhs: Vec<f64>,
+    /// Cholesky factor (row-major lower triangle) of the held matrix: `M` (RK4) or `M + h D`
+    /// (semi-implicit Euler).
+    chol: Vec<f64>,
+    chol_h: f64,
+    chol_valid: bool,
+    substep_count: u64,
+    /// Mass-matrix evaluations (full forward dynamics) so far.
+    pub mass_matrix_evaluations: u64,
+    /// Bias-only evaluations so far.
+    pub bias_evaluations: u64,
+}
+
+impl PlantData {
+    /// The model scratch (e.g. for forward kinematics between steps).
+    pub fn model_data(&mut self) -> &mut Data {
+        &mut self.data
+    }
+}
+
+impl Plant {
+    /// A plant from a pressure-actuated robot model, its pressure dynamics, and integrator
+    /// settings.
+    pub fn new(
+        model: Arc<dyn RobotModel>,
+        pressure: Box<dyn PressureDynamics>,
+        settings: IntegratorSettings,
+    ) -> Result<Self, SimError> {
+        settings.validate()?;
+        let act = model.actuation().ok_or_else(|| SimError::UnsupportedModel {
+            robot: model.name().to_string(),
+            reason: "has no pressure actuation".into(),
+        })?;
+        let nq = model.nq();
+        let nc = act.num_chambers();
+        if pressure.num_chambers() != nc {
+            return Err(SimError::DimensionMismatch {
+                what: "pressure model chambers".into(),
+                expected: nc,
+                got: pressure.num_chambers(),
+            });
+        }
+        let (stiffness, damping, rest) = match model.passive() {
+            Some(p) => (p.stiffness.clone(), p.damping.clone(), p.rest.clone()),
+            None => (vec![0.0; nq], vec![0.0; nq], vec![0.0; nq]),
+        };
+        Ok(Plant {
+            model,
+            pressure,
+            settings,
+            nq,
+            nc,
+            stiffness,
+            damping,
+            rest,
+        })
+    }
+
+    /// The plant's robot model.
+    pub fn model(&self) -> &Arc<dyn RobotModel> {
+        &self.model
+    }
+    /// The plant's pressure actuation.
+    pub fn actuation(&self) -> &PressureActuation {
+        // Checked in `new`.
+        match self.model.actuation() {
+            Some(a) => a,
+            None => unreachable!("Plant::new checks the actuation"),
+        }
+    }
+    /// The pressure dynamics.
+    pub fn pressure_dynamics(&self) -> &dyn PressureDynamics {
+        self.pressure.as_ref()
+    }
+    /// The integrator settings.
+    pub fn integrator(&self) -> &IntegratorSettings {
+        &self.settings
+    }
+    /// Number of coordinates.
+    pub fn nq(&self) -> usize {
+        self.nq
+    }
+    /// Number of chambers.
+    pub fn num_chambers(&self) -> usize {
+        self.nc
+    }
+
+    /// Fresh scratch.
+    pub fn create_data(&self) -> PlantData {
+        let (n, c) = (self.nq, self.nc);
+        let z = |k: usize| vec![0.0; k];
+        PlantData {
+            data: self.model.create_data(),
+            tau: z(n),
+            input: z(c),
+            kq: [z(n), z(n), z(n), z(n)],
+            kv: [z(n), z(n), z(n), z(n)],
+            kp: [z(c), z(c), z(c), z(c)],
+            sq: z(n),
+            sv: z(n),
+            sp: z(c),
+            rhs: z(n),
+            chol: z(n * n),
+            chol_h: 0.0,
+            chol_valid: false,
+            substep_count: 0,
+            mass_matrix_evaluations: 0,
+            bias_evaluations: 0,
+        }
+    }
+
+    /// A state at rest at `q`, with the pressures that hold it statically in this plant
+    /// (`K_prs p = K q + G(q)` through the plant's allocation, clamped to the limits).
+    pub fn rest_state(&self, data: &mut PlantData, q: &[f64]) -> Result<PlantState, SimError> {
+        let p = self.static_pressures(data, q)?;
+        Ok(PlantState {
+            q: q.to_vec(),
+            qd: vec![0.0; self.nq],
+            p,
+        })
+    }
+
+    /// The pressures that hold `q` at rest in this plant, clamped to the chamber limits [Pa].
+    pub fn static_pressures(&self, data: &mut PlantData, q: &[f64]) -> Result<Vec<f64>, SimError> {
+        let z = vec![0.0; self.nq];
+        let tau = algorithms::inverse_dynamics(self.model.as_ref(), &mut data.data, q, &z, &z)
+            .map_err(SimError::model("computing the plant's static pressures"))?
+            .clone();
+        let act = self.actuation();
+        let mut p = vec![0.0; self.nc];
+        act.allocate(tau.as_slice(), &mut p);
+        for (x, c) in p.iter_mut().zip(act.chambers()) {
+            *x = x.clamp(c.p_min, c.p_max);
+        }
+        Ok(p)
+    }
+
+    /// The arm's energy at `state` (see [`Energy`]).
+    pub fn energy(&self, data: &mut PlantData, state: &PlantState) -> Result<Energy, ModelError> {
+        let m = self.model.as_ref();
+        let mm = algorithms::mass_matrix(m, &mut data.data, &state.q)?;
+        let mut kinetic = 0.0;
+        for i in 0..self.nq {
+            for j in 0..self.nq {
+                kinetic += 0.5 * state.qd[i] * mm[(i, j)] * state.qd[j];
+            }
+        }
+        algorithms::forward_kinematics(m, &mut data.data, &state.q)?;
+        let g = m.chain().gravity();
+        let mut gravity = 0.0;
+        for ((r, o), fr) in algorithms::frame_poses(&data.data).zip(m.chain().frames()) {
+            let b = &fr.body;
+            if b.mass == 0.0 {
+                continue;
+            }
+            let c = r * nalgebra::Vector3::from(b.com) + o;
+            gravity -= b.mass * (g[0] * c[0] + g[1] * c[1] + g[2] * c[2]);
+        }
+        let spring = (0..self.nq)
+            .map(|i| 0.5 * self.stiffness[i] * (state.q[i] - self.rest[i]).powi(2))
+            .sum();
+        Ok(Energy {
+            kinetic,
+            gravity,
+            spring,
+        })
+    }
+
+    /// Advance `state` by `dt` (one controller period, split into the configured sub-steps) with
+    /// the per-chamber valve `command` held (its meaning: [`PressureDynamics::command_kind`]). `t`
+    /// is the time at the start of the step (it sets the PWM phase).
+    pub fn step(
+        &self,
+        d: &mut PlantData,
+        state: &mut PlantState,
+        command: &[f64],
+        t: f64,
+        dt: f64,
+    ) -> Result<(), ModelError> {
+        let n_sub = self.settings.substeps;
+        let h = dt / f64::from(n_sub);
+        for s in 0..n_sub {
+            let ts = t + f64::from(s) * h;
+            for i in 0..self.nc {
+                d.input[i] = self.pressure.valve_input(i, command[i], ts, h);
+            }
+            let fresh = d.substep_count % u64::from(self.settings.mass_matrix_interval) == 0
+                || !d.chol_valid;
+            match self.settings.method {
+                IntegratorMethod::Rk4 => self.rk4_substep(d, state, h, fresh)?,
+                IntegratorMethod::SemiImplicitEuler => {
+                    self.semi_implicit_substep(d, state, h, fresh)?
+                }
+            }
+            d.substep_count += 1;
+        }
+        Ok(())
+    }
+
+    /// `tau = K_prs p` into `d.tau`.
+    fn actuation_torque(&self, d: &mut PlantData, p: &[f64]) {
+        self.actuation().torque(p, &mut d.tau);
+    }
+
+    /// Passive torques added to a bias in `out`: `out += K (q - q_rest) + D qd`.
+    fn add_passive(&self, q: &[f64], qd: &[f64], out: &mut [f64]) {
+        for i in 0..self.nq {
+            out[i] += self.stiffness[i] * (q[i] - self.rest[i]) + self.damping[i] * qd[i];
+        }
+    }
+
+    /// Accelerations at `(q, qd)` with actuation `d.tau` into `qdd`. With `fresh`, the full
+    /// forward dynamics (and, when the mass matrix is held between sub-steps, its factorization);
+    /// otherwise the bias only, solved with the held factor of `M`.
+    fn accelerations(
+        &self,
+        d: &mut PlantData,
+        q: &[f64],
+        qd: &[f64],
+        fresh: bool,
+        qdd: &mut [f64],
+    ) -> Result<(), ModelError> {
+        let m = self.model.as_ref();
+        if fresh || !d.chol_valid {
+            let a = algorithms::forward_dynamics(m, &mut d.data, q, qd, &d.tau)?;
+            qdd.copy_from_slice(a.as_slice());
+            d.mass_matrix_evaluations += 1;
+            if self.settings.mass_matrix_interval > 1 {
+                cholesky(&d.data.mass_matrix, 0.0, &[], &mut d.chol)?;
+                d.chol_valid = true;
+                d.chol_h = 0.0;
+            }
+        } else {
+            let b = algorithms::bias(m, &mut d.data, q, qd)?;
+            for i in 0..self.nq {
+                qdd[i] = b[i];
+            }
+            d.bias_evaluations += 1;
+            self.add_passive(q, qd, qdd);
+            for i in 0..self.nq {
+                qdd[i] = d.tau[i] - qdd[i];
+            }
+            cholesky_solve(&d.chol, self.nq, qdd);
+        }
+        Ok(())
+    }
+
+    fn rk4_substep(
+        &self,
+        d: &mut PlantData,
+        state: &mut PlantState,
+        h: f64,
+        fresh: bool,
+    ) -> Result<(), ModelError> {
+        let (nq, nc) = (self.nq, self.nc);
+        let coeff = [0.0, 0.5 * h, 0.5 * h, h];
+        for stage in 0..4 {
+            // Stage state.
+            for i in 0..nq {
+                if stage == 0 {
+                    d.sq[i] = state.q[i];
+                    d.sv[i] = state.qd[i];
+                } else {
+                    d.sq[i] = state.q[i] + coeff[stage] * d.kq[stage - 1][i];
+                    d.sv[i] = state.qd[i] + coeff[stage] * d.kv[stage - 1][i];
+                }
+            }
+            for i in 0..nc {
+                d.sp[i] = if stage == 0 {
+                    state.p[i]
+                } else {
+                    state.p[i] + coeff[stage] * d.kp[stage - 1][i]
+                };
+            }
+            let sp = std::mem::take(&mut d.sp);
+            self.actuation_torque(d, &sp);
+            let (sq, sv) = (std::mem::take(&mut d.sq), std::mem::take(&mut d.sv));
+            let mut kv = std::mem::take(&mut d.kv[stage]);
+            let held = self.settings.mass_matrix_interval > 1;
+            let res = self.accelerations(d, &sq, &sv, fresh && (stage == 0 || !held), &mut kv);
+            d.kv[stage] = kv;
+            res?;
+            d.kq[stage].copy_from_slice(&sv);
+            for i in 0..nc {
+                d.kp[stage][i] = self.pressure.rate(i, sp[i], d.input[i], &sq, &sv);
+            }
+            d.sp = sp;
+            d.sq = sq;
+            d.sv = sv;
+        }
+        let w = h / 6.0;
+        for i in 0..nq {
+            state.q[i] += w * (d.kq[0][i] + 2.0 * d.kq[1][i] + 2.0 * d.kq[2][i] + d.kq[3][i]);
+            state.qd[i] += w * (d.kv[0][i] + 2.0 * d.kv[1][i] + 2.0 * d.kv[2][i] + d.kv[3][i]);
+        }
+        for i in 0..nc {
+            state.p[i] += w * (d.kp[0][i] + 2.0 * d.kp[1][i] + 2.0 * d.kp[2][i] + d.kp[3][i]);
+        }
+        Ok(())
+    }
+
+    fn semi_implicit_substep(
+        &self,
+        d: &mut PlantData,
+        state: &mut PlantState,
+        h: f64,
+        fresh: bool,
+    ) -> Result<(), ModelError> {
+        let (nq, nc) = (self.nq, self.nc);
+        let m = self.model.as_ref();
+        self.actuation_torque(d, &state.p);
+        if fresh || !d.chol_valid || d.chol_h != h {
+            // Full forward dynamics gives M and qdd_explicit with M qdd = tau - h(q, qd).
+            algorithms::forward_dynamics(m, &mut d.data, &state.q, &state.qd, &d.tau)?;
+            d.mass_matrix_evaluations += 1;
+            let (mm, a) = (&d.data.mass_matrix, &d.data.qdd);
+            for i in 0..nq {
+                d.rhs[i] = h * (0..nq).map(|j| mm[(i, j)] * a[j]).sum::<f64>();
+            }
+            cholesky(mm, h, &self.damping, &mut d.chol)?;
+            d.chol_valid = true;
+            d.chol_h = h;
+        } else {
+            let b = algorithms::bias(m, &mut d.data, &state.q, &state.qd)?;
+            d.bias_evaluations += 1;
+            for i in 0..nq {
+                d.rhs[i] = b[i];
+            }
+            let mut rhs = std::mem::take(&mut d.rhs);
+            self.add_passive(&state.q, &state.qd, &mut rhs);
+            for i in 0..nq {
+                rhs[i] = h * (d.tau[i] - rhs[i]);
+            }
+            d.rhs = rhs;
+        }
+        // Pressures first, at the old (q, qd).
+        for i in 0..nc {
+            let f = self
+                .pressure
+                .rate(i, state.p[i], d.input[i], &state.q, &state.qd);
+            let df = self
+                .pressure
+                .rate_derivative(i, state.p[i], d.input[i], &state.q, &state.qd);
+            // Only damp: a positive df (unstable direction) is taken explicitly.
+            let denom = 1.0 - h * df.min(0.0);
+            state.p[i] += h * f / denom;
+        }
+        cholesky_solve(&d.chol, nq, &mut d.rhs);
+        for i in 0..nq {
+            state.qd[i] += d.rhs[i];
+            state.q[i] += h * state.qd[i];
+        }
+        Ok(())
+    }
+}
+
+/// Cholesky factor of `M + h diag(damping)` (`damping` may be empty for `h = 0`) into the
+/// row-major lower triangle `l`.
+fn cholesky(m: &DMatrix<f64>, h: f64, damping: &[f64], l: &mut [f64]) -> Result<(), ModelError> {
+    let n = m.nrows();
+    for j in 0..n {
+        let mut dj = m[(j, j)] + if h != 0.0 { h * damping[j] } else { 0.0 };
+        for k in 0..j {
+            dj -= l[j * n + k] * l[j * n + k];
+        }
+        if dj <= 0.0 || !dj.is_finite() {
+            return Err(ModelError::NotPositiveDefinite {
+                index: j,
+                pivot: dj,
+            });
+        }
+        let dj = dj.sqrt();
+        l[j * n + j] = dj;
+        for i in (j + 1)..n {
+            let mut s = m[(i, j)];
+            for k in 0..j {
+                s -= l[i * n + k] * l[j * n + k];
+            }
+            l[i * n + j] = s / dj;
+        }
+    }
+    Ok(())
+}
+
+/// Solve `L L^T x = b` in place.
+fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[i * n + k] * b[k];
+        }
+        b[i] = s / l[i * n + i];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in (i + 1)..n {
+            s -= l[k * n + i] * b[k];
+        }
+        b[i] = s / l[i * n + i];
+    }
+}
