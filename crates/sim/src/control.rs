@@ -56,9 +56,10 @@ pub struct PressurePidSettings {
 
 impl Default for PressurePidSettings {
     fn default() -> Self {
+        // Tuned by the common-mode step test of docs/simulation.md (`tune_pressure_pid`).
         PressurePidSettings {
-            kp: 8.0,
-            ki: 20.0,
+            kp: 12.0,
+            ki: 5.0,
             kd: 0.0,
         }
     }

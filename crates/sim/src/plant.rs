@@ -242,7 +242,9 @@ impl Plant {
 
     /// Advance `state` by `dt` (one controller period, split into the configured sub-steps) with
     /// the per-chamber valve `command` held (its meaning: [`PressureDynamics::command_kind`]). `t`
-    /// is the time at the start of the step (it sets the PWM phase).
+    /// is the time at the start of the step (it sets the PWM phase). A non-finite value in an
+    /// integrator stage stops the step with [`ModelError::NonFinite`] (`what` is `q`, `qd` or
+    /// `p`).
     pub fn step(
         &self,
         d: &mut PlantData,
@@ -346,6 +348,9 @@ impl Plant {
                     state.p[i] + coeff[stage] * d.kp[stage - 1][i]
                 };
             }
+            finite("p", &d.sp)?;
+            finite("q", &d.sq)?;
+            finite("qd", &d.sv)?;
             let sp = std::mem::take(&mut d.sp);
             self.actuation_torque(d, &sp);
             let (sq, sv) = (std::mem::take(&mut d.sq), std::mem::take(&mut d.sv));
@@ -382,6 +387,9 @@ impl Plant {
     ) -> Result<(), ModelError> {
         let (nq, nc) = (self.nq, self.nc);
         let m = self.model.as_ref();
+        finite("p", &state.p)?;
+        finite("q", &state.q)?;
+        finite("qd", &state.qd)?;
         self.actuation_torque(d, &state.p);
         if fresh || !d.chol_valid || d.chol_h != h {
             // Full forward dynamics gives M and qdd_explicit with M qdd = tau - h(q, qd).
@@ -425,6 +433,19 @@ impl Plant {
             state.q[i] += h * state.qd[i];
         }
         Ok(())
+    }
+}
+
+/// A non-finite stage value stops the step with [`ModelError::NonFinite`] naming it (before it
+/// reaches the dynamics, where it would surface as a failed factorization).
+fn finite(what: &'static str, v: &[f64]) -> Result<(), ModelError> {
+    match v.iter().position(|x| !x.is_finite()) {
+        None => Ok(()),
+        Some(index) => Err(ModelError::NonFinite {
+            what,
+            index,
+            value: v[index],
+        }),
     }
 }
 

@@ -13,7 +13,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
-use softplan_model::{PressureActuation, RobotModel, SoftArm, algorithms};
+use softplan_model::{ModelError, PressureActuation, RobotModel, SoftArm, algorithms};
 
 use crate::control::{ControllerSettings, JointPid, PressurePid};
 use crate::error::{SimError, check};
@@ -519,10 +519,19 @@ impl Simulation {
             }
             self.plant
                 .step(&mut pd, &mut state, &command, t, dt_p)
-                .map_err(|source| SimError::ModelAtStep {
-                    step: k,
-                    time: self.t0 + t,
-                    source,
+                .map_err(|source| match source {
+                    ModelError::NonFinite { what, index, value } => SimError::NonFinite {
+                        step: k,
+                        time: self.t0 + t + dt_p,
+                        quantity: what,
+                        index,
+                        value,
+                    },
+                    source => SimError::ModelAtStep {
+                        step: k,
+                        time: self.t0 + t,
+                        source,
+                    },
                 })?;
             check_state(&state, &s.divergence, k, self.t0 + t + dt_p)?;
         }
