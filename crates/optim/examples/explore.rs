@@ -11,12 +11,18 @@ fn main() {
         }
         for mut case in test_problems::all() {
             let mut opt = create(info.name, &settings).unwrap();
-            let r = opt.solve(&mut *case.problem, &WarmStart::new(case.x0.clone()), None).unwrap();
+            let r = match opt.solve(&mut *case.problem, &WarmStart::new(case.x0.clone()), None) {
+                Ok(r) => r,
+                Err(e) => {
+                    println!("{:8} {:14} error: {e}", info.name, case.name);
+                    continue;
+                }
+            };
             let dx = r.x.iter().zip(&case.x_star).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
             println!(
-                "{:8} {:14} {:18} f={:.10} df={:.2e} dx={:.2e} viol={:.1e} it={} nf={} ng={} t={:?} [{}]",
+                "{:8} {:14} {:18} f={:.10} df={:.2e} dx={:.2e} viol={:.1e} it={} nf={} ng={} t={:?} [{}] {}",
                 info.name, case.name, format!("{:?}", r.status), r.cost, r.cost - case.f_star, dx, r.max_violation,
-                r.iterations, r.evaluations.cost, r.evaluations.gradient, r.wall_time, r.backend_status
+                r.iterations, r.evaluations.cost, r.evaluations.gradient, r.wall_time, r.backend_status, r.message
             );
         }
     }

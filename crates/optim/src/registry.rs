@@ -82,6 +82,10 @@ fn make_sqp(s: &SolverSettings) -> Result<Box<dyn Optimizer>, OptimError> {
     Ok(Box::new(crate::backends::sqp::Sqp::new(s.sqp.clone())?))
 }
 
+fn make_auglag(s: &SolverSettings) -> Result<Box<dyn Optimizer>, OptimError> {
+    Ok(Box::new(crate::backends::auglag::AugLag::new(s.auglag.clone())?))
+}
+
 #[cfg(feature = "nlopt")]
 fn make_nlopt(algo: crate::backends::nlopt::NloptAlgorithm, s: &SolverSettings) -> Result<Box<dyn Optimizer>, OptimError> {
     use crate::backends::nlopt::{Nlopt, NloptAlgorithm};
@@ -110,6 +114,7 @@ macro_rules! nlopt_make {
 pub static REGISTRY: &[Entry] = &[
     Entry { info: info("cobyla", "COBYLA in pure Rust (cobyla crate, translated from NLopt); derivative-free", false, true, true, None, "cobyla"), make: make_cobyla },
     Entry { info: info("sqp", "SQP, clarabel QP subproblems, damped BFGS or exact/Gauss-Newton Hessian, l1 merit + SOC", true, true, true, None, "sqp"), make: make_sqp },
+    Entry { info: info("argmin-auglag-lbfgs", "augmented Lagrangian (PHR) around argmin's L-BFGS + More-Thuente line search", true, true, true, None, "auglag"), make: make_auglag },
     Entry { info: info("nlopt-cobyla", "NLopt 2.9.1 LN_COBYLA (C library); derivative-free, same settings as cobyla", false, true, NLOPT_BUILT, Some("nlopt"), "cobyla"), make: nlopt_make!(Cobyla) },
     Entry { info: info("nlopt-slsqp", "NLopt 2.9.1 LD_SLSQP: sequential least-squares QP (Kraft)", true, true, NLOPT_BUILT, Some("nlopt"), "nlopt"), make: nlopt_make!(Slsqp) },
     Entry { info: info("nlopt-ccsaq", "NLopt 2.9.1 LD_CCSAQ: conservative convex separable quadratic approximations", true, false, NLOPT_BUILT, Some("nlopt"), "nlopt"), make: nlopt_make!(Ccsaq) },

@@ -442,7 +442,7 @@ impl Default for NloptSettings {
             ftol_abs: 0.0,
             xtol_rel: 1e-10,
             xtol_abs: 0.0,
-            constraint_tol: 1e-8,
+            constraint_tol: 1e-6,
             auglag_local: NloptLocal::Lbfgs,
             finite_difference: FiniteDifference::Forward,
             fd_step: None,

@@ -13,7 +13,7 @@
 //! | `hs76` | 4 | 3 | 0 | active linear inequality and active bound |
 //! | `hs6` | 2 | 0 | 1 | nonlinear equality, unbounded variables |
 //! | `hs7` | 2 | 0 | 1 | nonlinear equality, unbounded variables |
-//! | `rosenbrock20` | 20 | 1 | 0 | tilted chained Rosenbrock with an active inequality |
+//! | `rosenbrock20` | 20 | 1 | 0 | tilted extended Rosenbrock with an active inequality |
 //! | `random_qp200` | 30 | 200 | 0 | strictly convex QP, reference from clarabel |
 //! | `planner_like` | 18 | 180 | 0 | planner-shaped: FK cost, pressure / rate limits |
 
@@ -433,9 +433,11 @@ pub fn hs7() -> TestCase {
 
 const RB_N: usize = 20;
 
-/// Chained Rosenbrock in 20 variables, tilted by `+Σxᵢ` and constrained by `Σxᵢ >= 20`,
-/// so the minimizer stays `(1, …, 1)` but the inequality is active with multiplier 1:
-/// `f(x) = Σᵢ [100(xᵢ₊₁ − xᵢ²)² + (1 − xᵢ)²] + Σᵢ xᵢ`, `−2 <= x <= 2`.
+/// Extended Rosenbrock in 20 variables (Moré–Garbow–Hillstrom no. 21: ten independent 2-D
+/// Rosenbrock valleys, so the minimizer is unique), tilted by `+Σxᵢ` and constrained by
+/// `Σxᵢ >= 20`, so the minimizer stays `(1, …, 1)` but the inequality is active with
+/// multiplier 1: `f(x) = Σₖ [100(x₂ₖ₊₁ − x₂ₖ²)² + (1 − x₂ₖ)²] + Σᵢ xᵢ`, `−2 <= x <= 2`,
+/// start `(−1.2, 1, −1.2, 1, …)`.
 pub fn rosenbrock20() -> TestCase {
     let p = FnProblem {
         n: RB_N,
@@ -445,7 +447,7 @@ pub fn rosenbrock20() -> TestCase {
         ub: vec![2.0; RB_N],
         f: |x| {
             let mut f = x.iter().sum::<f64>();
-            for i in 0..RB_N - 1 {
+            for i in (0..RB_N).step_by(2) {
                 let a = x[i + 1] - x[i] * x[i];
                 f += 100.0 * a * a + (1.0 - x[i]) * (1.0 - x[i]);
             }
@@ -453,7 +455,7 @@ pub fn rosenbrock20() -> TestCase {
         },
         df: |x, d| {
             d.iter_mut().for_each(|v| *v = 1.0);
-            for i in 0..RB_N - 1 {
+            for i in (0..RB_N).step_by(2) {
                 let a = x[i + 1] - x[i] * x[i];
                 d[i] += -400.0 * x[i] * a - 2.0 * (1.0 - x[i]);
                 d[i + 1] += 200.0 * a;
@@ -466,7 +468,7 @@ pub fn rosenbrock20() -> TestCase {
         hess: |x, s, _, _, h| {
             let n = RB_N;
             h.iter_mut().for_each(|v| *v = 0.0);
-            for i in 0..n - 1 {
+            for i in (0..n).step_by(2) {
                 h[i * n + i] += s * (1200.0 * x[i] * x[i] - 400.0 * x[i + 1] + 2.0);
                 h[i * n + i + 1] += s * (-400.0 * x[i]);
                 h[(i + 1) * n + i] += s * (-400.0 * x[i]);

@@ -1,6 +1,7 @@
 //! The optimizer backends. Each module defines one backend type implementing
 //! [`Optimizer`](crate::Optimizer) and its registry name `NAME`.
 
+pub mod auglag;
 pub mod cobyla;
 pub mod sqp;
 #[cfg(feature = "nlopt")]
