@@ -11,7 +11,10 @@ use num_dual::Dual64;
 use crate::error::ModelError;
 use crate::model::RobotModel;
 use crate::spatial::{V6, cross, mv};
-use crate::workspace::{CrbaScratch, Workspace, crba, rnea_pass, tip_pose, update_kinematics};
+use crate::workspace::{
+    CrbaScratch, Workspace, carry_to_root, crba, first_frames, rnea_pass, rnea_pass_from, tip_pose,
+    update_kinematics, update_kinematics_from,
+};
 
 /// Per-thread scratch and results for one model (the Data of the Model/Data split). Create it
 /// with [`RobotModel::create_data`]; every algorithm writes its result into a named field.
@@ -22,6 +25,10 @@ pub struct Data {
     pub(crate) qd_buf: [Vec<Dual64>; 4],
     pub(crate) chol: Vec<f64>,
     pub(crate) crba: CrbaScratch,
+    /// First frame moving each coordinate (derivative passes start there).
+    pub(crate) first_frame: Vec<usize>,
+    /// Derivative accumulator of one pass.
+    pub(crate) eps: Vec<f64>,
     /// Joint torques of the last `rnea` / `inverse_dynamics` / `gravity` / `bias` call [N m or N].
     pub tau: DVector<f64>,
     /// Mass matrix of the last `mass_matrix` or derivative call (nq x nq, symmetric).
@@ -52,6 +59,8 @@ impl Data {
             ],
             chol: vec![0.0; n * n],
             crba: CrbaScratch::new(chain),
+            first_frame: first_frames(chain),
+            eps: vec![0.0; n],
             tau: DVector::zeros(n),
             mass_matrix: DMatrix::zeros(n, n),
             tip_jacobian: DMatrix::zeros(6, n),
@@ -370,38 +379,64 @@ pub fn inverse_dynamics_derivatives(
     qd: &[f64],
     qdd: &[f64],
 ) -> Result<(), ModelError> {
+    // The f64 pass leaves every frame's kinematics, velocity and acceleration in data.ws.
     inverse_dynamics(model, data, q, qd, qdd)?;
     let chain = model.chain();
     let n = chain.nq();
-    // d/dq: one dual pass per coordinate.
+    // One dual pass per direction (d/dq_j, then d/dqd_j). The frames before the first frame that
+    // moves coordinate j do not depend on it: the pass starts there from the f64 velocity and
+    // acceleration, and the derivative of the force it transmits to frame start - 1 is carried
+    // down to the root through the f64 kinematics.
     let [qb, qdb, qddb, taub] = &mut data.qd_buf;
     for i in 0..n {
+        qb[i] = Dual64::from(q[i]);
         qdb[i] = Dual64::from(qd[i]);
         qddb[i] = Dual64::from(qdd[i]);
     }
-    for j in 0..n {
-        for i in 0..n {
-            qb[i] = Dual64::new(q[i], if i == j { 1.0 } else { 0.0 });
+    for pass in 0..2 * n {
+        let (j, wrt_q) = (pass % n, pass < n);
+        if wrt_q {
+            qb[j].eps = 1.0;
+        } else {
+            qdb[j].eps = 1.0;
         }
-        update_kinematics(chain, &mut data.wsd, qb, Some(qdb), false);
-        rnea_pass(chain, &mut data.wsd, Some(qdb), Some(qddb), true, taub);
+        let start = data.first_frame[j];
+        let (v0, a0) = if start == 0 {
+            let g = &chain.root_accel;
+            ([0.0; 6], [0.0, 0.0, 0.0, g[0], g[1], g[2]])
+        } else {
+            (data.ws.v[start - 1], data.ws.a[start - 1])
+        };
+        update_kinematics_from(chain, &mut data.wsd, qb, Some(qdb), false, start);
+        rnea_pass_from(
+            chain,
+            &mut data.wsd,
+            Some(qdb),
+            Some(qddb),
+            taub,
+            start,
+            v0.map(Dual64::from),
+            a0.map(Dual64::from),
+        );
         for i in 0..n {
-            data.dtau_dq[(i, j)] = taub[i].eps;
+            data.eps[i] = taub[i].eps;
         }
-    }
-    // d/dqd: the kinematics at q do not depend on qd except through c_J, recomputed per pass.
-    for i in 0..n {
-        qb[i] = Dual64::from(q[i]);
-    }
-    for j in 0..n {
+        if start > 0 {
+            // The force on frame start - 1, in dual arithmetic: frame start's own transform
+            // depends on coordinate j.
+            let f = data.wsd.local[start].force_to_parent(&data.wsd.f[start]);
+            carry_to_root(chain, &data.ws, start, f.map(|x| x.eps), &mut data.eps);
+        }
+        let out = if wrt_q {
+            &mut data.dtau_dq
+        } else {
+            &mut data.dtau_dqd
+        };
         for i in 0..n {
-            qdb[i] = Dual64::new(qd[i], if i == j { 1.0 } else { 0.0 });
+            out[(i, j)] = data.eps[i];
         }
-        update_kinematics(chain, &mut data.wsd, qb, Some(qdb), false);
-        rnea_pass(chain, &mut data.wsd, Some(qdb), Some(qddb), true, taub);
-        for i in 0..n {
-            data.dtau_dqd[(i, j)] = taub[i].eps;
-        }
+        qb[j].eps = 0.0;
+        qdb[j].eps = 0.0;
     }
     if let Some(p) = model.passive() {
         for i in 0..n {
@@ -468,6 +503,48 @@ mod tests {
                 let err = (&m - &reference).amax();
                 assert!(err < 1e-13 * reference.amax(), "{}: {err:e}", model.name());
                 assert_eq!(m, m.transpose());
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod derivative_tests {
+    use super::*;
+    use crate::soft_arm::SoftArm;
+    use crate::workspace::rnea_generic;
+
+    /// The prefix-skipping derivative passes equal plain full dual passes.
+    #[test]
+    fn derivatives_equal_full_dual_passes() {
+        let arm = SoftArm::default_robot();
+        let chain = arm.chain();
+        let n = arm.nq();
+        let mut d = arm.create_data();
+        let q = [0.3, -0.5, 1e-9, 0.0, 0.7, -0.2];
+        let qd = [0.4, 1.2, -0.8, 0.3, -1.5, 0.9];
+        let qdd = [1.0, -2.0, 0.5, 3.0, -0.7, 0.2];
+        inverse_dynamics_derivatives(&arm, &mut d, &q, &qd, &qdd).unwrap();
+        let mut ws = Workspace::<Dual64>::new(chain);
+        let mut tau = vec![Dual64::from(0.0); n];
+        let p = arm.passive().unwrap();
+        for j in 0..2 * n {
+            let unit = |i: usize, k: usize| if i == k { 1.0 } else { 0.0 };
+            let qb: Vec<Dual64> = (0..n).map(|i| Dual64::new(q[i], unit(i, j))).collect();
+            let qdb: Vec<Dual64> = (0..n).map(|i| Dual64::new(qd[i], unit(i + n, j))).collect();
+            let qddb: Vec<Dual64> = qdd.iter().map(|&x| Dual64::from(x)).collect();
+            rnea_generic(chain, &mut ws, &qb, Some(&qdb), Some(&qddb), true, &mut tau);
+            for i in 0..n {
+                let (got, passive) = if j < n {
+                    (d.dtau_dq[(i, j)], p.stiffness[i] * unit(i, j))
+                } else {
+                    (d.dtau_dqd[(i, j - n)], p.damping[i] * unit(i, j - n))
+                };
+                let want = tau[i].eps + passive;
+                assert!(
+                    (got - want).abs() < 1e-12 * (1.0 + want.abs()),
+                    "({i},{j}): {got} vs {want}"
+                );
             }
         }
     }

@@ -71,10 +71,23 @@ pub(crate) fn update_kinematics<T: Scalar>(
     qd: Option<&[T]>,
     world: bool,
 ) {
+    update_kinematics_from(chain, ws, q, qd, world, 0);
+}
+
+/// [`update_kinematics`] of the frames `start..` only (the others keep what they hold; world
+/// poses are composed onto frame `start - 1`'s).
+pub(crate) fn update_kinematics_from<T: Scalar>(
+    chain: &Chain,
+    ws: &mut Workspace<T>,
+    q: &[T],
+    qd: Option<&[T]>,
+    world: bool,
+    start: usize,
+) {
     // Two-entry cache of CC sub-joint states keyed by (coord, fraction): the sub-joints of a soft
     // joint take only two distinct fractions.
     let mut cache: [Option<(usize, f64, crate::cc::CcJointState<T>)>; 2] = [None, None];
-    for (i, fr) in chain.frames.iter().enumerate() {
+    for (i, fr) in chain.frames.iter().enumerate().skip(start) {
         let z = T::zero();
         let (jpose, s, c_j) = match &fr.joint {
             JointKind::Fixed => (Pose::identity(), [zero6(); 2], zero6()),
@@ -149,8 +162,12 @@ pub(crate) fn update_kinematics<T: Scalar>(
         ws.c_j[i] = c_j;
     }
     if world {
-        let mut parent: Pose<T> = lift_pose(&chain.base);
-        for i in 0..chain.frames.len() {
+        let mut parent: Pose<T> = if start == 0 {
+            lift_pose(&chain.base)
+        } else {
+            ws.world[start - 1]
+        };
+        for i in start..chain.frames.len() {
             let w = parent.compose(&ws.local[i]);
             ws.world[i] = w;
             parent = w;
@@ -213,16 +230,36 @@ pub(crate) fn rnea_pass<T: Scalar>(
     gravity: bool,
     tau: &mut [T],
 ) {
-    let n = chain.frames.len();
     let z = T::zero();
-    let mut v_parent: V6<T> = zero6();
-    let mut a_parent: V6<T> = if gravity {
+    let a0: V6<T> = if gravity {
         let g = &chain.root_accel;
         [z, z, z, T::cst(g[0]), T::cst(g[1]), T::cst(g[2])]
     } else {
         zero6()
     };
-    for i in 0..n {
+    rnea_pass_from(chain, ws, qd, qdd, tau, 0, zero6(), a0);
+}
+
+/// [`rnea_pass`] over the frames `start..` only, given the velocity `v0` and acceleration `a0` of
+/// frame `start - 1` (of the base for `start = 0`, with gravity in `a0`): `tau` gets the
+/// contributions of those frames, and `ws.f[start]` holds the total force that frame `start`
+/// transmits to its parent side (so the caller can carry it down the frames before `start`).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn rnea_pass_from<T: Scalar>(
+    chain: &Chain,
+    ws: &mut Workspace<T>,
+    qd: Option<&[T]>,
+    qdd: Option<&[T]>,
+    tau: &mut [T],
+    start: usize,
+    v0: V6<T>,
+    a0: V6<T>,
+) {
+    let n = chain.frames.len();
+    let z = T::zero();
+    let mut v_parent: V6<T> = v0;
+    let mut a_parent: V6<T> = a0;
+    for i in start..n {
         let fr = &chain.frames[i];
         let x = &ws.local[i];
         let mut v = x.motion_to_child(&v_parent);
@@ -248,11 +285,11 @@ pub(crate) fn rnea_pass<T: Scalar>(
     for t in tau.iter_mut() {
         *t = z;
     }
-    for i in (0..n).rev() {
+    for i in (start..n).rev() {
         let fr = &chain.frames[i];
         let f = ws.f[i];
         project_force(&fr.joint, &ws.s[i], &f, tau);
-        if i > 0 {
+        if i > start {
             let fp = ws.local[i].force_to_parent(&f);
             ws.f[i - 1] = add6(&ws.f[i - 1], &fp);
         }
@@ -438,4 +475,39 @@ pub(crate) fn crba(chain: &Chain, ws: &Workspace<f64>, sc: &mut CrbaScratch, m: 
             m[b * nq + a] = x;
         }
     }
+}
+
+/// Carry a force (or its derivative) `e`, expressed in frame `start - 1`, down to the root
+/// through the frames `0..start` of an updated f64 workspace, adding `alpha S^T e` of each of them
+/// to `tau`: when only the frames `start..` depend on a direction, the frames before add nothing
+/// else to its derivative.
+pub(crate) fn carry_to_root(
+    chain: &Chain,
+    ws: &Workspace<f64>,
+    start: usize,
+    mut e: V6<f64>,
+    tau: &mut [f64],
+) {
+    for i in (0..start).rev() {
+        project_force(&chain.frames[i].joint, &ws.s[i], &e, tau);
+        if i > 0 {
+            e = ws.local[i].force_to_parent(&e);
+        }
+    }
+}
+
+/// For each coordinate, the first frame whose joint moves it (0 if none does).
+pub(crate) fn first_frames(chain: &Chain) -> Vec<usize> {
+    let mut first = vec![usize::MAX; chain.nq()];
+    for (i, fr) in chain.frames.iter().enumerate() {
+        if let Some(c) = fr.joint.coord() {
+            for k in c..c + fr.joint.dofs() {
+                first[k] = first[k].min(i);
+            }
+        }
+    }
+    first
+        .iter()
+        .map(|&f| if f == usize::MAX { 0 } else { f })
+        .collect()
 }
