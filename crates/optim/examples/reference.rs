@@ -9,8 +9,13 @@ fn main() {
     s.sqp.feasibility_tol = 1e-13;
     let mut p = test_problems::PlannerLike::new();
     let mut o = create("sqp", &s).unwrap();
-    let r = o.solve(&mut p, &WarmStart::new(vec![0.0; 18]), None).unwrap();
-    println!("// {:?} kkt={:?} viol={:e}", r.status, r.kkt_residual, r.max_violation);
+    let r = o
+        .solve(&mut p, &WarmStart::new(vec![0.0; 18]), None)
+        .unwrap();
+    println!(
+        "// {:?} kkt={:?} viol={:e}",
+        r.status, r.kkt_residual, r.max_violation
+    );
     println!("pub const PLANNER_X_STAR: [f64; 18] = {:?};", r.x);
     println!("pub const PLANNER_F_STAR: f64 = {:?};", r.cost);
 }

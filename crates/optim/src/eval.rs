@@ -284,40 +284,14 @@ impl<'p, 'o> Evaluator<'p, 'o> {
         })
     }
 
-    /// Whether the problem provides an analytic gradient.
-    pub(crate) fn has_gradient(&self) -> bool {
-        self.has_grad
-    }
-
-    /// Whether analytic constraint Jacobians are available (or not needed).
-    pub(crate) fn has_jacobians(&self) -> bool {
-        self.has_jac || self.mi + self.me == 0
-    }
-
     /// The problem, for capability queries (Hessians) by backends.
     pub(crate) fn problem(&mut self) -> &mut dyn Problem {
         &mut *self.problem
     }
 
-    /// Time since the solve started.
-    pub(crate) fn elapsed(&self) -> Duration {
-        self.start.elapsed()
-    }
-
-    /// Seconds left before the time limit (`None`: no limit).
-    pub(crate) fn time_left_s(&self) -> Option<f64> {
-        self.max_time
-            .map(|t| t.saturating_sub(self.start.elapsed()).as_secs_f64())
-    }
-
     /// The abort reason, if a stop was triggered.
     pub(crate) fn aborted(&self) -> Option<&Abort> {
         self.abort.as_ref()
-    }
-
-    /// Cost evaluations so far.
-    pub(crate) fn cost_evals(&self) -> usize {
-        self.counts.cost
     }
 
     /// Counts one analytic Hessian evaluation.
@@ -352,17 +326,12 @@ impl<'p, 'o> Evaluator<'p, 'o> {
         if let Some(a) = &self.abort {
             return Err(a.clone());
         }
-        if let Some(m) = self.max_evals {
-            if self.counts.cost >= m {
-                return self.fail(Abort::MaxEvaluations);
-            }
+        if let Some(m) = self.max_evals
+            && self.counts.cost >= m
+        {
+            return self.fail(Abort::MaxEvaluations);
         }
-        if let Some(t) = self.max_time {
-            if self.start.elapsed() >= t {
-                return self.fail(Abort::MaxTime);
-            }
-        }
-        Ok(())
+        self.check_time()
     }
 
     /// Checks the time limit only (for backends between iterations).
@@ -370,10 +339,10 @@ impl<'p, 'o> Evaluator<'p, 'o> {
         if let Some(a) = &self.abort {
             return Err(a.clone());
         }
-        if let Some(t) = self.max_time {
-            if self.start.elapsed() >= t {
-                return self.fail(Abort::MaxTime);
-            }
+        if let Some(t) = self.max_time
+            && self.start.elapsed() >= t
+        {
+            return self.fail(Abort::MaxTime);
         }
         Ok(())
     }
@@ -394,14 +363,14 @@ impl<'p, 'o> Evaluator<'p, 'o> {
                 viol,
             });
         }
-        if self.recent.len() == 4 {
-            if let Some(mut p) = self.recent.pop_front() {
-                p.x.copy_from_slice(x);
-                p.f = f;
-                p.viol = viol;
-                self.recent.push_back(p);
-                return;
-            }
+        if self.recent.len() == 4
+            && let Some(mut p) = self.recent.pop_front()
+        {
+            p.x.copy_from_slice(x);
+            p.f = f;
+            p.viol = viol;
+            self.recent.push_back(p);
+            return;
         }
         self.recent.push_back(Point {
             x: x.to_vec(),
@@ -765,7 +734,8 @@ impl<'p, 'o> Evaluator<'p, 'o> {
             let (f, v) = values.unwrap_or((f64::NAN, f64::NAN));
             (x, f, v)
         };
-        if status == Status::Converged && !(max_violation <= self.feas_tol) {
+        if status == Status::Converged && (max_violation.is_nan() || max_violation > self.feas_tol)
+        {
             status = Status::Infeasible;
             if !message.is_empty() {
                 message.push_str("; ");

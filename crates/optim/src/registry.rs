@@ -75,7 +75,9 @@ const fn info(
 }
 
 fn make_cobyla(s: &SolverSettings) -> Result<Box<dyn Optimizer>, OptimError> {
-    Ok(Box::new(crate::backends::cobyla::Cobyla::new(s.cobyla.clone())?))
+    Ok(Box::new(crate::backends::cobyla::Cobyla::new(
+        s.cobyla.clone(),
+    )?))
 }
 
 fn make_sqp(s: &SolverSettings) -> Result<Box<dyn Optimizer>, OptimError> {
@@ -83,11 +85,16 @@ fn make_sqp(s: &SolverSettings) -> Result<Box<dyn Optimizer>, OptimError> {
 }
 
 fn make_auglag(s: &SolverSettings) -> Result<Box<dyn Optimizer>, OptimError> {
-    Ok(Box::new(crate::backends::auglag::AugLag::new(s.auglag.clone())?))
+    Ok(Box::new(crate::backends::auglag::AugLag::new(
+        s.auglag.clone(),
+    )?))
 }
 
 #[cfg(feature = "nlopt")]
-fn make_nlopt(algo: crate::backends::nlopt::NloptAlgorithm, s: &SolverSettings) -> Result<Box<dyn Optimizer>, OptimError> {
+fn make_nlopt(
+    algo: crate::backends::nlopt::NloptAlgorithm,
+    s: &SolverSettings,
+) -> Result<Box<dyn Optimizer>, OptimError> {
     use crate::backends::nlopt::{Nlopt, NloptAlgorithm};
     Ok(Box::new(match algo {
         NloptAlgorithm::Cobyla => Nlopt::cobyla(s.cobyla.clone())?,
@@ -105,7 +112,12 @@ macro_rules! nlopt_make {
 #[cfg(not(feature = "nlopt"))]
 macro_rules! nlopt_make {
     ($variant:ident) => {
-        |_: &SolverSettings| Err(OptimError::BackendNotBuilt { name: format!("nlopt-{}", stringify!($variant).to_lowercase()), feature: "nlopt".into() })
+        |_: &SolverSettings| {
+            Err(OptimError::BackendNotBuilt {
+                name: format!("nlopt-{}", stringify!($variant).to_lowercase()),
+                feature: "nlopt".into(),
+            })
+        }
     };
 }
 
@@ -162,4 +174,3 @@ pub fn create(name: &str, settings: &SolverSettings) -> Result<Box<dyn Optimizer
         }),
     }
 }
-

@@ -182,8 +182,12 @@ impl WarmStart {
             shift_vec(m, eq_block);
         }
         let n = self.x.len();
-        if let Some(h) = self.hessian.as_mut() {
-            if h.len() == n * n && var_block > 0 && var_block <= n {
+        if let Some(h) = self.hessian.as_mut()
+            && h.len() == n * n
+            && var_block > 0
+            && var_block <= n
+        {
+            {
                 let b = var_block;
                 let old = h.clone();
                 for i in 0..n {

@@ -135,7 +135,7 @@ impl Default for CobylaSettings {
             max_evaluations: 20_000,
             max_time_s: None,
             rho_begin: 0.5,
-            rho_end: 1e-7,
+            rho_end: 1e-8,
             ftol_rel: 0.0,
             ftol_abs: 0.0,
             constraint_tol: 1e-6,

@@ -596,8 +596,8 @@ impl ConvexQp {
             ..DefaultSettings::default()
         };
         let cones = [NonnegativeConeT(self.m)];
-        let mut s = DefaultSolver::new(&p, &self.q, &a, &self.b, &cones, settings)
-            .expect("valid QP data");
+        let mut s =
+            DefaultSolver::new(&p, &self.q, &a, &self.b, &cones, settings).expect("valid QP data");
         s.solve();
         let x = s.solution.x.clone();
         let f = self.value(&x);
@@ -746,7 +746,9 @@ impl PlannerLike {
                 row
             })
             .collect();
-        let a = (0..PL_C).map(|_| 0.05 * (2.0 * r.uniform() - 1.0)).collect();
+        let a = (0..PL_C)
+            .map(|_| 0.05 * (2.0 * r.uniform() - 1.0))
+            .collect();
         let joint = (0..PL_C).map(|c| c % PL_J).collect();
         let p0 = (0..PL_C).map(|_| 0.1 * (2.0 * r.uniform() - 1.0)).collect();
         Self {
@@ -964,7 +966,8 @@ impl Jacobians for PlannerLike {
                     jac[(base + 3 * PL_C + c) * n + col] = -d[j];
                 }
                 if kn > 0 {
-                    let dp = &self.dpr[((kn - 1) * PL_C + c) * PL_J..((kn - 1) * PL_C + c + 1) * PL_J];
+                    let dp =
+                        &self.dpr[((kn - 1) * PL_C + c) * PL_J..((kn - 1) * PL_C + c + 1) * PL_J];
                     for j in 0..PL_J {
                         let col = (kn - 1) * PL_J + j;
                         jac[(base + 2 * PL_C + c) * n + col] = -dp[j];
@@ -1182,7 +1185,8 @@ mod tests {
             let mut grad = vec![0.0; n];
             let mut jg = vec![0.0; mi * n];
             let mut jh = vec![0.0; me * n];
-            p.evaluate_derivatives(&x, &mut grad, &mut jg, &mut jh).unwrap();
+            p.evaluate_derivatives(&x, &mut grad, &mut jg, &mut jh)
+                .unwrap();
             let lam: Vec<f64> = (0..mi).map(|i| 0.5 + (i % 3) as f64).collect();
             let mu: Vec<f64> = (0..me).map(|i| 0.7 - i as f64).collect();
             let mut hs = vec![0.0; n * n];
@@ -1209,18 +1213,33 @@ mod tests {
                 let fp = p.evaluate(&xp, &mut g0, &mut h0).unwrap();
                 let fm = p.evaluate(&xm, &mut g1, &mut h1).unwrap();
                 let fd = (fp - fm) / (2.0 * eps);
-                assert!((fd - grad[j]).abs() < 1e-5 * (1.0 + fd.abs()), "{} grad {j}: {fd} vs {}", case.name, grad[j]);
+                assert!(
+                    (fd - grad[j]).abs() < 1e-5 * (1.0 + fd.abs()),
+                    "{} grad {j}: {fd} vs {}",
+                    case.name,
+                    grad[j]
+                );
                 for i in 0..mi {
                     let fd = (g0[i] - g1[i]) / (2.0 * eps);
-                    assert!((fd - jg[i * n + j]).abs() < 1e-5 * (1.0 + fd.abs()), "{} jg {i},{j}", case.name);
+                    assert!(
+                        (fd - jg[i * n + j]).abs() < 1e-5 * (1.0 + fd.abs()),
+                        "{} jg {i},{j}",
+                        case.name
+                    );
                 }
                 for i in 0..me {
                     let fd = (h0[i] - h1[i]) / (2.0 * eps);
-                    assert!((fd - jh[i * n + j]).abs() < 1e-5 * (1.0 + fd.abs()), "{} jh {i},{j}", case.name);
+                    assert!(
+                        (fd - jh[i * n + j]).abs() < 1e-5 * (1.0 + fd.abs()),
+                        "{} jh {i},{j}",
+                        case.name
+                    );
                 }
                 // Hessian column j from gradients of the Lagrangian
-                p.evaluate_derivatives(&xp, &mut grad_p, &mut jgp, &mut jhp).unwrap();
-                p.evaluate_derivatives(&xm, &mut grad_m, &mut jgm, &mut jhm).unwrap();
+                p.evaluate_derivatives(&xp, &mut grad_p, &mut jgp, &mut jhp)
+                    .unwrap();
+                p.evaluate_derivatives(&xm, &mut grad_m, &mut jgm, &mut jhm)
+                    .unwrap();
                 for a in 0..n {
                     let mut lp = 1.3 * grad_p[a];
                     let mut lm = 1.3 * grad_m[a];
@@ -1251,7 +1270,12 @@ mod tests {
             let mut g = vec![0.0; p.num_ineq()];
             let mut h = vec![0.0; p.num_eq()];
             let f = p.evaluate(&case.x_star, &mut g, &mut h).unwrap();
-            assert!((f - case.f_star).abs() < 1e-6 * (1.0 + f.abs()), "{}: {f} vs {}", case.name, case.f_star);
+            assert!(
+                (f - case.f_star).abs() < 1e-6 * (1.0 + f.abs()),
+                "{}: {f} vs {}",
+                case.name,
+                case.f_star
+            );
             assert!(g.iter().all(|v| *v < 1e-6), "{}: {g:?}", case.name);
             assert!(h.iter().all(|v| v.abs() < 1e-6), "{}: {h:?}", case.name);
         }

@@ -25,7 +25,11 @@ impl Constraints for Box2 {}
 impl Problem for Box2 {}
 
 fn built() -> Vec<&'static str> {
-    backends().into_iter().filter(|b| b.built).map(|b| b.name).collect()
+    backends()
+        .into_iter()
+        .filter(|b| b.built)
+        .map(|b| b.name)
+        .collect()
 }
 
 fn solve(name: &str, p: &mut dyn Problem, start: WarmStart) -> Result<Report, OptimError> {
@@ -35,11 +39,18 @@ fn solve(name: &str, p: &mut dyn Problem, start: WarmStart) -> Result<Report, Op
 #[test]
 fn start_of_wrong_length() {
     for b in built() {
-        let mut p = Box2 { lb: vec![-1.0; 2], ub: vec![1.0; 2] };
+        let mut p = Box2 {
+            lb: vec![-1.0; 2],
+            ub: vec![1.0; 2],
+        };
         let e = solve(b, &mut p, WarmStart::new(vec![0.0; 3])).unwrap_err();
         assert_eq!(
             e,
-            OptimError::DimensionMismatch { what: "start point", expected: 2, got: 3 },
+            OptimError::DimensionMismatch {
+                what: "start point",
+                expected: 2,
+                got: 3
+            },
             "{b}"
         );
     }
@@ -48,35 +59,80 @@ fn start_of_wrong_length() {
 #[test]
 fn bounds_of_wrong_length() {
     for b in built() {
-        let mut p = Box2 { lb: vec![-1.0; 3], ub: vec![1.0; 2] };
+        let mut p = Box2 {
+            lb: vec![-1.0; 3],
+            ub: vec![1.0; 2],
+        };
         let e = solve(b, &mut p, WarmStart::new(vec![0.0; 2])).unwrap_err();
-        assert!(matches!(e, OptimError::DimensionMismatch { what: "lower bounds", expected: 2, got: 3 }), "{b}: {e}");
-        let mut p = Box2 { lb: vec![-1.0; 2], ub: vec![1.0; 1] };
+        assert!(
+            matches!(
+                e,
+                OptimError::DimensionMismatch {
+                    what: "lower bounds",
+                    expected: 2,
+                    got: 3
+                }
+            ),
+            "{b}: {e}"
+        );
+        let mut p = Box2 {
+            lb: vec![-1.0; 2],
+            ub: vec![1.0; 1],
+        };
         let e = solve(b, &mut p, WarmStart::new(vec![0.0; 2])).unwrap_err();
-        assert!(matches!(e, OptimError::DimensionMismatch { what: "upper bounds", .. }), "{b}: {e}");
+        assert!(
+            matches!(
+                e,
+                OptimError::DimensionMismatch {
+                    what: "upper bounds",
+                    ..
+                }
+            ),
+            "{b}: {e}"
+        );
     }
 }
 
 #[test]
 fn lower_bound_above_upper() {
     for b in built() {
-        let mut p = Box2 { lb: vec![-1.0, 2.0], ub: vec![1.0, 1.0] };
+        let mut p = Box2 {
+            lb: vec![-1.0, 2.0],
+            ub: vec![1.0, 1.0],
+        };
         let e = solve(b, &mut p, WarmStart::new(vec![0.0; 2])).unwrap_err();
-        assert!(matches!(e, OptimError::InvalidBounds { index: 1, .. }), "{b}: {e}");
-        let mut p = Box2 { lb: vec![f64::NAN, -1.0], ub: vec![1.0, 1.0] };
+        assert!(
+            matches!(e, OptimError::InvalidBounds { index: 1, .. }),
+            "{b}: {e}"
+        );
+        let mut p = Box2 {
+            lb: vec![f64::NAN, -1.0],
+            ub: vec![1.0, 1.0],
+        };
         let e = solve(b, &mut p, WarmStart::new(vec![0.0; 2])).unwrap_err();
-        assert!(matches!(e, OptimError::InvalidBounds { index: 0, .. }), "{b}: {e}");
+        assert!(
+            matches!(e, OptimError::InvalidBounds { index: 0, .. }),
+            "{b}: {e}"
+        );
     }
 }
 
 #[test]
 fn start_outside_bounds() {
     for b in built() {
-        let mut p = Box2 { lb: vec![-1.0; 2], ub: vec![1.0; 2] };
+        let mut p = Box2 {
+            lb: vec![-1.0; 2],
+            ub: vec![1.0; 2],
+        };
         let e = solve(b, &mut p, WarmStart::new(vec![0.0, 1.5])).unwrap_err();
         assert_eq!(
             e,
-            OptimError::StartOutsideBounds { index: 1, value: 1.5, lower: -1.0, upper: 1.0 },
+            OptimError::StartOutsideBounds {
+                index: 1,
+                value: 1.5,
+                lower: -1.0,
+                upper: 1.0
+            },
             "{b}"
         );
     }
@@ -85,11 +141,27 @@ fn start_outside_bounds() {
 #[test]
 fn nan_or_infinite_start() {
     for b in built() {
-        let mut p = Box2 { lb: vec![f64::NEG_INFINITY; 2], ub: vec![f64::INFINITY; 2] };
+        let mut p = Box2 {
+            lb: vec![f64::NEG_INFINITY; 2],
+            ub: vec![f64::INFINITY; 2],
+        };
         let e = solve(b, &mut p, WarmStart::new(vec![0.0, f64::NAN])).unwrap_err();
-        assert!(matches!(e, OptimError::NonFinite { what: "start point", index: 1, .. }), "{b}: {e}");
+        assert!(
+            matches!(
+                e,
+                OptimError::NonFinite {
+                    what: "start point",
+                    index: 1,
+                    ..
+                }
+            ),
+            "{b}: {e}"
+        );
         let e = solve(b, &mut p, WarmStart::new(vec![f64::INFINITY, 0.0])).unwrap_err();
-        assert!(matches!(e, OptimError::NonFinite { index: 0, .. }), "{b}: {e}");
+        assert!(
+            matches!(e, OptimError::NonFinite { index: 0, .. }),
+            "{b}: {e}"
+        );
     }
 }
 
@@ -100,11 +172,31 @@ fn warm_start_of_wrong_size() {
         let mut w = WarmStart::new(case.x0.clone());
         w.multipliers_ineq = Some(vec![0.0; 2]);
         let e = solve(b, &mut *case.problem, w).unwrap_err();
-        assert!(matches!(e, OptimError::DimensionMismatch { expected: 3, got: 2, .. }), "{b}: {e}");
+        assert!(
+            matches!(
+                e,
+                OptimError::DimensionMismatch {
+                    expected: 3,
+                    got: 2,
+                    ..
+                }
+            ),
+            "{b}: {e}"
+        );
         let mut w = WarmStart::new(case.x0.clone());
         w.hessian = Some(vec![1.0; 15]);
         let e = solve(b, &mut *case.problem, w).unwrap_err();
-        assert!(matches!(e, OptimError::DimensionMismatch { expected: 16, got: 15, .. }), "{b}: {e}");
+        assert!(
+            matches!(
+                e,
+                OptimError::DimensionMismatch {
+                    expected: 16,
+                    got: 15,
+                    ..
+                }
+            ),
+            "{b}: {e}"
+        );
     }
 }
 
@@ -128,13 +220,18 @@ fn empty_problem() {
     impl Problem for Empty {}
     for b in built() {
         let e = solve(b, &mut Empty, WarmStart::new(vec![])).unwrap_err();
-        assert!(matches!(e, OptimError::DimensionMismatch { got: 0, .. }), "{b}: {e}");
+        assert!(
+            matches!(e, OptimError::DimensionMismatch { got: 0, .. }),
+            "{b}: {e}"
+        );
     }
 }
 
 #[test]
 fn unknown_backend_lists_the_known_ones() {
-    let e = create("newton-raphson", &SolverSettings::default()).err().unwrap();
+    let e = create("newton-raphson", &SolverSettings::default())
+        .err()
+        .unwrap();
     match &e {
         OptimError::UnknownBackend { name, known } => {
             assert_eq!(name, "newton-raphson");
@@ -153,22 +250,49 @@ fn unknown_backend_lists_the_known_ones() {
 fn invalid_settings_are_rejected() {
     let mut s = SolverSettings::default();
     s.cobyla.rho_end = -1.0;
-    assert!(matches!(create("cobyla", &s).err().unwrap(), OptimError::InvalidSetting { field: "rho_end", .. }));
+    assert!(matches!(
+        create("cobyla", &s).err().unwrap(),
+        OptimError::InvalidSetting {
+            field: "rho_end",
+            ..
+        }
+    ));
     let mut s = SolverSettings::default();
     s.cobyla.rho_end = 1.0;
     s.cobyla.rho_begin = 0.5;
-    assert!(matches!(create("cobyla", &s).err().unwrap(), OptimError::InvalidSetting { field: "rho_end", .. }));
+    assert!(matches!(
+        create("cobyla", &s).err().unwrap(),
+        OptimError::InvalidSetting {
+            field: "rho_end",
+            ..
+        }
+    ));
     let mut s = SolverSettings::default();
     s.sqp.armijo = 0.7;
-    assert!(matches!(create("sqp", &s).err().unwrap(), OptimError::InvalidSetting { field: "armijo", .. }));
+    assert!(matches!(
+        create("sqp", &s).err().unwrap(),
+        OptimError::InvalidSetting {
+            field: "armijo",
+            ..
+        }
+    ));
     let mut s = SolverSettings::default();
     s.sqp.max_time_s = Some(f64::NAN);
-    assert!(matches!(create("sqp", &s).err().unwrap(), OptimError::InvalidSetting { field: "max_time_s", .. }));
+    assert!(matches!(
+        create("sqp", &s).err().unwrap(),
+        OptimError::InvalidSetting {
+            field: "max_time_s",
+            ..
+        }
+    ));
     let mut s = SolverSettings::default();
     s.auglag.penalty_growth = 1.0;
     assert!(matches!(
         create("argmin-auglag-lbfgs", &s).err().unwrap(),
-        OptimError::InvalidSetting { field: "penalty_growth", .. }
+        OptimError::InvalidSetting {
+            field: "penalty_growth",
+            ..
+        }
     ));
     let mut s = SolverSettings::default();
     s.nlopt.xtol_rel = 0.0;
@@ -187,7 +311,13 @@ fn missing_hessian_capability() {
         .unwrap()
         .solve(&mut *case.problem, &WarmStart::new(case.x0.clone()), None)
         .unwrap_err();
-    assert_eq!(e, OptimError::MissingCapability { backend: "sqp", capability: "GaussNewtonHessian" });
+    assert_eq!(
+        e,
+        OptimError::MissingCapability {
+            backend: "sqp",
+            capability: "GaussNewtonHessian"
+        }
+    );
 }
 
 #[test]
@@ -195,14 +325,24 @@ fn equality_constraints_on_an_inequality_only_backend() {
     for b in backends().into_iter().filter(|b| b.built && !b.equality) {
         let mut case = test_problems::hs71();
         let e = solve(b.name, &mut *case.problem, WarmStart::new(case.x0.clone())).unwrap_err();
-        assert!(matches!(e, OptimError::UnsupportedProblem { .. }), "{}: {e}", b.name);
+        assert!(
+            matches!(e, OptimError::UnsupportedProblem { .. }),
+            "{}: {e}",
+            b.name
+        );
     }
 }
 
 #[cfg(not(feature = "nlopt"))]
 #[test]
 fn nlopt_backends_are_listed_but_not_built() {
-    for n in ["nlopt-cobyla", "nlopt-slsqp", "nlopt-ccsaq", "nlopt-mma", "nlopt-auglag"] {
+    for n in [
+        "nlopt-cobyla",
+        "nlopt-slsqp",
+        "nlopt-ccsaq",
+        "nlopt-mma",
+        "nlopt-auglag",
+    ] {
         let info = backend_info(n).unwrap();
         assert!(!info.built);
         assert_eq!(info.feature, Some("nlopt"));

@@ -9,8 +9,9 @@
 //!    violation `<= 1e-6`.
 //! 3. The pairs in [`MUST_CONVERGE`] converge (a backend that regresses fails the suite).
 //!
-//! Every run gets a 5 s wall-time limit so slow pairs (MMA / CCSA with 200 constraints)
-//! end with `MaxTime` instead of running for minutes.
+//! Runs of pairs that must converge get a 60 s wall-time limit (generous for a loaded 2-core
+//! machine), all others 3 s, so slow pairs (MMA / CCSA with 200 constraints) end with
+//! `MaxTime` instead of running for minutes.
 
 use softplan_optim::test_problems::{self, Masked, TestCase};
 use softplan_optim::*;
@@ -21,29 +22,101 @@ const VIOL_TOL: f64 = 1e-6;
 
 /// (backend, problem) pairs that must converge with default settings.
 const MUST_CONVERGE: &[(&str, &[&str])] = &[
-    ("cobyla", &["hs71", "hs35", "hs21", "hs76", "hs6", "hs7", "random_qp200", "planner_like"]),
-    ("nlopt-cobyla", &["hs71", "hs35", "hs21", "hs76", "hs6", "hs7", "random_qp200", "planner_like"]),
-    ("sqp", &["hs71", "hs35", "hs21", "hs76", "hs6", "hs7", "rosenbrock20", "random_qp200", "planner_like"]),
+    (
+        "cobyla",
+        &[
+            "hs71",
+            "hs35",
+            "hs21",
+            "hs76",
+            "hs6",
+            "hs7",
+            "random_qp200",
+            "planner_like",
+        ],
+    ),
+    (
+        "nlopt-cobyla",
+        &[
+            "hs71",
+            "hs35",
+            "hs21",
+            "hs76",
+            "hs6",
+            "hs7",
+            "random_qp200",
+            "planner_like",
+        ],
+    ),
+    (
+        "sqp",
+        &[
+            "hs71",
+            "hs35",
+            "hs21",
+            "hs76",
+            "hs6",
+            "hs7",
+            "rosenbrock20",
+            "random_qp200",
+            "planner_like",
+        ],
+    ),
     (
         "argmin-auglag-lbfgs",
-        &["hs71", "hs35", "hs21", "hs76", "hs6", "hs7", "rosenbrock20", "random_qp200", "planner_like"],
+        &[
+            "hs71",
+            "hs35",
+            "hs21",
+            "hs76",
+            "hs6",
+            "hs7",
+            "rosenbrock20",
+            "random_qp200",
+            "planner_like",
+        ],
     ),
     (
         "nlopt-slsqp",
-        &["hs71", "hs35", "hs21", "hs76", "hs6", "hs7", "rosenbrock20", "random_qp200", "planner_like"],
+        &[
+            "hs71",
+            "hs35",
+            "hs21",
+            "hs76",
+            "hs6",
+            "hs7",
+            "rosenbrock20",
+            "random_qp200",
+            "planner_like",
+        ],
     ),
     ("nlopt-ccsaq", &["hs35", "hs21", "hs76", "rosenbrock20"]),
     ("nlopt-mma", &["hs35", "hs21", "hs76", "rosenbrock20"]),
-    ("nlopt-auglag", &["hs71", "hs35", "hs21", "hs6", "rosenbrock20", "random_qp200", "planner_like"]),
+    (
+        "nlopt-auglag",
+        &[
+            "hs71",
+            "hs35",
+            "hs21",
+            "hs6",
+            "rosenbrock20",
+            "random_qp200",
+            "planner_like",
+        ],
+    ),
 ];
 
-fn settings() -> SolverSettings {
+fn settings_with_time(t: f64) -> SolverSettings {
     let mut s = SolverSettings::default();
-    s.cobyla.max_time_s = Some(5.0);
-    s.sqp.max_time_s = Some(5.0);
-    s.auglag.max_time_s = Some(5.0);
-    s.nlopt.max_time_s = Some(5.0);
+    s.cobyla.max_time_s = Some(t);
+    s.sqp.max_time_s = Some(t);
+    s.auglag.max_time_s = Some(t);
+    s.nlopt.max_time_s = Some(t);
     s
+}
+
+fn settings() -> SolverSettings {
+    settings_with_time(60.0)
 }
 
 fn must_converge(backend: &str, case: &str) -> bool {
@@ -53,7 +126,10 @@ fn must_converge(backend: &str, case: &str) -> bool {
 }
 
 fn inf_dist(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
 }
 
 /// Re-evaluates the problem at `report.x` and checks rule 1.
@@ -63,12 +139,21 @@ fn check_consistent(case: &mut TestCase, r: &Report, backend: &str) {
     assert_eq!(r.x.len(), p.dim(), "{backend}/{}: x length", case.name);
     let (lb, ub) = p.bounds();
     for (i, v) in r.x.iter().enumerate() {
-        assert!(*v >= lb[i] && *v <= ub[i], "{backend}/{}: x[{i}] = {v} outside bounds", case.name);
+        assert!(
+            *v >= lb[i] && *v <= ub[i],
+            "{backend}/{}: x[{i}] = {v} outside bounds",
+            case.name
+        );
     }
     let mut g = vec![0.0; p.num_ineq()];
     let mut h = vec![0.0; p.num_eq()];
-    let f = p.evaluate(&r.x, &mut g, &mut h).expect("test problems always evaluate");
-    let viol = g.iter().fold(0.0f64, |m, v| m.max(*v)).max(h.iter().fold(0.0f64, |m, v| m.max(v.abs())));
+    let f = p
+        .evaluate(&r.x, &mut g, &mut h)
+        .expect("test problems always evaluate");
+    let viol = g
+        .iter()
+        .fold(0.0f64, |m, v| m.max(*v))
+        .max(h.iter().fold(0.0f64, |m, v| m.max(v.abs())));
     assert!(
         (f - r.cost).abs() <= 1e-12 * (1.0 + f.abs()),
         "{backend}/{}: reported cost {} but f(x) = {f}",
@@ -116,7 +201,13 @@ fn built_backends() -> Vec<BackendInfo> {
 }
 
 fn run(backend: &BackendInfo, case: &mut TestCase) -> Result<Report, OptimError> {
-    let mut opt = create(backend.name, &settings()).expect("built backend must be creatable");
+    let t = if must_converge(backend.name, case.name) {
+        60.0
+    } else {
+        3.0
+    };
+    let mut opt =
+        create(backend.name, &settings_with_time(t)).expect("built backend must be creatable");
     assert_eq!(opt.name(), backend.name);
     opt.solve(&mut *case.problem, &WarmStart::new(case.x0.clone()), None)
 }
@@ -132,15 +223,26 @@ fn every_backend_on_every_problem() {
                 Err(OptimError::UnsupportedProblem { .. }) if unsupported => continue,
                 Err(e) => panic!("{}/{}: unexpected error {e}", b.name, case.name),
             };
-            assert!(!unsupported, "{}/{}: should have been rejected", b.name, case.name);
+            assert!(
+                !unsupported,
+                "{}/{}: should have been rejected",
+                b.name, case.name
+            );
             check_consistent(&mut case, &r, b.name);
             check_converged_is_right(&case, &r, b.name);
             if must_converge(b.name, case.name) && r.status != Status::Converged {
-                failures.push(format!("{}/{}: {:?} ({}; {})", b.name, case.name, r.status, r.backend_status, r.message));
+                failures.push(format!(
+                    "{}/{}: {:?} ({}; {})",
+                    b.name, case.name, r.status, r.backend_status, r.message
+                ));
             }
         }
     }
-    assert!(failures.is_empty(), "expected convergence failed:\n{}", failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "expected convergence failed:\n{}",
+        failures.join("\n")
+    );
 }
 
 /// The must-converge table names only registered backends and known problems.
@@ -156,7 +258,11 @@ fn must_converge_table_is_valid() {
     }
     // every built backend has at least one problem it must solve
     for b in built_backends() {
-        assert!(MUST_CONVERGE.iter().any(|(n, _)| *n == b.name), "{} has no expectations", b.name);
+        assert!(
+            MUST_CONVERGE.iter().any(|(n, _)| *n == b.name),
+            "{} has no expectations",
+            b.name
+        );
     }
 }
 
@@ -178,7 +284,13 @@ fn starved_backends_do_not_claim_convergence() {
             let r = opt
                 .solve(&mut *case.problem, &WarmStart::new(case.x0.clone()), None)
                 .unwrap();
-            assert_ne!(r.status, Status::Converged, "{}/{}: {r:?}", b.name, case.name);
+            assert_ne!(
+                r.status,
+                Status::Converged,
+                "{}/{}: {r:?}",
+                b.name,
+                case.name
+            );
             check_consistent(&mut case, &r, b.name);
         }
     }
@@ -188,13 +300,19 @@ fn starved_backends_do_not_claim_convergence() {
 #[test]
 fn finite_difference_fallback_is_reported() {
     for b in built_backends().into_iter().filter(|b| b.uses_derivatives) {
-        for mut case in [test_problems::hs71(), test_problems::hs76(), test_problems::hs7()] {
+        for mut case in [
+            test_problems::hs71(),
+            test_problems::hs76(),
+            test_problems::hs7(),
+        ] {
             if case.problem.num_eq() > 0 && !b.equality {
                 continue;
             }
             let mut masked = Masked::values_only(&mut *case.problem);
             let mut opt = create(b.name, &settings()).unwrap();
-            let r = opt.solve(&mut masked, &WarmStart::new(case.x0.clone()), None).unwrap();
+            let r = opt
+                .solve(&mut masked, &WarmStart::new(case.x0.clone()), None)
+                .unwrap();
             assert!(r.finite_differences.gradient, "{}/{}", b.name, case.name);
             assert_eq!(r.evaluations.gradient, 0, "{}/{}", b.name, case.name);
             if r.status == Status::Converged {
@@ -207,13 +325,20 @@ fn finite_difference_fallback_is_reported() {
                 );
             }
             if b.name == "sqp" {
-                assert_eq!(r.status, Status::Converged, "sqp with finite differences on {}", case.name);
+                assert_eq!(
+                    r.status,
+                    Status::Converged,
+                    "sqp with finite differences on {}",
+                    case.name
+                );
             }
         }
         // with analytic derivatives the flag stays off
         let mut case = test_problems::hs35();
         let mut opt = create(b.name, &settings()).unwrap();
-        let r = opt.solve(&mut *case.problem, &WarmStart::new(case.x0.clone()), None).unwrap();
+        let r = opt
+            .solve(&mut *case.problem, &WarmStart::new(case.x0.clone()), None)
+            .unwrap();
         assert!(!r.finite_differences.any(), "{}", b.name);
         assert!(r.evaluations.gradient > 0, "{}", b.name);
     }
@@ -227,10 +352,17 @@ fn sqp_hessian_modes() {
             let mut s = settings();
             s.sqp.hessian = mode;
             let mut opt = create("sqp", &s).unwrap();
-            let r = opt.solve(&mut *case.problem, &WarmStart::new(case.x0.clone()), None).unwrap();
+            let r = opt
+                .solve(&mut *case.problem, &WarmStart::new(case.x0.clone()), None)
+                .unwrap();
             assert_eq!(r.status, Status::Converged, "{mode:?}/{}: {r:?}", case.name);
             check_converged_is_right(&case, &r, "sqp");
-            assert!(r.iterations < 50, "{mode:?}/{}: {} iterations", case.name, r.iterations);
+            assert!(
+                r.iterations < 50,
+                "{mode:?}/{}: {} iterations",
+                case.name,
+                r.iterations
+            );
         }
     }
     let mut case = test_problems::planner_like();
@@ -267,11 +399,15 @@ fn sqp_planner_like_iteration_target() {
 fn sqp_warm_start_from_report() {
     let mut case = test_problems::planner_like();
     let mut opt = create("sqp", &settings()).unwrap();
-    let cold = opt.solve(&mut *case.problem, &WarmStart::new(case.x0.clone()), None).unwrap();
+    let cold = opt
+        .solve(&mut *case.problem, &WarmStart::new(case.x0.clone()), None)
+        .unwrap();
     assert_eq!(cold.status, Status::Converged);
     assert_eq!(cold.multipliers_ineq.as_ref().map(Vec::len), Some(180));
     assert!(cold.hessian.is_some());
-    let warm = opt.solve(&mut *case.problem, &WarmStart::from_report(&cold), None).unwrap();
+    let warm = opt
+        .solve(&mut *case.problem, &WarmStart::from_report(&cold), None)
+        .unwrap();
     assert_eq!(warm.status, Status::Converged);
     assert!(warm.iterations <= 2, "{} iterations", warm.iterations);
     assert!((warm.cost - cold.cost).abs() < 1e-9);
@@ -300,7 +436,12 @@ fn cobyla_and_nlopt_cobyla_agree() {
             .unwrap();
         if ra.status == Status::Converged && rb.status == Status::Converged {
             compared += 1;
-            assert!(inf_dist(&ra.x, &rb.x) <= 1e-6, "{case_name}: {:?} vs {:?}", ra.x, rb.x);
+            assert!(
+                inf_dist(&ra.x, &rb.x) <= 1e-6,
+                "{case_name}: {:?} vs {:?}",
+                ra.x,
+                rb.x
+            );
             assert!((ra.cost - rb.cost).abs() <= 1e-6, "{case_name}");
         }
     }

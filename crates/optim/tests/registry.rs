@@ -52,11 +52,15 @@ fn settings_round_trip_and_defaults_fill_in() {
     let json = serde_json::to_string(&s).unwrap();
     let back: SolverSettings = serde_json::from_str(&json).unwrap();
     assert_eq!(s, back);
-    let partial: SolverSettings = serde_json::from_str(r#"{"sqp": {"hessian": "exact", "max_iterations": 7}}"#).unwrap();
+    let partial: SolverSettings =
+        serde_json::from_str(r#"{"sqp": {"hessian": "exact", "max_iterations": 7}}"#).unwrap();
     assert_eq!(partial.sqp.hessian, HessianMode::Exact);
     assert_eq!(partial.sqp.max_iterations, 7);
     assert_eq!(partial.cobyla, CobylaSettings::default());
-    assert!(serde_json::from_str::<SolverSettings>(r#"{"sqp": {"hesian": "exact"}}"#).is_err(), "unknown fields are rejected");
+    assert!(
+        serde_json::from_str::<SolverSettings>(r#"{"sqp": {"hesian": "exact"}}"#).is_err(),
+        "unknown fields are rejected"
+    );
 }
 
 #[test]

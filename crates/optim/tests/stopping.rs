@@ -71,7 +71,10 @@ fn check_best_point(case: &mut TestCase, r: &Report) {
     let mut h = vec![0.0; p.num_eq()];
     let f = p.evaluate(&r.x, &mut g, &mut h).unwrap();
     assert!(r.cost.is_finite() && (r.cost - f).abs() < 1e-12, "{r:?}");
-    assert!(g.iter().all(|v| *v <= 1e-6), "best point must be feasible: {g:?}");
+    assert!(
+        g.iter().all(|v| *v <= 1e-6),
+        "best point must be feasible: {g:?}"
+    );
 }
 
 #[test]
@@ -91,7 +94,12 @@ fn nan_and_errors_stop_with_evaluation_failed() {
                     .solve(&mut faulty, &WarmStart::new(case.x0.clone()), None)
                     .unwrap()
             };
-            assert_eq!(r.status, Status::EvaluationFailed, "{} nan={nan}: {r:?}", b.name);
+            assert_eq!(
+                r.status,
+                Status::EvaluationFailed,
+                "{} nan={nan}: {r:?}",
+                b.name
+            );
             assert!(!r.message.is_empty());
             if !nan {
                 assert!(r.message.contains("model blew up"), "{}", r.message);
@@ -116,7 +124,11 @@ fn nan_on_the_first_evaluation() {
             .solve(&mut faulty, &WarmStart::new(case.x0.clone()), None)
             .unwrap();
         assert_eq!(r.status, Status::EvaluationFailed, "{}", b.name);
-        assert_eq!(r.x, case.x0, "{}: no point seen, the start is returned", b.name);
+        assert_eq!(
+            r.x, case.x0,
+            "{}: no point seen, the start is returned",
+            b.name
+        );
     }
 }
 
@@ -129,14 +141,26 @@ fn observer_stop_request() {
             seen += 1;
             assert!(rec.iteration >= 1);
             assert_eq!(rec.x.len(), 4);
-            if seen >= 2 { Control::Stop } else { Control::Continue }
+            if seen >= 2 {
+                Control::Stop
+            } else {
+                Control::Continue
+            }
         };
         let r = create(b.name, &SolverSettings::default())
             .unwrap()
-            .solve(&mut *case.problem, &WarmStart::new(case.x0.clone()), Some(&mut obs))
+            .solve(
+                &mut *case.problem,
+                &WarmStart::new(case.x0.clone()),
+                Some(&mut obs),
+            )
             .unwrap();
         assert_eq!(r.status, Status::StoppedByCallback, "{}: {r:?}", b.name);
-        assert_eq!(seen, 2, "{}: the observer is not called after it asked to stop", b.name);
+        assert_eq!(
+            seen, 2,
+            "{}: the observer is not called after it asked to stop",
+            b.name
+        );
         check_best_point(&mut case, &r);
     }
 }
@@ -149,7 +173,11 @@ fn stop_flag_raised_before_the_solve() {
         flag.request_stop();
         let r = create(b.name, &SolverSettings::default())
             .unwrap()
-            .solve(&mut *case.problem, &WarmStart::new(case.x0.clone()), Some(&mut flag))
+            .solve(
+                &mut *case.problem,
+                &WarmStart::new(case.x0.clone()),
+                Some(&mut flag),
+            )
             .unwrap();
         assert_eq!(r.status, Status::StoppedByCallback, "{}", b.name);
         flag.reset();
@@ -171,7 +199,12 @@ fn time_limit() {
             .solve(&mut *case.problem, &WarmStart::new(case.x0.clone()), None)
             .unwrap();
         assert_eq!(r.status, Status::MaxTime, "{}: {r:?}", b.name);
-        assert!(r.wall_time.as_secs_f64() < 1.0, "{}: {:?}", b.name, r.wall_time);
+        assert!(
+            r.wall_time.as_secs_f64() < 1.0,
+            "{}: {:?}",
+            b.name,
+            r.wall_time
+        );
     }
 }
 
@@ -181,7 +214,11 @@ fn history_observer_records_iterations() {
     let mut hist = History::default();
     let r = create("sqp", &SolverSettings::default())
         .unwrap()
-        .solve(&mut *case.problem, &WarmStart::new(case.x0.clone()), Some(&mut hist))
+        .solve(
+            &mut *case.problem,
+            &WarmStart::new(case.x0.clone()),
+            Some(&mut hist),
+        )
         .unwrap();
     assert_eq!(r.status, Status::Converged);
     // one record per accepted step (the converged iteration takes no step)

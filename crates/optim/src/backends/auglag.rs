@@ -109,7 +109,15 @@ impl Inner<'_, '_> {
             l += (t * t - self.lam_lo[k] * self.lam_lo[k]) / (2.0 * rho);
         }
         if let Some(out) = grad_out {
-            let r = self.ev.derivatives(&xc, f, &self.g, &self.h, &mut self.grad, &mut self.jg, &mut self.jh);
+            let r = self.ev.derivatives(
+                &xc,
+                f,
+                &self.g,
+                &self.h,
+                &mut self.grad,
+                &mut self.jg,
+                &mut self.jh,
+            );
             if r.is_err() {
                 self.xc = xc;
                 return Err(ArgminError::msg("evaluation stopped"));
@@ -206,7 +214,10 @@ impl Optimizer for AugLag {
             .clone()
             .map(|l| l.into_iter().map(|v| v.max(0.0)).collect())
             .unwrap_or_else(|| vec![0.0; mi]);
-        let mu = start.multipliers_eq.clone().unwrap_or_else(|| vec![0.0; me]);
+        let mu = start
+            .multipliers_eq
+            .clone()
+            .unwrap_or_else(|| vec![0.0; me]);
         let inner = RefCell::new(Inner {
             ev,
             rho: s.penalty_initial,
@@ -255,7 +266,11 @@ impl Optimizer for AugLag {
                 .configure(|c| c.param(x.clone()).max_iters(s.max_inner_iterations))
                 .run();
             let inner_x = match res {
-                Ok(r) => r.state.get_best_param().cloned().or_else(|| r.state.get_param().cloned()),
+                Ok(r) => r
+                    .state
+                    .get_best_param()
+                    .cloned()
+                    .or_else(|| r.state.get_param().cloned()),
                 Err(_) => None,
             };
             let mut st = inner.borrow_mut();
@@ -299,7 +314,11 @@ impl Optimizer for AugLag {
             let mut grad = vec![0.0; n];
             let mut jg = vec![0.0; mi * n];
             let mut jh = vec![0.0; me * n];
-            if st.ev.derivatives(&x, f, &g, &h, &mut grad, &mut jg, &mut jh).is_err() {
+            if st
+                .ev
+                .derivatives(&x, f, &g, &h, &mut grad, &mut jg, &mut jh)
+                .is_err()
+            {
                 break;
             }
             let gscale = grad.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1.0);
@@ -329,7 +348,10 @@ impl Optimizer for AugLag {
                 text = "stopped".into();
                 break;
             }
-            if viol <= s.feasibility_tol && stat <= s.stationarity_tol * gscale && infeas <= s.feasibility_tol.max(1e-12) * 10.0 {
+            if viol <= s.feasibility_tol
+                && stat <= s.stationarity_tol * gscale
+                && infeas <= s.feasibility_tol.max(1e-12) * 10.0
+            {
                 status = Status::Converged;
                 text = "KKT conditions satisfied".into();
                 break;

@@ -3,6 +3,6 @@
 
 pub mod auglag;
 pub mod cobyla;
-pub mod sqp;
 #[cfg(feature = "nlopt")]
 pub mod nlopt;
+pub mod sqp;

@@ -197,7 +197,9 @@ impl State<'_, '_> {
             None => self.values(x),
         };
         if !ok {
-            result.iter_mut().for_each(|v| *v = if eq { 0.0 } else { -1.0 });
+            result
+                .iter_mut()
+                .for_each(|v| *v = if eq { 0.0 } else { -1.0 });
             if let Some(gr) = grad {
                 gr.iter_mut().for_each(|v| *v = 0.0);
             }
@@ -245,10 +247,20 @@ impl Optimizer for Nlopt {
             });
         }
         let (max_time, feas_tol, fd, fd_step) = if is_cobyla {
-            (self.cobyla.max_time_s, self.cobyla.constraint_tol, FiniteDifference::Forward, None)
+            (
+                self.cobyla.max_time_s,
+                self.cobyla.constraint_tol,
+                FiniteDifference::Forward,
+                None,
+            )
         } else {
             let s = &self.settings;
-            (s.max_time_s, s.constraint_tol, s.finite_difference, s.fd_step)
+            (
+                s.max_time_s,
+                s.constraint_tol,
+                s.finite_difference,
+                s.fd_step,
+            )
         };
         let ev = Evaluator::new(
             problem,
@@ -292,22 +304,34 @@ impl Optimizer for Nlopt {
                 state.borrow_mut().objective(x, grad)
             };
             let mut opt = NloptC::new(algo, n, objective, Target::Minimize, ());
-            let e = |w: &str, r: Result<SuccessState, FailState>| r.map(|_| ()).map_err(|f| backend_err(name, w, f));
+            let e = |w: &str, r: Result<SuccessState, FailState>| {
+                r.map(|_| ()).map_err(|f| backend_err(name, w, f))
+            };
             e("the lower bounds", opt.set_lower_bounds(&lb))?;
             e("the upper bounds", opt.set_upper_bounds(&ub))?;
             e("the stop value", opt.set_stopval(STOPVAL))?;
-            let ctol = if is_cobyla { 0.0 } else { self.settings.constraint_tol };
+            let ctol = if is_cobyla {
+                0.0
+            } else {
+                self.settings.constraint_tol
+            };
             if mi > 0 {
                 let c = |r: &mut [f64], x: &[f64], g: Option<&mut [f64]>, _: &mut ()| {
                     state.borrow_mut().constraints(false, r, x, g)
                 };
-                e("the inequality constraints", opt.add_inequality_mconstraint(mi, c, (), &vec![ctol; mi]))?;
+                e(
+                    "the inequality constraints",
+                    opt.add_inequality_mconstraint(mi, c, (), &vec![ctol; mi]),
+                )?;
             }
             if me > 0 {
                 let c = |r: &mut [f64], x: &[f64], g: Option<&mut [f64]>, _: &mut ()| {
                     state.borrow_mut().constraints(true, r, x, g)
                 };
-                e("the equality constraints", opt.add_equality_mconstraint(me, c, (), &vec![ctol; me]))?;
+                e(
+                    "the equality constraints",
+                    opt.add_equality_mconstraint(me, c, (), &vec![ctol; me]),
+                )?;
             }
             if is_cobyla {
                 let s = &self.cobyla;
@@ -336,9 +360,18 @@ impl Optimizer for Nlopt {
                         NloptLocal::Slsqp => Algorithm::Slsqp,
                     };
                     let mut local = opt.get_local_optimizer(local_algo);
-                    e("the local ftol_rel", local.set_ftol_rel(s.ftol_rel.max(1e-14)))?;
-                    e("the local xtol_rel", local.set_xtol_rel(s.xtol_rel.max(1e-12)))?;
-                    e("the local maxeval", local.set_maxeval(s.max_evaluations as u32))?;
+                    e(
+                        "the local ftol_rel",
+                        local.set_ftol_rel(s.ftol_rel.max(1e-14)),
+                    )?;
+                    e(
+                        "the local xtol_rel",
+                        local.set_xtol_rel(s.xtol_rel.max(1e-12)),
+                    )?;
+                    e(
+                        "the local maxeval",
+                        local.set_maxeval(s.max_evaluations as u32),
+                    )?;
                     e("the local optimizer", opt.set_local_optimizer(local))?;
                 }
             }
@@ -350,7 +383,9 @@ impl Optimizer for Nlopt {
         let (status, text) = match result {
             Ok((code, _)) => {
                 let st = match code {
-                    SuccessState::Success | SuccessState::FtolReached | SuccessState::XtolReached => Status::Converged,
+                    SuccessState::Success
+                    | SuccessState::FtolReached
+                    | SuccessState::XtolReached => Status::Converged,
                     // Only the poisoned cost reaches the stop value; `finish` reports the abort.
                     SuccessState::StopValReached => Status::NumericalFailure,
                     SuccessState::MaxEvalReached => Status::MaxEvaluations,
@@ -367,7 +402,9 @@ impl Optimizer for Nlopt {
                         });
                     }
                     FailState::ForcedStop => Status::StoppedByCallback,
-                    FailState::RoundoffLimited | FailState::Failure | FailState::OutOfMemory => Status::NumericalFailure,
+                    FailState::RoundoffLimited | FailState::Failure | FailState::OutOfMemory => {
+                        Status::NumericalFailure
+                    }
                 };
                 (st, format!("{code:?}"))
             }

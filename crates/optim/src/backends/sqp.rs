@@ -34,7 +34,9 @@ use clarabel::solver::{
 };
 
 use crate::eval::{EvalOptions, Evaluator, Outcome};
-use crate::{HessianMode, Observer, OptimError, Optimizer, Problem, Report, SqpSettings, Status, WarmStart};
+use crate::{
+    HessianMode, Observer, OptimError, Optimizer, Problem, Report, SqpSettings, Status, WarmStart,
+};
 
 /// Registry name of this backend.
 pub const NAME: &str = "sqp";
@@ -69,9 +71,8 @@ enum QpResult {
 /// updates.
 struct Qp {
     n: usize,
-    /// Included inequality rows (indices into g); `mi = ineq.len()`.
+    /// Included inequality rows (indices into g).
     ineq: Vec<usize>,
-    mi: usize,
     me: usize,
     elastic: bool,
     /// Number of QP variables (`n`, plus `mi + 2 me` slacks when elastic).
@@ -93,7 +94,6 @@ struct Qp {
     cones: Vec<SupportedConeT<f64>>,
     solver: Option<DefaultSolver<f64>>,
     max_iter: u32,
-    rho: f64,
     // solution
     d: Vec<f64>,
     lambda: Vec<f64>,
@@ -108,7 +108,17 @@ impl Qp {
     /// A QP over the inequality rows `ineq` (indices into g) and the bound rows `up` / `lo`
     /// (variable indices with a finite upper / lower bound); equalities are always included.
     #[allow(clippy::too_many_arguments)]
-    fn new(n: usize, mi_total: usize, me: usize, ineq: Vec<usize>, up: Vec<usize>, lo: Vec<usize>, elastic: bool, rho: f64, max_iter: u32) -> Self {
+    fn new(
+        n: usize,
+        mi_total: usize,
+        me: usize,
+        ineq: Vec<usize>,
+        up: Vec<usize>,
+        lo: Vec<usize>,
+        elastic: bool,
+        rho: f64,
+        max_iter: u32,
+    ) -> Self {
         let mi = ineq.len();
         let ns = if elastic { mi + 2 * me } else { 0 };
         let nv = n + ns;
@@ -194,7 +204,6 @@ impl Qp {
         Self {
             n,
             ineq,
-            mi,
             me,
             elastic,
             nv,
@@ -213,7 +222,6 @@ impl Qp {
             cones,
             solver: None,
             max_iter,
-            rho,
             d: vec![0.0; n],
             lambda: vec![0.0; mi_total],
             mu: vec![0.0; me],
@@ -226,7 +234,18 @@ impl Qp {
     /// Writes the model data: Hessian `bm` (n×n row-major), gradient, Jacobians, constraint
     /// values (constants of the linearization), and the bound distances at `x`.
     #[allow(clippy::too_many_arguments)]
-    fn set_data(&mut self, bm: &[f64], grad: &[f64], jg: &[f64], jh: &[f64], g: &[f64], h: &[f64], x: &[f64], lb: &[f64], ub: &[f64]) {
+    fn set_data(
+        &mut self,
+        bm: &[f64],
+        grad: &[f64],
+        jg: &[f64],
+        jh: &[f64],
+        g: &[f64],
+        h: &[f64],
+        x: &[f64],
+        lb: &[f64],
+        ub: &[f64],
+    ) {
         let n = self.n;
         let mut k = 0;
         for j in 0..n {
@@ -290,12 +309,25 @@ impl Qp {
             None => false,
         };
         if !update_ok {
-            let p = CscMatrix::new(self.nv, self.nv, self.p_colptr.clone(), self.p_rowval.clone(), self.p_nz.clone());
-            let a = CscMatrix::new(self.rows, self.nv, self.a_colptr.clone(), self.a_rowval.clone(), self.a_nz.clone());
-            let s = DefaultSolver::new(&p, &self.q, &a, &self.b, &self.cones, settings.clone()).map_err(|e| OptimError::Backend {
-                backend: NAME,
-                message: format!("clarabel rejected the QP subproblem: {e}"),
-            })?;
+            let p = CscMatrix::new(
+                self.nv,
+                self.nv,
+                self.p_colptr.clone(),
+                self.p_rowval.clone(),
+                self.p_nz.clone(),
+            );
+            let a = CscMatrix::new(
+                self.rows,
+                self.nv,
+                self.a_colptr.clone(),
+                self.a_rowval.clone(),
+                self.a_nz.clone(),
+            );
+            let s = DefaultSolver::new(&p, &self.q, &a, &self.b, &self.cones, settings.clone())
+                .map_err(|e| OptimError::Backend {
+                    backend: NAME,
+                    message: format!("clarabel rejected the QP subproblem: {e}"),
+                })?;
             self.solver = Some(s);
         }
         let Some(s) = self.solver.as_mut() else {
@@ -305,17 +337,20 @@ impl Qp {
             });
         };
         if s.settings().tol_gap_abs != tol {
-            s.update_settings(settings).map_err(|e| OptimError::Backend {
-                backend: NAME,
-                message: format!("clarabel rejected its settings: {e}"),
-            })?;
+            s.update_settings(settings)
+                .map_err(|e| OptimError::Backend {
+                    backend: NAME,
+                    message: format!("clarabel rejected its settings: {e}"),
+                })?;
         }
         s.solve();
         let sol = &s.solution;
         self.iterations = sol.iterations;
         match sol.status {
             SolverStatus::Solved | SolverStatus::AlmostSolved => {}
-            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => return Ok(QpResult::Infeasible),
+            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+                return Ok(QpResult::Infeasible);
+            }
             st => return Ok(QpResult::Failed(st)),
         }
         let n = self.n;
@@ -354,7 +389,7 @@ fn cholesky(a: &mut [f64], n: usize) -> bool {
         for k in 0..j {
             s -= a[j * n + k] * a[j * n + k];
         }
-        if !(s > 0.0) || !s.is_finite() {
+        if s.is_nan() || s <= 0.0 || !s.is_finite() {
             return false;
         }
         let d = s.sqrt();
@@ -381,7 +416,10 @@ fn regularize(h: &mut [f64], n: usize, scratch: &mut [f64]) -> f64 {
             h[j * n + i] = v;
         }
     }
-    let scale = (0..n).map(|i| h[i * n + i].abs()).fold(0.0, f64::max).max(1.0);
+    let scale = (0..n)
+        .map(|i| h[i * n + i].abs())
+        .fold(0.0, f64::max)
+        .max(1.0);
     let mut delta = 0.0;
     loop {
         scratch.copy_from_slice(h);
@@ -394,7 +432,11 @@ fn regularize(h: &mut [f64], n: usize, scratch: &mut [f64]) -> f64 {
             }
             return delta;
         }
-        delta = if delta == 0.0 { 1e-8 * scale } else { delta * 10.0 };
+        delta = if delta == 0.0 {
+            1e-8 * scale
+        } else {
+            delta * 10.0
+        };
         if delta > 1e12 * scale {
             // give up: use a scaled identity
             h.iter_mut().for_each(|v| *v = 0.0);
@@ -497,7 +539,14 @@ fn mat_vec(m: &[f64], v: &[f64], out: &mut [f64]) {
 }
 
 /// `out = ∇f + Jgᵀλ + Jhᵀμ`.
-fn lagrangian_gradient(grad: &[f64], jg: &[f64], jh: &[f64], lambda: &[f64], mu: &[f64], out: &mut [f64]) {
+fn lagrangian_gradient(
+    grad: &[f64],
+    jg: &[f64],
+    jh: &[f64],
+    lambda: &[f64],
+    mu: &[f64],
+    out: &mut [f64],
+) {
     let n = grad.len();
     out.copy_from_slice(grad);
     for (i, &l) in lambda.iter().enumerate() {
@@ -521,12 +570,19 @@ fn l1_violation(g: &[f64], h: &[f64]) -> f64 {
 }
 
 /// Damped BFGS update of `b` (n×n row-major) with step `s` and gradient change `y`.
-fn bfgs_update(b: &mut [f64], s: &[f64], y: &[f64], theta_min: f64, bs: &mut [f64], r: &mut [f64]) -> bool {
+fn bfgs_update(
+    b: &mut [f64],
+    s: &[f64],
+    y: &[f64],
+    theta_min: f64,
+    bs: &mut [f64],
+    r: &mut [f64],
+) -> bool {
     let n = s.len();
     mat_vec(b, s, bs);
     let sbs = dot(s, bs);
     let sy = dot(s, y);
-    if !(sbs > 0.0) || !sbs.is_finite() {
+    if sbs.is_nan() || sbs <= 0.0 || !sbs.is_finite() {
         return false;
     }
     let theta = if sy >= theta_min * sbs {
@@ -538,7 +594,7 @@ fn bfgs_update(b: &mut [f64], s: &[f64], y: &[f64], theta_min: f64, bs: &mut [f6
         r[i] = theta * y[i] + (1.0 - theta) * bs[i];
     }
     let sr = dot(s, r);
-    if !(sr > 0.0) || !sr.is_finite() {
+    if sr.is_nan() || sr <= 0.0 || !sr.is_finite() {
         return false;
     }
     for i in 0..n {
@@ -589,10 +645,7 @@ impl Optimizer for Sqp {
             },
         )?;
         let mut run = Run::new(&s, &ev, start);
-        let out = match run.iterate(&mut ev) {
-            Ok(out) => out,
-            Err(e) => return Err(e),
-        };
+        let out = run.iterate(&mut ev)?;
         Ok(ev.finish(NAME, out))
     }
 }
@@ -645,13 +698,13 @@ impl Run {
         let (n, mi, me) = (ev.n, ev.mi, ev.me);
         let mut b = vec![0.0; n * n];
         let mut b_warm = false;
-        if s.hessian == HessianMode::Bfgs {
-            if let Some(h) = &start.hessian {
-                let mut c = h.clone();
-                if cholesky(&mut c, n) {
-                    b.copy_from_slice(h);
-                    b_warm = true;
-                }
+        if s.hessian == HessianMode::Bfgs
+            && let Some(h) = &start.hessian
+        {
+            let mut c = h.clone();
+            if cholesky(&mut c, n) {
+                b.copy_from_slice(h);
+                b_warm = true;
             }
         }
         if !b_warm {
@@ -664,9 +717,17 @@ impl Run {
             .clone()
             .map(|l| l.into_iter().map(|v| v.max(0.0)).collect())
             .unwrap_or_else(|| vec![0.0; mi]);
-        let mu = start.multipliers_eq.clone().unwrap_or_else(|| vec![0.0; me]);
+        let mu = start
+            .multipliers_eq
+            .clone()
+            .unwrap_or_else(|| vec![0.0; me]);
         let nu = s.penalty_initial.max(inf_norm(&lambda)).max(inf_norm(&mu));
-        let x: Vec<f64> = start.x.iter().enumerate().map(|(i, v)| v.clamp(ev.lb[i], ev.ub[i])).collect();
+        let x: Vec<f64> = start
+            .x
+            .iter()
+            .enumerate()
+            .map(|(i, v)| v.clamp(ev.lb[i], ev.ub[i]))
+            .collect();
         Self {
             s: s.clone(),
             n,
@@ -706,8 +767,19 @@ impl Run {
         }
     }
 
-    fn outcome(&self, status: Status, iterations: usize, backend_status: &str, kkt: Option<f64>) -> Outcome {
-        let mut o = Outcome::new(status, self.x.clone(), iterations, backend_status.to_string());
+    fn outcome(
+        &self,
+        status: Status,
+        iterations: usize,
+        backend_status: &str,
+        kkt: Option<f64>,
+    ) -> Outcome {
+        let mut o = Outcome::new(
+            status,
+            self.x.clone(),
+            iterations,
+            backend_status.to_string(),
+        );
         o.kkt_residual = kkt;
         o.multipliers_ineq = Some(self.lambda.clone());
         o.multipliers_eq = Some(self.mu.clone());
@@ -732,7 +804,15 @@ impl Run {
         }
         self.f = tryev!(ev.eval(&self.x, &mut self.g, &mut self.h), 0, None);
         tryev!(
-            ev.derivatives(&self.x, self.f, &self.g, &self.h, &mut self.grad, &mut self.jg, &mut self.jh),
+            ev.derivatives(
+                &self.x,
+                self.f,
+                &self.g,
+                &self.h,
+                &mut self.grad,
+                &mut self.jg,
+                &mut self.jh
+            ),
             0,
             None
         );
@@ -740,7 +820,17 @@ impl Run {
         let all_up: Vec<usize> = (0..n).filter(|&j| ub[j].is_finite()).collect();
         let all_lo: Vec<usize> = (0..n).filter(|&j| lb[j].is_finite()).collect();
         let (rho_el, qp_iter) = (self.s.elastic_penalty, self.s.qp_max_iterations);
-        let mut qp = Qp::new(n, mi, me, all_ineq.clone(), all_up.clone(), all_lo.clone(), false, rho_el, qp_iter);
+        let mut qp = Qp::new(
+            n,
+            mi,
+            me,
+            all_ineq.clone(),
+            all_up.clone(),
+            all_lo.clone(),
+            false,
+            rho_el,
+            qp_iter,
+        );
         let mut qp_el: Option<Qp> = None;
         // screening radius: `None` until a first step is known (then every row is included)
         let mut radius: Option<f64> = None;
@@ -760,18 +850,34 @@ impl Run {
                             .map(|p| p.lagrangian_hessian(x, 1.0, lam, mu, hs))
                     } else {
                         let (x, hs) = (&self.x, &mut self.hess);
-                        ev.problem().as_gauss_newton_hessian().map(|p| p.gauss_newton_hessian(x, hs))
+                        ev.problem()
+                            .as_gauss_newton_hessian()
+                            .map(|p| p.gauss_newton_hessian(x, hs))
                     };
                     ev.count_hessian();
                     match r {
                         Some(Ok(())) if self.hess.iter().all(|v| v.is_finite()) => {}
                         Some(Err(e)) => {
-                            let _ = ev.fail::<()>(crate::eval::Abort::Evaluation(format!("Hessian evaluation failed: {e}")));
-                            return Ok(self.outcome(Status::EvaluationFailed, it - 1, "stopped", last_kkt));
+                            let _ = ev.fail::<()>(crate::eval::Abort::Evaluation(format!(
+                                "Hessian evaluation failed: {e}"
+                            )));
+                            return Ok(self.outcome(
+                                Status::EvaluationFailed,
+                                it - 1,
+                                "stopped",
+                                last_kkt,
+                            ));
                         }
                         _ => {
-                            let _ = ev.fail::<()>(crate::eval::Abort::Evaluation("Hessian is not finite".into()));
-                            return Ok(self.outcome(Status::EvaluationFailed, it - 1, "stopped", last_kkt));
+                            let _ = ev.fail::<()>(crate::eval::Abort::Evaluation(
+                                "Hessian is not finite".into(),
+                            ));
+                            return Ok(self.outcome(
+                                Status::EvaluationFailed,
+                                it - 1,
+                                "stopped",
+                                last_kkt,
+                            ));
                         }
                     }
                     self.convexify_hessian(&lb, &ub);
@@ -781,19 +887,21 @@ impl Run {
             // they save in clarabel iterations, so it is fixed)
             let qp_tol = 1e-10;
             // QP subproblem, over the screened rows; rows left out are checked afterwards
-            if self.s.qp_screening {
-                if let Some(r) = radius {
-                    let (ri, ru, rl) = self.screen(r, &qp, &lb, &ub);
-                    if ri != qp.ineq || ru != qp.up || rl != qp.lo {
-                        qp = Qp::new(n, mi, me, ri, ru, rl, false, rho_el, qp_iter);
-                    }
+            if self.s.qp_screening
+                && let Some(r) = radius
+            {
+                let (ri, ru, rl) = self.screen(r, &qp, &lb, &ub);
+                if ri != qp.ineq || ru != qp.up || rl != qp.lo {
+                    qp = Qp::new(n, mi, me, ri, ru, rl, false, rho_el, qp_iter);
                 }
             }
             let mut elastic = false;
             let mut res;
             let mut rounds = 0;
             loop {
-                qp.set_data(&self.b, &self.grad, &self.jg, &self.jh, &self.g, &self.h, &self.x, &lb, &ub);
+                qp.set_data(
+                    &self.b, &self.grad, &self.jg, &self.jh, &self.g, &self.h, &self.x, &lb, &ub,
+                );
                 res = qp.solve(qp_tol)?;
                 if !matches!(res, QpResult::Solved) {
                     break;
@@ -805,23 +913,46 @@ impl Run {
                 qp = if rounds < 8 {
                     Qp::new(n, mi, me, ri, ru, rl, false, rho_el, qp_iter)
                 } else {
-                    Qp::new(n, mi, me, all_ineq.clone(), all_up.clone(), all_lo.clone(), false, rho_el, qp_iter)
+                    Qp::new(
+                        n,
+                        mi,
+                        me,
+                        all_ineq.clone(),
+                        all_up.clone(),
+                        all_lo.clone(),
+                        false,
+                        rho_el,
+                        qp_iter,
+                    )
                 };
             }
             let res = match res {
                 QpResult::Solved => QpResult::Solved,
                 other => {
-                    if let QpResult::Failed(st) = &other {
-                        if *st == SolverStatus::MaxTime {
-                            let _ = ev.fail::<()>(crate::eval::Abort::MaxTime);
-                            return Ok(self.outcome(Status::MaxTime, it - 1, "QP MaxTime", last_kkt));
-                        }
+                    if let QpResult::Failed(st) = &other
+                        && *st == SolverStatus::MaxTime
+                    {
+                        let _ = ev.fail::<()>(crate::eval::Abort::MaxTime);
+                        return Ok(self.outcome(Status::MaxTime, it - 1, "QP MaxTime", last_kkt));
                     }
                     // inconsistent (or troublesome) linearization: elastic QP
                     let qe = qp_el.get_or_insert_with(|| {
-                        Qp::new(n, mi, me, all_ineq.clone(), all_up.clone(), all_lo.clone(), true, rho_el, qp_iter)
+                        Qp::new(
+                            n,
+                            mi,
+                            me,
+                            all_ineq.clone(),
+                            all_up.clone(),
+                            all_lo.clone(),
+                            true,
+                            rho_el,
+                            qp_iter,
+                        )
                     });
-                    qe.set_data(&self.b, &self.grad, &self.jg, &self.jh, &self.g, &self.h, &self.x, &lb, &ub);
+                    qe.set_data(
+                        &self.b, &self.grad, &self.jg, &self.jh, &self.g, &self.h, &self.x, &lb,
+                        &ub,
+                    );
                     elastic = true;
                     qe.solve(qp_tol)?
                 }
@@ -840,7 +971,11 @@ impl Run {
                 return Ok(self.outcome(Status::NumericalFailure, it - 1, &msg, last_kkt));
             }
             {
-                let q: &Qp = if elastic { qp_el.as_ref().unwrap_or(&qp) } else { &qp };
+                let q: &Qp = if elastic {
+                    qp_el.as_ref().unwrap_or(&qp)
+                } else {
+                    &qp
+                };
                 self.d.copy_from_slice(&q.d);
                 self.lam_qp.copy_from_slice(&q.lambda);
                 self.mu_qp.copy_from_slice(&q.mu);
@@ -848,7 +983,14 @@ impl Run {
                 self.lin_viol = q.lin_viol;
             }
             // KKT test at x with the QP multipliers
-            lagrangian_gradient(&self.grad, &self.jg, &self.jh, &self.lam_qp, &self.mu_qp, &mut self.w1);
+            lagrangian_gradient(
+                &self.grad,
+                &self.jg,
+                &self.jh,
+                &self.lam_qp,
+                &self.mu_qp,
+                &mut self.w1,
+            );
             for j in 0..n {
                 self.w1[j] += self.zb[j];
             }
@@ -868,18 +1010,34 @@ impl Run {
                 }
             }
             last_kkt = Some(stat);
-            let (st_tol, fe_tol, co_tol) = (self.s.stationarity_tol, self.s.feasibility_tol, self.s.complementarity_tol);
-            let kkt_ok = |f: f64| stat <= f * st_tol * gscale && viol <= fe_tol && compl <= f * co_tol * gscale;
+            let (st_tol, fe_tol, co_tol) = (
+                self.s.stationarity_tol,
+                self.s.feasibility_tol,
+                self.s.complementarity_tol,
+            );
+            let kkt_ok = |f: f64| {
+                stat <= f * st_tol * gscale && viol <= fe_tol && compl <= f * co_tol * gscale
+            };
             let dn = inf_norm(&self.d);
             if kkt_ok(1.0) {
                 self.take_qp_multipliers();
-                return Ok(self.outcome(Status::Converged, it, "KKT conditions satisfied", last_kkt));
+                return Ok(self.outcome(
+                    Status::Converged,
+                    it,
+                    "KKT conditions satisfied",
+                    last_kkt,
+                ));
             }
             let xscale = inf_norm(&self.x).max(1.0);
             if dn <= self.s.step_tol * xscale {
                 self.take_qp_multipliers();
                 if kkt_ok(100.0) {
-                    return Ok(self.outcome(Status::Converged, it, "step below step_tol, KKT nearly satisfied", last_kkt));
+                    return Ok(self.outcome(
+                        Status::Converged,
+                        it,
+                        "step below step_tol, KKT nearly satisfied",
+                        last_kkt,
+                    ));
                 }
                 if elastic && viol > fe_tol {
                     return Ok(self.outcome(
@@ -889,7 +1047,12 @@ impl Run {
                         last_kkt,
                     ));
                 }
-                return Ok(self.outcome(Status::NumericalFailure, it, "step below step_tol but KKT conditions not met", last_kkt));
+                return Ok(self.outcome(
+                    Status::NumericalFailure,
+                    it,
+                    "step below step_tol but KKT conditions not met",
+                    last_kkt,
+                ));
             }
             // penalty parameter
             mat_vec(&self.b, &self.d, &mut self.w2);
@@ -927,7 +1090,12 @@ impl Run {
                     step_norm = alpha * dn;
                     break;
                 }
-                if alpha == 1.0 && !tried_soc && self.s.second_order_correction && !elastic && mi + me > 0 {
+                if alpha == 1.0
+                    && !tried_soc
+                    && self.s.second_order_correction
+                    && !elastic
+                    && mi + me > 0
+                {
                     tried_soc = true;
                     // constants c(x+d) - J d; only b changes in the QP
                     for i in 0..mi {
@@ -942,7 +1110,8 @@ impl Run {
                         for j in 0..n {
                             self.xt[j] = (self.x[j] + qp.d[j]).clamp(lb[j], ub[j]);
                         }
-                        let fs = tryev!(ev.eval(&self.xt, &mut self.gt, &mut self.ht), it, last_kkt);
+                        let fs =
+                            tryev!(ev.eval(&self.xt, &mut self.gt, &mut self.ht), it, last_kkt);
                         let phis = fs + self.nu * l1_violation(&self.gt, &self.ht);
                         if phis <= phi0 + self.s.armijo * dphi {
                             self.f = fs;
@@ -954,7 +1123,11 @@ impl Run {
                 }
                 // backtrack (safeguarded quadratic interpolation)
                 let denom = 2.0 * (phit - phi0 - alpha * dphi);
-                let a_new = if denom > 0.0 { -dphi * alpha * alpha / denom } else { 0.5 * alpha };
+                let a_new = if denom > 0.0 {
+                    -dphi * alpha * alpha / denom
+                } else {
+                    0.5 * alpha
+                };
                 alpha = a_new.clamp(0.1 * alpha, 0.5 * alpha);
             }
             if !accepted {
@@ -965,9 +1138,19 @@ impl Run {
                 }
                 self.take_qp_multipliers();
                 if kkt_ok(100.0) {
-                    return Ok(self.outcome(Status::Converged, it, "line search stalled, KKT nearly satisfied", last_kkt));
+                    return Ok(self.outcome(
+                        Status::Converged,
+                        it,
+                        "line search stalled, KKT nearly satisfied",
+                        last_kkt,
+                    ));
                 }
-                return Ok(self.outcome(Status::NumericalFailure, it, "line search failed", last_kkt));
+                return Ok(self.outcome(
+                    Status::NumericalFailure,
+                    it,
+                    "line search failed",
+                    last_kkt,
+                ));
             }
             resets = 0;
             radius = Some(step_norm.max(1e-10));
@@ -977,7 +1160,15 @@ impl Run {
             self.g.copy_from_slice(&self.gt);
             self.h.copy_from_slice(&self.ht);
             tryev!(
-                ev.derivatives(&self.xt, self.f, &self.gt, &self.ht, &mut self.grad_n, &mut self.jg_n, &mut self.jh_n),
+                ev.derivatives(
+                    &self.xt,
+                    self.f,
+                    &self.gt,
+                    &self.ht,
+                    &mut self.grad_n,
+                    &mut self.jg_n,
+                    &mut self.jh_n
+                ),
                 it,
                 last_kkt
             );
@@ -986,8 +1177,22 @@ impl Run {
                 for j in 0..n {
                     self.w3[j] = self.xt[j] - self.x[j];
                 }
-                lagrangian_gradient(&self.grad_n, &self.jg_n, &self.jh_n, &self.lam_qp, &self.mu_qp, &mut self.w1);
-                lagrangian_gradient(&self.grad, &self.jg, &self.jh, &self.lam_qp, &self.mu_qp, &mut self.w2);
+                lagrangian_gradient(
+                    &self.grad_n,
+                    &self.jg_n,
+                    &self.jh_n,
+                    &self.lam_qp,
+                    &self.mu_qp,
+                    &mut self.w1,
+                );
+                lagrangian_gradient(
+                    &self.grad,
+                    &self.jg,
+                    &self.jh,
+                    &self.lam_qp,
+                    &self.mu_qp,
+                    &mut self.w2,
+                );
                 for j in 0..n {
                     self.w1[j] -= self.w2[j];
                 }
@@ -1003,7 +1208,14 @@ impl Run {
                         first_update = false;
                     }
                 }
-                if !bfgs_update(&mut self.b, &self.w3, &self.w1, self.s.bfgs_damping, &mut self.w2, &mut self.wn) {
+                if !bfgs_update(
+                    &mut self.b,
+                    &self.w3,
+                    &self.w1,
+                    self.s.bfgs_damping,
+                    &mut self.w2,
+                    &mut self.wn,
+                ) {
                     self.reset_hessian();
                 }
             }
@@ -1013,9 +1225,18 @@ impl Run {
             std::mem::swap(&mut self.jg, &mut self.jg_n);
             std::mem::swap(&mut self.jh, &mut self.jh_n);
             let viol = ev.violation(&self.x, &self.g, &self.h);
-            tryev!(ev.observe(it, &self.x, self.f, viol, Some(step_norm), last_kkt), it, last_kkt);
+            tryev!(
+                ev.observe(it, &self.x, self.f, viol, Some(step_norm), last_kkt),
+                it,
+                last_kkt
+            );
         }
-        Ok(self.outcome(Status::MaxIterations, self.s.max_iterations, "iteration limit", last_kkt))
+        Ok(self.outcome(
+            Status::MaxIterations,
+            self.s.max_iterations,
+            "iteration limit",
+            last_kkt,
+        ))
     }
 
     /// Whether inequality `i` is (predicted) active: positive multiplier or nearly binding.
@@ -1044,7 +1265,10 @@ impl Run {
             self.b.copy_from_slice(&self.hess);
             return;
         }
-        let scale = (0..n).map(|i| self.hess[i * n + i].abs()).fold(0.0, f64::max).max(1e-8);
+        let scale = (0..n)
+            .map(|i| self.hess[i * n + i].abs())
+            .fold(0.0, f64::max)
+            .max(1e-8);
         // the active rows: all equalities, active inequalities, active bounds
         let mut rows: Vec<usize> = Vec::new();
         for i in 0..self.mi {
@@ -1054,10 +1278,16 @@ impl Run {
         }
         let mut jnorm = 0.0f64;
         for &i in &rows {
-            jnorm = jnorm.max(dot(&self.jg[i * n..(i + 1) * n], &self.jg[i * n..(i + 1) * n]));
+            jnorm = jnorm.max(dot(
+                &self.jg[i * n..(i + 1) * n],
+                &self.jg[i * n..(i + 1) * n],
+            ));
         }
         for i in 0..self.me {
-            jnorm = jnorm.max(dot(&self.jh[i * n..(i + 1) * n], &self.jh[i * n..(i + 1) * n]));
+            jnorm = jnorm.max(dot(
+                &self.jh[i * n..(i + 1) * n],
+                &self.jh[i * n..(i + 1) * n],
+            ));
         }
         let zb_thr = mult_threshold(&self.zb);
         let bound_active: Vec<usize> = (0..n)
@@ -1113,7 +1343,13 @@ impl Run {
     /// ∞-norm `radius` (the last step's length: `gᵢ >= −‖∇gᵢ‖₁·radius`), if its multiplier is
     /// positive, or (hysteresis) if it was in the last QP and `gᵢ >= −10‖∇gᵢ‖₁·radius`; bounds
     /// likewise.
-    fn screen(&self, radius: f64, qp: &Qp, lb: &[f64], ub: &[f64]) -> (Vec<usize>, Vec<usize>, Vec<usize>) {
+    fn screen(
+        &self,
+        radius: f64,
+        qp: &Qp,
+        lb: &[f64],
+        ub: &[f64],
+    ) -> (Vec<usize>, Vec<usize>, Vec<usize>) {
         let n = self.n;
         let thr = mult_threshold(&self.lambda);
         let mut was = vec![false; self.mi];
@@ -1122,26 +1358,41 @@ impl Run {
         }
         let mut ineq = Vec::new();
         for i in 0..self.mi {
-            let reach = self.jg[i * n..(i + 1) * n].iter().map(|v| v.abs()).sum::<f64>() * radius;
+            let reach = self.jg[i * n..(i + 1) * n]
+                .iter()
+                .map(|v| v.abs())
+                .sum::<f64>()
+                * radius;
             let gi = self.g[i];
             if gi >= -reach || self.lambda[i] > thr || (was[i] && gi >= -10.0 * reach) {
                 ineq.push(i);
             }
         }
         let zthr = mult_threshold(&self.zb);
-        let keep = |dist: f64, active: bool, prev: bool| dist <= radius || active || (prev && dist <= 20.0 * radius);
+        let keep = |dist: f64, active: bool, prev: bool| {
+            dist <= radius || active || (prev && dist <= 20.0 * radius)
+        };
         let up = (0..n)
-            .filter(|&j| ub[j].is_finite() && keep(ub[j] - self.x[j], self.zb[j] > zthr, qp.up.contains(&j)))
+            .filter(|&j| {
+                ub[j].is_finite() && keep(ub[j] - self.x[j], self.zb[j] > zthr, qp.up.contains(&j))
+            })
             .collect();
         let lo = (0..n)
-            .filter(|&j| lb[j].is_finite() && keep(self.x[j] - lb[j], self.zb[j] < -zthr, qp.lo.contains(&j)))
+            .filter(|&j| {
+                lb[j].is_finite() && keep(self.x[j] - lb[j], self.zb[j] < -zthr, qp.lo.contains(&j))
+            })
             .collect();
         (ineq, up, lo)
     }
 
     /// After a screened QP: the rows it left out that its step violates, merged with the rows
     /// it had (`None` if there are none).
-    fn add_violated(&self, qp: &Qp, lb: &[f64], ub: &[f64]) -> Option<(Vec<usize>, Vec<usize>, Vec<usize>)> {
+    fn add_violated(
+        &self,
+        qp: &Qp,
+        lb: &[f64],
+        ub: &[f64],
+    ) -> Option<(Vec<usize>, Vec<usize>, Vec<usize>)> {
         let n = self.n;
         let d = &qp.d;
         let mut inc = vec![false; self.mi];
@@ -1189,7 +1440,6 @@ impl Run {
         }
     }
 }
-
 
 #[cfg(test)]
 mod tests {

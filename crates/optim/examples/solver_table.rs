@@ -1,4 +1,5 @@
-//! Runs every built backend on every test problem and prints a table (exploration aid).
+//! Runs every built backend (or those named on the command line) on every test problem and
+//! prints one line per run: `cargo run --release -p softplan-optim --example solver_table [--features nlopt] [names…]`.
 #![allow(clippy::print_stdout)]
 use softplan_optim::*;
 
@@ -18,11 +19,26 @@ fn main() {
                     continue;
                 }
             };
-            let dx = r.x.iter().zip(&case.x_star).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            let dx =
+                r.x.iter()
+                    .zip(&case.x_star)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max);
             println!(
                 "{:8} {:14} {:18} f={:.10} df={:.2e} dx={:.2e} viol={:.1e} it={} nf={} ng={} t={:?} [{}] {}",
-                info.name, case.name, format!("{:?}", r.status), r.cost, r.cost - case.f_star, dx, r.max_violation,
-                r.iterations, r.evaluations.cost, r.evaluations.gradient, r.wall_time, r.backend_status, r.message
+                info.name,
+                case.name,
+                format!("{:?}", r.status),
+                r.cost,
+                r.cost - case.f_star,
+                dx,
+                r.max_violation,
+                r.iterations,
+                r.evaluations.cost,
+                r.evaluations.gradient,
+                r.wall_time,
+                r.backend_status,
+                r.message
             );
         }
     }
