@@ -3,8 +3,11 @@
 
 use clap::{Parser, Subcommand};
 
+mod cmd_compare;
 mod cmd_experiment;
 mod cmd_model;
+mod cmd_plan;
+mod cmd_simulate;
 mod cmd_solvers;
 mod output;
 mod paper;
@@ -25,18 +28,30 @@ enum Command {
     /// Inspect and evaluate a robot model (kinematics, dynamics, pressures, IK).
     #[command(subcommand)]
     Model(cmd_model::ModelCommand),
+    /// Plan a dynamically feasible trajectory for a preset or a task file.
+    Plan(cmd_plan::PlanArgs),
+    /// Check a trajectory file against the robot's joint, pressure and pressure-rate limits.
+    Check(cmd_plan::CheckArgs),
     /// List every registered optimizer backend.
     Solvers(cmd_solvers::SolversArgs),
     /// Reproduce one of the paper's experiments end to end (plan, simulate, report, plots).
     Experiment(cmd_experiment::ExperimentArgs),
+    /// Run every optimizer backend on one identical planning problem and compare.
+    Compare(cmd_compare::CompareArgs),
+    /// Execute a trajectory (or a joint step) through the control cascade on a simulated plant.
+    Simulate(cmd_simulate::SimulateArgs),
 }
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Model(c) => cmd_model::run(c),
+        Command::Plan(a) => cmd_plan::run_plan(a),
+        Command::Check(a) => cmd_plan::run_check(a),
         Command::Solvers(a) => cmd_solvers::run(a),
         Command::Experiment(a) => cmd_experiment::run(a),
+        Command::Compare(a) => cmd_compare::run(a),
+        Command::Simulate(a) => cmd_simulate::run(a),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -1,0 +1,207 @@
+//! `softplan simulate`: execute a planned trajectory (or a step of joint angles) through the
+//! joint-PID -> pressure-PID -> valve cascade on a nominal or hardware-like plant, and write the
+//! time series and the paper-style tracking statistics.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, bail};
+use clap::Args;
+use serde::Serialize;
+use softplan_model::{RobotModel, SoftArm};
+use softplan_sim::{
+    ControllerSettings, IntegratorSettings, PlantSettings, Reference, ReferenceTrajectory,
+    RunSummary, Simulation, SimulationSettings, TrackingStatistics, ValveSettings,
+};
+
+use crate::output;
+
+/// Arguments of `softplan simulate`.
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// Robot description (`.toml`); default: the shipped robots/bellows_arm.toml.
+    #[arg(long)]
+    pub robot: Option<PathBuf>,
+    /// Reference trajectory JSON (the planner's output: `t`, `q`, `qd`, optional `qdd`,
+    /// `pressures`, `p_dot`).
+    #[arg(long, conflicts_with = "step_to", required_unless_present = "step_to")]
+    pub trajectory: Option<PathBuf>,
+    /// A step of joint angles instead [rad], comma separated (the paper's baseline).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, num_args = 1..)]
+    pub step_to: Option<Vec<f64>>,
+    /// Start configuration of a step [rad], comma separated; default: all zero.
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, num_args = 1.., requires = "step_to")]
+    pub step_from: Option<Vec<f64>>,
+    /// Plant: `nominal`, `hardware-like`, `hardware-like-severe`, or a JSON file of plant
+    /// settings.
+    #[arg(long, default_value = "nominal")]
+    pub plant: String,
+    /// Seed of the hardware-like plant (overrides the preset's).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Pressure dynamics: `lag`, `orifice` (switched PWM valves), `orifice-averaged`.
+    #[arg(long, default_value = "lag")]
+    pub valve: String,
+    /// Controller preset: `default` (PID + lag-compensated feedforward), `paper-pid`,
+    /// `feedforward-uncompensated`.
+    #[arg(long, default_value = "default")]
+    pub controller: String,
+    /// Integrator preset: `rk4`, `rk4-fine`, `fast`.
+    #[arg(long, default_value = "rk4")]
+    pub integrator: String,
+    /// Hold at the final point after the reference ends [s].
+    #[arg(long, default_value_t = 2.0)]
+    pub settle: f64,
+    /// Rate of the recorded time series [Hz].
+    #[arg(long, default_value_t = 100.0)]
+    pub output_rate: f64,
+    /// Full simulation settings as JSON (replaces every preset flag above; e.g. the `settings` of
+    /// an earlier `simulation.json`, to replay it).
+    #[arg(long)]
+    pub settings: Option<PathBuf>,
+    /// Output directory; default `out/simulate`.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print the statistics and run summary as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Serialize)]
+struct Summary<'a> {
+    robot: &'a str,
+    valve_model: &'a str,
+    plant: &'a str,
+    controller: &'a str,
+    statistics: &'a TrackingStatistics,
+    summary: &'a RunSummary,
+    perturbations: usize,
+    files: Vec<String>,
+}
+
+fn load_arm(path: Option<&Path>) -> anyhow::Result<SoftArm> {
+    match path {
+        None => Ok(SoftArm::default_robot()),
+        Some(p) => {
+            if p.extension().and_then(|e| e.to_str()) != Some("toml") {
+                bail!(
+                    "{}: `simulate` needs a pressure-driven soft arm description (.toml)",
+                    p.display()
+                );
+            }
+            SoftArm::from_path(p).with_context(|| format!("loading robot {}", p.display()))
+        }
+    }
+}
+
+fn plant_settings(name: &str, seed: Option<u64>) -> anyhow::Result<PlantSettings> {
+    let mut s = if name.ends_with(".json") {
+        let text = std::fs::read_to_string(name).with_context(|| format!("reading {name}"))?;
+        serde_json::from_str(&text).with_context(|| format!("parsing plant settings {name}"))?
+    } else {
+        PlantSettings::preset(name)?
+    };
+    if let Some(seed) = seed {
+        s.seed = seed;
+    }
+    Ok(s)
+}
+
+/// Run `softplan simulate`.
+pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
+    let arm = load_arm(args.robot.as_deref())?;
+    let nq = arm.nq();
+    let reference = match (&args.trajectory, &args.step_to) {
+        (Some(path), _) => Reference::Trajectory(
+            ReferenceTrajectory::from_path(path)
+                .with_context(|| format!("reading trajectory {}", path.display()))?,
+        ),
+        (None, Some(to)) => {
+            let from = args.step_from.clone().unwrap_or_else(|| vec![0.0; nq]);
+            for (what, v) in [("--step-from", &from), ("--step-to", to)] {
+                if v.len() != nq {
+                    bail!(
+                        "{what} has {} values; robot `{}` has {nq} coordinates",
+                        v.len(),
+                        arm.name()
+                    );
+                }
+            }
+            Reference::Step {
+                from,
+                to: to.clone(),
+            }
+        }
+        (None, None) => bail!("give --trajectory FILE or --step-to q1,q2,..."),
+    };
+    let settings = match &args.settings {
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("reading {}", path.display()))?;
+            SimulationSettings::from_json_str(&text, &path.display().to_string())?
+        }
+        None => SimulationSettings {
+            integrator: IntegratorSettings::preset(&args.integrator)?,
+            valve: ValveSettings::preset(&args.valve)?,
+            plant: plant_settings(&args.plant, args.seed)?,
+            controller: ControllerSettings::preset(&args.controller)?,
+            settle_time: args.settle,
+            output_rate: args.output_rate,
+            ..SimulationSettings::default()
+        },
+    };
+    let sim = Simulation::new(&arm, &reference, &settings).context("preparing the simulation")?;
+    let result = sim.run().context("simulating")?;
+    let out = args.out.unwrap_or_else(|| PathBuf::from("out/simulate"));
+    let files = result
+        .write_files(&out)
+        .with_context(|| format!("writing results to {}", out.display()))?;
+    let files: Vec<String> = files.iter().map(|p| p.display().to_string()).collect();
+    let (plant, controller) = if args.settings.is_some() {
+        ("(settings file)", "(settings file)")
+    } else {
+        (args.plant.as_str(), args.controller.as_str())
+    };
+    if args.json {
+        return output::json(&Summary {
+            robot: &result.robot,
+            valve_model: &result.valve_model,
+            plant,
+            controller,
+            statistics: &result.statistics,
+            summary: &result.summary,
+            perturbations: result.perturbations.len(),
+            files,
+        });
+    }
+    let s = &result.summary;
+    output::line(format!(
+        "simulated {:.2} s of `{}` ({} valves, {plant} plant, {controller} controller) in {:.2} s: {:.0}x real time",
+        s.simulated_time, result.robot, result.valve_model, s.wall_time, s.realtime_factor
+    ))?;
+    let table = |label: &str, t: &softplan_sim::ErrorTable| -> anyhow::Result<()> {
+        output::line(format!(
+            "tip error [m], {label} ({:.2}-{:.2} s, {} samples):",
+            t.t_start, t.t_end, t.samples
+        ))?;
+        output::line("            x        y        z    total")?;
+        for (name, a) in [("mean", &t.mean), ("median", &t.median), ("max", &t.max)] {
+            output::line(format!(
+                "  {name:<7} {:.4}   {:.4}   {:.4}   {:.4}",
+                a.x, a.y, a.z, a.total
+            ))?;
+        }
+        Ok(())
+    };
+    if let Some(span) = &result.statistics.reference_span {
+        table("during the reference", span)?;
+    }
+    table("whole run incl. settling", &result.statistics.overall)?;
+    output::line(format!(
+        "final tip error {:.4} m; reference pressures saturated at {:.1} % of joint ticks; {} perturbed parameters",
+        result.statistics.final_error,
+        100.0 * s.saturated_fraction,
+        result.perturbations.len()
+    ))?;
+    output::line(format!("wrote {}", files.join(", ")))?;
+    Ok(())
+}

@@ -1,0 +1,73 @@
+//! The task files shipped in `examples/` parse, resolve on the default robot, and (for the paper's
+//! two) describe exactly the presets.
+
+use std::path::PathBuf;
+
+use softplan_model::SoftArm;
+use softplan_planner::{TaskFile, preset};
+
+fn example(name: &str) -> TaskFile {
+    let p = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples")).join(name);
+    TaskFile::from_path(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+#[test]
+fn every_example_resolves_on_the_default_robot() {
+    let arm = SoftArm::default_robot();
+    for name in ["line.toml", "circle.toml", "waypoints.toml"] {
+        let f = example(name);
+        f.resolve(&arm)
+            .unwrap_or_else(|e| panic!("{name} does not resolve: {e}"));
+    }
+}
+
+#[test]
+fn line_and_circle_examples_are_the_paper_presets() {
+    for (file, name) in [("line.toml", "paper-line"), ("circle.toml", "paper-circle")] {
+        let f = example(file);
+        let p = preset(name).unwrap();
+        assert_eq!(f.start, p.start, "{file}: start");
+        assert_eq!(f.task, p.task, "{file}: task");
+        assert_eq!(f.planner, p.planner, "{file}: planner settings");
+    }
+}
+
+#[test]
+fn bad_task_files_name_the_field() {
+    let arm = SoftArm::default_robot();
+    let cases = [
+        (
+            "unknown key",
+            "name = \"x\"\nbogus = 1\n[start]\nposition = [-0.769, 0.075, 0.541]\n[task]\nkind = \"goal\"\ngoal = [0.0, 0.0, 0.0]\n",
+            "bogus",
+        ),
+        (
+            "negative radius",
+            "name = \"x\"\n[start]\nposition = [-0.288, 0.288, 0.288]\n[task]\nkind = \"circle\"\ncentre = [-0.288, 0.138, 0.288]\nradius_m = -0.15\ncount = 8\nstart = [-0.288, 0.288, 0.288]\n",
+            "radius",
+        ),
+        (
+            "zero way points",
+            "name = \"x\"\n[start]\nposition = [-0.769, 0.075, 0.541]\n[task]\nkind = \"waypoints\"\npoints = []\n",
+            "points",
+        ),
+        (
+            "goal outside the workspace",
+            "name = \"x\"\n[start]\nposition = [-0.769, 0.075, 0.541]\n[task]\nkind = \"goal\"\ngoal = [5.0, 0.0, 0.0]\n",
+            "goal",
+        ),
+    ];
+    for (what, text, field) in cases {
+        let err = match TaskFile::from_toml_str(text, "bad.toml") {
+            Err(e) => e.to_string(),
+            Ok(f) => match f.resolve(&arm) {
+                Err(e) => e.to_string(),
+                Ok(_) => panic!("{what}: accepted"),
+            },
+        };
+        assert!(
+            err.contains(field),
+            "{what}: error does not name `{field}`: {err}"
+        );
+    }
+}
