@@ -259,22 +259,19 @@ pub(crate) fn inertia_matrix(i: &[f64; 6]) -> [[f64; 3]; 3] {
     [[i[0], i[3], i[4]], [i[3], i[1], i[5]], [i[4], i[5], i[2]]]
 }
 
-/// A rotational inertia must be symmetric positive semi-definite and satisfy the triangle
-/// inequalities of its principal moments (checked on the diagonal and by leading minors).
+/// A rotational inertia must be symmetric positive semi-definite (checked by its eigenvalues:
+/// leading minors alone pass indefinite matrices whose minors vanish) and satisfy the triangle
+/// inequalities of its principal moments (checked on the diagonal).
 pub(crate) fn check_inertia(
     ctx: &Ctx<'_>,
     field: &str,
     raw: &[f64; 6],
     m: &[[f64; 3]; 3],
 ) -> Result<(), ModelError> {
-    let d1 = m[0][0];
-    let d2 = m[0][0] * m[1][1] - m[0][1] * m[1][0];
-    let d3 = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
-        - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
-        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
-    let tol = -1e-12;
+    let eig = nalgebra::Matrix3::from_fn(|r, c| m[r][c]).symmetric_eigenvalues();
+    let tol = -1e-12 * (1.0 + eig.amax());
     let all_zero = raw.iter().all(|&x| x == 0.0);
-    if !all_zero && (d1 < tol || d2 < tol || d3 < tol || m[1][1] < tol || m[2][2] < tol) {
+    if !all_zero && eig.min() < tol {
         return Err(ctx.invalid(
             field,
             format!("{raw:?}"),

@@ -123,6 +123,26 @@ fn toml_non_positive_definite_inertia() {
     );
 }
 
+/// Regression (found while writing these tests): an indefinite inertia whose leading principal
+/// minors are all zero, `[[0, 0, 0], [0, 1, 2], [0, 2, 1]]` (eigenvalues 3, 0, -1), passed the
+/// leading-minor test of `check_inertia`.
+#[test]
+fn toml_indefinite_inertia_with_zero_leading_minors() {
+    let (e, _) = load_err(
+        "indefinite_zero_minors.toml",
+        &toml_with(
+            "inertia = [0.108, 0.108, 0.023, 0.0, 0.0, 0.0]",
+            "inertia = [0.0, 1.0, 1.0, 0.0, 0.0, 2.0]",
+        ),
+        &[
+            "segment[1].inertia",
+            "[0.0, 1.0, 1.0, 0.0, 0.0, 2.0]",
+            "positive semi-definite",
+        ],
+    );
+    assert!(matches!(e, ModelError::InvalidParameter { .. }), "{e:?}");
+}
+
 #[test]
 fn toml_nan() {
     let (e, _) = load_err(
