@@ -1,4 +1,4 @@
-//! Criterion benchmarks of the model algorithms on the default soft arm (6 coordinates, 20 chain
+//! Criterion benchmarks of the model algorithms on the default soft arm (6 coordinates, 18 chain
 //! frames at N = 5 disks), the 7-DOF Panda-like URDF arm and the 6-DOF UR5-like URDF arm of the
 //! tests (tests/data). Figures and the machine are recorded in docs/model.md.
 
