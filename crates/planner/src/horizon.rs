@@ -236,7 +236,7 @@ impl<'m> HorizonProblem<'m> {
             RateLimit::Lag => Rate::Lag,
             RateLimit::ConstantBox { rate_pa_s } => Rate::Box(
                 (0..nc)
-                    .map(|c| rate_pa_s.unwrap_or(range[c] / tau_p[c]))
+                    .map(|c| rate_pa_s.unwrap_or(range[c] / tau_p[c]) * (1.0 - mg))
                     .collect(),
             ),
         };
@@ -581,14 +581,24 @@ impl<'m> HorizonProblem<'m> {
                 let dc = c[d] - cp[d];
                 f += self.w_h[d] * dc * dc;
             }
-            let qk = self.knot_q(k);
-            let qp = if k == 0 { &self.state.q[..] } else { self.knot_q(k - 1) };
             for i in 0..nq {
-                let dq = qk[i] - qp[i];
+                let dq = self.x_diff(k, i);
                 f += self.w_r[i] * dq * dq;
             }
         }
         f
+    }
+
+    /// `X_k - X_{k-1}` of coordinate `i` at the cached `x` (the R term).
+    #[inline]
+    fn x_diff(&self, k: usize, i: usize) -> f64 {
+        let nq = self.nq;
+        let prev = if k == 0 {
+            self.state.x[0][i]
+        } else {
+            self.cx[(k - 1) * nq + i]
+        };
+        self.cx[k * nq + i] - prev
     }
 
     /// Pressure of chamber `c` at sample `smp - back` (`back` = 1 or `m`), or the carried one
@@ -741,12 +751,6 @@ impl<'m> HorizonProblem<'m> {
                 for d in 0..3 {
                     g += self.jac[(k * 3 + d) * nq + i] * gc[d];
                 }
-                let qki = self.knot_q(k)[i];
-                let qp = if k == 0 { self.state.q[i] } else { self.knot_q(k - 1)[i] };
-                g += 2.0 * self.w_r[i] * (qki - qp);
-                if k + 1 < nk {
-                    g -= 2.0 * self.w_r[i] * (self.knot_q(k + 1)[i] - qki);
-                }
                 self.kgrad[k * nq + i] = g;
             }
         }
@@ -766,6 +770,16 @@ impl<'m> HorizonProblem<'m> {
                 let j = j as usize;
                 for i in 0..nq {
                     grad[j * nq + i] += st.cq[s] * self.kgrad[k * nq + i];
+                }
+            }
+        }
+        // The R term acts on the design variables directly.
+        for k in 0..self.nk {
+            for i in 0..nq {
+                let g = 2.0 * self.w_r[i] * self.x_diff(k, i);
+                grad[k * nq + i] += g;
+                if k > 0 {
+                    grad[(k - 1) * nq + i] -= g;
                 }
             }
         }
@@ -874,7 +888,7 @@ impl GaussNewtonHessian for HorizonProblem<'_> {
         let jac = &self.jac;
         let jt = |k: usize, d: usize, i: usize| jac[(k * 3 + d) * nq + i];
         for k in 0..nk {
-            // diagonal: 2 J^T (wsum Q + H [+ H of the next term]) J + 2R [+ 2R]
+            // diagonal: 2 J^T (wsum Q + H [+ H of the next term]) J
             let next = k + 1 < nk;
             let f = if next { 2.0 } else { 1.0 };
             for i in 0..nq {
@@ -883,9 +897,6 @@ impl GaussNewtonHessian for HorizonProblem<'_> {
                     for d in 0..3 {
                         let w = wsum * self.w_q[d] + self.w_h[d] * f;
                         h += 2.0 * w * jt(k, d, i) * jt(k, d, j);
-                    }
-                    if i == j {
-                        h += 2.0 * self.w_r[i] * f;
                     }
                     self.khess[(k * nq + i) * n + k * nq + j] = h;
                 }
@@ -896,9 +907,6 @@ impl GaussNewtonHessian for HorizonProblem<'_> {
                         let mut h = 0.0;
                         for d in 0..3 {
                             h -= 2.0 * self.w_h[d] * jt(k, d, i) * jt(k + 1, d, j);
-                        }
-                        if i == j {
-                            h -= 2.0 * self.w_r[i];
                         }
                         self.khess[(k * nq + i) * n + (k + 1) * nq + j] = h;
                         self.khess[((k + 1) * nq + j) * n + k * nq + i] = h;
@@ -929,6 +937,18 @@ impl GaussNewtonHessian for HorizonProblem<'_> {
                             }
                         }
                     }
+                }
+            }
+        }
+        // The R term on X_k - X_{k-1} (exact: it is quadratic in x).
+        for k in 0..nk {
+            for i in 0..nq {
+                let r2 = 2.0 * self.w_r[i];
+                hess[(k * nq + i) * n + k * nq + i] += r2;
+                if k > 0 {
+                    hess[((k - 1) * nq + i) * n + (k - 1) * nq + i] += r2;
+                    hess[(k * nq + i) * n + (k - 1) * nq + i] -= r2;
+                    hess[((k - 1) * nq + i) * n + k * nq + i] -= r2;
                 }
             }
         }

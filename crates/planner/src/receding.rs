@@ -15,9 +15,6 @@ use crate::settings::PlannerSettings;
 use crate::task::{StartState, Task, dist};
 use crate::trajectory::{OutcomeKind, Sampling, SolverTotals, StepStats, Summary, Trajectory};
 
-/// Scaled constraint violation (fraction of the pressure range) up to which a solution is
-/// accepted even if the backend did not report convergence (1e-6 of 310 kPa = 0.31 Pa).
-pub const ACCEPT_VIOLATION: f64 = 1e-6;
 
 /// How a plan ended, with its details.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -215,7 +212,16 @@ impl<'m> Planner<'m> {
         let mut stats: Vec<StepStats> = Vec::new();
         let mut totals = SolverTotals::default();
         let d0 = dist(&start.tip, &goal);
-        let mut closest = (d0, 0usize, start.tip);
+        let remaining0 = {
+            let mut d = dist(&start.tip, &points[0]);
+            for j in 1..points.len() {
+                d += dist(&points[j - 1], &points[j]);
+            }
+            d
+        };
+        // Closest approach: the smallest remaining distance along the targets (for a single goal,
+        // the distance to it).
+        let mut closest = (remaining0, 0usize, start.tip);
 
         let finish = |outcome: Outcome,
                       mut traj: Trajectory,
@@ -304,13 +310,13 @@ impl<'m> Planner<'m> {
             let t_solve = Instant::now();
             let mut report = optimizer.solve(&mut hp, &warm, None)?;
             let mut cold_retry = false;
-            if !acceptable(&report) {
+            if !acceptable(&report, s.accept_violation) {
                 cold_retry = true;
                 let first = report;
                 let cold = WarmStart::new(hp.hold_start());
                 report = optimizer.solve(&mut hp, &cold, None)?;
                 accumulate(&mut totals, &first);
-                if !acceptable(&report) {
+                if !acceptable(&report, s.accept_violation) {
                     accumulate(&mut totals, &report);
                     let outcome = Outcome::SolverFailure {
                         step,
@@ -337,9 +343,6 @@ impl<'m> Planner<'m> {
                 knot.tip,
             );
             let d_goal = dist(&knot.tip, &goal);
-            if d_goal < closest.0 {
-                closest = (d_goal, step, knot.tip);
-            }
             let mut new_target = target;
             while new_target + 1 < points.len()
                 && dist(&knot.tip, &points[new_target]) <= tol_switch
@@ -377,6 +380,9 @@ impl<'m> Planner<'m> {
                 return Ok(finish(Outcome::Reached, traj, stats, totals, closest));
             }
             let rem = remaining(&knot.tip, new_target);
+            if rem < closest.0 {
+                closest = (rem, step, knot.tip);
+            }
             if rem < best_remaining - s.stall_tolerance_m {
                 best_remaining = rem;
                 best_step = step;
@@ -412,8 +418,8 @@ impl<'m> Planner<'m> {
     }
 }
 
-fn acceptable(r: &Report) -> bool {
-    r.max_violation <= ACCEPT_VIOLATION && r.x.iter().all(|v| v.is_finite()) && r.cost.is_finite()
+fn acceptable(r: &Report, tol: f64) -> bool {
+    r.max_violation <= tol && r.x.iter().all(|v| v.is_finite()) && r.cost.is_finite()
 }
 
 fn accumulate(t: &mut SolverTotals, r: &Report) {

@@ -99,9 +99,10 @@ pub struct PlannerSettings {
     /// interval, so the continuous trajectory (resampled at a controller rate) keeps the bound.
     /// 1 imposes it at the knots only (the backward scheme requires 1).
     pub substeps: usize,
-    /// Safety margin kept from every pressure bound, as a fraction of each chamber's range
-    /// `p_max - p_min` (applied to the pressure box and to the lag bound; the checker tests the
-    /// true limits).
+    /// Safety margin kept from every bound, as a fraction: of each chamber's range
+    /// `p_max - p_min` for the pressure box and the lag bound, of the rate for the constant box.
+    /// It absorbs the difference between the sub-sampled rate rows and the controller-rate
+    /// check (the checker tests the true limits). Default 0.01 (3.1 kPa on 310 kPa).
     pub pressure_margin: f64,
     /// Algorithm 1 stops with `reached` when the predicted tip is within this distance of the
     /// final goal [m]. Default 0.01 m (the paper gives no value).
@@ -119,6 +120,11 @@ pub struct PlannerSettings {
     pub solver: String,
     /// Settings of every backend (each reads its own part).
     pub solver_settings: SolverSettings,
+    /// A horizon solution is accepted (whatever the backend's status) when its worst constraint
+    /// violation, in the scaled units of the constraint rows (fractions of the pressure range),
+    /// is at most this. Keep it well below `pressure_margin` so accepted plans stay inside the
+    /// true limits. Default 1e-4 (31 Pa on a 310 kPa range).
+    pub accept_violation: f64,
     /// Warm start each solve from the shifted previous solution (with multipliers and Hessian
     /// for backends that use them); otherwise from the held current configuration.
     pub warm_start: bool,
@@ -137,9 +143,9 @@ pub fn default_solver() -> String {
 pub fn default_solver_settings() -> SolverSettings {
     let mut s = SolverSettings::default();
     s.cobyla.rho_begin = 0.05;
-    s.cobyla.rho_end = 1e-4;
-    s.cobyla.max_evaluations = 4000;
-    s.cobyla.constraint_tol = 1e-6;
+    s.cobyla.rho_end = 1e-3;
+    s.cobyla.max_evaluations = 1500;
+    s.cobyla.constraint_tol = 1e-5;
     s.sqp.hessian = softplan_optim::HessianMode::GaussNewton;
     s.sqp.stationarity_tol = 1e-6;
     s.sqp.complementarity_tol = 1e-6;
@@ -156,7 +162,7 @@ impl Default for PlannerSettings {
             scheme: Scheme::default(),
             rate_limit: RateLimit::default(),
             substeps: 4,
-            pressure_margin: 0.002,
+            pressure_margin: 0.01,
             epsilon_m: 0.01,
             max_steps: 2000,
             max_duration_s: 120.0,
@@ -164,6 +170,7 @@ impl Default for PlannerSettings {
             stall_tolerance_m: 1e-3,
             solver: default_solver(),
             solver_settings: default_solver_settings(),
+            accept_violation: 1e-4,
             warm_start: true,
         }
     }
@@ -244,6 +251,13 @@ impl PlannerSettings {
             ));
         }
         pos("epsilon_m", self.epsilon_m)?;
+        if !(self.accept_violation.is_finite() && self.accept_violation >= 0.0) {
+            return Err(PlanError::setting(
+                "accept_violation",
+                self.accept_violation,
+                "must be finite and >= 0",
+            ));
+        }
         pos("max_duration_s", self.max_duration_s)?;
         if self.max_steps == 0 {
             return Err(PlanError::setting("max_steps", 0, "must be >= 1"));

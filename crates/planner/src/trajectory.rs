@@ -117,7 +117,8 @@ pub struct Summary {
     pub duration_s: f64,
     /// Distance from the final tip to the final goal [m].
     pub final_distance_m: f64,
-    /// Smallest distance to the final goal over the plan [m].
+    /// Closest approach: the smallest remaining distance along the targets over the plan (for a
+    /// single goal, the smallest distance to it) [m].
     pub closest_distance_m: f64,
     /// The final goal [m].
     pub goal: [f64; 3],

@@ -1,0 +1,45 @@
+//! Every optimizer backend of the registry that is built into this build plans `paper-line`
+//! to the goal with a feasible trajectory (the conformance run over the registry).
+
+use softplan_model::SoftArm;
+use softplan_planner::{CheckSettings, Outcome, Planner, preset};
+
+/// Backends whose full plan takes minutes (measured: `argmin-auglag-lbfgs` about 170 s, some
+/// 10^4 evaluations per horizon solve); they run in the ignored test below.
+const SLOW: &[&str] = &["argmin-auglag-lbfgs"];
+
+#[test]
+fn every_built_backend_plans_paper_line() {
+    conformance(false);
+}
+
+#[test]
+#[ignore = "minutes: run with `cargo test -p softplan-planner --test backends -- --ignored`"]
+fn slow_backends_plan_paper_line() {
+    conformance(true);
+}
+
+fn conformance(slow: bool) {
+    let robot = SoftArm::default_robot();
+    let mut tried = Vec::new();
+    for info in softplan_optim::backends() {
+        if !info.built || !info.inequality || SLOW.contains(&info.name) != slow {
+            continue;
+        }
+        let mut file = preset("paper-line").unwrap();
+        file.planner.solver = info.name.to_string();
+        let (start, task, settings) = file.resolve(&robot).unwrap();
+        let plan = Planner::new(&robot, settings).unwrap().plan(&start, &task, None).unwrap();
+        let s = plan.summary();
+        assert_eq!(plan.outcome, Outcome::Reached, "{}: {}", info.name, s.message);
+        let fine = plan.trajectory.resample(&robot, 200.0).unwrap();
+        let r = fine.check(&robot, &CheckSettings::default()).unwrap();
+        assert!(r.feasible, "{}: {:?}", info.name, &r.violations[..r.violations.len().min(3)]);
+        tried.push(format!(
+            "{}: {:.1} s robot time, {} steps, {:.2} s wall",
+            info.name, s.duration_s, s.steps, s.wall_time_s
+        ));
+    }
+    assert!(slow || !tried.is_empty());
+    eprintln!("{}", tried.join("\n"));
+}
