@@ -84,8 +84,11 @@ fn tip_in_the_middle_locks_the_rest() {
 }
 
 fn check_against_pinocchio(arm: &UrdfChain, reference_file: &str) {
+    check_against(arm, &reference(reference_file));
+}
+
+fn check_against(arm: &UrdfChain, r: &serde_json::Value) {
     let mut d = arm.create_data();
-    let r = reference(reference_file);
     assert_eq!(r["tip_frame"].as_str(), Some(arm.tip_link()));
     let states = r["states"].as_array().unwrap();
     assert!(states.len() >= 6);
@@ -214,4 +217,29 @@ fn string_path_and_load_robot_agree() {
         .collect();
     assert_eq!(outs[0], outs[1]);
     assert_eq!(outs[1], outs[2]);
+}
+
+/// Opt-in: public arms (Panda, UR5, UR10, Unitree Z1, xArm7, Kinova Jaco2 from the
+/// `example-robot-data` package) against Pinocchio, with references made by
+/// `make_reference.py --public DIR` (nothing is copied into the repository). Runs only when
+/// `SOFTPLAN_PUBLIC_REFERENCE_DIR` names that directory.
+#[test]
+fn public_urdf_arms_against_pinocchio() {
+    let Ok(dir) = std::env::var("SOFTPLAN_PUBLIC_REFERENCE_DIR") else {
+        return;
+    };
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "json"))
+        .collect();
+    files.sort();
+    assert!(!files.is_empty(), "no references in {dir}");
+    for f in files {
+        let r: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&f).unwrap()).unwrap();
+        let urdf = r["urdf_path"].as_str().unwrap();
+        let arm = UrdfChain::from_path(urdf.as_ref(), r["tip_frame"].as_str()).unwrap();
+        check_against(&arm, &r);
+    }
 }

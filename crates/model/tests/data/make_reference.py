@@ -15,6 +15,13 @@
 Run with a Python that has `pin` (Pinocchio, tested with 4.1.0) and numpy:
     python3 -m venv /tmp/pinenv && /tmp/pinenv/bin/pip install pin numpy
     /tmp/pinenv/bin/python make_reference.py
+
+3. Opt-in, nothing written into the repository: Pinocchio references for public arms from the
+   `example-robot-data` package (Panda, UR5, UR10, Unitree Z1, xArm7, Kinova Jaco2), with every
+   joint off the root-to-tip path locked:
+    /tmp/pinenv/bin/pip install example-robot-data
+    /tmp/pinenv/bin/python make_reference.py --public /tmp/public-ref
+    SOFTPLAN_PUBLIC_REFERENCE_DIR=/tmp/public-ref cargo test -p softplan-model --test urdf_arm
 """
 import json
 import os
@@ -143,6 +150,13 @@ def make_pinocchio(urdf, locked, tip, extra, out, seed, count=12):
     import pinocchio as pin
 
     full = pin.buildModelFromUrdf(os.path.join(HERE, urdf))
+    if locked is None:
+        # Lock every joint that is not on the path from the root to the tip frame.
+        on_path, j = set(), full.frames[full.getFrameId(tip)].parentJoint
+        while j > 0:
+            on_path.add(j)
+            j = full.parents[j]
+        locked = [full.names[j] for j in range(1, full.njoints) if j not in on_path]
     lock = [full.getJointId(n) for n in locked]
     model = pin.buildReducedModel(full, lock, pin.neutral(full)) if lock else full
     data = model.createData()
@@ -198,7 +212,47 @@ def make_pinocchio(urdf, locked, tip, extra, out, seed, count=12):
         json.dump(ref, f, indent=1)
 
 
+# Public arms from the `example-robot-data` package (PyPI; BSD-licensed URDFs, not copied into this
+# repository): (file under its robots/ folder, tip frame).
+PUBLIC = [
+    ("panda_description/urdf/panda.urdf", "panda_hand"),
+    ("ur_description/urdf/ur5_robot.urdf", "ee_link"),
+    ("ur_description/urdf/ur10_robot.urdf", "ee_link"),
+    ("z1_description/urdf/z1.urdf", "gripperMover"),
+    ("xarm_description/urdf/xarm7.urdf", "link_eef"),
+    ("kinova_description/robots/kinova.urdf", "j2s6s200_link_6"),
+]
+
+
+def make_public(out_dir):
+    """Pinocchio references for public arms into `out_dir` (outside the repository), for the
+    opt-in test `public_urdf_arms_against_pinocchio` (set SOFTPLAN_PUBLIC_REFERENCE_DIR)."""
+    import glob
+    import sys
+
+    roots = glob.glob(os.path.join(sys.prefix, "lib", "python*", "site-packages", "cmeel.prefix",
+                                   "share", "example-robot-data", "robots"))
+    if not roots:
+        raise SystemExit("pip install example-robot-data first")
+    os.makedirs(out_dir, exist_ok=True)
+    for k, (rel, tip) in enumerate(PUBLIC):
+        urdf = os.path.join(roots[0], rel)
+        name = os.path.splitext(os.path.basename(rel))[0]
+        out = os.path.join(os.path.abspath(out_dir), name + ".json")
+        make_pinocchio(urdf, None, tip, tip, out, 100 + k, count=8)
+        with open(out) as f:
+            ref = json.load(f)
+        ref["urdf_path"] = urdf
+        with open(out, "w") as f:
+            json.dump(ref, f, indent=1)
+
+
 if __name__ == "__main__":
+    import sys
+
+    if len(sys.argv) == 3 and sys.argv[1] == "--public":
+        make_public(sys.argv[2])
+        raise SystemExit(0)
     make_merged()
     make_pinocchio("panda_like.urdf", ["panda_finger_joint1", "panda_finger_joint2"], "panda_hand",
                    "panda_hand_tcp", "panda_like_pinocchio.json", 20240611)
