@@ -26,10 +26,10 @@ pub struct SimulateArgs {
     #[arg(long, conflicts_with = "step_to", required_unless_present = "step_to")]
     pub trajectory: Option<PathBuf>,
     /// A step of joint angles instead [rad], comma separated (the paper's baseline).
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, num_args = 1..)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub step_to: Option<Vec<f64>>,
     /// Start configuration of a step [rad], comma separated; default: all zero.
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, num_args = 1.., requires = "step_to")]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, requires = "step_to")]
     pub step_from: Option<Vec<f64>>,
     /// Plant: `nominal`, `hardware-like`, `hardware-like-severe`, or a JSON file of plant
     /// settings.
