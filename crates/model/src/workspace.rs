@@ -402,12 +402,33 @@ pub(crate) fn crba(chain: &Chain, ws: &Workspace<f64>, sc: &mut CrbaScratch, m: 
         let b = &fr.body;
         if b.mass != 0.0 {
             let c = w.transform_point(&b.com);
-            // R Ic R^T + m (|c|^2 1 - c c^T)
-            let ri = crate::spatial::mm(&w.r, &b.inertia_com);
             let cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
+            let ic = &b.inertia_com;
+            // R Ic R^T: for an axisymmetric diagonal inertia (the disks) it is
+            // ixx 1 + (izz - ixx) z z^T with z the body's third axis in the world.
+            let axisymmetric = ic[0][1] == 0.0
+                && ic[0][2] == 0.0
+                && ic[1][2] == 0.0
+                && ic[1][0] == 0.0
+                && ic[2][0] == 0.0
+                && ic[2][1] == 0.0
+                && ic[0][0] == ic[1][1];
+            let ri = if axisymmetric {
+                [[0.0; 3]; 3]
+            } else {
+                crate::spatial::mm(&w.r, ic)
+            };
+            let dz = ic[2][2] - ic[0][0];
+            let z = [w.r[0][2], w.r[1][2], w.r[2][2]];
+            // + m (|c|^2 1 - c c^T)
             for r in 0..3 {
                 for s in r..3 {
-                    let mut x = ri[r][0] * w.r[s][0] + ri[r][1] * w.r[s][1] + ri[r][2] * w.r[s][2];
+                    let mut x = if axisymmetric {
+                        let d = if r == s { ic[0][0] } else { 0.0 };
+                        d + dz * z[r] * z[s]
+                    } else {
+                        ri[r][0] * w.r[s][0] + ri[r][1] * w.r[s][1] + ri[r][2] * w.r[s][2]
+                    };
                     x -= b.mass * c[r] * c[s];
                     if r == s {
                         x += b.mass * cc;
