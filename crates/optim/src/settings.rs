@@ -220,10 +220,12 @@ pub struct SqpSettings {
     /// Scale the initial BFGS matrix by `yᵀy / sᵀy` after the first step (Shanno–Phua);
     /// off by default (the initial matrix is the identity, or the warm-start Hessian).
     pub bfgs_initial_scaling: bool,
-    /// Leave inequality and bound rows that cannot become active within the last step length
-    /// out of the QP (rows left out are checked after the solve and added back if the step
-    /// violates them, so the QP solution is the same). Cuts the QP cost when most of many
-    /// constraints are inactive.
+    /// Solve each QP over a working set of rows: the first QP takes only the violated or
+    /// active rows (and those with positive warm-start multipliers), later ones the rows that
+    /// could become active within a quarter of the last step; after each solve every row left
+    /// out is checked against the step and added back if violated (then the QP is re-solved),
+    /// so the step is that of the full QP. Cuts the QP cost when most of many constraints are
+    /// inactive.
     pub qp_screening: bool,
 }
 

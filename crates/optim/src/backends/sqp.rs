@@ -832,8 +832,10 @@ impl Run {
             qp_iter,
         );
         let mut qp_el: Option<Qp> = None;
-        // screening radius: `None` until a first step is known (then every row is included)
-        let mut radius: Option<f64> = None;
+        // Screening radius: 0 for the first QP (only rows that are violated, active or have a
+        // positive warm-start multiplier; the check after the solve adds the rest as needed),
+        // then a quarter of the last step (SQP steps shrink; misses are caught the same way).
+        let mut radius: Option<f64> = Some(0.0);
         let mut last_kkt = None;
         let mut resets = 0usize;
         let mut first_update = !self.b_warm;
@@ -1153,7 +1155,7 @@ impl Run {
                 ));
             }
             resets = 0;
-            radius = Some(step_norm.max(1e-10));
+            radius = Some(0.25 * step_norm);
             // accept: new point, new derivatives
             self.g_old.copy_from_slice(&self.g);
             self.h_old.copy_from_slice(&self.h);
@@ -1340,9 +1342,8 @@ impl Run {
     }
 
     /// Rows of the next QP: an inequality is kept if it may become active within a step of
-    /// ∞-norm `radius` (the last step's length: `gᵢ >= −‖∇gᵢ‖₁·radius`), if its multiplier is
-    /// positive, or (hysteresis) if it was in the last QP and `gᵢ >= −10‖∇gᵢ‖₁·radius`; bounds
-    /// likewise.
+    /// ∞-norm `radius` (`gᵢ >= −‖∇gᵢ‖₁·radius`), if its multiplier is positive, or
+    /// (hysteresis) if it was in the last QP and `gᵢ >= −10‖∇gᵢ‖₁·radius`; bounds likewise.
     fn screen(
         &self,
         radius: f64,
