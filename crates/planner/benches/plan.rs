@@ -1,1 +1,78 @@
-fn main() {}
+//! Criterion benchmarks of the planner per optimizer backend: one horizon solve (the first one of
+//! `paper-line`, from the held start) and the whole `paper-line` plan. The plan's robot-time
+//! duration, its number of receding-horizon steps and the median per-step solve time are printed
+//! beside criterion's wall times. Figures and the machine are recorded in docs/planner.md.
+#![allow(clippy::print_stderr)]
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use softplan_model::SoftArm;
+use softplan_optim::WarmStart;
+use softplan_planner::{Planner, preset};
+
+/// Backends whose plan takes minutes (not benchmarked by default; see tests/backends.rs).
+const SLOW: &[&str] = &["argmin-auglag-lbfgs"];
+
+fn backends() -> Vec<&'static str> {
+    let only = std::env::var("SOFTPLAN_BENCH_BACKENDS").ok();
+    softplan_optim::backends()
+        .into_iter()
+        .filter(|b| b.built && b.inequality)
+        .filter(|b| match &only {
+            Some(list) => list.split(',').any(|n| n == b.name),
+            None => !SLOW.contains(&b.name),
+        })
+        .map(|b| b.name)
+        .collect()
+}
+
+fn bench(c: &mut Criterion) {
+    let robot = SoftArm::default_robot();
+    for name in backends() {
+        let mut file = preset("paper-line").unwrap();
+        file.planner.solver = name.to_string();
+        let (start, task, settings) = file.resolve(&robot).unwrap();
+        let planner = Planner::new(&robot, settings.clone()).unwrap();
+
+        // One horizon solve.
+        let mut hp = planner.horizon_problem(&start, task.final_goal()).unwrap();
+        let mut opt = softplan_optim::create(name, &settings.solver_settings).unwrap();
+        let warm = WarmStart::new(hp.hold_start());
+        let mut g = c.benchmark_group(format!("planner/{name}"));
+        g.sample_size(if name == "sqp" { 50 } else { 10 });
+        g.measurement_time(Duration::from_secs(5));
+        g.bench_function("horizon_solve", |b| {
+            b.iter(|| {
+                hp.set_target(task.final_goal(), &[]);
+                black_box(opt.solve(&mut hp, &warm, None).unwrap())
+            })
+        });
+
+        // The whole plan.
+        let plan = planner.plan(&start, &task, None).unwrap();
+        let s = plan.summary();
+        let mut per: Vec<f64> = s.per_step.iter().map(|x| x.wall_time_s).collect();
+        per.sort_by(|a, b| a.total_cmp(b));
+        eprintln!(
+            "planner/{name}: paper-line {} in {:.2} s robot time, {} steps, wall {:.3} s, per-step solve median {:.2} ms (max {:.2} ms), {} iterations",
+            s.outcome,
+            s.duration_s,
+            s.steps,
+            s.wall_time_s,
+            1e3 * per[per.len() / 2],
+            1e3 * per[per.len() - 1],
+            s.totals.iterations
+        );
+        g.sample_size(10);
+        g.measurement_time(Duration::from_secs(if name == "sqp" { 5 } else { 30 }));
+        g.bench_function("paper_line_plan", |b| {
+            b.iter(|| black_box(planner.plan(&start, &task, None).unwrap()))
+        });
+        g.finish();
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,9 +1,9 @@
 //! Time one horizon evaluation (values, derivatives).
 #![allow(clippy::print_stdout)]
-use std::time::Instant;
-use softplan_model::{SoftArm, algorithms, RobotModel};
-use softplan_optim::{Gradient, Jacobians, Problem, Constraints};
+use softplan_model::{RobotModel, SoftArm, algorithms};
+use softplan_optim::{Constraints, Gradient, Jacobians, Problem};
 use softplan_planner::{Planner, preset};
+use std::time::Instant;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let robot = SoftArm::default_robot();
@@ -20,23 +20,43 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let mut jac = vec![0.0; mi * n];
         let mut grad = vec![0.0; n];
         let t = Instant::now();
-        for i in 0..2000 { x[0] += 1e-9 * (i as f64); hp.evaluate(&x, &mut g, &mut [])?; }
+        for i in 0..2000 {
+            x[0] += 1e-9 * (i as f64);
+            hp.evaluate(&x, &mut g, &mut [])?;
+        }
         let tv = t.elapsed().as_secs_f64() / 2000.0;
         let t = Instant::now();
-        for i in 0..500 { x[0] += 1e-9 * (i as f64); hp.gradient(&x, &mut grad)?; hp.ineq_jacobian(&x, &mut jac)?; }
+        for i in 0..500 {
+            x[0] += 1e-9 * (i as f64);
+            hp.gradient(&x, &mut grad)?;
+            hp.ineq_jacobian(&x, &mut jac)?;
+        }
         let td = t.elapsed().as_secs_f64() / 500.0;
-        println!("m={m}: rows {mi}, values {:.1} us, derivatives {:.1} us", tv * 1e6, td * 1e6);
+        println!(
+            "m={m}: rows {mi}, values {:.1} us, derivatives {:.1} us",
+            tv * 1e6,
+            td * 1e6
+        );
     }
     let mut data = robot.create_data();
     let q = [0.3, -0.4, 0.4, 0.0, 0.1, 0.0];
     let t = Instant::now();
-    for _ in 0..2000 { algorithms::inverse_dynamics(&robot, &mut data, &q, &q, &q)?; }
+    for _ in 0..2000 {
+        algorithms::inverse_dynamics(&robot, &mut data, &q, &q, &q)?;
+    }
     println!("ID {:.1} us", t.elapsed().as_secs_f64() / 2000.0 * 1e6);
     let t = Instant::now();
-    for _ in 0..500 { algorithms::inverse_dynamics_derivatives(&robot, &mut data, &q, &q, &q)?; }
-    println!("ID derivatives {:.1} us", t.elapsed().as_secs_f64() / 500.0 * 1e6);
+    for _ in 0..500 {
+        algorithms::inverse_dynamics_derivatives(&robot, &mut data, &q, &q, &q)?;
+    }
+    println!(
+        "ID derivatives {:.1} us",
+        t.elapsed().as_secs_f64() / 500.0 * 1e6
+    );
     let t = Instant::now();
-    for _ in 0..2000 { algorithms::forward_kinematics(&robot, &mut data, &q)?; }
+    for _ in 0..2000 {
+        algorithms::forward_kinematics(&robot, &mut data, &q)?;
+    }
     println!("FK {:.1} us", t.elapsed().as_secs_f64() / 2000.0 * 1e6);
     Ok(())
 }

@@ -27,27 +27,68 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("start q = {:?}\nstart p = {:?}", start.q, start.p);
     let plan = Planner::new(&robot, settings)?.plan(&start, &task, None)?;
     let s = plan.summary();
-    if let Ok(p) = std::env::var("DUMP") { std::fs::write(p, plan.trajectory.to_json()?)?; }
+    if let Ok(p) = std::env::var("DUMP") {
+        std::fs::write(p, plan.trajectory.to_json()?)?;
+    }
     println!(
         "outcome {:?}: {}\nduration {:.2} s, steps {}, final distance {:.4} m, wall {:.3} s (solver {:.3} s), evals {:?}\nmargins {:?}",
-        plan.outcome, s.message, s.duration_s, s.steps, s.final_distance_m, s.wall_time_s, s.totals.solver_time_s, s.totals.evaluations, s.margins
+        plan.outcome,
+        s.message,
+        s.duration_s,
+        s.steps,
+        s.final_distance_m,
+        s.wall_time_s,
+        s.totals.solver_time_s,
+        s.totals.evaluations,
+        s.margins
     );
-    let cs = CheckSettings { rate_limit: file.planner.rate_limit, ..Default::default() };
+    let cs = CheckSettings {
+        rate_limit: file.planner.rate_limit,
+        ..Default::default()
+    };
     let k = plan.trajectory.check(&robot, &cs)?;
-    println!("knots feasible {} ({} violations) margins {:?}", k.feasible, k.violations.len(), k.margins);
-    let r = plan.trajectory.resample(&robot, 200.0)?.check(&robot, &cs)?;
-    println!("200 Hz feasible {} ({} violations) margins {:?}", r.feasible, r.violations.len(), r.margins);
-    let mut times: Vec<String> = r.violations.iter().map(|v| format!("{:.3}:{}:{:.0}", v.t, v.name, v.amount)).collect();
+    println!(
+        "knots feasible {} ({} violations) margins {:?}",
+        k.feasible,
+        k.violations.len(),
+        k.margins
+    );
+    let r = plan
+        .trajectory
+        .resample(&robot, 200.0)?
+        .check(&robot, &cs)?;
+    println!(
+        "200 Hz feasible {} ({} violations) margins {:?}",
+        r.feasible,
+        r.violations.len(),
+        r.margins
+    );
+    let mut times: Vec<String> = r
+        .violations
+        .iter()
+        .map(|v| format!("{:.3}:{}:{:.0}", v.t, v.name, v.amount))
+        .collect();
     times.dedup();
     println!("  {}", times.join(" "));
     if std::env::var("TAIL").is_ok() {
         for st in s.per_step.iter().rev().take(45).rev() {
-            print!("{}:{}:{:.4}:{}:{}:{:.2e} ", st.step, st.target, st.distance_m, st.status, st.iterations, st.cost);
+            print!(
+                "{}:{}:{:.4}:{}:{}:{:.2e} ",
+                st.step, st.target, st.distance_m, st.status, st.iterations, st.cost
+            );
         }
         println!();
     }
-    for st in s.per_step.iter().take(3).chain(s.per_step.iter().rev().take(2)) {
-        println!("  step {} {} it {} ev {:?} {:.4}s d {:.4}", st.step, st.status, st.iterations, st.evaluations, st.wall_time_s, st.distance_m);
+    for st in s
+        .per_step
+        .iter()
+        .take(3)
+        .chain(s.per_step.iter().rev().take(2))
+    {
+        println!(
+            "  step {} {} it {} ev {:?} {:.4}s d {:.4}",
+            st.step, st.status, st.iterations, st.evaluations, st.wall_time_s, st.distance_m
+        );
     }
     Ok(())
 }

@@ -207,8 +207,12 @@ pub fn check_trajectory(
         dim("p_initial", p.len(), nc)?;
     }
     for w in traj.t.windows(2) {
-        if !(w[1] > w[0]) {
-            return Err(PlanError::task("t", w, "sample times must increase strictly"));
+        if w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater) {
+            return Err(PlanError::task(
+                "t",
+                w,
+                "sample times must increase strictly",
+            ));
         }
     }
     // Velocities and accelerations.
@@ -273,20 +277,21 @@ pub fn check_trajectory(
     let chambers = act.chambers();
     let mut violations = Vec::new();
     let mut m = Margins::default();
-    let mut push = |t: f64, sample, kind, index, name: &str, value: f64, bound: f64, slack: f64, tol: f64| {
-        if slack < -tol {
-            violations.push(Violation {
-                t,
-                sample,
-                kind,
-                index,
-                name: name.to_string(),
-                value,
-                bound,
-                amount: -slack,
-            });
-        }
-    };
+    let mut push =
+        |t: f64, sample, kind, index, name: &str, value: f64, bound: f64, slack: f64, tol: f64| {
+            if slack < -tol {
+                violations.push(Violation {
+                    t,
+                    sample,
+                    kind,
+                    index,
+                    name: name.to_string(),
+                    value,
+                    bound,
+                    amount: -slack,
+                });
+            }
+        };
     for j in 0..ns {
         let t = traj.t[j];
         for i in 0..nq {
@@ -294,8 +299,28 @@ pub fn check_trajectory(
             let (lo, hi) = (q - lim.lower[i], lim.upper[i] - q);
             m.joint_rad = m.joint_rad.min(lo).min(hi);
             let tol = settings.joint_tol_rad;
-            push(t, j, BoundKind::JointLower, i, &names[i], q, lim.lower[i], lo, tol);
-            push(t, j, BoundKind::JointUpper, i, &names[i], q, lim.upper[i], hi, tol);
+            push(
+                t,
+                j,
+                BoundKind::JointLower,
+                i,
+                &names[i],
+                q,
+                lim.lower[i],
+                lo,
+                tol,
+            );
+            push(
+                t,
+                j,
+                BoundKind::JointUpper,
+                i,
+                &names[i],
+                q,
+                lim.upper[i],
+                hi,
+                tol,
+            );
         }
         for (c, ch) in chambers.iter().enumerate() {
             let p = pressures[j][c];
@@ -304,16 +329,56 @@ pub fn check_trajectory(
             let (lo, hi) = (p - ch.p_min, ch.p_max - p);
             m.pressure_min_pa = m.pressure_min_pa.min(lo);
             m.pressure_max_pa = m.pressure_max_pa.min(hi);
-            push(t, j, BoundKind::PressureMin, c, &ch.name, p, ch.p_min, lo, tol);
-            push(t, j, BoundKind::PressureMax, c, &ch.name, p, ch.p_max, hi, tol);
+            push(
+                t,
+                j,
+                BoundKind::PressureMin,
+                c,
+                &ch.name,
+                p,
+                ch.p_min,
+                lo,
+                tol,
+            );
+            push(
+                t,
+                j,
+                BoundKind::PressureMax,
+                c,
+                &ch.name,
+                p,
+                ch.p_max,
+                hi,
+                tol,
+            );
             match settings.rate_limit {
                 RateLimit::Lag => {
                     let u = p + ch.tau_p * pd;
                     let (lo, hi) = (u - ch.p_min, ch.p_max - u);
                     m.rate_lower = m.rate_lower.min(lo);
                     m.rate_upper = m.rate_upper.min(hi);
-                    push(t, j, BoundKind::CommandMin, c, &ch.name, u, ch.p_min, lo, tol);
-                    push(t, j, BoundKind::CommandMax, c, &ch.name, u, ch.p_max, hi, tol);
+                    push(
+                        t,
+                        j,
+                        BoundKind::CommandMin,
+                        c,
+                        &ch.name,
+                        u,
+                        ch.p_min,
+                        lo,
+                        tol,
+                    );
+                    push(
+                        t,
+                        j,
+                        BoundKind::CommandMax,
+                        c,
+                        &ch.name,
+                        u,
+                        ch.p_max,
+                        hi,
+                        tol,
+                    );
                 }
                 RateLimit::ConstantBox { rate_pa_s } => {
                     let r = rate_pa_s.unwrap_or((ch.p_max - ch.p_min) / ch.tau_p);

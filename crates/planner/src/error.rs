@@ -98,7 +98,9 @@ pub enum PlanError {
         source: std::io::Error,
     },
     /// A trajectory file has a schema version this build does not read.
-    #[error("{source_name}: trajectory schema_version {found} is not supported (this build reads {supported})")]
+    #[error(
+        "{source_name}: trajectory schema_version {found} is not supported (this build reads {supported})"
+    )]
     UnsupportedSchema {
         /// File path or `<string>`.
         source_name: String,
@@ -125,7 +127,11 @@ impl PlanError {
             reason: reason.to_string(),
         }
     }
-    pub(crate) fn task(field: impl Into<String>, value: impl std::fmt::Debug, reason: &str) -> Self {
+    pub(crate) fn task(
+        field: impl Into<String>,
+        value: impl std::fmt::Debug,
+        reason: &str,
+    ) -> Self {
         PlanError::InvalidTask {
             field: field.into(),
             value: format!("{value:?}"),

@@ -315,7 +315,12 @@ impl<'m> HorizonProblem<'m> {
     }
     /// Inequality rows per knot: `4 nc`, plus `2 nc (substeps + 1)` when `substeps > 1`.
     pub fn rows_per_knot(&self) -> usize {
-        4 * self.nc + if self.m > 1 { 2 * self.nc * (self.m + 1) } else { 0 }
+        4 * self.nc
+            + if self.m > 1 {
+                2 * self.nc * (self.m + 1)
+            } else {
+                0
+            }
     }
 
     /// The sub-step rate stencil of point `j` (0..=m) of a segment: `(point, coefficient)` pairs
@@ -365,7 +370,11 @@ impl<'m> HorizonProblem<'m> {
             ("state.p", &state.p, self.nc),
         ] {
             if v.len() != len {
-                return Err(PlanError::setting(what, v.len(), &format!("needs {len} entries")));
+                return Err(PlanError::setting(
+                    what,
+                    v.len(),
+                    &format!("needs {len} entries"),
+                ));
             }
         }
         self.state = state;
@@ -524,8 +533,10 @@ impl<'m> HorizonProblem<'m> {
                 &self.sa[r],
             )
             .map_err(|e| EvalError::new(e.to_string()))?;
-            self.act
-                .allocate(self.data.tau.as_slice(), &mut self.sp[smp * nc..(smp + 1) * nc]);
+            self.act.allocate(
+                self.data.tau.as_slice(),
+                &mut self.sp[smp * nc..(smp + 1) * nc],
+            );
             let st = self.stencils[j];
             for s in 0..4 {
                 let b = k as isize - s as isize;
@@ -559,18 +570,16 @@ impl<'m> HorizonProblem<'m> {
         Ok(())
     }
 
-    #[inline]
-    fn knot_q(&self, k: usize) -> &[f64] {
-        let s = self.knot_sample(k);
-        &self.sq[s * self.nq..(s + 1) * self.nq]
-    }
-
     fn cost_value(&self) -> f64 {
         let nq = self.nq;
         let mut f = 0.0;
         for k in 0..self.nk {
             let c = &self.tips[k];
-            let cp = if k == 0 { &self.state.tip } else { &self.tips[k - 1] };
+            let cp = if k == 0 {
+                &self.state.tip
+            } else {
+                &self.tips[k - 1]
+            };
             for d in 0..3 {
                 let e = c[d] - self.target[d];
                 f += self.w_q[d] * e * e;
@@ -735,7 +744,11 @@ impl<'m> HorizonProblem<'m> {
         for k in 0..nk {
             let mut gc = [0.0; 3];
             let c = self.tips[k];
-            let cp = if k == 0 { self.state.tip } else { self.tips[k - 1] };
+            let cp = if k == 0 {
+                self.state.tip
+            } else {
+                self.tips[k - 1]
+            };
             for d in 0..3 {
                 gc[d] += 2.0 * self.w_q[d] * (c[d] - self.target[d]);
                 for (wp, w) in &self.future {

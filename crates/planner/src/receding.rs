@@ -15,7 +15,6 @@ use crate::settings::PlannerSettings;
 use crate::task::{StartState, Task, dist};
 use crate::trajectory::{OutcomeKind, Sampling, SolverTotals, StepStats, Summary, Trajectory};
 
-
 /// How a plan ended, with its details.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case", tag = "kind")]
@@ -80,7 +79,9 @@ impl Outcome {
             } => format!(
                 "no progress within the stall window; closest approach {closest_distance_m:.4} m at step {closest_step}"
             ),
-            Outcome::StepLimit { steps } => format!("step or duration limit reached after {steps} steps"),
+            Outcome::StepLimit { steps } => {
+                format!("step or duration limit reached after {steps} steps")
+            }
             Outcome::InfeasibleStart { violations } => {
                 let v: Vec<String> = violations.iter().map(|v| v.to_string()).collect();
                 format!("infeasible start: {}", v.join("; "))
@@ -305,7 +306,6 @@ impl<'m> Planner<'m> {
             .min((s.max_duration_s / s.dt_s + 1e-9).floor().max(1.0) as usize);
         let mut warm = WarmStart::new(hp.hold_start());
         let rows = hp.rows_per_knot();
-        let mut t = 0.0;
         for step in 1..=max_steps {
             let t_solve = Instant::now();
             let mut report = optimizer.solve(&mut hp, &warm, None)?;
@@ -332,7 +332,7 @@ impl<'m> Planner<'m> {
             let solve_time = t_solve.elapsed().as_secs_f64();
             accumulate(&mut totals, &report);
             let (next, knot) = hp.advance(&report.x)?;
-            t = step as f64 * s.dt_s;
+            let t = step as f64 * s.dt_s;
             traj.push(
                 t,
                 knot.q.clone(),
@@ -373,7 +373,13 @@ impl<'m> Planner<'m> {
                     report: &report,
                 };
                 if obs.on_step(&rec) == Control::Stop {
-                    return Ok(finish(Outcome::Stopped { step }, traj, stats, totals, closest));
+                    return Ok(finish(
+                        Outcome::Stopped { step },
+                        traj,
+                        stats,
+                        totals,
+                        closest,
+                    ));
                 }
             }
             if new_target + 1 == points.len() && d_goal <= s.epsilon_m {
@@ -449,5 +455,7 @@ fn knot_margins(model: &dyn RobotModel, traj: &Trajectory, s: &PlannerSettings) 
         rate_limit: s.rate_limit,
         ..Default::default()
     };
-    traj.check(model, &cs).map(|r| r.margins).unwrap_or_default()
+    traj.check(model, &cs)
+        .map(|r| r.margins)
+        .unwrap_or_default()
 }

@@ -215,7 +215,11 @@ impl PlannerSettings {
             ));
         }
         if w.r.iter().any(|x| !x.is_finite() || *x < 0.0) {
-            return Err(PlanError::setting("weights.r", &w.r, "must be finite and >= 0"));
+            return Err(PlanError::setting(
+                "weights.r",
+                &w.r,
+                "must be finite and >= 0",
+            ));
         }
         if w.q.iter().all(|&x| x == 0.0) {
             return Err(PlanError::setting(
@@ -234,7 +238,11 @@ impl PlannerSettings {
             ));
         }
         if self.substeps == 0 || self.substeps > 50 {
-            return Err(PlanError::setting("substeps", self.substeps, "must be in 1..=50"));
+            return Err(PlanError::setting(
+                "substeps",
+                self.substeps,
+                "must be in 1..=50",
+            ));
         }
         if self.scheme == Scheme::BackwardDifference && self.substeps != 1 {
             return Err(PlanError::setting(
@@ -274,19 +282,23 @@ impl PlannerSettings {
         }
         match softplan_optim::backend_info(&self.solver) {
             None => {
-                return Err(PlanError::Optim(softplan_optim::OptimError::UnknownBackend {
-                    name: self.solver.clone(),
-                    known: softplan_optim::backend_names()
-                        .iter()
-                        .map(|s| s.to_string())
-                        .collect(),
-                }));
+                return Err(PlanError::Optim(
+                    softplan_optim::OptimError::UnknownBackend {
+                        name: self.solver.clone(),
+                        known: softplan_optim::backend_names()
+                            .iter()
+                            .map(|s| s.to_string())
+                            .collect(),
+                    },
+                ));
             }
             Some(info) if !info.built => {
-                return Err(PlanError::Optim(softplan_optim::OptimError::BackendNotBuilt {
-                    name: self.solver.clone(),
-                    feature: info.feature.unwrap_or("?").to_string(),
-                }));
+                return Err(PlanError::Optim(
+                    softplan_optim::OptimError::BackendNotBuilt {
+                        name: self.solver.clone(),
+                        feature: info.feature.unwrap_or("?").to_string(),
+                    },
+                ));
             }
             Some(_) => {}
         }

@@ -83,7 +83,11 @@ impl Task {
             Task::Goal { goal } => ("task.goal", std::slice::from_ref(goal)),
             Task::Waypoints(w) => {
                 if w.points.is_empty() {
-                    return Err(PlanError::task("task.points", "[]", "needs at least one way point"));
+                    return Err(PlanError::task(
+                        "task.points",
+                        "[]",
+                        "needs at least one way point",
+                    ));
                 }
                 if !(w.switch_tolerance_m.is_finite() && w.switch_tolerance_m > 0.0) {
                     return Err(PlanError::task(
@@ -175,14 +179,26 @@ impl Circle {
     /// circle within 1 mm).
     pub fn points(&self) -> Result<Vec<[f64; 3]>, PlanError> {
         if !(self.radius_m.is_finite() && self.radius_m > 0.0) {
-            return Err(PlanError::task("task.radius_m", self.radius_m, "must be finite and > 0"));
+            return Err(PlanError::task(
+                "task.radius_m",
+                self.radius_m,
+                "must be finite and > 0",
+            ));
         }
         if self.count < 3 {
-            return Err(PlanError::task("task.count", self.count, "a circle needs at least 3 way points"));
+            return Err(PlanError::task(
+                "task.count",
+                self.count,
+                "a circle needs at least 3 way points",
+            ));
         }
         let nn = self.normal.iter().map(|x| x * x).sum::<f64>().sqrt();
         if !(nn.is_finite() && nn > 1e-12) {
-            return Err(PlanError::task("task.normal", self.normal, "must be a finite, non-zero vector"));
+            return Err(PlanError::task(
+                "task.normal",
+                self.normal,
+                "must be a finite, non-zero vector",
+            ));
         }
         let n = self.normal.map(|x| x / nn);
         let d: Vec<f64> = (0..3).map(|i| self.start[i] - self.centre[i]).collect();
@@ -362,10 +378,18 @@ impl StartState {
             })?;
         let nq = model.nq();
         if q.len() != nq {
-            return Err(PlanError::task("start.q", q.len(), &format!("needs {nq} entries")));
+            return Err(PlanError::task(
+                "start.q",
+                q.len(),
+                &format!("needs {nq} entries"),
+            ));
         }
         if qd.len() != nq {
-            return Err(PlanError::task("start.qd", qd.len(), &format!("needs {nq} entries")));
+            return Err(PlanError::task(
+                "start.qd",
+                qd.len(),
+                &format!("needs {nq} entries"),
+            ));
         }
         if q.iter().chain(qd).any(|x| !x.is_finite()) {
             return Err(PlanError::task("start.q", q, "must be finite"));
@@ -635,8 +659,9 @@ pub fn preset(name: &str) -> Result<TaskFile, PlanError> {
             let d = 0.15 * std::f64::consts::FRAC_1_SQRT_2;
             Ok(TaskFile {
                 name: name.into(),
-                description: "Seed paper, experiment 2: a horizontal circle of radius 0.15 m from its top"
-                    .into(),
+                description:
+                    "Seed paper, experiment 2: a horizontal circle of radius 0.15 m from its top"
+                        .into(),
                 start: StartSpec {
                     position: Some(start),
                     ..StartSpec::default()

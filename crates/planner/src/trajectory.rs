@@ -259,7 +259,11 @@ impl Trajectory {
     /// kinematics. The summary is kept.
     pub fn resample(&self, model: &dyn RobotModel, rate_hz: f64) -> Result<Trajectory, PlanError> {
         if !(rate_hz.is_finite() && rate_hz > 0.0) {
-            return Err(PlanError::setting("rate_hz", rate_hz, "must be finite and > 0"));
+            return Err(PlanError::setting(
+                "rate_hz",
+                rate_hz,
+                "must be finite and > 0",
+            ));
         }
         let act = model
             .actuation()
@@ -308,7 +312,11 @@ impl Trajectory {
                         dt,
                         s,
                         [self.q[seg][i], self.qd[seg][i], self.qdd[seg][i]],
-                        [self.q[seg + 1][i], self.qd[seg + 1][i], self.qdd[seg + 1][i]],
+                        [
+                            self.q[seg + 1][i],
+                            self.qd[seg + 1][i],
+                            self.qdd[seg + 1][i],
+                        ],
                     );
                     q[i] = y;
                     qd[i] = v;
@@ -386,7 +394,13 @@ impl Trajectory {
         s.push('\n');
         for j in 0..self.len() {
             let mut row: Vec<String> = vec![format!("{}", self.t[j])];
-            for v in [&self.q[j], &self.qd[j], &self.qdd[j], &self.pressures[j], &self.p_dot[j]] {
+            for v in [
+                &self.q[j],
+                &self.qd[j],
+                &self.qdd[j],
+                &self.pressures[j],
+                &self.p_dot[j],
+            ] {
                 row.extend(v.iter().map(|x| format!("{x}")));
             }
             row.extend(self.tip[j].iter().map(|x| format!("{x}")));
@@ -423,7 +437,13 @@ mod tests {
     fn quintic_matches_end_conditions_and_reproduces_cubics() {
         let dt = 0.1;
         // a cubic y = 1 + 2t - 3t^2 + 5t^3
-        let f = |t: f64| (1.0 + 2.0 * t - 3.0 * t * t + 5.0 * t.powi(3), 2.0 - 6.0 * t + 15.0 * t * t, -6.0 + 30.0 * t);
+        let f = |t: f64| {
+            (
+                1.0 + 2.0 * t - 3.0 * t * t + 5.0 * t.powi(3),
+                2.0 - 6.0 * t + 15.0 * t * t,
+                -6.0 + 30.0 * t,
+            )
+        };
         let (a, b) = (f(0.0), f(dt));
         for k in 0..=10 {
             let s = k as f64 / 10.0;

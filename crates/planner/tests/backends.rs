@@ -1,5 +1,6 @@
 //! Every optimizer backend of the registry that is built into this build plans `paper-line`
 //! to the goal with a feasible trajectory (the conformance run over the registry).
+#![allow(clippy::print_stderr)]
 
 use softplan_model::SoftArm;
 use softplan_planner::{CheckSettings, Outcome, Planner, preset};
@@ -29,12 +30,26 @@ fn conformance(slow: bool) {
         let mut file = preset("paper-line").unwrap();
         file.planner.solver = info.name.to_string();
         let (start, task, settings) = file.resolve(&robot).unwrap();
-        let plan = Planner::new(&robot, settings).unwrap().plan(&start, &task, None).unwrap();
+        let plan = Planner::new(&robot, settings)
+            .unwrap()
+            .plan(&start, &task, None)
+            .unwrap();
         let s = plan.summary();
-        assert_eq!(plan.outcome, Outcome::Reached, "{}: {}", info.name, s.message);
+        assert_eq!(
+            plan.outcome,
+            Outcome::Reached,
+            "{}: {}",
+            info.name,
+            s.message
+        );
         let fine = plan.trajectory.resample(&robot, 200.0).unwrap();
         let r = fine.check(&robot, &CheckSettings::default()).unwrap();
-        assert!(r.feasible, "{}: {:?}", info.name, &r.violations[..r.violations.len().min(3)]);
+        assert!(
+            r.feasible,
+            "{}: {:?}",
+            info.name,
+            &r.violations[..r.violations.len().min(3)]
+        );
         tried.push(format!(
             "{}: {:.1} s robot time, {} steps, {:.2} s wall",
             info.name, s.duration_s, s.steps, s.wall_time_s

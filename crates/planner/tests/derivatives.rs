@@ -32,7 +32,10 @@ fn check(scheme: Scheme, substeps: usize, rate: RateLimit) {
     let mut hp = HorizonProblem::new(&robot, &s).unwrap();
     let state = moving_state(&robot, &s);
     hp.set_state(state.clone()).unwrap();
-    hp.set_target([-0.1, 0.7, 0.5], &[([-0.2, 0.6, 0.4], 0.1), ([0.0, 0.7, 0.6], 0.05)]);
+    hp.set_target(
+        [-0.1, 0.7, 0.5],
+        &[([-0.2, 0.6, 0.4], 0.1), ([0.0, 0.7, 0.6], 0.05)],
+    );
     let n = hp.dim();
     let nq = robot.nq();
     let mut x = Vec::with_capacity(n);
@@ -66,7 +69,10 @@ fn check(scheme: Scheme, substeps: usize, rate: RateLimit) {
         }
     }
     assert!(worst_g < 1e-6, "{scheme:?} gradient error {worst_g:e}");
-    assert!(worst_j < 1e-5, "{scheme:?} {rate:?} jacobian error {worst_j:e}");
+    assert!(
+        worst_j < 1e-5,
+        "{scheme:?} {rate:?} jacobian error {worst_j:e}"
+    );
     // The Gauss-Newton Hessian is symmetric positive semi-definite.
     let mut hess = vec![0.0; n * n];
     hp.gauss_newton_hessian(&x, &mut hess).unwrap();
@@ -81,7 +87,11 @@ fn check(scheme: Scheme, substeps: usize, rate: RateLimit) {
     hp.gradient(&x, &mut grad).unwrap();
     hp.ineq_jacobian(&x, &mut jac).unwrap();
     let after = hp.model_evaluations();
-    assert!(after - before <= 1, "{} evaluations for one x", after - before);
+    assert!(
+        after - before <= 1,
+        "{} evaluations for one x",
+        after - before
+    );
 }
 
 #[test]
@@ -91,7 +101,11 @@ fn bspline_lag_bound_derivatives_match_finite_differences() {
 
 #[test]
 fn bspline_constant_box_derivatives_match_finite_differences() {
-    check(Scheme::Bspline, 2, RateLimit::ConstantBox { rate_pa_s: None });
+    check(
+        Scheme::Bspline,
+        2,
+        RateLimit::ConstantBox { rate_pa_s: None },
+    );
 }
 
 #[test]

@@ -2,7 +2,7 @@
 //! infeasible start is refused with a clear error, the observer can stop a plan, and the step
 //! limit ends it.
 
-use softplan_model::{IkSettings, SoftArm, inverse_kinematics, RobotModel};
+use softplan_model::{IkSettings, RobotModel, SoftArm, inverse_kinematics};
 use softplan_optim::Control;
 use softplan_planner::{
     BoundKind, Outcome, PlanError, Planner, StartSpec, StartState, StepRecord, Task, preset,
@@ -15,7 +15,11 @@ fn an_unreachable_goal_stalls_with_the_closest_approach() {
     let goal = [0.3, -0.3, 0.0];
     let mut data = robot.create_data();
     let ik = inverse_kinematics(&robot, &mut data, goal, None, &IkSettings::default()).unwrap();
-    assert!(ik.residual > 0.05, "the test goal must be unreachable ({})", ik.residual);
+    assert!(
+        ik.residual > 0.05,
+        "the test goal must be unreachable ({})",
+        ik.residual
+    );
     let mut file = preset("paper-line").unwrap();
     file.planner.stall_window = 10;
     let (start, _, settings) = file.resolve(&robot).unwrap();
@@ -40,7 +44,10 @@ fn an_unreachable_goal_stalls_with_the_closest_approach() {
         }
         other => panic!("expected stalled, got {other:?}"),
     }
-    assert!(plan.trajectory.len() > 1, "the trajectory so far is returned");
+    assert!(
+        plan.trajectory.len() > 1,
+        "the trajectory so far is returned"
+    );
 }
 
 #[test]
@@ -57,17 +64,30 @@ fn an_infeasible_start_is_refused_with_a_clear_error() {
     match &err {
         PlanError::InfeasibleStart { violations } => {
             assert!(!violations.is_empty());
-            assert!(violations.iter().any(|v| matches!(v.kind, BoundKind::PressureMax | BoundKind::PressureMin)));
+            assert!(
+                violations
+                    .iter()
+                    .any(|v| matches!(v.kind, BoundKind::PressureMax | BoundKind::PressureMin))
+            );
             assert!(violations.iter().all(|v| v.amount > 0.0));
         }
         other => panic!("expected InfeasibleStart, got {other:?}"),
     }
-    assert!(msg.contains("infeasible start") && msg.contains("Pa"), "{msg}");
+    assert!(
+        msg.contains("infeasible start") && msg.contains("Pa"),
+        "{msg}"
+    );
     // The planner refuses the same state as an outcome.
     let state = StartState::at_rest(&robot, &q).unwrap();
     let plan = Planner::new(&robot, preset("paper-line").unwrap().planner)
         .unwrap()
-        .plan(&state, &Task::Goal { goal: [-0.075, 0.769, 0.541] }, None)
+        .plan(
+            &state,
+            &Task::Goal {
+                goal: [-0.075, 0.769, 0.541],
+            },
+            None,
+        )
         .unwrap();
     assert!(matches!(plan.outcome, Outcome::InfeasibleStart { .. }));
     assert_eq!(plan.trajectory.len(), 1);
@@ -91,14 +111,23 @@ fn the_observer_can_stop_and_the_step_limit_ends_a_plan() {
     let mut seen = 0;
     let mut stop_after_3 = |r: &StepRecord<'_>| {
         seen = r.step;
-        if r.step == 3 { Control::Stop } else { Control::Continue }
+        if r.step == 3 {
+            Control::Stop
+        } else {
+            Control::Continue
+        }
     };
-    let plan = planner.plan(&start, &task, Some(&mut stop_after_3)).unwrap();
+    let plan = planner
+        .plan(&start, &task, Some(&mut stop_after_3))
+        .unwrap();
     assert_eq!(plan.outcome, Outcome::Stopped { step: 3 });
     assert_eq!(seen, 3);
     assert_eq!(plan.trajectory.len(), 4);
     settings.max_duration_s = 0.5;
-    let plan = Planner::new(&robot, settings).unwrap().plan(&start, &task, None).unwrap();
+    let plan = Planner::new(&robot, settings)
+        .unwrap()
+        .plan(&start, &task, None)
+        .unwrap();
     assert_eq!(plan.outcome, Outcome::StepLimit { steps: 5 });
     assert_eq!(plan.summary().steps, 5);
 }

@@ -6,7 +6,13 @@ use softplan_planner::{
     CheckSettings, Outcome, OutcomeKind, Planner, SCHEMA_VERSION, Sampling, Trajectory, preset,
 };
 
-fn plan(name: &str) -> (SoftArm, softplan_planner::Plan, softplan_planner::PlannerSettings) {
+fn plan(
+    name: &str,
+) -> (
+    SoftArm,
+    softplan_planner::Plan,
+    softplan_planner::PlannerSettings,
+) {
     let robot = SoftArm::default_robot();
     let (start, task, settings) = preset(name).unwrap().resolve(&robot).unwrap();
     let plan = Planner::new(&robot, settings.clone())
@@ -25,10 +31,18 @@ fn paper_line_reaches_the_goal_and_is_feasible_at_knots_and_200_hz() {
     assert_eq!(s.steps + 1, plan.trajectory.len());
     assert!((s.duration_s - s.steps as f64 * settings.dt_s).abs() < 1e-9);
     // Robot time comparable with the paper's 4.3 s (same order; the model differs).
-    assert!(s.duration_s > 2.0 && s.duration_s < 10.0, "{} s", s.duration_s);
+    assert!(
+        s.duration_s > 2.0 && s.duration_s < 10.0,
+        "{} s",
+        s.duration_s
+    );
     let cs = CheckSettings::default();
     let knots = plan.trajectory.check(&robot, &cs).unwrap();
-    assert!(knots.feasible, "{:?}", &knots.violations[..knots.violations.len().min(3)]);
+    assert!(
+        knots.feasible,
+        "{:?}",
+        &knots.violations[..knots.violations.len().min(3)]
+    );
     // The checker recomputes exactly the planned pressures at the knots.
     for (a, b) in knots.pressures.iter().zip(&plan.trajectory.pressures) {
         for (x, y) in a.iter().zip(b) {
@@ -40,7 +54,11 @@ fn paper_line_reaches_the_goal_and_is_feasible_at_knots_and_200_hz() {
     assert!((fine.t[1] - fine.t[0] - 0.005).abs() < 1e-12);
     assert_eq!(*fine.t.last().unwrap(), *plan.trajectory.t.last().unwrap());
     let r = fine.check(&robot, &cs).unwrap();
-    assert!(r.feasible, "{:?}", &r.violations[..r.violations.len().min(3)]);
+    assert!(
+        r.feasible,
+        "{:?}",
+        &r.violations[..r.violations.len().min(3)]
+    );
     // The resampling passes through every knot exactly (knots are every 20th sample).
     for (k, q) in plan.trajectory.q.iter().enumerate() {
         let j = (k * 20).min(fine.len() - 1);
@@ -58,11 +76,30 @@ fn paper_line_json_and_csv_round_trip() {
     let (_robot, plan, _) = plan("paper-line");
     let json = plan.trajectory.to_json().unwrap();
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
-    for key in ["schema_version", "t", "q", "qd", "qdd", "pressures", "p_dot", "tip", "summary"] {
+    for key in [
+        "schema_version",
+        "t",
+        "q",
+        "qd",
+        "qdd",
+        "pressures",
+        "p_dot",
+        "tip",
+        "summary",
+    ] {
         assert!(v.get(key).is_some(), "missing key {key}");
     }
     let s = &v["summary"];
-    for key in ["outcome", "duration_s", "final_distance_m", "solver", "steps", "wall_time_s", "margins", "per_step"] {
+    for key in [
+        "outcome",
+        "duration_s",
+        "final_distance_m",
+        "solver",
+        "steps",
+        "wall_time_s",
+        "margins",
+        "per_step",
+    ] {
         assert!(s.get(key).is_some(), "missing summary key {key}");
     }
     assert_eq!(s["outcome"], "reached");
@@ -84,12 +121,24 @@ fn paper_line_json_and_csv_round_trip() {
 #[test]
 fn paper_circle_goes_around_and_back() {
     let (robot, plan, _) = plan("paper-circle");
-    assert_eq!(plan.summary().outcome, OutcomeKind::Reached, "{}", plan.summary().message);
+    assert_eq!(
+        plan.summary().outcome,
+        OutcomeKind::Reached,
+        "{}",
+        plan.summary().message
+    );
     let s = plan.summary();
     // It visited every way point: the last target index is the last way point.
     assert_eq!(s.per_step.last().unwrap().target, 15);
     assert!(s.duration_s > 5.0, "{} s", s.duration_s);
     let cs = CheckSettings::default();
     assert!(plan.trajectory.check(&robot, &cs).unwrap().feasible);
-    assert!(plan.trajectory.resample(&robot, 200.0).unwrap().check(&robot, &cs).unwrap().feasible);
+    assert!(
+        plan.trajectory
+            .resample(&robot, 200.0)
+            .unwrap()
+            .check(&robot, &cs)
+            .unwrap()
+            .feasible
+    );
 }

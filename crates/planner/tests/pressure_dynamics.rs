@@ -21,15 +21,27 @@ fn duration(robot: &SoftArm, rate: RateLimit) -> f64 {
     let mut file = preset("paper-line").unwrap();
     file.planner.rate_limit = rate;
     let (start, task, settings) = file.resolve(robot).unwrap();
-    let plan = Planner::new(robot, settings).unwrap().plan(&start, &task, None).unwrap();
-    assert_eq!(plan.outcome, Outcome::Reached, "{rate:?}: {}", plan.summary().message);
+    let plan = Planner::new(robot, settings)
+        .unwrap()
+        .plan(&start, &task, None)
+        .unwrap();
+    assert_eq!(
+        plan.outcome,
+        Outcome::Reached,
+        "{rate:?}: {}",
+        plan.summary().message
+    );
     let cs = CheckSettings {
         rate_limit: rate,
         ..Default::default()
     };
     let fine = plan.trajectory.resample(robot, 200.0).unwrap();
     let r = fine.check(robot, &cs).unwrap();
-    assert!(r.feasible, "{rate:?}: {:?}", &r.violations[..r.violations.len().min(3)]);
+    assert!(
+        r.feasible,
+        "{rate:?}: {:?}",
+        &r.violations[..r.violations.len().min(3)]
+    );
     plan.summary().duration_s
 }
 
@@ -43,7 +55,20 @@ fn slower_chambers_make_the_plan_slower() {
 #[test]
 fn a_tighter_constant_box_makes_the_plan_slower() {
     let robot = SoftArm::default_robot();
-    let loose = duration(&robot, RateLimit::ConstantBox { rate_pa_s: Some(400e3) });
-    let tight = duration(&robot, RateLimit::ConstantBox { rate_pa_s: Some(100e3) });
-    assert!(tight > loose, "100 kPa/s: {tight} s vs 400 kPa/s: {loose} s");
+    let loose = duration(
+        &robot,
+        RateLimit::ConstantBox {
+            rate_pa_s: Some(400e3),
+        },
+    );
+    let tight = duration(
+        &robot,
+        RateLimit::ConstantBox {
+            rate_pa_s: Some(100e3),
+        },
+    );
+    assert!(
+        tight > loose,
+        "100 kPa/s: {tight} s vs 400 kPa/s: {loose} s"
+    );
 }

@@ -7,7 +7,12 @@ use softplan_planner::{Circle, PRESETS, PlanError, Task, TaskFile, TaskSpec, pre
 fn presets_have_the_papers_numbers_and_round_trip_through_toml() {
     let line = preset("paper-line").unwrap();
     assert_eq!(line.start.position, Some([-0.769, 0.075, 0.541]));
-    assert_eq!(line.task, TaskSpec::Goal { goal: [-0.075, 0.769, 0.541] });
+    assert_eq!(
+        line.task,
+        TaskSpec::Goal {
+            goal: [-0.075, 0.769, 0.541]
+        }
+    );
     let p = &line.planner;
     assert_eq!((p.horizon_s, p.dt_s, p.knots()), (0.3, 0.1, 3));
     assert_eq!(p.weights.q, [5.0; 3]);
@@ -20,7 +25,10 @@ fn presets_have_the_papers_numbers_and_round_trip_through_toml() {
         assert_eq!(back, f, "{name}");
         assert!(f.task.build(&SoftArm::default_robot()).is_ok());
     }
-    assert!(matches!(preset("nope"), Err(PlanError::UnknownPreset { .. })));
+    assert!(matches!(
+        preset("nope"),
+        Err(PlanError::UnknownPreset { .. })
+    ));
 }
 
 #[test]
@@ -51,13 +59,24 @@ fn task_files_deny_unknown_fields_and_name_bad_fields() {
         format!("name = \"t\"\n[start]\nposition = [-0.769, 0.075, 0.541]\n[task]\n{task}\n")
     };
     // unknown field
-    let e = TaskFile::from_toml_str(&(base("kind = \"goal\"\ngoal = [0,0,1]") + "colour = 3\n"), "t.toml")
-        .unwrap_err();
-    assert!(matches!(e, PlanError::Parse { .. }) && e.to_string().contains("colour"), "{e}");
-    let e = TaskFile::from_toml_str(&base("kind = \"goal\"\ngoal = [0,0,1]\nspeed = 1"), "t.toml").unwrap_err();
+    let e = TaskFile::from_toml_str(
+        &(base("kind = \"goal\"\ngoal = [0,0,1]") + "colour = 3\n"),
+        "t.toml",
+    )
+    .unwrap_err();
+    assert!(
+        matches!(e, PlanError::Parse { .. }) && e.to_string().contains("colour"),
+        "{e}"
+    );
+    let e = TaskFile::from_toml_str(
+        &base("kind = \"goal\"\ngoal = [0,0,1]\nspeed = 1"),
+        "t.toml",
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("speed"), "{e}");
     // goal outside the workspace
-    let f = TaskFile::from_toml_str(&base("kind = \"goal\"\ngoal = [3.0, 0.0, 0.5]"), "t.toml").unwrap();
+    let f = TaskFile::from_toml_str(&base("kind = \"goal\"\ngoal = [3.0, 0.0, 0.5]"), "t.toml")
+        .unwrap();
     match f.resolve(&robot).unwrap_err() {
         PlanError::OutsideWorkspace { field, reach_m, .. } => {
             assert_eq!(field, "task.goal");
@@ -100,7 +119,10 @@ fn task_files_deny_unknown_fields_and_name_bad_fields() {
     }
     let mut f = preset("paper-line").unwrap();
     f.planner.solver = "no-such-solver".into();
-    assert!(matches!(f.resolve(&robot).unwrap_err(), PlanError::Optim(_)));
+    assert!(matches!(
+        f.resolve(&robot).unwrap_err(),
+        PlanError::Optim(_)
+    ));
 }
 
 #[test]
@@ -129,10 +151,17 @@ fn the_circle_generator_puts_evenly_spaced_points_on_the_circle_back_to_the_star
         let d = ((w[1][0] - w[0][0]).powi(2) + (w[1][1] - w[0][1]).powi(2)).sqrt();
         assert!((d - chord).abs() < 1e-12);
     }
-    let off = Circle { start: [0.3, 0.2, 0.3], ..c.clone() };
-    assert!(matches!(off.points(), Err(PlanError::InvalidTask { ref field, .. }) if field == "task.start"));
+    let off = Circle {
+        start: [0.3, 0.2, 0.3],
+        ..c.clone()
+    };
+    assert!(
+        matches!(off.points(), Err(PlanError::InvalidTask { ref field, .. }) if field == "task.start")
+    );
     let two = Circle { count: 2, ..c };
-    assert!(matches!(two.points(), Err(PlanError::InvalidTask { ref field, .. }) if field == "task.count"));
+    assert!(
+        matches!(two.points(), Err(PlanError::InvalidTask { ref field, .. }) if field == "task.count")
+    );
     let t = Task::Goal { goal: [0.0; 3] };
     assert_eq!(t.points().len(), 1);
 }
