@@ -225,7 +225,7 @@ pub struct SqpSettings {
     /// could become active within a quarter of the last step; after each solve every row left
     /// out is checked against the step and added back if violated (then the QP is re-solved),
     /// so the step is that of the full QP. Cuts the QP cost when most of many constraints are
-    /// inactive.
+    /// inactive; applied only when there are more than `4n` inequality and bound rows.
     pub qp_screening: bool,
 }
 

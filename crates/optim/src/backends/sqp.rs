@@ -835,6 +835,8 @@ impl Run {
         // Screening radius: 0 for the first QP (only rows that are violated, active or have a
         // positive warm-start multiplier; the check after the solve adds the rest as needed),
         // then a quarter of the last step (SQP steps shrink; misses are caught the same way).
+        // (Small QPs keep every row: rebuilding clarabel for a new row set costs more there.)
+        let screening = self.s.qp_screening && mi + all_up.len() + all_lo.len() > 4 * n;
         let mut radius: Option<f64> = Some(0.0);
         let mut last_kkt = None;
         let mut resets = 0usize;
@@ -889,9 +891,7 @@ impl Run {
             // they save in clarabel iterations, so it is fixed)
             let qp_tol = 1e-10;
             // QP subproblem, over the screened rows; rows left out are checked afterwards
-            if self.s.qp_screening
-                && let Some(r) = radius
-            {
+            if screening && let Some(r) = radius {
                 let (ri, ru, rl) = self.screen(r, &qp, &lb, &ub);
                 if ri != qp.ineq || ru != qp.up || rl != qp.lo {
                     qp = Qp::new(n, mi, me, ri, ru, rl, false, rho_el, qp_iter);
