@@ -12,9 +12,6 @@ use softplan_model::SoftArm;
 use softplan_optim::WarmStart;
 use softplan_planner::{Planner, preset};
 
-/// Backends whose plan takes minutes (not benchmarked by default; see tests/backends.rs).
-const SLOW: &[&str] = &["argmin-auglag-lbfgs"];
-
 fn backends() -> Vec<&'static str> {
     let only = std::env::var("SOFTPLAN_BENCH_BACKENDS").ok();
     softplan_optim::backends()
@@ -22,7 +19,7 @@ fn backends() -> Vec<&'static str> {
         .filter(|b| b.built && b.inequality)
         .filter(|b| match &only {
             Some(list) => list.split(',').any(|n| n == b.name),
-            None => !SLOW.contains(&b.name),
+            None => true,
         })
         .map(|b| b.name)
         .collect()

@@ -20,6 +20,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Ok(m) = std::env::var("MAXEV") {
         file.planner.solver_settings.cobyla.max_evaluations = m.parse()?;
     }
+    if std::env::var("BACKWARD").is_ok() {
+        file.planner.scheme = softplan_planner::Scheme::BackwardDifference;
+        file.planner.substeps = 1;
+    }
     if let Ok(m) = std::env::var("MARGIN") {
         file.planner.pressure_margin = m.parse()?;
     }

@@ -5,26 +5,12 @@
 use softplan_model::SoftArm;
 use softplan_planner::{CheckSettings, Outcome, Planner, preset};
 
-/// Backends whose full plan takes minutes (measured: `argmin-auglag-lbfgs` about 170 s, some
-/// 10^4 evaluations per horizon solve); they run in the ignored test below.
-const SLOW: &[&str] = &["argmin-auglag-lbfgs"];
-
 #[test]
 fn every_built_backend_plans_paper_line() {
-    conformance(false);
-}
-
-#[test]
-#[ignore = "minutes: run with `cargo test -p softplan-planner --test backends -- --ignored`"]
-fn slow_backends_plan_paper_line() {
-    conformance(true);
-}
-
-fn conformance(slow: bool) {
     let robot = SoftArm::default_robot();
     let mut tried = Vec::new();
     for info in softplan_optim::backends() {
-        if !info.built || !info.inequality || SLOW.contains(&info.name) != slow {
+        if !info.built || !info.inequality {
             continue;
         }
         let mut file = preset("paper-line").unwrap();
@@ -55,6 +41,6 @@ fn conformance(slow: bool) {
             info.name, s.duration_s, s.steps, s.wall_time_s
         ));
     }
-    assert!(slow || !tried.is_empty());
+    assert!(!tried.is_empty());
     eprintln!("{}", tried.join("\n"));
 }
