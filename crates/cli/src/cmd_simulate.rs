@@ -29,7 +29,12 @@ pub struct SimulateArgs {
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub step_to: Option<Vec<f64>>,
     /// Start configuration of a step [rad], comma separated; default: all zero.
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, requires = "step_to")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        requires = "step_to"
+    )]
     pub step_from: Option<Vec<f64>>,
     /// Plant: `nominal`, `hardware-like`, `hardware-like-severe`, or a JSON file of plant
     /// settings.
@@ -137,7 +142,14 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
         Some(path) => {
             let text = std::fs::read_to_string(path)
                 .with_context(|| format!("reading {}", path.display()))?;
-            SimulationSettings::from_json_str(&text, &path.display().to_string())?
+            // Either bare settings or an earlier run's `simulation.json` (its `settings`).
+            let value: serde_json::Value = serde_json::from_str(&text)
+                .with_context(|| format!("parsing {}", path.display()))?;
+            let inner = match value.get("settings") {
+                Some(s) if value.get("series").is_some() => s.to_string(),
+                _ => text,
+            };
+            SimulationSettings::from_json_str(&inner, &path.display().to_string())?
         }
         None => SimulationSettings {
             integrator: IntegratorSettings::preset(&args.integrator)?,

@@ -12,7 +12,9 @@ use softplan_sim::*;
 
 fn main() -> Result<(), SimError> {
     let arm = SoftArm::default_robot();
-    println!("| valve | plant | duration [s] | paper-pid median / max | ff median / max | ff + lag comp. median / max |");
+    println!(
+        "| valve | plant | duration [s] | paper-pid median / max | ff median / max | ff + lag comp. median / max |"
+    );
     println!("|---|---|---|---|---|---|");
     for valve in ["lag", "orifice"] {
         for plant in ["nominal", "hardware-like"] {
@@ -28,10 +30,7 @@ fn main() -> Result<(), SimError> {
                     };
                     let res = Simulation::new(&arm, &reference, &s)?.run()?;
                     let span = res.statistics.reference_span.unwrap_or_default();
-                    cells.push(format!(
-                        "{:.4} / {:.4}",
-                        span.median.total, span.max.total
-                    ));
+                    cells.push(format!("{:.4} / {:.4}", span.median.total, span.max.total));
                 }
                 println!("| {valve} | {plant} | {duration} | {} |", cells.join(" | "));
             }

@@ -46,14 +46,22 @@ fn step_metrics(
     };
     let res = Simulation::new(arm, &reference, &s).ok()?.run().ok()?;
     let t = &res.series.t;
-    let y: Vec<f64> = res.series.q.iter().map(|r| (r[coord] - q0[coord]) / delta).collect();
+    let y: Vec<f64> = res
+        .series
+        .q
+        .iter()
+        .map(|r| (r[coord] - q0[coord]) / delta)
+        .collect();
     let overshoot = y.iter().copied().fold(f64::MIN, f64::max) - 1.0;
     let settling = (0..y.len())
         .rev()
         .find(|&k| (y[k] - 1.0).abs() > BAND)
         .map(|k| t[k.min(t.len() - 1)])
         .unwrap_or(0.0);
-    let rise = (0..y.len()).find(|&k| y[k] >= 0.9).map(|k| t[k]).unwrap_or(f64::INFINITY);
+    let rise = (0..y.len())
+        .find(|&k| y[k] >= 0.9)
+        .map(|k| t[k])
+        .unwrap_or(f64::INFINITY);
     Some(Metrics {
         overshoot: overshoot.max(0.0),
         settling,
@@ -64,7 +72,10 @@ fn step_metrics(
 fn main() {
     let arm = SoftArm::default_robot();
     let valves: Vec<ValveSettings> = match std::env::args().nth(1).as_deref() {
-        Some("both") | None => vec![ValveSettings::Lag, ValveSettings::preset("orifice").unwrap()],
+        Some("both") | None => vec![
+            ValveSettings::Lag,
+            ValveSettings::preset("orifice").unwrap(),
+        ],
         Some(v) => vec![ValveSettings::preset(v).unwrap()],
     };
     let (q0, _) = paper_line_configurations(&arm).unwrap();

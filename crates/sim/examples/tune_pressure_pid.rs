@@ -43,7 +43,9 @@ fn main() {
                     }
                 }
             }
-            let os = (0..12).map(|i| (peak[i] - target[i]) / rise).fold(0.0, f64::max);
+            let os = (0..12)
+                .map(|i| (peak[i] - target[i]) / rise)
+                .fold(0.0, f64::max);
             let ts = last_out.iter().copied().fold(0.0, f64::max);
             let ts_rel = (0..12)
                 .map(|i| last_out[i] / act.chambers()[i].tau_p)

@@ -9,7 +9,9 @@ use softplan_sim::{SimError, paper_line_reference, write_atomic};
 
 fn main() -> Result<(), SimError> {
     let mut args = std::env::args().skip(1);
-    let out = args.next().unwrap_or_else(|| "paper_line_reference.json".into());
+    let out = args
+        .next()
+        .unwrap_or_else(|| "paper_line_reference.json".into());
     let duration: f64 = args.next().and_then(|s| s.parse().ok()).unwrap_or(4.3);
     let arm = SoftArm::default_robot();
     let r = paper_line_reference(&arm, duration, 0.1)?;

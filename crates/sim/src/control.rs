@@ -229,7 +229,10 @@ impl ControllerSettings {
             }
             check::all_non_negative(name, v)?;
         }
-        check::positive("controller.joint.velocity_filter", self.joint.velocity_filter)?;
+        check::positive(
+            "controller.joint.velocity_filter",
+            self.joint.velocity_filter,
+        )?;
         check::non_negative("controller.pressure.kp", self.pressure.kp)?;
         check::non_negative("controller.pressure.ki", self.pressure.ki)?;
         check::non_negative("controller.pressure.kd", self.pressure.kd)?;
@@ -342,7 +345,8 @@ impl JointPid {
             let frozen = (self.sat_hi[i] && e > 0.0) || (self.sat_lo[i] && e < 0.0);
             if !frozen {
                 let lim = self.integral_limit[i];
-                self.integral[i] = (self.integral[i] + gain(&s.ki, i) * e * self.dt).clamp(-lim, lim);
+                self.integral[i] =
+                    (self.integral[i] + gain(&s.ki, i) * e * self.dt).clamp(-lim, lim);
             }
             self.tau[i] = gain(&s.kp, i) * e
                 + self.integral[i]

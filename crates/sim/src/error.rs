@@ -165,7 +165,11 @@ pub(crate) mod check {
         if x.is_finite() && x >= 0.0 {
             Ok(x)
         } else {
-            Err(SimError::invalid(field, x, "must be finite and non-negative"))
+            Err(SimError::invalid(
+                field,
+                x,
+                "must be finite and non-negative",
+            ))
         }
     }
     pub(crate) fn in_range(field: &str, x: f64, lo: f64, hi: f64) -> Result<f64, SimError> {

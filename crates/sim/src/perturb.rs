@@ -179,7 +179,12 @@ impl PlantSettings {
         for (si, seg) in d.segments.iter_mut().enumerate() {
             match seg {
                 Segment::SoftJoint(j) => {
-                    draw(format!("segment[{si}].mass"), &mut j.mass, self.mass, &mut rng);
+                    draw(
+                        format!("segment[{si}].mass"),
+                        &mut j.mass,
+                        self.mass,
+                        &mut rng,
+                    );
                     for a in 0..2 {
                         draw(
                             format!("segment[{si}].stiffness[{a}]"),
@@ -213,7 +218,12 @@ impl PlantSettings {
                 }
                 Segment::RigidLink(l) => {
                     let before = l.mass;
-                    draw(format!("segment[{si}].mass"), &mut l.mass, self.mass, &mut rng);
+                    draw(
+                        format!("segment[{si}].mass"),
+                        &mut l.mass,
+                        self.mass,
+                        &mut rng,
+                    );
                     if before > 0.0 {
                         let f = l.mass / before;
                         for x in l.inertia.iter_mut() {

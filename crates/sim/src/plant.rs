@@ -101,10 +101,12 @@ impl Plant {
         settings: IntegratorSettings,
     ) -> Result<Self, SimError> {
         settings.validate()?;
-        let act = model.actuation().ok_or_else(|| SimError::UnsupportedModel {
-            robot: model.name().to_string(),
-            reason: "has no pressure actuation".into(),
-        })?;
+        let act = model
+            .actuation()
+            .ok_or_else(|| SimError::UnsupportedModel {
+                robot: model.name().to_string(),
+                reason: "has no pressure actuation".into(),
+            })?;
         let nq = model.nq();
         let nc = act.num_chambers();
         if pressure.num_chambers() != nc {
@@ -260,7 +262,9 @@ impl Plant {
             for i in 0..self.nc {
                 d.input[i] = self.pressure.valve_input(i, command[i], ts, h);
             }
-            let fresh = d.substep_count % u64::from(self.settings.mass_matrix_interval) == 0
+            let fresh = d
+                .substep_count
+                .is_multiple_of(u64::from(self.settings.mass_matrix_interval))
                 || !d.chol_valid;
             match self.settings.method {
                 IntegratorMethod::Rk4 => self.rk4_substep(d, state, h, fresh)?,

@@ -267,10 +267,12 @@ impl ReferenceTrajectory {
     /// report them, unclamped), `p_dot` (backward differences, the first zero) and `tip`.
     /// Needs `qdd`.
     pub fn with_model_pressures(mut self, model: &dyn RobotModel) -> Result<Self, SimError> {
-        let act = model.actuation().ok_or_else(|| SimError::UnsupportedModel {
-            robot: model.name().to_string(),
-            reason: "has no pressure actuation".into(),
-        })?;
+        let act = model
+            .actuation()
+            .ok_or_else(|| SimError::UnsupportedModel {
+                robot: model.name().to_string(),
+                reason: "has no pressure actuation".into(),
+            })?;
         let qdd = self
             .accelerations()
             .ok_or_else(|| SimError::InvalidReference {
@@ -282,8 +284,9 @@ impl ReferenceTrajectory {
         let mut ps: Vec<Vec<f64>> = Vec::with_capacity(self.len());
         let mut tips = Vec::with_capacity(self.len());
         for k in 0..self.len() {
-            let tau = algorithms::inverse_dynamics(model, &mut data, &self.q[k], &self.qd[k], &qdd[k])
-                .map_err(SimError::model(format!("inverse dynamics at knot {k}")))?;
+            let tau =
+                algorithms::inverse_dynamics(model, &mut data, &self.q[k], &self.qd[k], &qdd[k])
+                    .map_err(SimError::model(format!("inverse dynamics at knot {k}")))?;
             let mut p = vec![0.0; nc];
             act.allocate(tau.as_slice(), &mut p);
             ps.push(p);
@@ -313,12 +316,14 @@ impl ReferenceTrajectory {
 pub fn paper_line_configurations(model: &dyn RobotModel) -> Result<(Vec<f64>, Vec<f64>), SimError> {
     let mut data = model.create_data();
     let s = IkSettings::default();
-    let a = inverse_kinematics(model, &mut data, PAPER_LINE_START, None, &s)
-        .map_err(SimError::model("inverse kinematics of the paper's start point"))?;
+    let a = inverse_kinematics(model, &mut data, PAPER_LINE_START, None, &s).map_err(
+        SimError::model("inverse kinematics of the paper's start point"),
+    )?;
     // Mirror u <-> v per joint as the goal's seed.
     let mirror: Vec<f64> = (0..a.q.len()).map(|i| a.q[i ^ 1]).collect();
-    let b = inverse_kinematics(model, &mut data, PAPER_LINE_GOAL, Some(&mirror), &s)
-        .map_err(SimError::model("inverse kinematics of the paper's goal point"))?;
+    let b = inverse_kinematics(model, &mut data, PAPER_LINE_GOAL, Some(&mirror), &s).map_err(
+        SimError::model("inverse kinematics of the paper's goal point"),
+    )?;
     for (what, sol) in [("start", &a), ("goal", &b)] {
         if !sol.converged {
             return Err(SimError::InvalidReference {
@@ -393,10 +398,16 @@ mod tests {
         let mut r = ReferenceTrajectory::minimum_jerk(&[0.0], &[1.0], 1.0, 0.5);
         r.validate(1, 0).unwrap();
         r.t[2] = r.t[1];
-        assert!(matches!(r.validate(1, 0), Err(SimError::InvalidReference { .. })));
+        assert!(matches!(
+            r.validate(1, 0),
+            Err(SimError::InvalidReference { .. })
+        ));
         let mut r = ReferenceTrajectory::minimum_jerk(&[0.0], &[1.0], 1.0, 0.5);
         r.q[1][0] = f64::NAN;
-        assert!(matches!(r.validate(1, 0), Err(SimError::InvalidReference { .. })));
+        assert!(matches!(
+            r.validate(1, 0),
+            Err(SimError::InvalidReference { .. })
+        ));
     }
 
     #[test]
@@ -407,7 +418,9 @@ mod tests {
         for s in [0.0, 0.3, 0.5, 1.0] {
             let (q, qd, qdd) = hermite(a.0, a.1, b.0, b.1, 1.0, s);
             let e = f(1.0 + s);
-            assert!((q - e.0).abs() < 1e-12 && (qd - e.1).abs() < 1e-12 && (qdd - e.2).abs() < 1e-12);
+            assert!(
+                (q - e.0).abs() < 1e-12 && (qd - e.1).abs() < 1e-12 && (qdd - e.2).abs() < 1e-12
+            );
         }
     }
 

@@ -201,10 +201,11 @@ impl SimulationResult {
             path: dir.to_path_buf(),
             source: e,
         })?;
-        let stats = serde_json::to_string_pretty(&self.statistics).map_err(|e| SimError::Parse {
-            source_name: "statistics".into(),
-            message: e.to_string(),
-        })?;
+        let stats =
+            serde_json::to_string_pretty(&self.statistics).map_err(|e| SimError::Parse {
+                source_name: "statistics".into(),
+                message: e.to_string(),
+            })?;
         let files = [
             ("simulation.json", self.to_json()?),
             ("statistics.json", stats),
@@ -311,10 +312,9 @@ impl Simulation {
         let total = duration + settings.settle_time;
         let joint_steps = ((total / dt_j) - 1e-9).ceil().max(0.0) as usize;
         let steps = joint_steps * div;
-        let lag_scale = c.feedforward.effective_lag_scale(
-            plant.pressure_dynamics().command_kind(),
-            c.pressure.kp,
-        );
+        let lag_scale = c
+            .feedforward
+            .effective_lag_scale(plant.pressure_dynamics().command_kind(), c.pressure.kp);
         let prepared = prepare(
             model.as_ref(),
             reference,
@@ -431,7 +431,7 @@ impl Simulation {
         let wall = Instant::now();
         for k in 0..=self.steps {
             let t = k as f64 * dt_p;
-            if k % div == 0 {
+            if k.is_multiple_of(div) {
                 let j = k / div;
                 let sig = s.plant.joint_noise;
                 for i in 0..nq {
@@ -455,20 +455,17 @@ impl Simulation {
                 {
                     saturated_ticks += 1;
                 }
-                let tip = algorithms::forward_kinematics(
-                    plant_model.as_ref(),
-                    pd.model_data(),
-                    &state.q,
-                )
-                .map_err(|source| SimError::ModelAtStep {
-                    step: k,
-                    time: self.t0 + t,
-                    source,
-                })?;
+                let tip =
+                    algorithms::forward_kinematics(plant_model.as_ref(), pd.model_data(), &state.q)
+                        .map_err(|source| SimError::ModelAtStep {
+                            step: k,
+                            time: self.t0 + t,
+                            source,
+                        })?;
                 let tip = [tip.position[0], tip.position[1], tip.position[2]];
                 tips.push(tip);
                 times.push(self.t0 + t);
-                if j % out_every == 0 || k == self.steps {
+                if j.is_multiple_of(out_every) || k == self.steps {
                     series.t.push(self.t0 + t);
                     series.q.push(&state.q);
                     series.qd.push(&state.qd);
@@ -495,8 +492,7 @@ impl Simulation {
                 CommandKind::PwmDuty => {
                     let sig = s.plant.pressure_noise;
                     for i in 0..nc {
-                        p_meas[i] =
-                            state.p[i] + if sig > 0.0 { sig * noise.normal() } else { 0.0 };
+                        p_meas[i] = state.p[i] + if sig > 0.0 { sig * noise.normal() } else { 0.0 };
                     }
                     ppid.update(&p_ref, &p_meas, &mut command);
                 }
@@ -510,7 +506,7 @@ impl Simulation {
                     value: x,
                 });
             }
-            if k % div == 0 && ((k / div) % out_every == 0 || k == self.steps) {
+            if k.is_multiple_of(div) && ((k / div).is_multiple_of(out_every) || k == self.steps) {
                 series.reference_pressures.push(&p_ref);
                 series.valve_commands.push(&command);
             }
@@ -690,7 +686,8 @@ fn prepare(
                 let h = r.t[k + 1] - r.t[k];
                 let s = ((t - r.t[k]) / h).clamp(0.0, 1.0);
                 for i in 0..nq {
-                    let (a, b, c) = hermite(r.q[k][i], r.qd[k][i], r.q[k + 1][i], r.qd[k + 1][i], h, s);
+                    let (a, b, c) =
+                        hermite(r.q[k][i], r.qd[k][i], r.q[k + 1][i], r.qd[k + 1][i], h, s);
                     q[j * nq + i] = a;
                     qd[j * nq + i] = b;
                     qdd[j * nq + i] = match acc {
@@ -718,7 +715,9 @@ fn prepare(
 
     // Static pressures at the final point (hold and step feedforward).
     let tau_end = algorithms::inverse_dynamics(model, &mut data, &end, &z, &z)
-        .map_err(SimError::model("computing the final point's static pressures"))?
+        .map_err(SimError::model(
+            "computing the final point's static pressures",
+        ))?
         .clone();
     let mut p_end = vec![0.0; nc];
     act.allocate(tau_end.as_slice(), &mut p_end);

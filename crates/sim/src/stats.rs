@@ -103,7 +103,11 @@ impl ErrorTable {
     /// prefixed to each row's name.
     pub fn csv_rows(&self, label: &str) -> String {
         let mut s = String::new();
-        for (name, a) in [("mean", &self.mean), ("median", &self.median), ("max", &self.max)] {
+        for (name, a) in [
+            ("mean", &self.mean),
+            ("median", &self.median),
+            ("max", &self.max),
+        ] {
             s.push_str(&format!(
                 "{label}{name},{:.6},{:.6},{:.6},{:.6}\n",
                 a.x, a.y, a.z, a.total

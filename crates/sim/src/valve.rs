@@ -72,19 +72,15 @@ pub struct ValveParameter {
 }
 
 /// Which pressure model the plant uses, with its settings.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "model", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum ValveSettings {
-    /// First-order lag with each chamber's `tau_p` from the (plant's) robot description.
+    /// First-order lag (the default) with each chamber's `tau_p` from the (plant's) robot
+    /// description.
+    #[default]
     Lag,
     /// PWM solenoid valves with orifice flow.
     Orifice(OrificeSettings),
-}
-
-impl Default for ValveSettings {
-    fn default() -> Self {
-        ValveSettings::Lag
-    }
 }
 
 impl ValveSettings {
@@ -303,7 +299,12 @@ impl OrificeSettings {
         check::positive("valve.atmospheric_pressure", self.atmospheric_pressure)?;
         check::positive("valve.temperature", self.temperature)?;
         check::positive("valve.gas_constant", self.gas_constant)?;
-        check::in_range("valve.heat_capacity_ratio", self.heat_capacity_ratio, 1.01, 2.0)?;
+        check::in_range(
+            "valve.heat_capacity_ratio",
+            self.heat_capacity_ratio,
+            1.01,
+            2.0,
+        )?;
         check::in_range("valve.polytropic_index", self.polytropic_index, 1.0, 2.0)?;
         check::positive("valve.dead_volume", self.dead_volume)?;
         check::in_range("valve.laminar_ratio", self.laminar_ratio, 0.9, 0.999_999)?;
@@ -518,10 +519,7 @@ impl OrificeValves {
         // Guard against a non-physical (negative) length far outside the joint limits.
         let l = (c.length + dl).max(0.05 * c.length);
         let ldot = c.moment_arm * (ud * c.sin_psi - vd * c.cos_psi);
-        (
-            c.area * l + self.settings.dead_volume,
-            c.area * ldot,
-        )
+        (c.area * l + self.settings.dead_volume, c.area * ldot)
     }
 
     /// Effective fill and vent areas of a chamber [m^2].
@@ -673,10 +671,16 @@ mod tests {
         for i in 0..12 {
             let fill = o.rate(i, 0.0, 1.0, &q, &q);
             let lag_fill = lag.rate(i, 0.0, 310e3, &q, &q);
-            assert!((fill / lag_fill - 1.0).abs() < 1e-9, "{i}: {fill} {lag_fill}");
+            assert!(
+                (fill / lag_fill - 1.0).abs() < 1e-9,
+                "{i}: {fill} {lag_fill}"
+            );
             let vent = o.rate(i, 310e3, -1.0, &q, &q);
             let lag_vent = lag.rate(i, 310e3, 0.0, &q, &q);
-            assert!((vent / lag_vent - 1.0).abs() < 1e-9, "{i}: {vent} {lag_vent}");
+            assert!(
+                (vent / lag_vent - 1.0).abs() < 1e-9,
+                "{i}: {vent} {lag_vent}"
+            );
         }
     }
 

@@ -32,7 +32,9 @@ impl PressureDynamics for FailingLag {
     }
     fn valve_input(&self, chamber: usize, command: f64, _t: f64, _h: f64) -> f64 {
         if chamber == 0 {
-            let n = self.calls.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            let n = self
+                .calls
+                .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
             if n >= self.fail_after_substeps {
                 return f64::NAN;
             }
@@ -140,7 +142,10 @@ fn a_result_with_a_nan_is_never_written() {
         from: q.to_vec(),
         to: q.to_vec(),
     };
-    let mut res = Simulation::new(&arm, &reference, &settings).unwrap().run().unwrap();
+    let mut res = Simulation::new(&arm, &reference, &settings)
+        .unwrap()
+        .run()
+        .unwrap();
     let dir = std::env::temp_dir().join(format!("softplan-sim-nan-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     // A clean result writes.

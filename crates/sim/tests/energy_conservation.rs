@@ -21,7 +21,9 @@ fn drift(integrator: IntegratorSettings) -> (f64, f64) {
     let mut worst: f64 = 0.0;
     let mut max_kinetic: f64 = 0.0;
     for k in 0..10_000 {
-        plant.step(&mut pd, &mut state, &zero, k as f64 * dt, dt).unwrap();
+        plant
+            .step(&mut pd, &mut state, &zero, k as f64 * dt, dt)
+            .unwrap();
         if k % 10 == 9 {
             let e = plant.energy(&mut pd, &state).unwrap();
             worst = worst.max((e.total() - e0.total()).abs());
@@ -58,5 +60,8 @@ fn semi_implicit_euler_energy_error_is_first_order() {
     };
     let (e2, e4) = (err(2), err(4));
     let ratio = e2 / e4;
-    assert!((1.6..2.8).contains(&ratio), "error ratio {ratio} ({e2} J / {e4} J)");
+    assert!(
+        (1.6..2.8).contains(&ratio),
+        "error ratio {ratio} ({e2} J / {e4} J)"
+    );
 }

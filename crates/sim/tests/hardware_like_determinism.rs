@@ -21,7 +21,10 @@ fn run(seed: u64, valve: &str) -> softplan_sim::SimulationResult {
         settle_time: 0.5,
         ..SimulationSettings::default()
     };
-    Simulation::new(&arm, &reference, &settings).unwrap().run().unwrap()
+    Simulation::new(&arm, &reference, &settings)
+        .unwrap()
+        .run()
+        .unwrap()
 }
 
 fn bits(v: impl Iterator<Item = f64>) -> Vec<u64> {
@@ -68,8 +71,19 @@ fn another_seed_is_another_plant_and_every_draw_is_recorded() {
     for p in &a.perturbations {
         assert!((p.actual / p.nominal - p.factor).abs() < 1e-12, "{p:?}");
     }
-    assert!(a.perturbations.iter().any(|p| p.parameter == "segment[0].stiffness[1]"));
-    assert!(a.perturbations.iter().any(|p| p.parameter.ends_with("chamber[3].tau_p")));
+    assert!(
+        a.perturbations
+            .iter()
+            .any(|p| p.parameter == "segment[0].stiffness[1]")
+    );
+    assert!(
+        a.perturbations
+            .iter()
+            .any(|p| p.parameter.ends_with("chamber[3].tau_p"))
+    );
     // The noise and deadband are recorded with the settings.
-    assert_eq!(a.settings.plant.joint_noise, PlantSettings::hardware_like().joint_noise);
+    assert_eq!(
+        a.settings.plant.joint_noise,
+        PlantSettings::hardware_like().joint_noise
+    );
 }

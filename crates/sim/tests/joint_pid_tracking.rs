@@ -44,7 +44,10 @@ fn worst_joint_error(controller: ControllerSettings, valve: &str) -> f64 {
         output_rate: 200.0,
         ..SimulationSettings::default()
     };
-    let res = Simulation::new(&arm, &reference, &settings).unwrap().run().unwrap();
+    let res = Simulation::new(&arm, &reference, &settings)
+        .unwrap()
+        .run()
+        .unwrap();
     let s = &res.series;
     let mut worst: f64 = 0.0;
     for k in 0..s.len() {

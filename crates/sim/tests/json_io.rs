@@ -24,7 +24,10 @@ fn files_round_trip_and_leave_no_temporaries() {
         output_rate: 50.0,
         ..SimulationSettings::default()
     };
-    let res = Simulation::new(&arm, &reference, &settings).unwrap().run().unwrap();
+    let res = Simulation::new(&arm, &reference, &settings)
+        .unwrap()
+        .run()
+        .unwrap();
     // 1.5 s at 50 Hz: 76 rows (both ends).
     assert_eq!(res.series.len(), 76);
     let dir = tmpdir("io");
@@ -36,7 +39,12 @@ fn files_round_trip_and_leave_no_temporaries() {
     names.sort();
     assert_eq!(
         names,
-        ["simulation.json", "statistics.csv", "statistics.json", "timeseries.csv"]
+        [
+            "simulation.json",
+            "statistics.csv",
+            "statistics.json",
+            "timeseries.csv"
+        ]
     );
     assert_eq!(files.len(), 4);
 
@@ -72,7 +80,10 @@ fn a_planner_shaped_trajectory_file_drives_a_run() {
     let obj = v.as_object_mut().unwrap();
     obj.insert("schema_version".into(), 1.into());
     obj.insert("robot".into(), "bellows_arm".into());
-    obj.insert("sampling".into(), serde_json::json!({"kind": "knots", "dt": 0.1}));
+    obj.insert(
+        "sampling".into(),
+        serde_json::json!({"kind": "knots", "dt": 0.1}),
+    );
     obj.insert("summary".into(), serde_json::json!({"steps": 20}));
     let dir = tmpdir("planner");
     std::fs::create_dir_all(&dir).unwrap();

@@ -17,8 +17,12 @@ fn the_paper_points_are_mirror_images_in_joint_space() {
         assert!((a[i] - b[i ^ 1]).abs() < 1e-6, "{a:?} {b:?}");
     }
     let mut d = softplan_model::RobotModel::create_data(&arm);
-    let ta = algorithms::forward_kinematics(&arm, &mut d, &a).unwrap().position;
-    let tb = algorithms::forward_kinematics(&arm, &mut d, &b).unwrap().position;
+    let ta = algorithms::forward_kinematics(&arm, &mut d, &a)
+        .unwrap()
+        .position;
+    let tb = algorithms::forward_kinematics(&arm, &mut d, &b)
+        .unwrap()
+        .position;
     for k in 0..3 {
         assert!((ta[k] - PAPER_LINE_START[k]).abs() < 1e-6);
         assert!((tb[k] - PAPER_LINE_GOAL[k]).abs() < 1e-6);
@@ -51,7 +55,10 @@ fn paper_line_runs_in_every_plant_and_valve_combination() {
                     "{valve}/{plant}/{controller}: final error {}",
                     res.statistics.final_error
                 );
-                assert!(span.max.total < 0.2, "{valve}/{plant}/{controller}: {span:?}");
+                assert!(
+                    span.max.total < 0.2,
+                    "{valve}/{plant}/{controller}: {span:?}"
+                );
                 assert_eq!(res.perturbations.is_empty(), plant == "nominal");
                 medians.push(span.median.total);
             }

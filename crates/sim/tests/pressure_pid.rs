@@ -29,8 +29,8 @@ fn step_response(valve: &ValveSettings, rise: f64) {
     let mut duty = vec![0.0; 12];
     let dyn_ = plant.pressure_dynamics();
     let mut reached = [f64::NAN; 12];
-    let mut peak = vec![f64::MIN; 12];
-    let mut trough = vec![f64::MAX; 12];
+    let mut peak = [f64::MIN; 12];
+    let mut trough = [f64::MAX; 12];
     for k in 0..3000 {
         let t = k as f64 * dt;
         pid.update(&target, &state.p, &mut duty);
@@ -76,7 +76,10 @@ fn step_response(valve: &ValveSettings, rise: f64) {
         } else {
             target[i] - trough[i]
         };
-        assert!(overshoot < 0.05 * rise.abs(), "chamber {i}: overshoot {overshoot} Pa");
+        assert!(
+            overshoot < 0.05 * rise.abs(),
+            "chamber {i}: overshoot {overshoot} Pa"
+        );
         assert!(
             (state.p[i] - target[i]).abs() < 0.01 * rise.abs(),
             "chamber {i}: {}",

@@ -69,7 +69,9 @@ fn settle(integrator: IntegratorSettings) -> (Vec<f64>, Vec<f64>) {
     };
     let dt = 1e-3;
     for k in 0..25_000 {
-        plant.step(&mut pd, &mut state, &p, k as f64 * dt, dt).unwrap();
+        plant
+            .step(&mut pd, &mut state, &p, k as f64 * dt, dt)
+            .unwrap();
     }
     assert!(state.qd.iter().all(|v| v.abs() < 1e-7), "{:?}", state.qd);
     (state.q, q_star)
@@ -79,7 +81,12 @@ fn settle(integrator: IntegratorSettings) -> (Vec<f64>, Vec<f64>) {
 fn rk4_settles_at_the_independent_equilibrium() {
     let (q, q_star) = settle(IntegratorSettings::default());
     for i in 0..6 {
-        assert!((q[i] - q_star[i]).abs() < 1e-7, "{i}: {} vs {}", q[i], q_star[i]);
+        assert!(
+            (q[i] - q_star[i]).abs() < 1e-7,
+            "{i}: {} vs {}",
+            q[i],
+            q_star[i]
+        );
     }
     // The equilibrium is a real bend, not the start.
     assert!(q_star.iter().map(|x| x.abs()).sum::<f64>() > 0.5);
@@ -89,6 +96,11 @@ fn rk4_settles_at_the_independent_equilibrium() {
 fn semi_implicit_euler_settles_at_the_independent_equilibrium() {
     let (q, q_star) = settle(IntegratorSettings::fast());
     for i in 0..6 {
-        assert!((q[i] - q_star[i]).abs() < 1e-7, "{i}: {} vs {}", q[i], q_star[i]);
+        assert!(
+            (q[i] - q_star[i]).abs() < 1e-7,
+            "{i}: {} vs {}",
+            q[i],
+            q_star[i]
+        );
     }
 }

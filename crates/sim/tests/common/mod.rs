@@ -1,4 +1,4 @@
-//! Shared helpers of the integration tests (not a test target itself: included with `mod`).
+//! Shared helpers of the integration tests (included with `mod common;`).
 #![allow(dead_code)]
 
 use std::sync::Arc;
