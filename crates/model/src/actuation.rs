@@ -16,24 +16,24 @@ pub struct Chamber {
     pub name: String,
     /// Index of the soft joint's `u` coordinate in `q` (`v` is `coord + 1`).
     pub coord: usize,
-    /// Angle around the spine, from +x toward +y [rad].
+    /// Angle around the spine, from +x toward +y \[rad\].
     pub angle: f64,
-    /// Distance of the chamber's axis from the spine [m].
+    /// Distance of the chamber's axis from the spine \[m\].
     pub moment_arm: f64,
-    /// Effective area of one bellows [m^2].
+    /// Effective area of one bellows \[m^2\].
     pub area: f64,
     /// Number of identical bellows acting together.
     pub count: u32,
-    /// Lowest commandable gauge pressure [Pa].
+    /// Lowest commandable gauge pressure \[Pa\].
     pub p_min: f64,
-    /// Highest commandable gauge pressure [Pa].
+    /// Highest commandable gauge pressure \[Pa\].
     pub p_max: f64,
-    /// First-order time constant of the chamber's pressure response [s].
+    /// First-order time constant of the chamber's pressure response \[s\].
     pub tau_p: f64,
 }
 
 impl Chamber {
-    /// The chamber's torque per Pa on `(u, v)`: `count A d (sin psi, -cos psi)` [N m/Pa]
+    /// The chamber's torque per Pa on `(u, v)`: `count A d (sin psi, -cos psi)` \[N m/Pa\]
     /// (virtual work with the chamber length `L = h + d (u sin psi - v cos psi)`).
     pub fn torque_per_pascal(&self) -> [f64; 2] {
         let k = f64::from(self.count) * self.area * self.moment_arm;
@@ -49,9 +49,9 @@ pub enum Bias {
     /// authority; for antagonistic pairs the allocation is then feasible exactly when the torque is
     /// reachable at all.
     MidRange,
-    /// The same fixed bias for every chamber [Pa].
+    /// The same fixed bias for every chamber \[Pa\].
     Fixed {
-        /// The bias pressure [Pa].
+        /// The bias pressure \[Pa\].
         pressure: f64,
     },
 }
@@ -61,12 +61,12 @@ pub enum Bias {
 pub struct TorqueFeasibility {
     /// True when the allocated pressures are within every chamber's limits.
     pub feasible: bool,
-    /// The allocated pressures [Pa].
+    /// The allocated pressures \[Pa\].
     pub pressures: Vec<f64>,
-    /// Per chamber: how far the allocated pressure lies outside `[p_min, p_max]` [Pa] (0 inside).
+    /// Per chamber: how far the allocated pressure lies outside `[p_min, p_max]` \[Pa\] (0 inside).
     pub pressure_violation: Vec<f64>,
     /// Per coordinate: the torque that no pressures within the limits can produce
-    /// (`tau - K_prs p*` for the bounded least-squares `p*`) [N m].
+    /// (`tau - K_prs p*` for the bounded least-squares `p*`) \[N m\].
     pub torque_miss: Vec<f64>,
 }
 
@@ -132,7 +132,7 @@ impl PressureActuation {
     pub fn num_chambers(&self) -> usize {
         self.chambers.len()
     }
-    /// `K_prs` (nq x n_chambers) [N m/Pa].
+    /// `K_prs` (nq x n_chambers) \[N m/Pa\].
     pub fn pressure_to_torque(&self) -> &DMatrix<f64> {
         &self.k_prs
     }
@@ -144,15 +144,15 @@ impl PressureActuation {
     pub fn bias(&self) -> Bias {
         self.bias
     }
-    /// The bias pressures [Pa].
+    /// The bias pressures \[Pa\].
     pub fn bias_pressures(&self) -> &DVector<f64> {
         &self.bias_vec
     }
-    /// Lower pressure limits [Pa].
+    /// Lower pressure limits \[Pa\].
     pub fn p_min(&self) -> impl Iterator<Item = f64> + '_ {
         self.chambers.iter().map(|c| c.p_min)
     }
-    /// Upper pressure limits [Pa].
+    /// Upper pressure limits \[Pa\].
     pub fn p_max(&self) -> impl Iterator<Item = f64> + '_ {
         self.chambers.iter().map(|c| c.p_max)
     }

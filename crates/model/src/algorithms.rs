@@ -29,7 +29,7 @@ pub struct Data {
     pub(crate) first_frame: Vec<usize>,
     /// Derivative accumulator of one pass.
     pub(crate) eps: Vec<f64>,
-    /// Joint torques of the last `rnea` / `inverse_dynamics` / `gravity` / `bias` call [N m or N].
+    /// Joint torques of the last `rnea` / `inverse_dynamics` / `gravity` / `bias` call \[N m or N\].
     pub tau: DVector<f64>,
     /// Mass matrix of the last `mass_matrix` or derivative call (nq x nq, symmetric).
     pub mass_matrix: DMatrix<f64>,
@@ -40,7 +40,7 @@ pub struct Data {
     pub dtau_dq: DMatrix<f64>,
     /// `d tau / d qd` of the last `inverse_dynamics_derivatives` call (nq x nq).
     pub dtau_dqd: DMatrix<f64>,
-    /// Accelerations of the last `forward_dynamics` call [rad/s^2].
+    /// Accelerations of the last `forward_dynamics` call \[rad/s^2\].
     pub qdd: DVector<f64>,
 }
 
@@ -71,10 +71,10 @@ impl Data {
     }
 }
 
-/// The world pose of the tip: position [m] and rotation (tip axes in world coordinates).
+/// The world pose of the tip: position \[m\] and rotation (tip axes in world coordinates).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TipPose {
-    /// Tip position in the world [m].
+    /// Tip position in the world \[m\].
     pub position: Vector3<f64>,
     /// Tip rotation (columns: tip axes in world coordinates).
     pub rotation: Matrix3<f64>,

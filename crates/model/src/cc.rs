@@ -121,8 +121,8 @@ impl<T: Scalar> CcCoefficients<T> {
     }
 }
 
-/// Pose of the top plate in the bottom plate for a CC arc of length `h` [m] and angles `(u, v)`
-/// [rad]: `R = I + s K + a K^2`, `p = h (a v, -a u, s)`.
+/// Pose of the top plate in the bottom plate for a CC arc of length `h` \[m\] and angles `(u, v)`
+/// \[rad\]: `R = I + s K + a K^2`, `p = h (a v, -a u, s)`.
 #[inline]
 pub fn cc_pose<T: Scalar>(u: T, v: T, h: T) -> Pose<T> {
     let k = CcCoefficients::new(u * u + v * v);

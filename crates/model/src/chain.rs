@@ -14,14 +14,14 @@ use crate::spatial::{Inertia, Pose};
 pub enum JointKind {
     /// No motion.
     Fixed,
-    /// Rotation about a unit `axis` (child coordinates) by `q[coord]` [rad].
+    /// Rotation about a unit `axis` (child coordinates) by `q[coord]` \[rad\].
     Revolute {
         /// Unit axis in the frame's coordinates.
         axis: [f64; 3],
         /// Index of the coordinate in `q`.
         coord: usize,
     },
-    /// Translation along a unit `axis` (child coordinates) by `q[coord]` [m].
+    /// Translation along a unit `axis` (child coordinates) by `q[coord]` \[m\].
     Prismatic {
         /// Unit axis in the frame's coordinates.
         axis: [f64; 3],
@@ -35,7 +35,7 @@ pub enum JointKind {
         coord: usize,
         /// Fraction of the soft joint this sub-joint spans (in `(0, 1]`).
         fraction: f64,
-        /// Full length `h` of the soft joint [m].
+        /// Full length `h` of the soft joint \[m\].
         length: f64,
     },
 }
@@ -89,7 +89,7 @@ pub struct Chain {
     pub(crate) base: Pose<f64>,
     /// Pose of the tip (tool point) in the last frame.
     pub(crate) tip: Pose<f64>,
-    /// Gravity in world coordinates [m/s^2].
+    /// Gravity in world coordinates \[m/s^2\].
     pub(crate) gravity: [f64; 3],
     /// Gravity as the base acceleration in root coordinates: `-R_base^T g`.
     pub(crate) root_accel: [f64; 3],
@@ -138,11 +138,11 @@ impl Chain {
     pub fn tip(&self) -> &Pose<f64> {
         &self.tip
     }
-    /// Gravity in world coordinates [m/s^2].
+    /// Gravity in world coordinates \[m/s^2\].
     pub fn gravity(&self) -> [f64; 3] {
         self.gravity
     }
-    /// Total mass carried by the chain [kg].
+    /// Total mass carried by the chain \[kg\].
     pub fn total_mass(&self) -> f64 {
         self.frames.iter().map(|f| f.body.mass).sum()
     }

@@ -80,7 +80,7 @@ pub struct RobotDescription {
     pub format_version: u32,
     /// Robot name.
     pub name: String,
-    /// Gravity in the world frame [m/s^2].
+    /// Gravity in the world frame \[m/s^2\].
     #[serde(default = "default_gravity")]
     pub gravity: [f64; 3],
     /// Pose of the first segment's frame in the world.
@@ -113,21 +113,21 @@ pub enum Segment {
 pub struct SoftJoint {
     /// Name (coordinates are `name.u`, `name.v`).
     pub name: String,
-    /// Spine length `h` [m].
+    /// Spine length `h` \[m\].
     pub length: f64,
-    /// Mass of the soft segment [kg].
+    /// Mass of the soft segment \[kg\].
     pub mass: f64,
-    /// Radius of the disks [m].
+    /// Radius of the disks \[m\].
     pub radius: f64,
     /// Number of disks `N` (midpoint rule).
     pub disks: u32,
-    /// Stiffness per axis `(u, v)` [N m/rad].
+    /// Stiffness per axis `(u, v)` \[N m/rad\].
     pub stiffness: [f64; 2],
-    /// Damping per axis `(u, v)` [N m s/rad].
+    /// Damping per axis `(u, v)` \[N m s/rad\].
     pub damping: [f64; 2],
-    /// Lower angle limits `(u, v)` [rad].
+    /// Lower angle limits `(u, v)` \[rad\].
     pub lower: [f64; 2],
-    /// Upper angle limits `(u, v)` [rad].
+    /// Upper angle limits `(u, v)` \[rad\].
     pub upper: [f64; 2],
     /// The pressure chambers.
     #[serde(rename = "chamber", default)]
@@ -140,20 +140,20 @@ pub struct SoftJoint {
 pub struct ChamberDesc {
     /// Name, e.g. `+u`.
     pub name: String,
-    /// Angle around the spine, from +x toward +y [rad].
+    /// Angle around the spine, from +x toward +y \[rad\].
     pub angle: f64,
-    /// Distance from the spine [m].
+    /// Distance from the spine \[m\].
     pub moment_arm: f64,
-    /// Effective area of one bellows [m^2].
+    /// Effective area of one bellows \[m^2\].
     pub area: f64,
     /// Bellows acting together.
     #[serde(default = "default_count")]
     pub count: u32,
-    /// Lowest pressure [Pa].
+    /// Lowest pressure \[Pa\].
     pub p_min: f64,
-    /// Highest pressure [Pa].
+    /// Highest pressure \[Pa\].
     pub p_max: f64,
-    /// Pressure time constant [s].
+    /// Pressure time constant \[s\].
     pub tau_p: f64,
 }
 
@@ -163,11 +163,11 @@ pub struct ChamberDesc {
 pub struct RigidLink {
     /// Name.
     pub name: String,
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass: f64,
-    /// Centre of mass in the segment's frame [m].
+    /// Centre of mass in the segment's frame \[m\].
     pub com: [f64; 3],
-    /// Inertia about the centre of mass `[ixx, iyy, izz, ixy, ixz, iyz]` [kg m^2].
+    /// Inertia about the centre of mass `[ixx, iyy, izz, ixy, ixz, iyz]` \[kg m^2\].
     pub inertia: [f64; 6],
     /// Pose of the next segment's frame in this one.
     #[serde(default)]
@@ -178,16 +178,16 @@ pub struct RigidLink {
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Placement {
-    /// Translation [m].
+    /// Translation \[m\].
     #[serde(default)]
     pub translation: [f64; 3],
     /// Rotation axis (any non-zero length; normalized), with `angle`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub axis: Option<[f64; 3]>,
-    /// Rotation angle about `axis` [rad].
+    /// Rotation angle about `axis` \[rad\].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub angle: Option<f64>,
-    /// Roll, pitch, yaw [rad], `R = Rz(yaw) Ry(pitch) Rx(roll)`.
+    /// Roll, pitch, yaw \[rad\], `R = Rz(yaw) Ry(pitch) Rx(roll)`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rpy: Option<[f64; 3]>,
 }

@@ -12,11 +12,11 @@ use crate::model::RobotModel;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct IkSettings {
-    /// Stop when the tip position error is below this [m].
+    /// Stop when the tip position error is below this \[m\].
     pub tolerance: f64,
     /// Iterations per seed.
     pub max_iterations: usize,
-    /// Initial Levenberg-Marquardt damping [m].
+    /// Initial Levenberg-Marquardt damping \[m\].
     pub damping: f64,
     /// Number of seeds: the first is the given start (or zero), the others are pseudo-random
     /// within the limits (deterministic, from `seed`).
@@ -40,9 +40,9 @@ impl Default for IkSettings {
 /// Result of [`inverse_kinematics`].
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct IkSolution {
-    /// The configuration [rad], within the limits.
+    /// The configuration \[rad\], within the limits.
     pub q: Vec<f64>,
-    /// Tip position error `|target - tip(q)|` [m].
+    /// Tip position error `|target - tip(q)|` \[m\].
     pub residual: f64,
     /// Whether the residual is below the tolerance.
     pub converged: bool,

@@ -5,7 +5,7 @@ use crate::algorithms::Data;
 use crate::chain::Chain;
 
 /// Linear passive elements per coordinate: `tau_passive = K (q - q_rest) + D qd` with diagonal
-/// stiffness `K` [N m/rad] and damping `D` [N m s/rad].
+/// stiffness `K` \[N m/rad\] and damping `D` \[N m s/rad\].
 #[derive(Clone, Debug, PartialEq)]
 pub struct PassiveElements {
     /// Diagonal stiffness per coordinate.
@@ -19,9 +19,9 @@ pub struct PassiveElements {
 /// Position limits of the coordinates.
 #[derive(Clone, Debug, PartialEq)]
 pub struct JointLimits {
-    /// Lower limit per coordinate [rad or m] (may be `-inf`).
+    /// Lower limit per coordinate \[rad or m\] (may be `-inf`).
     pub lower: Vec<f64>,
-    /// Upper limit per coordinate [rad or m] (may be `+inf`).
+    /// Upper limit per coordinate \[rad or m\] (may be `+inf`).
     pub upper: Vec<f64>,
 }
 

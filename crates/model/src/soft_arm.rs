@@ -50,7 +50,7 @@ impl SoftArm {
         &self.description
     }
 
-    /// Length along the backbone from the base to the tool point [m]: spine lengths plus link
+    /// Length along the backbone from the base to the tool point \[m\]: spine lengths plus link
     /// offsets plus the tool offset.
     pub fn backbone_length(&self) -> f64 {
         let norm = |t: &[f64; 3]| (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt();

@@ -123,7 +123,7 @@ pub(crate) fn dot6<T: Scalar>(a: &V6<T>, b: &V6<T>) -> T {
 pub struct Pose<T> {
     /// Rotation, child axes in parent coordinates.
     pub r: M3<T>,
-    /// Child origin in parent coordinates [m].
+    /// Child origin in parent coordinates \[m\].
     pub p: V3<T>,
 }
 
@@ -189,11 +189,11 @@ pub(crate) fn cross_force<T: Scalar>(v: &V6<T>, f: &V6<T>) -> V6<T> {
 /// about the centre of mass (all in that frame's axes).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Inertia {
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass: f64,
-    /// Centre of mass in the frame [m].
+    /// Centre of mass in the frame \[m\].
     pub com: [f64; 3],
-    /// Rotational inertia about the centre of mass, in the frame's axes [kg m^2].
+    /// Rotational inertia about the centre of mass, in the frame's axes \[kg m^2\].
     pub inertia_com: [[f64; 3]; 3],
 }
 
@@ -270,7 +270,7 @@ pub(crate) fn transpose<T: Scalar>(m: &M3<T>) -> M3<T> {
     ]
 }
 
-/// Rotation matrix from a unit axis and an angle [rad] (Rodrigues).
+/// Rotation matrix from a unit axis and an angle \[rad\] (Rodrigues).
 pub fn axis_angle(axis: &[f64; 3], angle: f64) -> [[f64; 3]; 3] {
     let n = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
     let (x, y, z) = (axis[0] / n, axis[1] / n, axis[2] / n);
@@ -283,7 +283,7 @@ pub fn axis_angle(axis: &[f64; 3], angle: f64) -> [[f64; 3]; 3] {
     ]
 }
 
-/// Rotation matrix from roll, pitch, yaw [rad]: `Rz(yaw) Ry(pitch) Rx(roll)` (the URDF convention).
+/// Rotation matrix from roll, pitch, yaw \[rad\]: `Rz(yaw) Ry(pitch) Rx(roll)` (the URDF convention).
 pub fn rpy(roll: f64, pitch: f64, yaw: f64) -> [[f64; 3]; 3] {
     let rx = axis_angle(&[1.0, 0.0, 0.0], roll);
     let ry = axis_angle(&[0.0, 1.0, 0.0], pitch);

@@ -44,7 +44,7 @@ use crate::model::{JointLimits, RobotModel};
 use crate::soft_arm::SoftArm;
 use crate::spatial::{Inertia, Pose, rpy};
 
-/// Gravity of URDF chains in the root (world) frame [m/s^2].
+/// Gravity of URDF chains in the root (world) frame \[m/s^2\].
 pub const URDF_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
 
 /// A rigid serial chain read from URDF (see the [module docs](self) for what is read and how the
