@@ -14,7 +14,7 @@ use softplan_model::PressureActuation;
 use crate::error::{SimError, check};
 
 /// Joint-angle PID gains, per coordinate: `tau = kp e + ki int(e) + kd (qd_ref - qd_est)` with
-/// `e = q_ref - q_measured` [rad] and torques in N m.
+/// `e = q_ref - q_measured` \[rad\] and torques in N m.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct JointPidSettings {
@@ -25,7 +25,7 @@ pub struct JointPidSettings {
     /// Derivative gains [N m s/rad].
     pub kd: Vec<f64>,
     /// Cut-off of the first-order low-pass filter on the finite-difference velocity estimate of
-    /// the measured angles [Hz].
+    /// the measured angles \[Hz\].
     pub velocity_filter: f64,
 }
 
@@ -46,11 +46,11 @@ impl Default for JointPidSettings {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PressurePidSettings {
-    /// Proportional gain [1].
+    /// Proportional gain \[1\].
     pub kp: f64,
     /// Integral gain [1/s].
     pub ki: f64,
-    /// Derivative gain [s].
+    /// Derivative gain \[s\].
     pub kd: f64,
 }
 
@@ -116,13 +116,13 @@ impl Default for FeedforwardSettings {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ControllerSettings {
-    /// Joint-controller rate [Hz] (paper: 200).
+    /// Joint-controller rate \[Hz\] (paper: 200).
     pub joint_rate: f64,
-    /// Pressure-controller rate [Hz] (paper: 1000); also the plant's step rate. Must be an
+    /// Pressure-controller rate \[Hz\] (paper: 1000); also the plant's step rate. Must be an
     /// integer multiple of `joint_rate`.
     pub pressure_rate: f64,
     /// Rate at which reference pressures are passed from the joint to the pressure controller
-    /// [Hz] (paper: 475; `None`: at every pressure tick). Each transfer happens at the first
+    /// \[Hz\] (paper: 475; `None`: at every pressure tick). Each transfer happens at the first
     /// pressure tick at or after its nominal time.
     pub pressure_command_rate: Option<f64>,
     /// Joint PID.
@@ -268,7 +268,7 @@ pub struct JointPid {
 }
 
 impl JointPid {
-    /// A joint PID at period `dt` [s] for `act` (the controller model's actuation), with its
+    /// A joint PID at period `dt` \[s\] for `act` (the controller model's actuation), with its
     /// integrators preset to `integral0` [N m] (a bumpless start).
     pub fn new(
         settings: &JointPidSettings,
@@ -384,7 +384,7 @@ pub struct PressurePid {
 }
 
 impl PressurePid {
-    /// Pressure PIDs at period `dt` [s] for the chambers of `act`.
+    /// Pressure PIDs at period `dt` \[s\] for the chambers of `act`.
     pub fn new(settings: &PressurePidSettings, act: &PressureActuation, dt: f64) -> Self {
         let nc = act.num_chambers();
         PressurePid {
@@ -398,7 +398,7 @@ impl PressurePid {
         }
     }
 
-    /// One update: reference and measured pressures [Pa] to duties in `[-1, 1]`.
+    /// One update: reference and measured pressures \[Pa\] to duties in `[-1, 1]`.
     pub fn update(&mut self, p_ref: &[f64], p_meas: &[f64], duty: &mut [f64]) {
         let s = &self.settings;
         for i in 0..p_ref.len() {

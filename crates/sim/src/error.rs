@@ -67,7 +67,7 @@ pub enum SimError {
     ModelAtStep {
         /// Index of the pressure-controller tick (plant step) that failed.
         step: usize,
-        /// Simulated time at the start of that step [s].
+        /// Simulated time at the start of that step \[s\].
         time: f64,
         /// The model's error.
         source: ModelError,
@@ -77,7 +77,7 @@ pub enum SimError {
     NonFinite {
         /// Index of the pressure-controller tick (plant step) after which it was detected.
         step: usize,
-        /// Simulated time at the end of that step [s].
+        /// Simulated time at the end of that step \[s\].
         time: f64,
         /// Which quantity (`q`, `qd`, `p`, `p_ref`, `command`).
         quantity: &'static str,
@@ -93,7 +93,7 @@ pub enum SimError {
     Diverged {
         /// Index of the pressure-controller tick (plant step) after which it was detected.
         step: usize,
-        /// Simulated time at the end of that step [s].
+        /// Simulated time at the end of that step \[s\].
         time: f64,
         /// Which quantity (`q`, `qd`, `p`).
         quantity: &'static str,

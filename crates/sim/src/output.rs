@@ -85,24 +85,24 @@ impl<'de> Deserialize<'de> for Rows {
 /// The recorded (decimated) time series of a run; one row per recorded joint-controller tick.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct TimeSeries {
-    /// Times (reference clock) [s].
+    /// Times (reference clock) \[s\].
     pub t: Vec<f64>,
-    /// Joint angles [rad].
+    /// Joint angles \[rad\].
     pub q: Rows,
     /// Joint velocities [rad/s].
     pub qd: Rows,
-    /// Reference joint angles [rad].
+    /// Reference joint angles \[rad\].
     pub reference_q: Rows,
-    /// Chamber pressures, gauge [Pa].
+    /// Chamber pressures, gauge \[Pa\].
     pub pressures: Rows,
-    /// Reference pressures sent to the pressure controller [Pa].
+    /// Reference pressures sent to the pressure controller \[Pa\].
     pub reference_pressures: Rows,
-    /// Valve commands: PWM duties in `[-1, 1]` (orifice valves) or pressure commands [Pa] (lag);
+    /// Valve commands: PWM duties in `[-1, 1]` (orifice valves) or pressure commands \[Pa\] (lag);
     /// see `SimulationResult::command_kind`.
     pub valve_commands: Rows,
-    /// Tip position [m].
+    /// Tip position \[m\].
     pub tip: Rows,
-    /// Reference tip position [m].
+    /// Reference tip position \[m\].
     pub reference_tip: Rows,
 }
 

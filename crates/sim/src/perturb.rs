@@ -31,10 +31,10 @@ pub struct PlantSettings {
     pub pressure_gain: f64,
     /// Relative half-width of the pressure time-constant factors (per chamber).
     pub tau_p: f64,
-    /// Standard deviation of the joint-angle measurement noise [rad] (white, per sample of the
+    /// Standard deviation of the joint-angle measurement noise \[rad\] (white, per sample of the
     /// joint controller; the paper measures angles with HTC Vive trackers).
     pub joint_noise: f64,
-    /// Standard deviation of the pressure-sensor noise [Pa] (white, per pressure-loop sample).
+    /// Standard deviation of the pressure-sensor noise \[Pa\] (white, per pressure-loop sample).
     pub pressure_noise: f64,
     /// Valve deadband, a fraction: PWM duties below it do not open a valve (orifice model);
     /// pressure errors below it times the chamber's range do not move the chamber (lag model).
@@ -50,7 +50,7 @@ impl Default for PlantSettings {
 /// One perturbed parameter, for the run record.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Perturbation {
-    /// Dotted path in the robot description, e.g. `segment[2].stiffness[1]`.
+    /// Dotted path in the robot description, e.g. `segment[2].stiffness\[1\]`.
     pub parameter: String,
     /// The controller model's value.
     pub nominal: f64,

@@ -18,28 +18,28 @@ use crate::valve::PressureDynamics;
 /// The state of the plant.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PlantState {
-    /// Joint angles [rad].
+    /// Joint angles \[rad\].
     pub q: Vec<f64>,
     /// Joint velocities [rad/s].
     pub qd: Vec<f64>,
-    /// Chamber pressures, gauge [Pa].
+    /// Chamber pressures, gauge \[Pa\].
     pub p: Vec<f64>,
 }
 
 /// Energy of the arm (without the chambers' gas): kinetic `1/2 qd^T M qd`, gravitational
-/// `-sum m g . c` over every body, and spring `1/2 sum K (q - q_rest)^2` [J].
+/// `-sum m g . c` over every body, and spring `1/2 sum K (q - q_rest)^2` \[J\].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Energy {
-    /// Kinetic energy [J].
+    /// Kinetic energy \[J\].
     pub kinetic: f64,
-    /// Gravitational potential energy (zero at the world origin's height) [J].
+    /// Gravitational potential energy (zero at the world origin's height) \[J\].
     pub gravity: f64,
-    /// Elastic energy of the joint springs [J].
+    /// Elastic energy of the joint springs \[J\].
     pub spring: f64,
 }
 
 impl Energy {
-    /// The sum [J].
+    /// The sum \[J\].
     pub fn total(&self) -> f64 {
         self.kinetic + self.gravity + self.spring
     }
@@ -196,7 +196,7 @@ impl Plant {
         })
     }
 
-    /// The pressures that hold `q` at rest in this plant, clamped to the chamber limits [Pa].
+    /// The pressures that hold `q` at rest in this plant, clamped to the chamber limits \[Pa\].
     pub fn static_pressures(&self, data: &mut PlantData, q: &[f64]) -> Result<Vec<f64>, SimError> {
         let z = vec![0.0; self.nq];
         let tau = algorithms::inverse_dynamics(self.model.as_ref(), &mut data.data, q, &z, &z)

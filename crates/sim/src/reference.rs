@@ -15,18 +15,18 @@ use softplan_model::{IkSettings, RobotModel, algorithms, inverse_kinematics};
 
 use crate::error::SimError;
 
-/// The paper's start point `c_0` of the line experiment [m].
+/// The paper's start point `c_0` of the line experiment \[m\].
 pub const PAPER_LINE_START: [f64; 3] = [-0.769, 0.075, 0.541];
-/// The paper's goal `c_e` of the line experiment [m].
+/// The paper's goal `c_e` of the line experiment \[m\].
 pub const PAPER_LINE_GOAL: [f64; 3] = [-0.075, 0.769, 0.541];
 
 /// A joint-space reference trajectory: one row per knot. Reads the planner's trajectory JSON
 /// (arrays of arrays; keys other than these are ignored; empty optional arrays count as absent).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ReferenceTrajectory {
-    /// Knot times [s], strictly increasing.
+    /// Knot times \[s\], strictly increasing.
     pub t: Vec<f64>,
-    /// Joint angles [rad], one row of nq per knot.
+    /// Joint angles \[rad\], one row of nq per knot.
     pub q: Vec<Vec<f64>>,
     /// Joint velocities [rad/s].
     pub qd: Vec<Vec<f64>>,
@@ -34,13 +34,13 @@ pub struct ReferenceTrajectory {
     /// absent).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub qdd: Option<Vec<Vec<f64>>>,
-    /// Planned chamber pressures [Pa] (optional).
+    /// Planned chamber pressures \[Pa\] (optional).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pressures: Option<Vec<Vec<f64>>>,
     /// Planned pressure rates [Pa/s] (optional; backward differences).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub p_dot: Option<Vec<Vec<f64>>>,
-    /// Planned tip positions [m] (optional; informational, the simulator recomputes the reference
+    /// Planned tip positions \[m\] (optional; informational, the simulator recomputes the reference
     /// tip from `q` with the controller's model).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tip: Option<Vec<[f64; 3]>>,
@@ -54,9 +54,9 @@ pub enum Reference {
     Trajectory(ReferenceTrajectory),
     /// Start at rest at `from`; at t = 0 the reference jumps to `to` and stays.
     Step {
-        /// Start configuration [rad].
+        /// Start configuration \[rad\].
         from: Vec<f64>,
-        /// Commanded configuration [rad].
+        /// Commanded configuration \[rad\].
         to: Vec<f64>,
     },
 }
@@ -76,14 +76,14 @@ impl Reference {
             Reference::Step { to, .. } => to,
         }
     }
-    /// Time of the first sample [s] (the run's clock starts here).
+    /// Time of the first sample \[s\] (the run's clock starts here).
     pub fn start_time(&self) -> f64 {
         match self {
             Reference::Trajectory(r) => r.t[0],
             Reference::Step { .. } => 0.0,
         }
     }
-    /// Duration of the moving part [s] (0 for a step).
+    /// Duration of the moving part \[s\] (0 for a step).
     pub fn duration(&self) -> f64 {
         match self {
             Reference::Trajectory(r) => r.t[r.t.len() - 1] - r.t[0],

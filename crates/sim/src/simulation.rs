@@ -30,11 +30,11 @@ use crate::valve::{CommandKind, ValveParameter, ValveSettings};
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DivergenceSettings {
-    /// Largest `|q_i|` [rad] (constant-curvature angles are only meaningful below pi).
+    /// Largest `|q_i|` \[rad\] (constant-curvature angles are only meaningful below pi).
     pub max_angle: f64,
     /// Largest `|qd_i|` [rad/s].
     pub max_velocity: f64,
-    /// Largest `|p_i|` [Pa].
+    /// Largest `|p_i|` \[Pa\].
     pub max_pressure: f64,
 }
 
@@ -60,9 +60,9 @@ pub struct SimulationSettings {
     pub plant: PlantSettings,
     /// The control cascade.
     pub controller: ControllerSettings,
-    /// Hold at the reference's final point after it ends [s].
+    /// Hold at the reference's final point after it ends \[s\].
     pub settle_time: f64,
-    /// Rate of the recorded time series [Hz]; rounded to a whole number of joint ticks
+    /// Rate of the recorded time series \[Hz\]; rounded to a whole number of joint ticks
     /// (at most the joint rate).
     pub output_rate: f64,
     /// Divergence bounds.
@@ -113,9 +113,9 @@ pub struct RunSummary {
     pub steps: usize,
     /// Joint-controller ticks (= statistics samples).
     pub joint_ticks: usize,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub simulated_time: f64,
-    /// Wall-clock time of the loop [s].
+    /// Wall-clock time of the loop \[s\].
     pub wall_time: f64,
     /// Simulated seconds per wall-clock second.
     pub realtime_factor: f64,
@@ -375,7 +375,7 @@ impl Simulation {
     pub fn steps(&self) -> usize {
         self.steps
     }
-    /// Simulated duration of a run [s].
+    /// Simulated duration of a run \[s\].
     pub fn simulated_time(&self) -> f64 {
         self.steps as f64 / self.settings.controller.pressure_rate
     }
@@ -565,11 +565,8 @@ impl Simulation {
                 joint_ticks: tips.len(),
                 simulated_time,
                 wall_time,
-                realtime_factor: if wall_time > 0.0 {
-                    simulated_time / wall_time
-                } else {
-                    f64::INFINITY
-                },
+                // Finite even for a run too short for the clock.
+                realtime_factor: simulated_time / wall_time.max(1e-9),
                 mass_matrix_evaluations: pd.mass_matrix_evaluations,
                 bias_evaluations: pd.bias_evaluations,
                 saturated_fraction: saturated_ticks as f64 / tips.len().max(1) as f64,

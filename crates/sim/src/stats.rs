@@ -11,25 +11,25 @@
 
 use serde::{Deserialize, Serialize};
 
-/// One statistic per axis and for the magnitude [m].
+/// One statistic per axis and for the magnitude \[m\].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Axes {
-    /// `|e_x|` [m].
+    /// `|e_x|` \[m\].
     pub x: f64,
-    /// `|e_y|` [m].
+    /// `|e_y|` \[m\].
     pub y: f64,
-    /// `|e_z|` [m].
+    /// `|e_z|` \[m\].
     pub z: f64,
-    /// `|e|` [m].
+    /// `|e|` \[m\].
     pub total: f64,
 }
 
-/// A table in the paper's layout: mean, median and max rows [m].
+/// A table in the paper's layout: mean, median and max rows \[m\].
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct ErrorTable {
-    /// Start of the window (reference clock) [s].
+    /// Start of the window (reference clock) \[s\].
     pub t_start: f64,
-    /// End of the window [s].
+    /// End of the window \[s\].
     pub t_end: f64,
     /// Number of samples.
     pub samples: usize,
@@ -124,7 +124,7 @@ pub struct TrackingStatistics {
     pub overall: ErrorTable,
     /// Over the reference's own span only (absent for a step, whose span is a single instant).
     pub reference_span: Option<ErrorTable>,
-    /// `|e|` at the end of the run [m].
+    /// `|e|` at the end of the run \[m\].
     pub final_error: f64,
 }
 

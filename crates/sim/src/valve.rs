@@ -1,14 +1,14 @@
 //! Chamber pressure dynamics behind one trait, [`PressureDynamics`], with two implementations:
 //!
 //! - [`FirstOrderLag`]: model-spec §3.4, `p_dot = (clamp(p_cmd, p_min, p_max) - p) / tau_p` per
-//!   chamber. Its input is a pressure command [Pa]; the lag stands for the valves and the inner
+//!   chamber. Its input is a pressure command \[Pa\]; the lag stands for the valves and the inner
 //!   pressure loop together (the way every public BYU model treats it).
 //! - [`OrificeValves`]: each chamber is filled from a supply through one PWM-driven solenoid valve
 //!   and vented to the atmosphere through another, with compressible (choked / unchoked) orifice
 //!   flow and a chamber volume that depends on `q` through the chamber length of model-spec §3.1.
 //!   Its input is a PWM duty in `[-1, 1]` per chamber (positive: fill, negative: vent).
 //!
-//! Pressures are gauge pressures [Pa] at the interface, as in the model crate; the orifice model
+//! Pressures are gauge pressures \[Pa\] at the interface, as in the model crate; the orifice model
 //! works internally with absolute pressures. See `docs/simulation.md` for the equations.
 
 use serde::{Deserialize, Serialize};
@@ -20,7 +20,7 @@ use crate::error::{SimError, check};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum CommandKind {
-    /// A pressure command [Pa] (gauge).
+    /// A pressure command \[Pa\] (gauge).
     PressureCommand,
     /// A PWM duty in `[-1, 1]`: positive opens the fill valve for that fraction of each PWM
     /// period, negative the vent valve.
@@ -46,7 +46,7 @@ pub trait PressureDynamics: Send + Sync + std::fmt::Debug {
         let _ = (chamber, t, h);
         command
     }
-    /// Pressure rate of one chamber [Pa/s] at gauge pressure `p` [Pa], held input `input`, and
+    /// Pressure rate of one chamber [Pa/s] at gauge pressure `p` \[Pa\], held input `input`, and
     /// arm state `(q, qd)`.
     fn rate(&self, chamber: usize, p: f64, input: f64, q: &[f64], qd: &[f64]) -> f64;
     /// `d rate / d p` of one chamber [1/s] (for the linearly implicit update of the
@@ -249,11 +249,11 @@ pub enum OrificeSizing {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct OrificeSettings {
-    /// Supply pressure, gauge [Pa]. Must exceed every chamber's `p_max`.
+    /// Supply pressure, gauge \[Pa\]. Must exceed every chamber's `p_max`.
     pub supply_pressure: f64,
-    /// Atmospheric (vent) pressure, absolute [Pa].
+    /// Atmospheric (vent) pressure, absolute \[Pa\].
     pub atmospheric_pressure: f64,
-    /// Gas temperature, assumed constant [K].
+    /// Gas temperature, assumed constant \[K\].
     pub temperature: f64,
     /// Specific gas constant [J/(kg K)] (air: 287.05).
     pub gas_constant: f64,
@@ -270,7 +270,7 @@ pub struct OrificeSettings {
     pub sizing: OrificeSizing,
     /// PWM switching model.
     pub pwm: PwmMode,
-    /// PWM frequency [Hz].
+    /// PWM frequency \[Hz\].
     pub pwm_frequency: f64,
 }
 
