@@ -34,7 +34,8 @@ pub struct PlantSettings {
     /// Standard deviation of the joint-angle measurement noise \[rad\] (white, per sample of the
     /// joint controller; the paper measures angles with HTC Vive trackers).
     pub joint_noise: f64,
-    /// Standard deviation of the pressure-sensor noise \[Pa\] (white, per pressure-loop sample).
+    /// Standard deviation of the pressure-sensor noise \[Pa\] (white, per pressure-loop sample;
+    /// used by the pressure PID of PWM valves, the lag model has no pressure loop).
     pub pressure_noise: f64,
     /// Valve deadband, a fraction: PWM duties below it do not open a valve (orifice model);
     /// pressure errors below it times the chamber's range do not move the chamber (lag model).
