@@ -5,8 +5,10 @@
 //! 1. The report is self-consistent: `cost` and `max_violation` are the values at `x`, `x` is
 //!    inside the bounds, `backend` is the registry name.
 //! 2. **Never a wrong "converged"**: `Converged` implies the known optimum to the stated
-//!    tolerance — `|f − f*| <= 1e-6 (1 + |f*|)`, `‖x − x*‖∞ <= 1e-4 (1 + ‖x*‖∞)` — and a worst
-//!    violation `<= 1e-6`.
+//!    tolerance — `|f − f*| <= 1e-6 (1 + |f*|)`, `‖x − x*‖∞ <= 1e-3 (1 + ‖x*‖∞)` — and a worst
+//!    violation `<= 1e-6`. (The x tolerance is looser because first-order methods stopping on
+//!    `xtol` end up to ~1e-4 away along flat directions of `planner_like` with the cost
+//!    right to 1e-7; whether NLopt CCSAQ gets there inside its 3 s limit depends on the load.)
 //! 3. The pairs in [`MUST_CONVERGE`] converge (a backend that regresses fails the suite).
 //!
 //! Runs of pairs that must converge get a 60 s wall-time limit (generous for a loaded 2-core
@@ -17,7 +19,7 @@ use softplan_optim::test_problems::{self, Masked, TestCase};
 use softplan_optim::*;
 
 const F_TOL: f64 = 1e-6;
-const X_TOL: f64 = 1e-4;
+const X_TOL: f64 = 1e-3;
 const VIOL_TOL: f64 = 1e-6;
 
 /// (backend, problem) pairs that must converge with default settings.

@@ -225,3 +225,85 @@ fn history_observer_records_iterations() {
     assert_eq!(hist.entries.len() + 1, r.iterations);
     assert!(hist.entries.iter().all(|e| e.3.is_some()));
 }
+
+/// `x0 <= 0.5` and `x0 >= 0.6` (plus a smooth cost): no feasible point exists. SQP's QP is
+/// inconsistent at every iterate, so it runs in elastic mode and must end `Infeasible`; no
+/// backend may report `Converged`.
+struct Inconsistent {
+    lb: [f64; 2],
+    ub: [f64; 2],
+}
+impl Domain for Inconsistent {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn bounds(&self) -> (&[f64], &[f64]) {
+        (&self.lb, &self.ub)
+    }
+}
+impl Cost for Inconsistent {
+    fn cost(&mut self, x: &[f64]) -> Result<f64, EvalError> {
+        Ok(x[0] * x[0] + (x[1] - 0.3) * (x[1] - 0.3))
+    }
+}
+impl Constraints for Inconsistent {
+    fn num_ineq(&self) -> usize {
+        2
+    }
+    fn ineq(&mut self, x: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
+        g[0] = x[0] - 0.5;
+        g[1] = 0.6 - x[0] + 0.1 * x[1] * x[1];
+        Ok(())
+    }
+}
+impl Gradient for Inconsistent {
+    fn gradient(&mut self, x: &[f64], grad: &mut [f64]) -> Result<(), EvalError> {
+        grad[0] = 2.0 * x[0];
+        grad[1] = 2.0 * (x[1] - 0.3);
+        Ok(())
+    }
+}
+impl Jacobians for Inconsistent {
+    fn ineq_jacobian(&mut self, x: &[f64], jac: &mut [f64]) -> Result<(), EvalError> {
+        jac.copy_from_slice(&[1.0, 0.0, -1.0, 0.2 * x[1]]);
+        Ok(())
+    }
+}
+impl Problem for Inconsistent {
+    fn as_gradient(&mut self) -> Option<&mut dyn Gradient> {
+        Some(self)
+    }
+    fn as_jacobians(&mut self) -> Option<&mut dyn Jacobians> {
+        Some(self)
+    }
+}
+
+#[test]
+fn infeasible_problem_is_never_converged() {
+    for b in built() {
+        let mut p = Inconsistent {
+            lb: [-1.0, -1.0],
+            ub: [1.0, 1.0],
+        };
+        let mut s = SolverSettings::default();
+        s.cobyla.max_time_s = Some(5.0);
+        s.sqp.max_time_s = Some(5.0);
+        s.auglag.max_time_s = Some(5.0);
+        s.nlopt.max_time_s = Some(5.0);
+        let r = create(b.name, &s)
+            .unwrap()
+            .solve(&mut p, &WarmStart::new(vec![0.0, 0.0]), None)
+            .unwrap();
+        assert_ne!(r.status, Status::Converged, "{}: {r:?}", b.name);
+        assert!(r.max_violation > 0.04, "{}: {r:?}", b.name);
+        if b.name == "sqp" {
+            assert_eq!(r.status, Status::Infeasible, "{r:?}");
+            // a least-violation point of the l1 merit: 0.5 <= x0 <= 0.6, x1 near 0
+            assert!(
+                r.x[0] > 0.5 - 1e-6 && r.x[0] < 0.6 + 1e-6 && r.x[1].abs() < 1e-2,
+                "{:?}",
+                r.x
+            );
+        }
+    }
+}

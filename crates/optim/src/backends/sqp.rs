@@ -1147,6 +1147,14 @@ impl Run {
                         last_kkt,
                     ));
                 }
+                if elastic && viol > fe_tol {
+                    return Ok(self.outcome(
+                        Status::Infeasible,
+                        it,
+                        "line search failed in elastic mode at an infeasible point (likely locally infeasible)",
+                        last_kkt,
+                    ));
+                }
                 return Ok(self.outcome(
                     Status::NumericalFailure,
                     it,
