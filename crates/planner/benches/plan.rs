@@ -1,5 +1,6 @@
 //! Criterion benchmarks of the planner per optimizer backend: one horizon solve (the first one of
-//! `paper-line`, from the held start) and the whole `paper-line` plan. The plan's robot-time
+//! `paper-line`, cold from the held start; and step 21, warm-started from the shifted step-20
+//! solution) and the whole `paper-line` plan. The plan's robot-time
 //! duration, its number of receding-horizon steps and the median per-step solve time are printed
 //! beside criterion's wall times. Figures and the machine are recorded in docs/planner.md.
 #![allow(clippy::print_stderr)]
@@ -44,6 +45,24 @@ fn bench(c: &mut Criterion) {
             b.iter(|| {
                 hp.set_target(task.final_goal(), &[]);
                 black_box(opt.solve(&mut hp, &warm, None).unwrap())
+            })
+        });
+
+        // A warm-started horizon solve in mid-plan: step 21, from the shifted step-20 solution.
+        let mut hp2 = planner.horizon_problem(&start, task.final_goal()).unwrap();
+        let mut w = WarmStart::new(hp2.hold_start());
+        for _ in 0..20 {
+            let r = opt.solve(&mut hp2, &w, None).unwrap();
+            let (next, _) = hp2.advance(&r.x).unwrap();
+            hp2.set_state(next).unwrap();
+            w = WarmStart::from_report(&r);
+            w.shift(hp2.nq(), hp2.rows_per_knot(), 0);
+            hp2.clamp(&mut w.x);
+        }
+        g.bench_function("horizon_solve_warm_step21", |b| {
+            b.iter(|| {
+                hp2.set_target(task.final_goal(), &[]);
+                black_box(opt.solve(&mut hp2, &w, None).unwrap())
             })
         });
 

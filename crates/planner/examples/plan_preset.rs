@@ -17,6 +17,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Ok(m) = std::env::var("RHO_END") {
         file.planner.solver_settings.cobyla.rho_end = m.parse()?;
     }
+    if let Ok(m) = std::env::var("RHO_BEGIN") {
+        file.planner.solver_settings.cobyla.rho_begin = m.parse()?;
+    }
     if let Ok(m) = std::env::var("MAXEV") {
         file.planner.solver_settings.cobyla.max_evaluations = m.parse()?;
     }

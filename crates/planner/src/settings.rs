@@ -142,8 +142,8 @@ pub fn default_solver() -> String {
 /// hundredths of a radian per knot; constraints scaled to fractions of the pressure range).
 pub fn default_solver_settings() -> SolverSettings {
     let mut s = SolverSettings::default();
-    s.cobyla.rho_begin = 0.05;
-    s.cobyla.rho_end = 1e-3;
+    s.cobyla.rho_begin = 0.01;
+    s.cobyla.rho_end = 3e-4;
     s.cobyla.max_evaluations = 1500;
     s.cobyla.constraint_tol = 1e-5;
     s.sqp.hessian = softplan_optim::HessianMode::GaussNewton;
