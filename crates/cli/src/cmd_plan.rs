@@ -200,8 +200,8 @@ fn print_summary(r: &PlanReport<'_>) -> anyhow::Result<()> {
             s.duration_s, s.steps
         ),
         format!(
-            "final distance  {:.4} m (closest {:.4} m) to {:?}",
-            s.final_distance_m, s.closest_distance_m, s.goal
+            "final distance  {:.4} m (closest {:.4} m) to [{:.3}, {:.3}, {:.3}]",
+            s.final_distance_m, s.closest_distance_m, s.goal[0], s.goal[1], s.goal[2]
         ),
         format!(
             "solver          {}: {:.3} s in total, per step median {:.2} ms, max {:.2} ms; wall {:.3} s",

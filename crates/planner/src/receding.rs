@@ -349,6 +349,10 @@ impl<'m> Planner<'m> {
             {
                 new_target += 1;
             }
+            let rem = remaining(&knot.tip, new_target);
+            if rem < closest.0 {
+                closest = (rem, step, knot.tip);
+            }
             stats.push(StepStats {
                 step,
                 t_s: t,
@@ -384,10 +388,6 @@ impl<'m> Planner<'m> {
             }
             if new_target + 1 == points.len() && d_goal <= s.epsilon_m {
                 return Ok(finish(Outcome::Reached, traj, stats, totals, closest));
-            }
-            let rem = remaining(&knot.tip, new_target);
-            if rem < closest.0 {
-                closest = (rem, step, knot.tip);
             }
             if rem < best_remaining - s.stall_tolerance_m {
                 best_remaining = rem;

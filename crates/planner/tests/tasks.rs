@@ -165,3 +165,31 @@ fn the_circle_generator_puts_evenly_spaced_points_on_the_circle_back_to_the_star
     let t = Task::Goal { goal: [0.0; 3] };
     assert_eq!(t.points().len(), 1);
 }
+
+#[test]
+fn the_shipped_example_task_file_plans() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tasks/square.toml");
+    let f = TaskFile::from_path(&path).unwrap();
+    let robot = SoftArm::default_robot();
+    let (start, task, settings) = f.resolve(&robot).unwrap();
+    assert_eq!(task.points().len(), 4);
+    let plan = softplan_planner::Planner::new(&robot, settings)
+        .unwrap()
+        .plan(&start, &task, None)
+        .unwrap();
+    assert_eq!(
+        plan.outcome,
+        softplan_planner::Outcome::Reached,
+        "{}",
+        plan.summary().message
+    );
+    let cs = softplan_planner::CheckSettings::default();
+    assert!(
+        plan.trajectory
+            .resample(&robot, 200.0)
+            .unwrap()
+            .check(&robot, &cs)
+            .unwrap()
+            .feasible
+    );
+}
