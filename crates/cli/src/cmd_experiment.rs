@@ -317,7 +317,11 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<()> {
     )?;
 
     // 5. Plots and report.
-    let plots = write_plots(&out_dir, name, traj, &runs, &step, &arm)?;
+    let waypoints: Vec<[f64; 3]> = match &task {
+        Task::Waypoints(w) => w.points.clone(),
+        Task::Goal { goal } => vec![*goal],
+    };
+    let plots = write_plots(&out_dir, name, traj, &runs, &step, &arm, &waypoints)?;
     let report = report_markdown(name, &stats, &runs, &plots, wall.elapsed().as_secs_f64());
     write_text(&out_dir.join("report.md"), &report)?;
 
@@ -468,6 +472,7 @@ fn write_plots(
     runs: &[Run],
     step: &SimulationResult,
     arm: &SoftArm,
+    waypoints: &[[f64; 3]],
 ) -> anyhow::Result<Vec<PathBuf>> {
     let mut files = Vec::new();
     let series_of = |r: &SimulationResult, axis: usize| -> Vec<(f64, f64)> {
@@ -554,6 +559,12 @@ fn write_plots(
                 points: xy(step),
                 color: 3,
                 style: Style::Solid,
+            },
+            Series {
+                label: "way points".into(),
+                points: waypoints.iter().map(|p| (p[0], p[1])).collect(),
+                color: 4,
+                style: Style::Points,
             },
         ],
         start_end_markers: true,
@@ -726,8 +737,10 @@ fn report_markdown(
             100.0 * run.result.summary.saturated_fraction
         ));
     }
-    if let Some(p) = runs.get(1) {
-        if !p.result.perturbations.is_empty() {
+    if let Some(p) = runs.get(1)
+        && !p.result.perturbations.is_empty()
+    {
+        {
             r.push_str("\nHardware-like plant parameters (plant / model):\n\n| parameter | model | plant | factor |\n|---|---|---|---|\n");
             for q in &p.result.perturbations {
                 r.push_str(&format!(

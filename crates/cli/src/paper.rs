@@ -72,18 +72,6 @@ pub const CIRCLE: PaperExperiment = PaperExperiment {
     planned_duration_s: 18.9,
 };
 
-/// Markdown rows `| label Mean (m) | x | y | z | total |` for each statistic of a table.
-pub fn markdown_rows(label: &str, t: &ErrorTable) -> String {
-    let mut s = String::new();
-    for (name, a) in [("Mean", &t.mean), ("Median", &t.median), ("Max", &t.max)] {
-        s.push_str(&format!(
-            "| {label} {name} (m) | {:.3} | {:.3} | {:.3} | {:.3} |\n",
-            a.x, a.y, a.z, a.total
-        ));
-    }
-    s
-}
-
 /// The header of a Tables I/II style Markdown table.
 pub const TABLE_HEADER: &str =
     "| Cartesian directions | x | y | z | Total |\n|---|---|---|---|---|\n";

@@ -182,21 +182,20 @@ where
         anno.label(s.label.clone())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
     }
-    if panel.start_end_markers {
-        if let Some(s) = panel.series.first() {
-            if let (Some(&a), Some(&b)) = (s.points.first(), s.points.last()) {
-                chart
-                    .draw_series(std::iter::once(Circle::new(a, 6, BLACK.filled())))
-                    .map_err(|e| anyhow!("plot: {e}"))?
-                    .label("start")
-                    .legend(|(x, y)| Circle::new((x + 9, y), 4, BLACK.filled()));
-                chart
-                    .draw_series(std::iter::once(TriangleMarker::new(b, 8, BLACK.filled())))
-                    .map_err(|e| anyhow!("plot: {e}"))?
-                    .label("end")
-                    .legend(|(x, y)| TriangleMarker::new((x + 9, y), 5, BLACK.filled()));
-            }
-        }
+    if panel.start_end_markers
+        && let Some(s) = panel.series.first()
+        && let (Some(&a), Some(&b)) = (s.points.first(), s.points.last())
+    {
+        chart
+            .draw_series(std::iter::once(Circle::new(a, 6, BLACK.filled())))
+            .map_err(|e| anyhow!("plot: {e}"))?
+            .label("start")
+            .legend(|(x, y)| Circle::new((x + 9, y), 4, BLACK.filled()));
+        chart
+            .draw_series(std::iter::once(TriangleMarker::new(b, 8, BLACK.filled())))
+            .map_err(|e| anyhow!("plot: {e}"))?
+            .label("end")
+            .legend(|(x, y)| TriangleMarker::new((x + 9, y), 5, BLACK.filled()));
     }
     chart
         .configure_series_labels()

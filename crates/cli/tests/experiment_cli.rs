@@ -89,12 +89,11 @@ fn common_checks(v: &serde_json::Value) {
     assert!(ff < total(v, "step_baseline", "median"), "{ff}");
     assert!(ff < 0.02, "nominal median {ff} m");
     assert!(total(v, "hardware_like", "median") < 0.04);
-    assert_eq!(
+    assert!(
         v["paper"]["simulation"]["median"]["total"]
             .as_f64()
             .unwrap()
-            > 0.0,
-        true
+            > 0.0
     );
 }
 
