@@ -321,7 +321,16 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<()> {
         Task::Waypoints(w) => w.points.clone(),
         Task::Goal { goal } => vec![*goal],
     };
-    let plots = write_plots(&out_dir, name, traj, &runs, &step, &arm, &waypoints)?;
+    let plots = write_plots(
+        &out_dir,
+        name,
+        traj,
+        &runs,
+        &step,
+        &arm,
+        &waypoints,
+        paper_numbers.planned_duration_s,
+    )?;
     let report = report_markdown(name, &stats, &runs, &plots, wall.elapsed().as_secs_f64());
     write_text(&out_dir.join("report.md"), &report)?;
 
@@ -465,6 +474,7 @@ fn write_text(path: &Path, text: &str) -> anyhow::Result<()> {
     Ok(())
 }
 
+#[allow(clippy::too_many_arguments)] // a private, single-call-site helper
 fn write_plots(
     dir: &Path,
     name: &str,
@@ -473,6 +483,7 @@ fn write_plots(
     step: &SimulationResult,
     arm: &SoftArm,
     waypoints: &[[f64; 3]],
+    paper_duration: f64,
 ) -> anyhow::Result<Vec<PathBuf>> {
     let mut files = Vec::new();
     let series_of = |r: &SimulationResult, axis: usize| -> Vec<(f64, f64)> {
@@ -493,7 +504,11 @@ fn write_plots(
             .map(|(&t, p)| (t, p[axis]))
             .collect();
         panels.push(Panel {
-            title: format!("{name}: tip {an} against time"),
+            title: format!(
+                "{name}: tip {an} against time (planned {:.2} s; paper {:.1} s)",
+                traj.duration(),
+                paper_duration
+            ),
             x_label: "t [s]".into(),
             y_label: format!("{an} [m]"),
             series: vec![
