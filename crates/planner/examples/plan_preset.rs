@@ -17,6 +17,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Ok(m) = std::env::var("RHO_END") {
         file.planner.solver_settings.cobyla.rho_end = m.parse()?;
     }
+    if let Ok(m) = std::env::var("SQP_TOL") {
+        let v: f64 = m.parse()?;
+        file.planner.solver_settings.sqp.stationarity_tol = v;
+        file.planner.solver_settings.sqp.complementarity_tol = v;
+    }
     if let Ok(m) = std::env::var("RHO_BEGIN") {
         file.planner.solver_settings.cobyla.rho_begin = m.parse()?;
     }

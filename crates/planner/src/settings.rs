@@ -147,8 +147,10 @@ pub fn default_solver_settings() -> SolverSettings {
     s.cobyla.max_evaluations = 1500;
     s.cobyla.constraint_tol = 1e-5;
     s.sqp.hessian = softplan_optim::HessianMode::GaussNewton;
-    s.sqp.stationarity_tol = 1e-6;
-    s.sqp.complementarity_tol = 1e-6;
+    // Relative to max(1, |grad f|): a receding-horizon step needs no tighter optimality (1e-6
+    // took 40 % longer for the same plan, to the step).
+    s.sqp.stationarity_tol = 1e-4;
+    s.sqp.complementarity_tol = 1e-4;
     s.sqp.step_tol = 1e-9;
     s
 }
