@@ -190,6 +190,9 @@ pub struct HorizonProblem<'m> {
     dmat: Vec<f64>,
     kgrad: Vec<f64>,
     khess: Vec<f64>,
+    merge: bool,
+    gfull: Vec<f64>,
+    jfull: Vec<f64>,
     evaluations: usize,
 }
 
@@ -243,6 +246,10 @@ impl<'m> HorizonProblem<'m> {
         let stencils = (1..=m)
             .map(|j| Stencil::new(settings.scheme, dt, j as f64 / m as f64))
             .collect();
+        let merge = settings.merge_two_sided.unwrap_or_else(|| {
+            softplan_optim::backend_info(&settings.solver).is_some_and(|b| !b.uses_derivatives)
+        });
+        let full_rows = nk * (4 * nc + if m > 1 { 2 * nc * (m + 1) } else { 0 });
         let mut data = model.create_data();
         let q0 = vec![0.0; nq];
         let zero = vec![0.0; nq];
@@ -293,6 +300,13 @@ impl<'m> HorizonProblem<'m> {
             dmat: vec![0.0; nq * nq],
             kgrad: vec![0.0; n],
             khess: vec![0.0; n * n],
+            merge,
+            gfull: vec![0.0; full_rows],
+            jfull: if merge {
+                vec![0.0; full_rows * n]
+            } else {
+                Vec::new()
+            },
             evaluations: 0,
         })
     }
@@ -313,14 +327,34 @@ impl<'m> HorizonProblem<'m> {
     pub fn substeps(&self) -> usize {
         self.m
     }
-    /// Inequality rows per knot: `4 nc`, plus `2 nc (substeps + 1)` when `substeps > 1`.
+    /// Inequality rows per knot: `4 nc`, plus `2 nc (substeps + 1)` when `substeps > 1`; half of
+    /// that when the two sides of each bound are merged into one row.
     pub fn rows_per_knot(&self) -> usize {
+        let full = self.full_rows_per_knot();
+        if self.merge { full / 2 } else { full }
+    }
+
+    fn full_rows_per_knot(&self) -> usize {
         4 * self.nc
             + if self.m > 1 {
                 2 * self.nc * (self.m + 1)
             } else {
                 0
             }
+    }
+
+    /// Whether the two sides of each bound share one row, `max(upper, lower)`.
+    pub fn merged_rows(&self) -> bool {
+        self.merge
+    }
+
+    /// `g` in the merged layout from the full one: row `b nc + c` is the larger of the full rows
+    /// `2 b nc + c` (upper side) and `2 b nc + nc + c` (lower side).
+    fn merge_values(nc: usize, full: &[f64], g: &mut [f64]) {
+        for (i, v) in g.iter_mut().enumerate() {
+            let (b, c) = (i / nc, i % nc);
+            *v = full[2 * b * nc + c].max(full[2 * b * nc + nc + c]);
+        }
     }
 
     /// The sub-step rate stencil of point `j` (0..=m) of a segment: `(point, coefficient)` pairs
@@ -638,9 +672,21 @@ impl<'m> HorizonProblem<'m> {
         }
     }
 
-    fn ineq_values(&self, g: &mut [f64]) {
+    fn ineq_values(&mut self, g: &mut [f64]) {
+        if self.merge {
+            let mut full = std::mem::take(&mut self.gfull);
+            self.ineq_full(&mut full);
+            Self::merge_values(self.nc, &full, g);
+            self.gfull = full;
+        } else {
+            self.ineq_full(g);
+        }
+    }
+
+    /// The inequality rows in the full layout (both sides).
+    fn ineq_full(&self, g: &mut [f64]) {
         let (nc, m) = (self.nc, self.m);
-        let rows = self.rows_per_knot();
+        let rows = self.full_rows_per_knot();
         let h = self.dt / m as f64;
         for k in 0..self.nk {
             let base = k * rows;
@@ -838,8 +884,32 @@ impl Gradient for HorizonProblem<'_> {
 impl Jacobians for HorizonProblem<'_> {
     fn ineq_jacobian(&mut self, x: &[f64], jac: &mut [f64]) -> Result<(), EvalError> {
         self.ensure_derivatives(x)?;
+        if self.merge {
+            let (nc, n) = (self.nc, self.n);
+            let mut gf = std::mem::take(&mut self.gfull);
+            let mut jf = std::mem::take(&mut self.jfull);
+            self.ineq_full(&mut gf);
+            self.jacobian_full(&mut jf);
+            for i in 0..jac.len() / n {
+                let (b, c) = (i / nc, i % nc);
+                let (up, lo) = (2 * b * nc + c, 2 * b * nc + nc + c);
+                let src = if gf[up] >= gf[lo] { up } else { lo };
+                jac[i * n..(i + 1) * n].copy_from_slice(&jf[src * n..(src + 1) * n]);
+            }
+            self.gfull = gf;
+            self.jfull = jf;
+        } else {
+            self.jacobian_full(jac);
+        }
+        Ok(())
+    }
+}
+
+impl HorizonProblem<'_> {
+    /// The inequality Jacobian in the full layout (both sides), at the cached derivatives.
+    fn jacobian_full(&self, jac: &mut [f64]) {
         let (nc, n, m) = (self.nc, self.n, self.m);
-        let rows = self.rows_per_knot();
+        let rows = self.full_rows_per_knot();
         let h = self.dt / m as f64;
         jac.iter_mut().for_each(|v| *v = 0.0);
         for k in 0..self.nk {
@@ -888,7 +958,6 @@ impl Jacobians for HorizonProblem<'_> {
                 }
             }
         }
-        Ok(())
     }
 }
 

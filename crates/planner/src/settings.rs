@@ -125,6 +125,11 @@ pub struct PlannerSettings {
     /// is at most this. Keep it well below `pressure_margin` so accepted plans stay inside the
     /// true limits. Default 1e-4 (31 Pa on a 310 kPa range).
     pub accept_violation: f64,
+    /// Give the optimizer one row `max(upper, lower)` per two-sided bound instead of two rows
+    /// (half the rows; the kink lies mid-range, far from where the bound is active). `None`:
+    /// merge for derivative-free backends (COBYLA's cost grows with the number of rows), keep
+    /// two smooth rows for gradient-based ones.
+    pub merge_two_sided: Option<bool>,
     /// Warm start each solve from the shifted previous solution (with multipliers and Hessian
     /// for backends that use them); otherwise from the held current configuration.
     pub warm_start: bool,
@@ -173,6 +178,7 @@ impl Default for PlannerSettings {
             solver: default_solver(),
             solver_settings: default_solver_settings(),
             accept_violation: 1e-4,
+            merge_two_sided: None,
             warm_start: true,
         }
     }

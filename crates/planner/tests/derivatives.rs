@@ -21,11 +21,16 @@ fn moving_state(robot: &SoftArm, s: &PlannerSettings) -> CarriedState {
 }
 
 fn check(scheme: Scheme, substeps: usize, rate: RateLimit) {
+    check_with(scheme, substeps, rate, Some(false));
+}
+
+fn check_with(scheme: Scheme, substeps: usize, rate: RateLimit, merge: Option<bool>) {
     let robot = SoftArm::default_robot();
     let s = PlannerSettings {
         scheme,
         substeps,
         rate_limit: rate,
+        merge_two_sided: merge,
         pressure_margin: 0.02,
         ..PlannerSettings::default()
     };
@@ -97,6 +102,17 @@ fn check(scheme: Scheme, substeps: usize, rate: RateLimit) {
 #[test]
 fn bspline_lag_bound_derivatives_match_finite_differences() {
     check(Scheme::Bspline, 4, RateLimit::Lag);
+}
+
+#[test]
+fn merged_two_sided_rows_have_matching_derivatives() {
+    check_with(Scheme::Bspline, 4, RateLimit::Lag, Some(true));
+    check_with(
+        Scheme::Bspline,
+        3,
+        RateLimit::ConstantBox { rate_pa_s: None },
+        Some(true),
+    );
 }
 
 #[test]
