@@ -3,15 +3,16 @@
 
 use softplan_model::SoftArm;
 use softplan_planner::{CheckSettings, Planner, Trajectory, preset};
-use softplan_sim::{
-    PlantSettings, Reference, ReferenceTrajectory, Simulation, SimulationSettings,
-};
+use softplan_sim::{PlantSettings, Reference, ReferenceTrajectory, Simulation, SimulationSettings};
 
 fn short_line_plan(arm: &SoftArm) -> Trajectory {
     let mut file = preset("paper-line").unwrap();
     file.planner.max_steps = 15;
     let (start, task, settings) = file.resolve(arm).unwrap();
-    let plan = Planner::new(arm, settings).unwrap().plan(&start, &task, None).unwrap();
+    let plan = Planner::new(arm, settings)
+        .unwrap()
+        .plan(&start, &task, None)
+        .unwrap();
     plan.trajectory
 }
 
@@ -19,7 +20,11 @@ fn short_line_plan(arm: &SoftArm) -> Trajectory {
 fn planner_json_is_the_simulators_reference_and_is_tracked() {
     let arm = SoftArm::default_robot();
     let traj = short_line_plan(&arm);
-    assert!(traj.check(&arm, &CheckSettings::default()).unwrap().feasible);
+    assert!(
+        traj.check(&arm, &CheckSettings::default())
+            .unwrap()
+            .feasible
+    );
 
     // The planner's file format is what the simulator reads (extra keys such as `summary` ignored).
     let json = traj.to_json().unwrap();
@@ -45,7 +50,10 @@ fn planner_json_is_the_simulators_reference_and_is_tracked() {
         plant: PlantSettings::hardware_like(),
         ..SimulationSettings::default()
     };
-    let perturbed = Simulation::new(&arm, &reference, &hw).unwrap().run().unwrap();
+    let perturbed = Simulation::new(&arm, &reference, &hw)
+        .unwrap()
+        .run()
+        .unwrap();
     let hspan = perturbed.statistics.reference_span.as_ref().unwrap();
     assert!(!perturbed.perturbations.is_empty());
     assert!(hspan.median.total < 0.05, "median {} m", hspan.median.total);
