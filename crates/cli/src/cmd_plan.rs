@@ -277,7 +277,14 @@ pub fn run_check(a: CheckArgs) -> anyhow::Result<()> {
     };
     let report = traj.check(model, &cs)?;
     if a.json {
-        output::json(&report.violations)?;
+        // The verdict, every violation and the margins (the per-sample pressures are omitted).
+        output::json(&serde_json::json!({
+            "trajectory": a.trajectory.display().to_string(),
+            "samples": report.samples,
+            "feasible": report.feasible,
+            "violations": report.violations,
+            "margins": report.margins,
+        }))?;
     } else {
         output::line(format!(
             "{}: {} samples over {:.2} s, {} ({} violations)",
