@@ -11,7 +11,7 @@ use softplan_optim::Control;
 use softplan_planner::{CheckSettings, Planner, StepRecord, TaskFile};
 use softplan_sim::{Reference, Simulation, SimulationSettings};
 
-use crate::cmd_experiment::reference_of;
+use crate::cmd_experiment::{reference_of, write_text};
 use crate::plot::write_bar_chart;
 use crate::{output, progress};
 
@@ -223,10 +223,10 @@ pub fn run(a: CompareArgs) -> anyhow::Result<()> {
     }
     let cmp = Comparison { problem, entries };
     let md = markdown(&cmp);
-    std::fs::write(out_dir.join("compare.md"), &md)?;
-    std::fs::write(
-        out_dir.join("compare.json"),
-        serde_json::to_string_pretty(&cmp)?,
+    write_text(&out_dir.join("compare.md"), &md)?;
+    write_text(
+        &out_dir.join("compare.json"),
+        &serde_json::to_string_pretty(&cmp)?,
     )?;
     let bars: Vec<(String, f64)> = cmp
         .entries

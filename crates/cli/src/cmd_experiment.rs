@@ -2,14 +2,12 @@
 //! the nominal and hardware-like plants with and without the lag-compensated feedforward, execute
 //! the step-input baseline), with the statistics, `report.md` and plots.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context, bail};
 use clap::{Args, ValueEnum};
 use serde::Serialize;
-use softplan_model::algorithms::forward_kinematics;
 use softplan_model::{IkSettings, RobotModel, SoftArm, inverse_kinematics};
 use softplan_optim::Control;
 use softplan_planner::{CheckSettings, Plan, Planner, StepRecord, Task, TaskFile, Trajectory};
@@ -462,16 +460,10 @@ fn commanded_range(runs: &[Run]) -> [f64; 2] {
     [lo, hi]
 }
 
-fn write_text(path: &Path, text: &str) -> anyhow::Result<()> {
-    let tmp = path.with_extension("tmp");
-    {
-        let mut f =
-            std::fs::File::create(&tmp).with_context(|| format!("writing {}", tmp.display()))?;
-        f.write_all(text.as_bytes())?;
-        f.sync_all().ok();
-    }
-    std::fs::rename(&tmp, path).with_context(|| format!("writing {}", path.display()))?;
-    Ok(())
+/// Write a text file atomically (temporary file, then rename).
+pub fn write_text(path: &Path, text: &str) -> anyhow::Result<()> {
+    softplan_sim::write_atomic(path, text.as_bytes())
+        .with_context(|| format!("writing {}", path.display()))
 }
 
 #[allow(clippy::too_many_arguments)] // a private, single-call-site helper
@@ -669,7 +661,6 @@ fn write_plots(
     }
     files.extend(write_figure(&dir.join("pressures"), &pp, 1000, 300)?);
     files.extend(write_figure(&dir.join("pressure_rates"), &pd, 1000, 300)?);
-    let _ = forward_kinematics;
     Ok(files)
 }
 

@@ -144,7 +144,7 @@ where
         .label_style(("sans-serif", 14))
         .draw()
         .map_err(|e| anyhow!("plot: {e}"))?;
-    for (i, h) in panel.hlines.iter().enumerate() {
+    for h in &panel.hlines {
         let c = RGBColor(90, 90, 90);
         chart
             .draw_series(DashedLineSeries::new(
@@ -158,7 +158,6 @@ where
             .legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 18, y)], RGBColor(90, 90, 90))
             });
-        let _ = i;
     }
     for s in &panel.series {
         let c = color(s.color);
