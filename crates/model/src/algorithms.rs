@@ -228,11 +228,7 @@ pub fn inverse_dynamics<'d>(
     qdd: &[f64],
 ) -> Result<&'d DVector<f64>, ModelError> {
     rnea(model, data, q, qd, qdd)?;
-    if let Some(p) = model.passive() {
-        for i in 0..q.len() {
-            data.tau[i] += p.stiffness[i] * (q[i] - p.rest[i]) + p.damping[i] * qd[i];
-        }
-    }
+    add_passive(model, q, qd, data.tau.as_mut_slice());
     Ok(&data.tau)
 }
 
@@ -283,6 +279,16 @@ fn mass_matrix_columns(model: &dyn RobotModel, data: &mut Data) {
     }
 }
 
+/// Add the passive spring and damping torques `K (q - q_rest) + D qd` to `tau`, if the model has
+/// any.
+fn add_passive(model: &dyn RobotModel, q: &[f64], qd: &[f64], tau: &mut [f64]) {
+    if let Some(p) = model.passive() {
+        for i in 0..tau.len() {
+            tau[i] += p.stiffness[i] * (q[i] - p.rest[i]) + p.damping[i] * qd[i];
+        }
+    }
+}
+
 /// Forward dynamics: `qdd = M^{-1} (tau_act - C qd - G - K q - D qd)` for an actuation torque
 /// `tau_act` (for a pressure-driven arm `K_prs p`, see
 /// [`crate::actuation::PressureActuation::torque`]). Stored in `data.qdd`; `data.mass_matrix` holds
@@ -308,11 +314,7 @@ pub fn forward_dynamics<'d>(
         true,
         data.tau.as_mut_slice(),
     );
-    if let Some(p) = model.passive() {
-        for i in 0..n {
-            data.tau[i] += p.stiffness[i] * (q[i] - p.rest[i]) + p.damping[i] * qd[i];
-        }
-    }
+    add_passive(model, q, qd, data.tau.as_mut_slice());
     // Kinematics in data.ws are those at q (with qd); the CRBA ignores the rates.
     crba(
         chain,
