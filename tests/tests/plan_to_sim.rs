@@ -36,10 +36,14 @@ fn planner_json_is_the_simulators_reference_and_is_tracked() {
     assert_eq!(reference.p_dot.as_ref(), Some(&traj.p_dot));
 
     let reference = Reference::Trajectory(reference);
-    let nominal = Simulation::new(&arm, &reference, &SimulationSettings::default())
-        .unwrap()
-        .run()
-        .unwrap();
+    let nominal = Simulation::new(
+        std::sync::Arc::new(arm.clone()),
+        &reference,
+        &SimulationSettings::default(),
+    )
+    .unwrap()
+    .run()
+    .unwrap();
     let span = nominal.statistics.reference_span.as_ref().unwrap();
     // The nominal plant is the planning model: a feasible plan is tracked to millimetres.
     assert!(span.median.total < 0.01, "median {} m", span.median.total);
@@ -50,7 +54,7 @@ fn planner_json_is_the_simulators_reference_and_is_tracked() {
         plant: PlantSettings::hardware_like(),
         ..SimulationSettings::default()
     };
-    let perturbed = Simulation::new(&arm, &reference, &hw)
+    let perturbed = Simulation::new(std::sync::Arc::new(arm.clone()), &reference, &hw)
         .unwrap()
         .run()
         .unwrap();
@@ -67,7 +71,12 @@ fn the_simulators_start_is_the_plans_start_at_rest() {
     let reference = Reference::Trajectory(
         ReferenceTrajectory::from_json_str(&traj.to_json().unwrap(), "t.json").unwrap(),
     );
-    let sim = Simulation::new(&arm, &reference, &SimulationSettings::default()).unwrap();
+    let sim = Simulation::new(
+        std::sync::Arc::new(arm.clone()),
+        &reference,
+        &SimulationSettings::default(),
+    )
+    .unwrap();
     assert_eq!(sim.start(), traj.q[0].as_slice());
     // The plan starts at rest at pressures that hold the start, so the plant does not move
     // before the reference does.

@@ -8,77 +8,13 @@
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use num_dual::Dual64;
 
+use crate::crba::crba;
+use crate::data::{Data, TipPose};
 use crate::error::ModelError;
+use crate::kinematics::{tip_pose, update_kinematics, update_kinematics_from};
 use crate::model::RobotModel;
+use crate::rnea::{carry_to_root, rnea_pass, rnea_pass_from};
 use crate::spatial::{V6, cross, mv};
-use crate::workspace::{
-    CrbaScratch, Workspace, carry_to_root, crba, first_frames, rnea_pass, rnea_pass_from, tip_pose,
-    update_kinematics, update_kinematics_from,
-};
-
-/// Per-thread scratch and results for one model (the Data of the Model/Data split). Create it
-/// with [`RobotModel::create_data`]; every algorithm writes its result into a named field.
-#[derive(Clone, Debug)]
-pub struct Data {
-    pub(crate) ws: Workspace<f64>,
-    pub(crate) wsd: Workspace<Dual64>,
-    pub(crate) qd_buf: [Vec<Dual64>; 4],
-    pub(crate) chol: Vec<f64>,
-    pub(crate) crba: CrbaScratch,
-    /// First frame moving each coordinate (derivative passes start there).
-    pub(crate) first_frame: Vec<usize>,
-    /// Derivative accumulator of one pass.
-    pub(crate) eps: Vec<f64>,
-    /// Joint torques of the last `rnea` / `inverse_dynamics` / `gravity` / `bias` call \[N m or N\].
-    pub tau: DVector<f64>,
-    /// Mass matrix of the last `mass_matrix` or derivative call (nq x nq, symmetric).
-    pub mass_matrix: DMatrix<f64>,
-    /// Geometric tip Jacobian of the last `tip_jacobian` call (6 x nq): rows 0..3 the tip point's
-    /// linear velocity, rows 3..6 the angular velocity, both in world coordinates.
-    pub tip_jacobian: DMatrix<f64>,
-    /// `d tau / d q` of the last `inverse_dynamics_derivatives` call (nq x nq).
-    pub dtau_dq: DMatrix<f64>,
-    /// `d tau / d qd` of the last `inverse_dynamics_derivatives` call (nq x nq).
-    pub dtau_dqd: DMatrix<f64>,
-    /// Accelerations of the last `forward_dynamics` call \[rad/s^2\].
-    pub qdd: DVector<f64>,
-}
-
-impl Data {
-    /// Scratch for a model with the given chain.
-    pub fn new(chain: &crate::chain::Chain) -> Self {
-        let n = chain.nq();
-        Data {
-            ws: Workspace::new(chain),
-            wsd: Workspace::new(chain),
-            qd_buf: [
-                vec![Dual64::from(0.0); n],
-                vec![Dual64::from(0.0); n],
-                vec![Dual64::from(0.0); n],
-                vec![Dual64::from(0.0); n],
-            ],
-            chol: vec![0.0; n * n],
-            crba: CrbaScratch::new(chain),
-            first_frame: first_frames(chain),
-            eps: vec![0.0; n],
-            tau: DVector::zeros(n),
-            mass_matrix: DMatrix::zeros(n, n),
-            tip_jacobian: DMatrix::zeros(6, n),
-            dtau_dq: DMatrix::zeros(n, n),
-            dtau_dqd: DMatrix::zeros(n, n),
-            qdd: DVector::zeros(n),
-        }
-    }
-}
-
-/// The world pose of the tip: position \[m\] and rotation (tip axes in world coordinates).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TipPose {
-    /// Tip position in the world \[m\].
-    pub position: Vector3<f64>,
-    /// Tip rotation (columns: tip axes in world coordinates).
-    pub rotation: Matrix3<f64>,
-}
 
 fn check_len(what: &'static str, expected: usize, got: usize) -> Result<(), ModelError> {
     if expected == got {
@@ -176,7 +112,7 @@ pub fn rnea<'d>(
     Ok(&data.tau)
 }
 
-/// Gravity torques `G(q)`, stored in `data.tau`.
+/// Gravity torques `G(q)`, stored in `data.g`.
 pub fn gravity<'d>(
     model: &dyn RobotModel,
     data: &'d mut Data,
@@ -185,18 +121,11 @@ pub fn gravity<'d>(
     let chain = model.chain();
     check_len("q", chain.nq(), q.len())?;
     update_kinematics(chain, &mut data.ws, q, None, false);
-    rnea_pass(
-        chain,
-        &mut data.ws,
-        None,
-        None,
-        true,
-        data.tau.as_mut_slice(),
-    );
-    Ok(&data.tau)
+    rnea_pass(chain, &mut data.ws, None, None, true, data.g.as_mut_slice());
+    Ok(&data.g)
 }
 
-/// Bias torques `C(q, qd) qd + G(q)` (no spring or damping), stored in `data.tau`.
+/// Bias torques `C(q, qd) qd + G(q)` (no spring or damping), stored in `data.nle`.
 pub fn bias<'d>(
     model: &dyn RobotModel,
     data: &'d mut Data,
@@ -213,9 +142,9 @@ pub fn bias<'d>(
         Some(qd),
         None,
         true,
-        data.tau.as_mut_slice(),
+        data.nle.as_mut_slice(),
     );
-    Ok(&data.tau)
+    Ok(&data.nle)
 }
 
 /// The full right-hand side of Eq. 1: `tau = M qdd + C qd + G + K q + D qd` (the model's passive
@@ -228,8 +157,59 @@ pub fn inverse_dynamics<'d>(
     qdd: &[f64],
 ) -> Result<&'d DVector<f64>, ModelError> {
     rnea(model, data, q, qd, qdd)?;
-    add_passive(model, q, qd, data.tau.as_mut_slice());
+    passive_torque(model, q, qd, &mut data.tau_passive);
+    data.tau += &data.tau_passive;
     Ok(&data.tau)
+}
+
+/// The chamber pressures that produce the state `(q, qd, qdd)`: the full inverse dynamics
+/// `tau` of Eq. 1 (see [`inverse_dynamics`], stored in `data.tau`) through the actuation's
+/// allocation `p = alloc(tau)` (see [`crate::PressureActuation::allocate`]), stored in
+/// `data.pressures` (gauge \[Pa\], one per chamber). Fails with
+/// [`ModelError::NotPressureActuated`] for a model without pressure actuation.
+pub fn pressures<'d>(
+    model: &dyn RobotModel,
+    data: &'d mut Data,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> Result<&'d DVector<f64>, ModelError> {
+    let act = model.pressure_actuation()?;
+    inverse_dynamics(model, data, q, qd, qdd)?;
+    if data.pressures.len() != act.num_chambers() {
+        data.pressures = DVector::zeros(act.num_chambers());
+    }
+    act.allocate(data.tau.as_slice(), data.pressures.as_mut_slice());
+    Ok(&data.pressures)
+}
+
+/// [`inverse_dynamics_derivatives`] and the pressures of the state (as [`pressures`], in
+/// `data.pressures`): what a planner needs at one sample, from one pass. The pressure Jacobians
+/// follow as `A dtau/dx` with the actuation's allocation matrix `A`.
+pub fn pressures_and_derivatives<'d>(
+    model: &dyn RobotModel,
+    data: &'d mut Data,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> Result<&'d DVector<f64>, ModelError> {
+    let act = model.pressure_actuation()?;
+    inverse_dynamics_derivatives(model, data, q, qd, qdd)?;
+    if data.pressures.len() != act.num_chambers() {
+        data.pressures = DVector::zeros(act.num_chambers());
+    }
+    act.allocate(data.tau.as_slice(), data.pressures.as_mut_slice());
+    Ok(&data.pressures)
+}
+
+/// The pressures that hold `q` at rest: [`pressures`] at `qd = qdd = 0` (`data.pressures`).
+pub fn static_pressures<'d>(
+    model: &dyn RobotModel,
+    data: &'d mut Data,
+    q: &[f64],
+) -> Result<&'d DVector<f64>, ModelError> {
+    let zero = vec![0.0; model.nq()];
+    pressures(model, data, q, &zero, &zero)
 }
 
 /// Mass matrix `M(q)` (composite-rigid-body algorithm on the expanded chain, contracted with the
@@ -279,20 +259,21 @@ fn mass_matrix_columns(model: &dyn RobotModel, data: &mut Data) {
     }
 }
 
-/// Add the passive spring and damping torques `K (q - q_rest) + D qd` to `tau`, if the model has
-/// any.
-fn add_passive(model: &dyn RobotModel, q: &[f64], qd: &[f64], tau: &mut [f64]) {
-    if let Some(p) = model.passive() {
-        for i in 0..tau.len() {
-            tau[i] += p.stiffness[i] * (q[i] - p.rest[i]) + p.damping[i] * qd[i];
-        }
+/// The passive spring and damping torques `K (q - q_rest) + D qd` into `out` (zero for a model
+/// without passive elements).
+fn passive_torque(model: &dyn RobotModel, q: &[f64], qd: &[f64], out: &mut DVector<f64>) {
+    match model.passive() {
+        Some(p) => p.torque(q, qd, out.as_mut_slice()),
+        None => out.fill(0.0),
     }
 }
 
 /// Forward dynamics: `qdd = M^{-1} (tau_act - C qd - G - K q - D qd)` for an actuation torque
 /// `tau_act` (for a pressure-driven arm `K_prs p`, see
-/// [`crate::actuation::PressureActuation::torque`]). Stored in `data.qdd`; `data.mass_matrix` holds
-/// `M(q)` afterwards.
+/// [`crate::actuation::PressureActuation::torque`]). Stored in `data.qdd`; afterwards
+/// `data.mass_matrix` holds `M(q)`, `data.nle` the nonlinear effects `C qd + G`,
+/// `data.tau_passive` the spring and damping torques, and the factorization of `M` is kept for
+/// [`solve_mass`].
 pub fn forward_dynamics<'d>(
     model: &dyn RobotModel,
     data: &'d mut Data,
@@ -312,9 +293,9 @@ pub fn forward_dynamics<'d>(
         Some(qd),
         None,
         true,
-        data.tau.as_mut_slice(),
+        data.nle.as_mut_slice(),
     );
-    add_passive(model, q, qd, data.tau.as_mut_slice());
+    passive_torque(model, q, qd, &mut data.tau_passive);
     // Kinematics in data.ws are those at q (with qd); the CRBA ignores the rates.
     crba(
         chain,
@@ -323,51 +304,28 @@ pub fn forward_dynamics<'d>(
         data.mass_matrix.as_mut_slice(),
     );
     for i in 0..n {
-        data.qdd[i] = tau_act[i] - data.tau[i];
+        data.qdd[i] = tau_act[i] - (data.nle[i] + data.tau_passive[i]);
     }
-    cholesky_solve(&data.mass_matrix, &mut data.chol, data.qdd.as_mut_slice())?;
+    // M is exactly symmetric (the CRBA writes both triangles alike), so its column-major storage
+    // is also its row-major storage.
+    data.mass_chol_valid = false;
+    data.mass_chol.copy_from_slice(data.mass_matrix.as_slice());
+    softplan_dense::cholesky_in_place(&mut data.mass_chol, n)?;
+    data.mass_chol_valid = true;
+    softplan_dense::cholesky_solve(&data.mass_chol, n, data.qdd.as_mut_slice());
     Ok(&data.qdd)
 }
 
-/// Solve `M x = b` in place by a Cholesky factorization into `l` (no allocation).
-pub(crate) fn cholesky_solve(
-    m: &DMatrix<f64>,
-    l: &mut [f64],
-    b: &mut [f64],
-) -> Result<(), ModelError> {
-    let n = m.nrows();
-    for j in 0..n {
-        let mut d = m[(j, j)];
-        for k in 0..j {
-            d -= l[j * n + k] * l[j * n + k];
-        }
-        if d <= 0.0 || !d.is_finite() {
-            return Err(ModelError::NotPositiveDefinite { index: j, pivot: d });
-        }
-        let d = d.sqrt();
-        l[j * n + j] = d;
-        for i in (j + 1)..n {
-            let mut s = m[(i, j)];
-            for k in 0..j {
-                s -= l[i * n + k] * l[j * n + k];
-            }
-            l[i * n + j] = s / d;
-        }
+/// Solve `M x = b` in place with the factorization of `M` kept by the last [`forward_dynamics`]
+/// call on `data` (no new factorization): for integrators that hold the mass matrix over several
+/// steps. Fails with [`ModelError::NoFactorization`] if `data` holds none.
+pub fn solve_mass(data: &Data, b: &mut [f64]) -> Result<(), ModelError> {
+    let n = data.mass_matrix.nrows();
+    check_len("b", n, b.len())?;
+    if !data.mass_chol_valid {
+        return Err(ModelError::NoFactorization);
     }
-    for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= l[i * n + k] * b[k];
-        }
-        b[i] = s / l[i * n + i];
-    }
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in (i + 1)..n {
-            s -= l[k * n + i] * b[k];
-        }
-        b[i] = s / l[i * n + i];
-    }
+    softplan_dense::cholesky_solve(&data.mass_chol, n, b);
     Ok(())
 }
 
@@ -513,8 +471,9 @@ mod tests {
 #[cfg(test)]
 mod derivative_tests {
     use super::*;
+    use crate::kinematics::Workspace;
+    use crate::rnea::rnea_generic;
     use crate::soft_arm::SoftArm;
-    use crate::workspace::rnea_generic;
 
     /// The prefix-skipping derivative passes equal plain full dual passes.
     #[test]

@@ -78,10 +78,23 @@ pub enum ModelError {
         /// The path.
         path: PathBuf,
     },
+    /// `solve_mass` was called on a `Data` that holds no mass-matrix factorization (no
+    /// `forward_dynamics` call yet, or the last one failed).
+    #[error("no mass-matrix factorization is held: call forward_dynamics first")]
+    NoFactorization,
     /// An operation needs pressure actuation, which this model does not have.
     #[error("robot `{robot}` has no pressure actuation")]
     NotPressureActuated {
         /// The robot's name.
         robot: String,
     },
+}
+
+impl From<softplan_dense::NotPositiveDefinite> for ModelError {
+    fn from(e: softplan_dense::NotPositiveDefinite) -> Self {
+        ModelError::NotPositiveDefinite {
+            index: e.index,
+            pivot: e.pivot,
+        }
+    }
 }

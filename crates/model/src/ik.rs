@@ -4,7 +4,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::algorithms::{Data, forward_kinematics, tip_jacobian};
+use crate::algorithms::{forward_kinematics, tip_jacobian};
+use crate::data::Data;
 use crate::error::ModelError;
 use crate::model::RobotModel;
 

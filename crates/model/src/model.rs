@@ -1,8 +1,10 @@
 //! The plugin point: the [`RobotModel`] trait that every robot implements.
 
 use crate::actuation::PressureActuation;
-use crate::algorithms::Data;
 use crate::chain::Chain;
+use crate::data::Data;
+use crate::description::RobotDescription;
+use crate::error::ModelError;
 
 /// Linear passive elements per coordinate: `tau_passive = K (q - q_rest) + D qd` with diagonal
 /// stiffness `K` \[N m/rad\] and damping `D` \[N m s/rad\].
@@ -14,6 +16,22 @@ pub struct PassiveElements {
     pub damping: Vec<f64>,
     /// Rest configuration (zero for the soft arm).
     pub rest: Vec<f64>,
+}
+
+impl PassiveElements {
+    /// The passive torques `K (q - q_rest) + D qd` into `out` (one per coordinate).
+    pub fn torque(&self, q: &[f64], qd: &[f64], out: &mut [f64]) {
+        for i in 0..out.len() {
+            out[i] = self.stiffness[i] * (q[i] - self.rest[i]) + self.damping[i] * qd[i];
+        }
+    }
+
+    /// Elastic energy of the springs `1/2 sum K (q - q_rest)^2` \[J\].
+    pub fn spring_energy(&self, q: &[f64]) -> f64 {
+        (0..q.len())
+            .map(|i| 0.5 * self.stiffness[i] * (q[i] - self.rest[i]).powi(2))
+            .sum()
+    }
 }
 
 /// Position limits of the coordinates.
@@ -47,6 +65,20 @@ pub trait RobotModel: Send + Sync + std::fmt::Debug {
     }
     /// The pressure actuation, if the robot is pressure driven.
     fn actuation(&self) -> Option<&PressureActuation> {
+        None
+    }
+    /// The pressure actuation, or [`ModelError::NotPressureActuated`] naming the robot: for the
+    /// algorithms that need chambers (pressures from a state, the planner, the simulator).
+    fn pressure_actuation(&self) -> Result<&PressureActuation, ModelError> {
+        self.actuation()
+            .ok_or_else(|| ModelError::NotPressureActuated {
+                robot: self.name().to_string(),
+            })
+    }
+    /// The soft-arm description this model was compiled from, if any: what a tool that varies
+    /// the robot's physical parameters (the simulator's model-mismatch plant) edits and
+    /// recompiles. Models that are not built from a [`RobotDescription`] return `None`.
+    fn robot_description(&self) -> Option<&RobotDescription> {
         None
     }
     /// Number of coordinates (= velocities).

@@ -308,4 +308,7 @@ impl RobotModel for SoftArm {
     fn actuation(&self) -> Option<&PressureActuation> {
         self.actuation.as_ref()
     }
+    fn robot_description(&self) -> Option<&RobotDescription> {
+        Some(&self.description)
+    }
 }

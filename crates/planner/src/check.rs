@@ -177,11 +177,7 @@ pub fn check_trajectory(
     settings: &CheckSettings,
 ) -> Result<CheckReport, PlanError> {
     let nq = model.nq();
-    let act = model
-        .actuation()
-        .ok_or_else(|| PlanError::NotPressureActuated {
-            robot: model.name().to_string(),
-        })?;
+    let act = model.pressure_actuation()?;
     let nc = act.num_chambers();
     let ns = traj.t.len();
     let dim = |what: &str, got: usize, want: usize| {
@@ -247,8 +243,8 @@ pub fn check_trajectory(
     let mut data = model.create_data();
     let mut pressures = vec![vec![0.0; nc]; ns];
     for j in 0..ns {
-        let tau = algorithms::inverse_dynamics(model, &mut data, &traj.q[j], &qd[j], &qdd[j])?;
-        act.allocate(tau.as_slice(), &mut pressures[j]);
+        let p = algorithms::pressures(model, &mut data, &traj.q[j], &qd[j], &qdd[j])?;
+        pressures[j].copy_from_slice(p.as_slice());
     }
     let p_dot: Vec<Vec<f64>> = (0..ns)
         .map(|j| {

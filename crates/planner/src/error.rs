@@ -10,18 +10,13 @@ use softplan_optim::OptimError;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum PlanError {
-    /// The robot model rejected an evaluation (dimension mismatch, non-finite input, ...).
+    /// The robot model rejected an evaluation (dimension mismatch, non-finite input, ...) or is
+    /// not pressure driven ([`ModelError::NotPressureActuated`]).
     #[error("robot model: {0}")]
     Model(#[from] ModelError),
     /// The optimizer layer rejected a backend name, its settings or a start point.
     #[error("optimizer: {0}")]
     Optim(#[from] OptimError),
-    /// The planner needs a pressure-driven robot.
-    #[error("robot `{robot}` has no pressure actuation; the planner constrains chamber pressures")]
-    NotPressureActuated {
-        /// The robot's name.
-        robot: String,
-    },
     /// A planner setting is invalid.
     #[error("invalid planner setting `{field}` = {value}: {reason}")]
     InvalidSetting {

@@ -203,11 +203,7 @@ impl<'m> HorizonProblem<'m> {
     pub fn new(model: &'m dyn RobotModel, settings: &PlannerSettings) -> Result<Self, PlanError> {
         let nq = model.nq();
         settings.validate(nq)?;
-        let act = model
-            .actuation()
-            .ok_or_else(|| PlanError::NotPressureActuated {
-                robot: model.name().to_string(),
-            })?;
+        let act = model.pressure_actuation()?;
         let nc = act.num_chambers();
         let nk = settings.knots();
         let m = settings.substeps;
@@ -518,7 +514,7 @@ impl<'m> HorizonProblem<'m> {
                         .map_err(|e| EvalError::new(e.to_string()))?;
                 self.tips[smp / self.m] = [tip.position[0], tip.position[1], tip.position[2]];
             }
-            let tau = algorithms::inverse_dynamics(
+            let p = algorithms::pressures(
                 self.model,
                 &mut self.data,
                 &self.sq[r.clone()],
@@ -526,8 +522,7 @@ impl<'m> HorizonProblem<'m> {
                 &self.sa[r],
             )
             .map_err(|e| EvalError::new(e.to_string()))?;
-            self.act
-                .allocate(tau.as_slice(), &mut self.sp[smp * nc..(smp + 1) * nc]);
+            self.sp[smp * nc..(smp + 1) * nc].copy_from_slice(p.as_slice());
         }
         self.evaluations += 1;
         self.values_ok = true;
@@ -559,7 +554,7 @@ impl<'m> HorizonProblem<'m> {
                     }
                 }
             }
-            algorithms::inverse_dynamics_derivatives(
+            let p = algorithms::pressures_and_derivatives(
                 self.model,
                 &mut self.data,
                 &self.sq[r.clone()],
@@ -567,10 +562,7 @@ impl<'m> HorizonProblem<'m> {
                 &self.sa[r],
             )
             .map_err(|e| EvalError::new(e.to_string()))?;
-            self.act.allocate(
-                self.data.tau.as_slice(),
-                &mut self.sp[smp * nc..(smp + 1) * nc],
-            );
+            self.sp[smp * nc..(smp + 1) * nc].copy_from_slice(p.as_slice());
             let st = self.stencils[j];
             for s in 0..4 {
                 let b = k as isize - s as isize;

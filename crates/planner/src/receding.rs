@@ -159,11 +159,7 @@ impl<'m> Planner<'m> {
     /// A planner for a pressure-driven `model`; the settings are validated.
     pub fn new(model: &'m dyn RobotModel, settings: PlannerSettings) -> Result<Self, PlanError> {
         settings.validate(model.nq())?;
-        if model.actuation().is_none() {
-            return Err(PlanError::NotPressureActuated {
-                robot: model.name().to_string(),
-            });
-        }
+        model.pressure_actuation()?;
         Ok(Planner { model, settings })
     }
 

@@ -371,11 +371,7 @@ impl StartState {
     /// The state at `q` moving with `qd` (zero acceleration); not checked against the limits
     /// (see [`Self::violations`]).
     pub fn new(model: &dyn RobotModel, q: &[f64], qd: &[f64]) -> Result<Self, PlanError> {
-        let act = model
-            .actuation()
-            .ok_or_else(|| PlanError::NotPressureActuated {
-                robot: model.name().to_string(),
-            })?;
+        model.pressure_actuation()?;
         let nq = model.nq();
         if q.len() != nq {
             return Err(PlanError::task(
@@ -397,9 +393,9 @@ impl StartState {
         let mut data = model.create_data();
         let tip = algorithms::forward_kinematics(model, &mut data, q)?.position;
         let zero = vec![0.0; nq];
-        let tau = algorithms::inverse_dynamics(model, &mut data, q, qd, &zero)?;
-        let mut p = vec![0.0; act.num_chambers()];
-        act.allocate(tau.as_slice(), &mut p);
+        let p = algorithms::pressures(model, &mut data, q, qd, &zero)?
+            .as_slice()
+            .to_vec();
         Ok(StartState {
             q: q.to_vec(),
             qd: qd.to_vec(),

@@ -265,11 +265,7 @@ impl Trajectory {
                 "must be finite and > 0",
             ));
         }
-        let act = model
-            .actuation()
-            .ok_or_else(|| PlanError::NotPressureActuated {
-                robot: model.name().to_string(),
-            })?;
+        let act = model.pressure_actuation()?;
         let nq = model.nq();
         let nc = act.num_chambers();
         let mut out = Trajectory::new(model, Sampling::QuinticHermite);
@@ -324,9 +320,9 @@ impl Trajectory {
                 }
             }
             let tip = algorithms::forward_kinematics(model, &mut data, &q)?.position;
-            let tau = algorithms::inverse_dynamics(model, &mut data, &q, &qd, &qdd)?;
-            let mut p = vec![0.0; nc];
-            act.allocate(tau.as_slice(), &mut p);
+            let p = algorithms::pressures(model, &mut data, &q, &qd, &qdd)?
+                .as_slice()
+                .to_vec();
             let p_dot = match &prev_p {
                 Some((tp, pp)) => (0..nc).map(|c| (p[c] - pp[c]) / (t - tp)).collect(),
                 None => vec![0.0; nc],

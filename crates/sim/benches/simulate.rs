@@ -104,7 +104,7 @@ fn simulated_second(c: &mut Criterion) {
             settle_time: 0.0,
             ..SimulationSettings::default()
         };
-        let Ok(sim) = Simulation::new(&arm, &reference, &s) else {
+        let Ok(sim) = Simulation::new(std::sync::Arc::new(arm.clone()), &reference, &s) else {
             continue;
         };
         g.bench_function(format!("{valve}/{integrator}"), |b| {

@@ -28,7 +28,8 @@ fn main() -> Result<(), SimError> {
                         controller: ControllerSettings::preset(controller)?,
                         ..Default::default()
                     };
-                    let res = Simulation::new(&arm, &reference, &s)?.run()?;
+                    let res =
+                        Simulation::new(std::sync::Arc::new(arm.clone()), &reference, &s)?.run()?;
                     let span = res.statistics.reference_span.unwrap_or_default();
                     cells.push(format!("{:.4} / {:.4}", span.median.total, span.max.total));
                 }

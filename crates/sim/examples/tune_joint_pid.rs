@@ -44,7 +44,10 @@ fn step_metrics(
         output_rate: 200.0,
         ..Default::default()
     };
-    let res = Simulation::new(arm, &reference, &s).ok()?.run().ok()?;
+    let res = Simulation::new(std::sync::Arc::new(arm.clone()), &reference, &s)
+        .ok()?
+        .run()
+        .ok()?;
     let t = &res.series.t;
     let y: Vec<f64> = res
         .series

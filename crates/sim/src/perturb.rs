@@ -9,7 +9,9 @@
 //! a second stream, so changing noise levels does not change the sampled plant.
 
 use serde::{Deserialize, Serialize};
-use softplan_model::{RobotDescription, SoftArm, description::Segment};
+use std::sync::Arc;
+
+use softplan_model::{RobotDescription, RobotModel, SoftArm, description::Segment};
 
 use crate::error::{SimError, check};
 use crate::rng::Rng;
@@ -155,9 +157,28 @@ impl PlantSettings {
     }
 
     /// The plant's robot: `model` with its parameters perturbed, and the record of every draw.
-    pub fn perturb(&self, model: &SoftArm) -> Result<(SoftArm, Vec<Perturbation>), SimError> {
+    ///
+    /// A model built from a soft-arm description ([`RobotModel::robot_description`]) is rebuilt
+    /// from its perturbed description (named `<name> (plant, seed <seed>)`). Any other
+    /// pressure-actuated model is used as it is when no parameter is perturbed, and refused with
+    /// [`SimError::UnsupportedModel`] otherwise.
+    pub fn perturb(
+        &self,
+        model: &Arc<dyn RobotModel>,
+    ) -> Result<(Arc<dyn RobotModel>, Vec<Perturbation>), SimError> {
         self.validate()?;
-        let mut d: RobotDescription = model.description().clone();
+        let Some(description) = model.robot_description() else {
+            if self.is_unperturbed() {
+                return Ok((Arc::clone(model), Vec::new()));
+            }
+            return Err(SimError::UnsupportedModel {
+                robot: model.name().to_string(),
+                reason: "perturbing its parameters needs a soft-arm description \
+                         (RobotModel::robot_description); use the nominal plant"
+                    .into(),
+            });
+        };
+        let mut d: RobotDescription = description.clone();
         let mut rng = Rng::new(self.seed, 0x5eed_0001);
         let mut record = Vec::new();
         let mut draw = |path: String, x: &mut f64, delta: f64, rng: &mut Rng| {
@@ -238,7 +259,7 @@ impl PlantSettings {
         d.name = name.clone();
         let arm = SoftArm::from_description(d, &name)
             .map_err(SimError::model("building the perturbed plant"))?;
-        Ok((arm, record))
+        Ok((Arc::new(arm), record))
     }
 }
 
@@ -248,15 +269,19 @@ mod tests {
 
     #[test]
     fn nominal_changes_nothing_and_hardware_like_is_seeded() {
-        let arm = SoftArm::default_robot();
+        let soft = SoftArm::default_robot();
+        let arm: Arc<dyn RobotModel> = Arc::new(soft.clone());
         let (p, rec) = PlantSettings::nominal().perturb(&arm).unwrap();
         assert!(rec.is_empty());
-        assert_eq!(p.description().segments, arm.description().segments);
+        assert_eq!(
+            p.robot_description().unwrap().segments,
+            soft.description().segments
+        );
         let hw = PlantSettings::hardware_like();
         let (a, ra) = hw.perturb(&arm).unwrap();
         let (b, rb) = hw.perturb(&arm).unwrap();
         assert_eq!(ra, rb);
-        assert_eq!(a.description(), b.description());
+        assert_eq!(a.robot_description(), b.robot_description());
         // 3 masses of soft joints + 2 links, 6 stiffness, 6 damping, 12 areas, 12 tau_p.
         assert_eq!(ra.len(), 5 + 6 + 6 + 12 + 12);
         for r in &ra {

@@ -7,7 +7,6 @@
 
 use std::sync::Arc;
 
-use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 use softplan_model::{Data, ModelError, PressureActuation, RobotModel, algorithms};
 
@@ -54,9 +53,6 @@ pub struct Plant {
     settings: IntegratorSettings,
     nq: usize,
     nc: usize,
-    stiffness: Vec<f64>,
-    damping: Vec<f64>,
-    rest: Vec<f64>,
 }
 
 /// Scratch of a [`Plant`] (create with [`Plant::create_data`]).
@@ -73,8 +69,10 @@ pub struct PlantData {
     sv: Vec<f64>,
     sp: Vec<f64>,
     rhs: Vec<f64>,
-    /// Cholesky factor (row-major lower triangle) of the held matrix: `M` (RK4) or `M + h D`
-    /// (semi-implicit Euler).
+    /// Passive spring and damping torques of the current stage.
+    passive: Vec<f64>,
+    /// Cholesky factor (row-major lower triangle) of `M + h D` (semi-implicit Euler; RK4 uses the
+    /// factor of `M` that the model's forward dynamics keeps in its `Data`).
     chol: Vec<f64>,
     chol_h: f64,
     chol_valid: bool,
@@ -86,7 +84,9 @@ pub struct PlantData {
 }
 
 impl PlantData {
-    /// The model scratch (e.g. for forward kinematics between steps).
+    /// The model scratch (e.g. for forward kinematics between steps). It also holds the mass-matrix
+    /// factorization that RK4 reuses between sub-steps: a `forward_dynamics` call on it between two
+    /// steps replaces that factor.
     pub fn model_data(&mut self) -> &mut Data {
         &mut self.data
     }
@@ -102,11 +102,8 @@ impl Plant {
     ) -> Result<Self, SimError> {
         settings.validate()?;
         let act = model
-            .actuation()
-            .ok_or_else(|| SimError::UnsupportedModel {
-                robot: model.name().to_string(),
-                reason: "has no pressure actuation".into(),
-            })?;
+            .pressure_actuation()
+            .map_err(SimError::model("building the plant"))?;
         let nq = model.nq();
         let nc = act.num_chambers();
         if pressure.num_chambers() != nc {
@@ -116,19 +113,12 @@ impl Plant {
                 got: pressure.num_chambers(),
             });
         }
-        let (stiffness, damping, rest) = match model.passive() {
-            Some(p) => (p.stiffness.clone(), p.damping.clone(), p.rest.clone()),
-            None => (vec![0.0; nq], vec![0.0; nq], vec![0.0; nq]),
-        };
         Ok(Plant {
             model,
             pressure,
             settings,
             nq,
             nc,
-            stiffness,
-            damping,
-            rest,
         })
     }
 
@@ -176,6 +166,7 @@ impl Plant {
             sv: z(n),
             sp: z(c),
             rhs: z(n),
+            passive: z(n),
             chol: z(n * n),
             chol_h: 0.0,
             chol_valid: false,
@@ -198,13 +189,11 @@ impl Plant {
 
     /// The pressures that hold `q` at rest in this plant, clamped to the chamber limits \[Pa\].
     pub fn static_pressures(&self, data: &mut PlantData, q: &[f64]) -> Result<Vec<f64>, SimError> {
-        let z = vec![0.0; self.nq];
-        let tau = algorithms::inverse_dynamics(self.model.as_ref(), &mut data.data, q, &z, &z)
+        let mut p = algorithms::static_pressures(self.model.as_ref(), &mut data.data, q)
             .map_err(SimError::model("computing the plant's static pressures"))?
-            .clone();
+            .as_slice()
+            .to_vec();
         let act = self.actuation();
-        let mut p = vec![0.0; self.nc];
-        act.allocate(tau.as_slice(), &mut p);
         for (x, c) in p.iter_mut().zip(act.chambers()) {
             *x = x.clamp(c.p_min, c.p_max);
         }
@@ -232,9 +221,7 @@ impl Plant {
             let c = r * nalgebra::Vector3::from(b.com) + o;
             gravity -= b.mass * (g[0] * c[0] + g[1] * c[1] + g[2] * c[2]);
         }
-        let spring = (0..self.nq)
-            .map(|i| 0.5 * self.stiffness[i] * (state.q[i] - self.rest[i]).powi(2))
-            .sum();
+        let spring = m.passive().map_or(0.0, |p| p.spring_energy(&state.q));
         Ok(Energy {
             kinetic,
             gravity,
@@ -282,11 +269,26 @@ impl Plant {
         self.actuation().torque(p, &mut d.tau);
     }
 
-    /// Passive torques added to a bias in `out`: `out += K (q - q_rest) + D qd`.
-    fn add_passive(&self, q: &[f64], qd: &[f64], out: &mut [f64]) {
-        for i in 0..self.nq {
-            out[i] += self.stiffness[i] * (q[i] - self.rest[i]) + self.damping[i] * qd[i];
+    /// `out = tau_act - (C qd + G + K (q - q_rest) + D qd)` at `(q, qd)` from a bias-only pass
+    /// (the model's nonlinear effects and passive torques).
+    fn bias_residual(
+        &self,
+        d: &mut PlantData,
+        q: &[f64],
+        qd: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), ModelError> {
+        let m = self.model.as_ref();
+        algorithms::bias(m, &mut d.data, q, qd)?;
+        d.bias_evaluations += 1;
+        match m.passive() {
+            Some(p) => p.torque(q, qd, &mut d.passive),
+            None => d.passive.fill(0.0),
         }
+        for i in 0..self.nq {
+            out[i] = d.tau[i] - (d.data.nle[i] + d.passive[i]);
+        }
+        Ok(())
     }
 
     /// Accelerations at `(q, qd)` with actuation `d.tau` into `qdd`. With `fresh`, the full
@@ -302,25 +304,15 @@ impl Plant {
     ) -> Result<(), ModelError> {
         let m = self.model.as_ref();
         if fresh || !d.chol_valid {
+            // Forward dynamics keeps the factor of M in the model's Data for the held steps.
             let a = algorithms::forward_dynamics(m, &mut d.data, q, qd, &d.tau)?;
             qdd.copy_from_slice(a.as_slice());
             d.mass_matrix_evaluations += 1;
-            if self.settings.mass_matrix_interval > 1 {
-                cholesky(&d.data.mass_matrix, 0.0, &[], &mut d.chol)?;
-                d.chol_valid = true;
-                d.chol_h = 0.0;
-            }
+            d.chol_valid = true;
+            d.chol_h = 0.0;
         } else {
-            let b = algorithms::bias(m, &mut d.data, q, qd)?;
-            for i in 0..self.nq {
-                qdd[i] = b[i];
-            }
-            d.bias_evaluations += 1;
-            self.add_passive(q, qd, qdd);
-            for i in 0..self.nq {
-                qdd[i] = d.tau[i] - qdd[i];
-            }
-            cholesky_solve(&d.chol, self.nq, qdd);
+            self.bias_residual(d, q, qd, qdd)?;
+            algorithms::solve_mass(&d.data, qdd)?;
         }
         Ok(())
     }
@@ -403,21 +395,24 @@ impl Plant {
             for i in 0..nq {
                 d.rhs[i] = h * (0..nq).map(|j| mm[(i, j)] * a[j]).sum::<f64>();
             }
-            cholesky(mm, h, &self.damping, &mut d.chol)?;
+            // M + h D (M is exactly symmetric: its storage order does not matter).
+            d.chol.copy_from_slice(mm.as_slice());
+            if let Some(p) = m.passive() {
+                for j in 0..nq {
+                    d.chol[j * nq + j] += h * p.damping[j];
+                }
+            }
+            softplan_dense::cholesky_in_place(&mut d.chol, nq)?;
             d.chol_valid = true;
             d.chol_h = h;
         } else {
-            let b = algorithms::bias(m, &mut d.data, &state.q, &state.qd)?;
-            d.bias_evaluations += 1;
-            for i in 0..nq {
-                d.rhs[i] = b[i];
-            }
             let mut rhs = std::mem::take(&mut d.rhs);
-            self.add_passive(&state.q, &state.qd, &mut rhs);
-            for i in 0..nq {
-                rhs[i] = h * (d.tau[i] - rhs[i]);
+            let res = self.bias_residual(d, &state.q, &state.qd, &mut rhs);
+            for r in rhs.iter_mut() {
+                *r *= h;
             }
             d.rhs = rhs;
+            res?;
         }
         // Pressures first, at the old (q, qd).
         for i in 0..nc {
@@ -431,7 +426,7 @@ impl Plant {
             let denom = 1.0 - h * df.min(0.0);
             state.p[i] += h * f / denom;
         }
-        cholesky_solve(&d.chol, nq, &mut d.rhs);
+        softplan_dense::cholesky_solve(&d.chol, nq, &mut d.rhs);
         for i in 0..nq {
             state.qd[i] += d.rhs[i];
             state.q[i] += h * state.qd[i];
@@ -450,51 +445,5 @@ fn finite(what: &'static str, v: &[f64]) -> Result<(), ModelError> {
             index,
             value: v[index],
         }),
-    }
-}
-
-/// Cholesky factor of `M + h diag(damping)` (`damping` may be empty for `h = 0`) into the
-/// row-major lower triangle `l`.
-fn cholesky(m: &DMatrix<f64>, h: f64, damping: &[f64], l: &mut [f64]) -> Result<(), ModelError> {
-    let n = m.nrows();
-    for j in 0..n {
-        let mut dj = m[(j, j)] + if h != 0.0 { h * damping[j] } else { 0.0 };
-        for k in 0..j {
-            dj -= l[j * n + k] * l[j * n + k];
-        }
-        if dj <= 0.0 || !dj.is_finite() {
-            return Err(ModelError::NotPositiveDefinite {
-                index: j,
-                pivot: dj,
-            });
-        }
-        let dj = dj.sqrt();
-        l[j * n + j] = dj;
-        for i in (j + 1)..n {
-            let mut s = m[(i, j)];
-            for k in 0..j {
-                s -= l[i * n + k] * l[j * n + k];
-            }
-            l[i * n + j] = s / dj;
-        }
-    }
-    Ok(())
-}
-
-/// Solve `L L^T x = b` in place.
-fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
-    for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= l[i * n + k] * b[k];
-        }
-        b[i] = s / l[i * n + i];
-    }
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in (i + 1)..n {
-            s -= l[k * n + i] * b[k];
-        }
-        b[i] = s / l[i * n + i];
     }
 }

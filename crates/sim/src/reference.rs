@@ -268,11 +268,8 @@ impl ReferenceTrajectory {
     /// Needs `qdd`.
     pub fn with_model_pressures(mut self, model: &dyn RobotModel) -> Result<Self, SimError> {
         let act = model
-            .actuation()
-            .ok_or_else(|| SimError::UnsupportedModel {
-                robot: model.name().to_string(),
-                reason: "has no pressure actuation".into(),
-            })?;
+            .pressure_actuation()
+            .map_err(SimError::model("computing the reference's pressures"))?;
         let qdd = self
             .accelerations()
             .ok_or_else(|| SimError::InvalidReference {
@@ -284,12 +281,9 @@ impl ReferenceTrajectory {
         let mut ps: Vec<Vec<f64>> = Vec::with_capacity(self.len());
         let mut tips = Vec::with_capacity(self.len());
         for k in 0..self.len() {
-            let tau =
-                algorithms::inverse_dynamics(model, &mut data, &self.q[k], &self.qd[k], &qdd[k])
-                    .map_err(SimError::model(format!("inverse dynamics at knot {k}")))?;
-            let mut p = vec![0.0; nc];
-            act.allocate(tau.as_slice(), &mut p);
-            ps.push(p);
+            let p = algorithms::pressures(model, &mut data, &self.q[k], &self.qd[k], &qdd[k])
+                .map_err(SimError::model(format!("inverse dynamics at knot {k}")))?;
+            ps.push(p.as_slice().to_vec());
             let tip = algorithms::forward_kinematics(model, &mut data, &self.q[k])
                 .map_err(SimError::model(format!("forward kinematics at knot {k}")))?;
             tips.push([tip.position[0], tip.position[1], tip.position[2]]);

@@ -13,7 +13,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
-use softplan_model::{ModelError, PressureActuation, RobotModel, SoftArm, algorithms};
+use softplan_model::{ModelError, PressureActuation, RobotModel, algorithms};
 
 use crate::control::{ControllerSettings, JointPid, PressurePid};
 use crate::error::{SimError, check};
@@ -254,33 +254,29 @@ pub struct Simulation {
 }
 
 fn actuation_of(model: &dyn RobotModel) -> Result<&PressureActuation, SimError> {
-    model.actuation().ok_or_else(|| SimError::UnsupportedModel {
-        robot: model.name().to_string(),
-        reason: "has no pressure actuation".into(),
-    })
+    model
+        .pressure_actuation()
+        .map_err(SimError::model("preparing the simulation"))
 }
 
 impl Simulation {
     /// Prepare a run of `reference` on a plant derived from `model` (the controller's model) by
     /// `settings.plant`, with pressure dynamics `settings.valve`.
+    ///
+    /// Any pressure-actuated model works; perturbing the plant's parameters (a hardware-like
+    /// plant) needs a model built from a soft-arm description (see [`PlantSettings::perturb`]).
     pub fn new(
-        model: &SoftArm,
+        model: Arc<dyn RobotModel>,
         reference: &Reference,
         settings: &SimulationSettings,
     ) -> Result<Self, SimError> {
         settings.validate(model.nq())?;
-        let (plant_arm, perturbations) = settings.plant.perturb(model)?;
+        let (plant_model, perturbations) = settings.plant.perturb(&model)?;
         let pressure = settings
             .valve
-            .build(&plant_arm, settings.plant.valve_deadband)?;
-        let plant = Plant::new(Arc::new(plant_arm), pressure, settings.integrator.clone())?;
-        Self::with_plant(
-            Arc::new(model.clone()),
-            plant,
-            perturbations,
-            reference,
-            settings,
-        )
+            .build(plant_model.as_ref(), settings.plant.valve_deadband)?;
+        let plant = Plant::new(plant_model, pressure, settings.integrator.clone())?;
+        Self::with_plant(model, plant, perturbations, reference, settings)
     }
 
     /// Prepare a run with an explicit plant (any robot model and pressure dynamics; the plant's
@@ -328,11 +324,11 @@ impl Simulation {
         let start = reference.start().to_vec();
         let z = vec![0.0; nq];
         let mut data = model.create_data();
-        let tau_static = algorithms::inverse_dynamics(model.as_ref(), &mut data, &start, &z, &z)
+        let mut p_hold = algorithms::static_pressures(model.as_ref(), &mut data, &start)
             .map_err(SimError::model("computing the start's static torque"))?
-            .clone();
-        let mut p_hold = vec![0.0; nc];
-        act.allocate(tau_static.as_slice(), &mut p_hold);
+            .as_slice()
+            .to_vec();
+        let tau_static = data.tau.clone();
         if !c.feedforward.enabled {
             act.allocate(&z, &mut p_hold);
         }
@@ -626,7 +622,6 @@ fn prepare(
     let (nq, nc) = (model.nq(), act.num_chambers());
     let ff = &settings.controller.feedforward;
     let mut data = model.create_data();
-    let z = vec![0.0; nq];
     let mut q = vec![0.0; n * nq];
     let mut qd = vec![0.0; n * nq];
     let mut qdd = vec![0.0; n * nq];
@@ -711,13 +706,12 @@ fn prepare(
     }
 
     // Static pressures at the final point (hold and step feedforward).
-    let tau_end = algorithms::inverse_dynamics(model, &mut data, &end, &z, &z)
+    let p_end = algorithms::static_pressures(model, &mut data, &end)
         .map_err(SimError::model(
             "computing the final point's static pressures",
         ))?
-        .clone();
-    let mut p_end = vec![0.0; nc];
-    act.allocate(tau_end.as_slice(), &mut p_end);
+        .as_slice()
+        .to_vec();
 
     let p_ff = if ff.enabled {
         let mut out = vec![0.0; n * nc];
@@ -740,10 +734,9 @@ fn prepare(
             }
             (None, Reference::Trajectory(_)) => {
                 // The controller model's inverse dynamics of the resampled reference.
-                let mut p = vec![0.0; nc];
                 for j in 0..n {
                     let row = j * nq..(j + 1) * nq;
-                    let tau = algorithms::inverse_dynamics(
+                    let p = algorithms::pressures(
                         model,
                         &mut data,
                         &q[row.clone()],
@@ -751,8 +744,7 @@ fn prepare(
                         &qdd[row],
                     )
                     .map_err(SimError::model(format!("feedforward at joint tick {j}")))?;
-                    act.allocate(tau.as_slice(), &mut p);
-                    out[j * nc..(j + 1) * nc].copy_from_slice(&p);
+                    out[j * nc..(j + 1) * nc].copy_from_slice(p.as_slice());
                 }
                 // Central differences (one-sided at the ends).
                 for j in 0..n {

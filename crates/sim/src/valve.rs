@@ -130,10 +130,9 @@ impl ValveSettings {
 }
 
 fn actuation_of(model: &dyn RobotModel) -> Result<&softplan_model::PressureActuation, SimError> {
-    model.actuation().ok_or_else(|| SimError::UnsupportedModel {
-        robot: model.name().to_string(),
-        reason: "has no pressure actuation".into(),
-    })
+    model
+        .pressure_actuation()
+        .map_err(SimError::model("building the pressure dynamics"))
 }
 
 /// The first-order lag `p_dot = (clamp(p_cmd, p_min, p_max) - p) / tau_p` (model-spec §3.4),

@@ -119,7 +119,12 @@ fn an_unstable_step_size_is_reported_as_divergence() {
         },
         ..SimulationSettings::default()
     };
-    let sim = Simulation::new(&arm, &step_reference(&arm), &settings).unwrap();
+    let sim = Simulation::new(
+        std::sync::Arc::new(arm.clone()),
+        &step_reference(&arm),
+        &settings,
+    )
+    .unwrap();
     let total = sim.steps();
     match sim.run() {
         Err(SimError::Diverged { step, .. }) | Err(SimError::NonFinite { step, .. }) => {
@@ -142,7 +147,7 @@ fn a_result_with_a_nan_is_never_written() {
         from: q.to_vec(),
         to: q.to_vec(),
     };
-    let mut res = Simulation::new(&arm, &reference, &settings)
+    let mut res = Simulation::new(std::sync::Arc::new(arm.clone()), &reference, &settings)
         .unwrap()
         .run()
         .unwrap();
@@ -174,13 +179,13 @@ fn bad_settings_are_rejected_before_running() {
     let mut settings = SimulationSettings::default();
     settings.controller.pressure_rate = 750.0; // not a multiple of 200 Hz
     assert!(matches!(
-        Simulation::new(&arm, &reference, &settings),
+        Simulation::new(std::sync::Arc::new(arm.clone()), &reference, &settings),
         Err(SimError::InvalidSetting { ref field, .. }) if field == "controller.pressure_rate"
     ));
     let mut settings = SimulationSettings::default();
     settings.controller.joint.kp = vec![1.0; 4];
     assert!(matches!(
-        Simulation::new(&arm, &reference, &settings),
+        Simulation::new(std::sync::Arc::new(arm.clone()), &reference, &settings),
         Err(SimError::DimensionMismatch { .. })
     ));
     let bad = Reference::Step {
@@ -188,7 +193,11 @@ fn bad_settings_are_rejected_before_running() {
         to: vec![0.0, f64::NAN, 0.0, 0.0, 0.0, 0.0],
     };
     assert!(matches!(
-        Simulation::new(&arm, &bad, &SimulationSettings::default()),
+        Simulation::new(
+            std::sync::Arc::new(arm.clone()),
+            &bad,
+            &SimulationSettings::default()
+        ),
         Err(SimError::InvalidReference { .. })
     ));
 }

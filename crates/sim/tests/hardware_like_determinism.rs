@@ -21,7 +21,7 @@ fn run(seed: u64, valve: &str) -> softplan_sim::SimulationResult {
         settle_time: 0.5,
         ..SimulationSettings::default()
     };
-    Simulation::new(&arm, &reference, &settings)
+    Simulation::new(std::sync::Arc::new(arm.clone()), &reference, &settings)
         .unwrap()
         .run()
         .unwrap()

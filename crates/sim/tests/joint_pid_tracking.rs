@@ -44,7 +44,7 @@ fn worst_joint_error(controller: ControllerSettings, valve: &str) -> f64 {
         output_rate: 200.0,
         ..SimulationSettings::default()
     };
-    let res = Simulation::new(&arm, &reference, &settings)
+    let res = Simulation::new(std::sync::Arc::new(arm.clone()), &reference, &settings)
         .unwrap()
         .run()
         .unwrap();

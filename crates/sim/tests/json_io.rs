@@ -24,7 +24,7 @@ fn files_round_trip_and_leave_no_temporaries() {
         output_rate: 50.0,
         ..SimulationSettings::default()
     };
-    let res = Simulation::new(&arm, &reference, &settings)
+    let res = Simulation::new(std::sync::Arc::new(arm.clone()), &reference, &settings)
         .unwrap()
         .run()
         .unwrap();
@@ -95,10 +95,14 @@ fn a_planner_shaped_trajectory_file_drives_a_run() {
         settle_time: 0.5,
         ..SimulationSettings::default()
     };
-    let res = Simulation::new(&arm, &Reference::Trajectory(read), &settings)
-        .unwrap()
-        .run()
-        .unwrap();
+    let res = Simulation::new(
+        std::sync::Arc::new(arm.clone()),
+        &Reference::Trajectory(read),
+        &settings,
+    )
+    .unwrap()
+    .run()
+    .unwrap();
     let span = res.statistics.reference_span.as_ref().unwrap();
     assert!(span.median.total < 0.01, "{span:?}");
     std::fs::remove_dir_all(&dir).unwrap();

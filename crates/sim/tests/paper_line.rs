@@ -43,7 +43,7 @@ fn paper_line_runs_in_every_plant_and_valve_combination() {
                     controller: ControllerSettings::preset(controller).unwrap(),
                     ..SimulationSettings::default()
                 };
-                let res = Simulation::new(&arm, &reference, &settings)
+                let res = Simulation::new(std::sync::Arc::new(arm.clone()), &reference, &settings)
                     .unwrap()
                     .run()
                     .unwrap();
