@@ -187,7 +187,11 @@ pub fn run(a: CompareArgs) -> anyhow::Result<()> {
         let (mut med, mut max) = (None, None);
         if !a.no_simulate && plan.trajectory.len() > 1 {
             let reference = Reference::Trajectory(reference_of(&plan.trajectory));
-            let sim = Simulation::new(&arm, &reference, &SimulationSettings::default())?;
+            let sim = Simulation::new(
+                std::sync::Arc::new(arm.clone()),
+                &reference,
+                &SimulationSettings::default(),
+            )?;
             let r = sim
                 .run()
                 .with_context(|| format!("simulating the {name} plan"))?;

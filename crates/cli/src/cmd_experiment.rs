@@ -258,7 +258,7 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<()> {
             settle_time: settle,
             ..SimulationSettings::default()
         };
-        let sim = Simulation::new(&arm, &reference, &s)?;
+        let sim = Simulation::new(std::sync::Arc::new(arm.clone()), &reference, &s)?;
         let result = sim.run().with_context(|| format!("simulating {label}"))?;
         result.write_files(&out_dir.join(key))?;
         runs.push(Run { label, result });
@@ -278,7 +278,7 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<()> {
         },
         ..SimulationSettings::default()
     };
-    let step = Simulation::new(&arm, &step_ref, &step_settings)?
+    let step = Simulation::new(std::sync::Arc::new(arm.clone()), &step_ref, &step_settings)?
         .run()
         .context("simulating the step baseline")?;
     step.write_files(&out_dir.join("step_baseline"))?;

@@ -161,7 +161,8 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
             ..SimulationSettings::default()
         },
     };
-    let sim = Simulation::new(&arm, &reference, &settings).context("preparing the simulation")?;
+    let sim = Simulation::new(std::sync::Arc::new(arm.clone()), &reference, &settings)
+        .context("preparing the simulation")?;
     let result = sim.run().context("simulating")?;
     let out = args.out.unwrap_or_else(|| PathBuf::from("out/simulate"));
     let files = result

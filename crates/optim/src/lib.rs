@@ -7,7 +7,7 @@ mod eval;
 mod observer;
 mod problem;
 mod registry;
-mod report;
+pub mod report;
 mod settings;
 pub mod test_problems;
 

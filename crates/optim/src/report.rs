@@ -53,6 +53,50 @@ impl std::fmt::Display for Status {
     }
 }
 
+impl Status {
+    /// Every status, in declaration order.
+    pub const ALL: [Status; 8] = [
+        Status::Converged,
+        Status::MaxIterations,
+        Status::MaxEvaluations,
+        Status::MaxTime,
+        Status::Infeasible,
+        Status::NumericalFailure,
+        Status::EvaluationFailed,
+        Status::StoppedByCallback,
+    ];
+}
+
+impl std::str::FromStr for Status {
+    type Err = String;
+
+    /// The inverse of `Display` (`"converged"`, `"max iterations"`, ...).
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Status::ALL
+            .into_iter()
+            .find(|v| v.to_string() == s)
+            .ok_or_else(|| format!("unknown solver status `{s}`"))
+    }
+}
+
+/// Serde of a [`Status`] as its display text (`"max iterations"`), for file formats that record
+/// a status as a person reads it: `#[serde(with = "softplan_optim::report::status_text")]`.
+pub mod status_text {
+    use super::Status;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    /// Serialize as the display text.
+    pub fn serialize<S: Serializer>(s: &Status, ser: S) -> Result<S::Ok, S::Error> {
+        ser.collect_str(s)
+    }
+
+    /// Deserialize from the display text.
+    pub fn deserialize<'de, D: Deserializer<'de>>(de: D) -> Result<Status, D::Error> {
+        let text = String::deserialize(de)?;
+        text.parse().map_err(serde::de::Error::custom)
+    }
+}
+
 /// How many times each problem function was called (finite-difference calls included).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct EvalCounts {

@@ -66,7 +66,7 @@ pub enum PlanError {
     #[error("infeasible start: {}", describe(violations))]
     InfeasibleStart {
         /// Every violated bound at the start.
-        violations: Vec<crate::check::Violation>,
+        violations: Vec<crate::violation::Violation>,
     },
     /// No preset has this name.
     #[error("unknown preset `{name}`; known presets: {}", known.join(", "))]
@@ -106,7 +106,7 @@ pub enum PlanError {
     },
 }
 
-fn describe(v: &[crate::check::Violation]) -> String {
+fn describe(v: &[crate::violation::Violation]) -> String {
     let mut s: Vec<String> = v.iter().take(6).map(|x| x.to_string()).collect();
     if v.len() > 6 {
         s.push(format!("... and {} more", v.len() - 6));

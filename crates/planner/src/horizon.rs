@@ -143,6 +143,26 @@ pub struct KnotState {
     pub tip: [f64; 3],
 }
 
+/// A carried state of the right sizes, or the setting error naming the field.
+fn check_state(state: &CarriedState, nq: usize, nc: usize) -> Result<(), PlanError> {
+    for (what, v, len) in [
+        ("state.x[0]", &state.x[0], nq),
+        ("state.x[1]", &state.x[1], nq),
+        ("state.x[2]", &state.x[2], nq),
+        ("state.q", &state.q, nq),
+        ("state.p", &state.p, nc),
+    ] {
+        if v.len() != len {
+            return Err(PlanError::setting(
+                what,
+                v.len(),
+                &format!("needs {len} entries"),
+            ));
+        }
+    }
+    Ok(())
+}
+
 #[derive(Clone, Debug)]
 enum Rate {
     Lag,
@@ -197,12 +217,32 @@ pub struct HorizonProblem<'m> {
 }
 
 impl<'m> HorizonProblem<'m> {
-    /// Build the problem for `model` (which must be pressure driven) with validated `settings`.
-    /// The state starts at rest at `q = 0` with the static pressures there; call
-    /// [`Self::set_state`] and [`Self::set_target`] before solving.
-    pub fn new(model: &'m dyn RobotModel, settings: &PlannerSettings) -> Result<Self, PlanError> {
+    /// Build the problem for `model` (which must be pressure driven) from `settings` (validated
+    /// here) and the carried `state`; two-sided rows are merged as `settings.merge_two_sided`
+    /// says, or when the backend is derivative free. Call [`Self::set_target`] before solving.
+    pub fn new(
+        model: &'m dyn RobotModel,
+        settings: &PlannerSettings,
+        state: CarriedState,
+    ) -> Result<Self, PlanError> {
+        settings.validate(model.nq())?;
+        Self::with_state(
+            model,
+            settings,
+            state,
+            crate::receding::merged_rows(settings),
+        )
+    }
+
+    /// [`Self::new`] for settings the caller has validated, with the row merging decided by the
+    /// caller.
+    pub(crate) fn with_state(
+        model: &'m dyn RobotModel,
+        settings: &PlannerSettings,
+        state: CarriedState,
+        merge: bool,
+    ) -> Result<Self, PlanError> {
         let nq = model.nq();
-        settings.validate(nq)?;
         let act = model.pressure_actuation()?;
         let nc = act.num_chambers();
         let nk = settings.knots();
@@ -242,23 +282,9 @@ impl<'m> HorizonProblem<'m> {
         let stencils = (1..=m)
             .map(|j| Stencil::new(settings.scheme, dt, j as f64 / m as f64))
             .collect();
-        let merge = settings.merge_two_sided.unwrap_or_else(|| {
-            softplan_optim::backend_info(&settings.solver).is_some_and(|b| !b.uses_derivatives)
-        });
         let full_rows = nk * (4 * nc + if m > 1 { 2 * nc * (m + 1) } else { 0 });
-        let mut data = model.create_data();
-        let q0 = vec![0.0; nq];
-        let zero = vec![0.0; nq];
-        let tip0 = algorithms::forward_kinematics(model, &mut data, &q0)?.position;
-        let tau = algorithms::inverse_dynamics(model, &mut data, &q0, &zero, &zero)?;
-        let mut p0 = vec![0.0; nc];
-        act.allocate(tau.as_slice(), &mut p0);
-        let state = CarriedState {
-            x: [q0.clone(), q0.clone(), q0.clone()],
-            q: q0,
-            p: p0,
-            tip: [tip0[0], tip0[1], tip0[2]],
-        };
+        check_state(&state, nq, nc)?;
+        let data = model.create_data();
         Ok(HorizonProblem {
             model,
             act,
@@ -392,24 +418,21 @@ impl<'m> HorizonProblem<'m> {
 
     /// Set the state carried into the next solve.
     pub fn set_state(&mut self, state: CarriedState) -> Result<(), PlanError> {
-        for (what, v, len) in [
-            ("state.x[0]", &state.x[0], self.nq),
-            ("state.x[1]", &state.x[1], self.nq),
-            ("state.x[2]", &state.x[2], self.nq),
-            ("state.q", &state.q, self.nq),
-            ("state.p", &state.p, self.nc),
-        ] {
-            if v.len() != len {
-                return Err(PlanError::setting(
-                    what,
-                    v.len(),
-                    &format!("needs {len} entries"),
-                ));
-            }
-        }
+        check_state(&state, self.nq, self.nc)?;
         self.state = state;
         self.invalidate();
         Ok(())
+    }
+
+    /// The warm start of the next horizon from the solution of this one (after
+    /// [`Self::advance`] and [`Self::set_state`]): the blocks and the multipliers shifted one
+    /// knot forward, the last block repeated (crocoddyl's `circularAppend`), clamped into the
+    /// bounds.
+    pub fn shifted_warm_start(&self, report: &softplan_optim::Report) -> softplan_optim::WarmStart {
+        let mut w = softplan_optim::WarmStart::from_report(report);
+        w.shift(self.nq, self.rows_per_knot(), 0);
+        self.clamp(&mut w.x);
+        w
     }
 
     /// Set the tip target `c_e` and the future way points with their (relative) weights: each

@@ -8,15 +8,15 @@ pub mod receding;
 pub mod settings;
 pub mod task;
 pub mod trajectory;
+pub mod violation;
 
-pub use check::{
-    BoundKind, CheckReport, CheckSettings, JointTrajectory, Margins, Violation, check_trajectory,
-};
+pub use check::{CheckReport, CheckSettings, JointTrajectory, check_trajectory};
 pub use error::PlanError;
 pub use horizon::{CarriedState, HorizonProblem, KnotState, Stencil};
-pub use receding::{Outcome, Plan, PlanObserver, Planner, StepRecord};
+pub use receding::{Plan, PlanObserver, PlanOutcome, Planner, StepRecord};
 pub use settings::{PlannerSettings, RateLimit, Scheme, Weights, default_solver};
 pub use task::{
     Circle, PRESETS, StartSpec, StartState, Task, TaskFile, TaskSpec, Waypoints, preset,
 };
 pub use trajectory::{OutcomeKind, SCHEMA_VERSION, Sampling, StepStats, Summary, Trajectory};
+pub use violation::{BoundKind, Margins, Violation};

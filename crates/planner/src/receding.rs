@@ -6,19 +6,19 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 use softplan_model::RobotModel;
-use softplan_optim::{Control, Optimizer, Report, WarmStart};
+use softplan_optim::{Control, Optimizer, Report, Status, WarmStart};
 
-use crate::check::{Margins, Violation};
 use crate::error::PlanError;
 use crate::horizon::{CarriedState, HorizonProblem, Stencil};
 use crate::settings::PlannerSettings;
 use crate::task::{StartState, Task, dist};
 use crate::trajectory::{OutcomeKind, Sampling, SolverTotals, StepStats, Summary, Trajectory};
+use crate::violation::Margins;
 
 /// How a plan ended, with its details.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case", tag = "kind")]
-pub enum Outcome {
+pub enum PlanOutcome {
     /// The predicted tip came within `epsilon_m` of the final goal.
     Reached,
     /// The remaining distance did not shrink by `stall_tolerance_m` within `stall_window` steps.
@@ -35,17 +35,13 @@ pub enum Outcome {
         /// Steps taken.
         steps: usize,
     },
-    /// The start state violates a joint or pressure limit.
-    InfeasibleStart {
-        /// The violated bounds.
-        violations: Vec<Violation>,
-    },
     /// The solve of step `step` found no feasible point, warm and cold.
     SolverFailure {
         /// The failing step (from 1).
         step: usize,
         /// The backend's status.
-        status: String,
+        #[serde(with = "softplan_optim::report::status_text")]
+        status: Status,
         /// The backend's message.
         message: String,
     },
@@ -56,42 +52,37 @@ pub enum Outcome {
     },
 }
 
-impl Outcome {
+impl PlanOutcome {
     /// The outcome's kind.
     pub fn kind(&self) -> OutcomeKind {
         match self {
-            Outcome::Reached => OutcomeKind::Reached,
-            Outcome::Stalled { .. } => OutcomeKind::Stalled,
-            Outcome::StepLimit { .. } => OutcomeKind::StepLimit,
-            Outcome::InfeasibleStart { .. } => OutcomeKind::InfeasibleStart,
-            Outcome::SolverFailure { .. } => OutcomeKind::SolverFailure,
-            Outcome::Stopped { .. } => OutcomeKind::Stopped,
+            PlanOutcome::Reached => OutcomeKind::Reached,
+            PlanOutcome::Stalled { .. } => OutcomeKind::Stalled,
+            PlanOutcome::StepLimit { .. } => OutcomeKind::StepLimit,
+            PlanOutcome::SolverFailure { .. } => OutcomeKind::SolverFailure,
+            PlanOutcome::Stopped { .. } => OutcomeKind::Stopped,
         }
     }
 
     fn message(&self) -> String {
         match self {
-            Outcome::Reached => "the predicted tip is within epsilon of the goal".into(),
-            Outcome::Stalled {
+            PlanOutcome::Reached => "the predicted tip is within epsilon of the goal".into(),
+            PlanOutcome::Stalled {
                 closest_distance_m,
                 closest_step,
                 ..
             } => format!(
                 "no progress within the stall window; closest approach {closest_distance_m:.4} m at step {closest_step}"
             ),
-            Outcome::StepLimit { steps } => {
+            PlanOutcome::StepLimit { steps } => {
                 format!("step or duration limit reached after {steps} steps")
             }
-            Outcome::InfeasibleStart { violations } => {
-                let v: Vec<String> = violations.iter().map(|v| v.to_string()).collect();
-                format!("infeasible start: {}", v.join("; "))
-            }
-            Outcome::SolverFailure {
+            PlanOutcome::SolverFailure {
                 step,
                 status,
                 message,
             } => format!("no feasible solution at step {step} ({status}) {message}"),
-            Outcome::Stopped { step } => format!("stopped by the observer after step {step}"),
+            PlanOutcome::Stopped { step } => format!("stopped by the observer after step {step}"),
         }
     }
 }
@@ -100,7 +91,7 @@ impl Outcome {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Plan {
     /// How the plan ended.
-    pub outcome: Outcome,
+    pub outcome: PlanOutcome,
     /// The knots: the start at `t = 0`, then one per step.
     pub trajectory: Trajectory,
 }
@@ -136,7 +127,7 @@ pub struct StepRecord<'a> {
     pub report: &'a Report,
 }
 
-/// Called after each accepted step; [`Control::Stop`] ends the plan with [`Outcome::Stopped`].
+/// Called after each accepted step; [`Control::Stop`] ends the plan with [`PlanOutcome::Stopped`].
 pub trait PlanObserver {
     /// Looks at one step.
     fn on_step(&mut self, record: &StepRecord<'_>) -> Control;
@@ -174,28 +165,187 @@ impl<'m> Planner<'m> {
         start: &StartState,
         target: [f64; 3],
     ) -> Result<HorizonProblem<'m>, PlanError> {
-        let mut hp = HorizonProblem::new(self.model, &self.settings)?;
-        hp.set_state(carried_from_start(&self.settings, start))?;
+        let s = &self.settings;
+        let mut hp = HorizonProblem::with_state(
+            self.model,
+            s,
+            carried_from_start(s, start),
+            merged_rows(s),
+        )?;
         hp.set_target(target, &[]);
         Ok(hp)
     }
 
     /// Plan from `start` for `task`, calling `observer` after every step.
+    ///
+    /// A start that violates a joint or pressure limit is refused with
+    /// [`PlanError::InfeasibleStart`]; every other ending is a [`PlanOutcome`].
     pub fn plan(
         &self,
         start: &StartState,
         task: &Task,
         mut observer: Option<&mut dyn PlanObserver>,
     ) -> Result<Plan, PlanError> {
-        let wall = Instant::now();
         let s = &self.settings;
-        let model = self.model;
-        task.validate(model)?;
+        task.validate(self.model)?;
+        let violations = start.violations(self.model);
+        if !violations.is_empty() {
+            return Err(PlanError::InfeasibleStart { violations });
+        }
+        let mut run = Run::new(self.model, s, start, task);
+        if run.distance_to_goal(&start.tip) <= s.epsilon_m && run.points.len() == 1 {
+            return Ok(run.finish(PlanOutcome::Reached));
+        }
+
+        let mut hp = HorizonProblem::with_state(
+            self.model,
+            s,
+            carried_from_start(s, start),
+            merged_rows(s),
+        )?;
+        let mut optimizer: Box<dyn Optimizer> =
+            softplan_optim::create(&s.solver, &s.solver_settings)?;
+        // Skip way points the start already satisfies.
+        let mut target = run.next_target(&start.tip, 0);
+        run.aim(&mut hp, target);
+        let mut best_remaining = run.remaining(&start.tip, target);
+        let mut best_step = 0usize;
+        let max_steps = s
+            .max_steps
+            .min((s.max_duration_s / s.dt_s + 1e-9).floor().max(1.0) as usize);
+        let mut warm = WarmStart::new(hp.hold_start());
+        for step in 1..=max_steps {
+            let t_solve = Instant::now();
+            let (report, cold_retry) = match run.solve(optimizer.as_mut(), &mut hp, &warm)? {
+                Ok(solved) => solved,
+                Err(failed) => {
+                    return Ok(run.finish(PlanOutcome::SolverFailure {
+                        step,
+                        status: failed.status,
+                        message: format!(
+                            "(worst scaled violation {:.3e}; {})",
+                            failed.max_violation, failed.message
+                        ),
+                    }));
+                }
+            };
+            let solve_time = t_solve.elapsed().as_secs_f64();
+            accumulate(&mut run.totals, &report);
+
+            // Keep the first knot.
+            let (next, knot) = hp.advance(&report.x)?;
+            let t = step as f64 * s.dt_s;
+            run.traj.push(
+                t,
+                knot.q.clone(),
+                knot.qd.clone(),
+                knot.qdd.clone(),
+                knot.p.clone(),
+                knot.p_dot.clone(),
+                knot.tip,
+            );
+            let d_goal = run.distance_to_goal(&knot.tip);
+            let new_target = run.next_target(&knot.tip, target);
+            let rem = run.remaining(&knot.tip, new_target);
+            if rem < run.closest.0 {
+                run.closest = (rem, step, knot.tip);
+            }
+            run.stats.push(StepStats {
+                step,
+                t_s: t,
+                status: report.status,
+                iterations: report.iterations,
+                evaluations: report.evaluations,
+                wall_time_s: solve_time,
+                cost: report.cost,
+                max_violation: report.max_violation,
+                distance_m: dist(&knot.tip, &run.points[target]),
+                target,
+                cold_retry,
+            });
+
+            // Tell the observer; then the stopping tests of Algorithm 1.
+            if let Some(obs) = observer.as_deref_mut() {
+                let rec = StepRecord {
+                    step,
+                    t_s: t,
+                    tip: knot.tip,
+                    distance_m: d_goal,
+                    target: (new_target, run.points.len()),
+                    max_steps,
+                    report: &report,
+                };
+                if obs.on_step(&rec) == Control::Stop {
+                    return Ok(run.finish(PlanOutcome::Stopped { step }));
+                }
+            }
+            if new_target + 1 == run.points.len() && d_goal <= s.epsilon_m {
+                return Ok(run.finish(PlanOutcome::Reached));
+            }
+            if rem < best_remaining - s.stall_tolerance_m {
+                best_remaining = rem;
+                best_step = step;
+            } else if step - best_step >= s.stall_window {
+                let (closest_distance_m, closest_step, closest_tip) = run.closest;
+                return Ok(run.finish(PlanOutcome::Stalled {
+                    closest_distance_m,
+                    closest_step,
+                    closest_tip,
+                }));
+            }
+
+            // Advance the horizon and warm start the next solve from the shifted solution.
+            hp.set_state(next)?;
+            if new_target != target {
+                target = new_target;
+                run.aim(&mut hp, target);
+            }
+            warm = if s.warm_start {
+                hp.shifted_warm_start(&report)
+            } else {
+                WarmStart::new(hp.hold_start())
+            };
+        }
+        Ok(run.finish(PlanOutcome::StepLimit { steps: max_steps }))
+    }
+}
+
+/// Whether two-sided rows are merged for `settings` (explicitly, or because the backend is
+/// derivative free): the planner's decision, passed down to the horizon.
+pub(crate) fn merged_rows(settings: &PlannerSettings) -> bool {
+    settings.merge_two_sided.unwrap_or_else(|| {
+        softplan_optim::backend_info(&settings.solver).is_some_and(|b| !b.uses_derivatives)
+    })
+}
+
+/// The state of one receding-horizon run: the targets, the knots so far, per-step statistics,
+/// solver totals and the closest approach.
+struct Run<'a> {
+    model: &'a dyn RobotModel,
+    settings: &'a PlannerSettings,
+    wall: Instant,
+    start_tip: [f64; 3],
+    points: Vec<[f64; 3]>,
+    goal: [f64; 3],
+    switch_tolerance: f64,
+    future: (f64, usize),
+    traj: Trajectory,
+    stats: Vec<StepStats>,
+    totals: SolverTotals,
+    /// Closest approach: the smallest remaining distance along the targets (for a single goal,
+    /// the distance to it), its step and tip.
+    closest: (f64, usize, [f64; 3]),
+}
+
+impl<'a> Run<'a> {
+    fn new(
+        model: &'a dyn RobotModel,
+        settings: &'a PlannerSettings,
+        start: &StartState,
+        task: &Task,
+    ) -> Self {
         let nq = model.nq();
-        let mut hp = HorizonProblem::new(model, s)?;
-        let nc = hp.nc();
-        let points = task.points().to_vec();
-        let goal = task.final_goal();
+        let nc = start.p.len();
         let mut traj = Trajectory::new(model, Sampling::Knots);
         traj.push(
             0.0,
@@ -206,217 +356,118 @@ impl<'m> Planner<'m> {
             vec![0.0; nc],
             start.tip,
         );
-        let mut stats: Vec<StepStats> = Vec::new();
-        let mut totals = SolverTotals::default();
-        let d0 = dist(&start.tip, &goal);
-        let remaining0 = {
-            let mut d = dist(&start.tip, &points[0]);
-            for j in 1..points.len() {
-                d += dist(&points[j - 1], &points[j]);
-            }
-            d
+        let mut run = Run {
+            model,
+            settings,
+            wall: Instant::now(),
+            start_tip: start.tip,
+            points: task.points().to_vec(),
+            goal: task.final_goal(),
+            switch_tolerance: task.switch_tolerance(),
+            future: task.future(),
+            traj,
+            stats: Vec::new(),
+            totals: SolverTotals::default(),
+            closest: (0.0, 0, start.tip),
         };
-        // Closest approach: the smallest remaining distance along the targets (for a single goal,
-        // the distance to it).
-        let mut closest = (remaining0, 0usize, start.tip);
+        run.closest.0 = run.remaining(&start.tip, 0);
+        run
+    }
 
-        let finish = |outcome: Outcome,
-                      mut traj: Trajectory,
-                      stats: Vec<StepStats>,
-                      totals: SolverTotals,
-                      closest: (f64, usize, [f64; 3])| {
-            let final_tip = *traj.tip.last().unwrap_or(&start.tip);
-            let failure_step = match &outcome {
-                Outcome::SolverFailure { step, .. } => Some(*step),
-                _ => None,
-            };
-            let margins = knot_margins(model, &traj, s);
-            traj.summary = Some(Summary {
-                outcome: outcome.kind(),
-                message: outcome.message(),
-                failure_step,
-                duration_s: traj.duration(),
-                final_distance_m: dist(&final_tip, &goal),
-                closest_distance_m: closest.0,
-                goal,
-                solver: s.solver.clone(),
-                scheme: s.scheme,
-                rate_limit: s.rate_limit,
-                steps: stats.len(),
-                wall_time_s: wall.elapsed().as_secs_f64(),
-                totals,
-                margins,
-                per_step: stats,
-            });
-            Plan {
-                outcome,
-                trajectory: traj,
-            }
-        };
+    fn distance_to_goal(&self, tip: &[f64; 3]) -> f64 {
+        dist(tip, &self.goal)
+    }
 
-        let v = start.violations(model);
-        if !v.is_empty() {
-            return Ok(finish(
-                Outcome::InfeasibleStart { violations: v },
-                traj,
-                stats,
-                totals,
-                closest,
-            ));
+    /// Distance from `tip` to the way point `target`, then along the remaining way points.
+    fn remaining(&self, tip: &[f64; 3], target: usize) -> f64 {
+        let mut d = dist(tip, &self.points[target]);
+        for j in target + 1..self.points.len() {
+            d += dist(&self.points[j - 1], &self.points[j]);
         }
-        if d0 <= s.epsilon_m && points.len() == 1 {
-            return Ok(finish(Outcome::Reached, traj, stats, totals, closest));
-        }
+        d
+    }
 
-        hp.set_state(carried_from_start(s, start))?;
-        let mut optimizer: Box<dyn Optimizer> =
-            softplan_optim::create(&s.solver, &s.solver_settings)?;
-        let (fw, look) = task.future();
-        let mut target = 0usize;
-        // Skip way points the start already satisfies.
-        let tol_switch = task.switch_tolerance();
-        while target + 1 < points.len() && dist(&start.tip, &points[target]) <= tol_switch {
+    /// The target after `target` for a tip at `tip`: every way point within the switching
+    /// tolerance is passed.
+    fn next_target(&self, tip: &[f64; 3], mut target: usize) -> usize {
+        while target + 1 < self.points.len()
+            && dist(tip, &self.points[target]) <= self.switch_tolerance
+        {
             target += 1;
         }
-        let set_target = |hp: &mut HorizonProblem<'_>, target: usize| {
-            let future: Vec<([f64; 3], f64)> = points
-                .iter()
-                .skip(target + 1)
-                .take(look)
-                .map(|p| (*p, fw))
-                .collect();
-            hp.set_target(points[target], &future);
-        };
-        set_target(&mut hp, target);
-        let remaining = |tip: &[f64; 3], target: usize| {
-            let mut d = dist(tip, &points[target]);
-            for j in target + 1..points.len() {
-                d += dist(&points[j - 1], &points[j]);
-            }
-            d
-        };
-        let mut best_remaining = remaining(&start.tip, target);
-        let mut best_step = 0usize;
-        let max_steps = s
-            .max_steps
-            .min((s.max_duration_s / s.dt_s + 1e-9).floor().max(1.0) as usize);
-        let mut warm = WarmStart::new(hp.hold_start());
-        let rows = hp.rows_per_knot();
-        for step in 1..=max_steps {
-            let t_solve = Instant::now();
-            let mut report = optimizer.solve(&mut hp, &warm, None)?;
-            let mut cold_retry = false;
-            if !acceptable(&report, s.accept_violation) {
-                cold_retry = true;
-                let first = report;
-                let cold = WarmStart::new(hp.hold_start());
-                report = optimizer.solve(&mut hp, &cold, None)?;
-                accumulate(&mut totals, &first);
-                if !acceptable(&report, s.accept_violation) {
-                    accumulate(&mut totals, &report);
-                    let outcome = Outcome::SolverFailure {
-                        step,
-                        status: report.status.to_string(),
-                        message: format!(
-                            "(worst scaled violation {:.3e}; {})",
-                            report.max_violation, report.message
-                        ),
-                    };
-                    return Ok(finish(outcome, traj, stats, totals, closest));
-                }
-            }
-            let solve_time = t_solve.elapsed().as_secs_f64();
-            accumulate(&mut totals, &report);
-            let (next, knot) = hp.advance(&report.x)?;
-            let t = step as f64 * s.dt_s;
-            traj.push(
-                t,
-                knot.q.clone(),
-                knot.qd.clone(),
-                knot.qdd.clone(),
-                knot.p.clone(),
-                knot.p_dot.clone(),
-                knot.tip,
-            );
-            let d_goal = dist(&knot.tip, &goal);
-            let mut new_target = target;
-            while new_target + 1 < points.len()
-                && dist(&knot.tip, &points[new_target]) <= tol_switch
-            {
-                new_target += 1;
-            }
-            let rem = remaining(&knot.tip, new_target);
-            if rem < closest.0 {
-                closest = (rem, step, knot.tip);
-            }
-            stats.push(StepStats {
-                step,
-                t_s: t,
-                status: report.status.to_string(),
-                iterations: report.iterations,
-                evaluations: report.evaluations,
-                wall_time_s: solve_time,
-                cost: report.cost,
-                max_violation: report.max_violation,
-                distance_m: dist(&knot.tip, &points[target]),
-                target,
-                cold_retry,
-            });
-            if let Some(obs) = observer.as_deref_mut() {
-                let rec = StepRecord {
-                    step,
-                    t_s: t,
-                    tip: knot.tip,
-                    distance_m: d_goal,
-                    target: (new_target, points.len()),
-                    max_steps,
-                    report: &report,
-                };
-                if obs.on_step(&rec) == Control::Stop {
-                    return Ok(finish(
-                        Outcome::Stopped { step },
-                        traj,
-                        stats,
-                        totals,
-                        closest,
-                    ));
-                }
-            }
-            if new_target + 1 == points.len() && d_goal <= s.epsilon_m {
-                return Ok(finish(Outcome::Reached, traj, stats, totals, closest));
-            }
-            if rem < best_remaining - s.stall_tolerance_m {
-                best_remaining = rem;
-                best_step = step;
-            } else if step - best_step >= s.stall_window {
-                let outcome = Outcome::Stalled {
-                    closest_distance_m: closest.0,
-                    closest_step: closest.1,
-                    closest_tip: closest.2,
-                };
-                return Ok(finish(outcome, traj, stats, totals, closest));
-            }
-            hp.set_state(next)?;
-            if new_target != target {
-                target = new_target;
-                set_target(&mut hp, target);
-            }
-            warm = if s.warm_start {
-                let mut w = WarmStart::from_report(&report);
-                w.shift(nq, rows, 0);
-                hp.clamp(&mut w.x);
-                w
-            } else {
-                WarmStart::new(hp.hold_start())
-            };
+        target
+    }
+
+    /// Point the horizon at way point `target`, with the following way points as future terms.
+    fn aim(&self, hp: &mut HorizonProblem<'_>, target: usize) {
+        let (weight, look) = self.future;
+        let future: Vec<([f64; 3], f64)> = self
+            .points
+            .iter()
+            .skip(target + 1)
+            .take(look)
+            .map(|p| (*p, weight))
+            .collect();
+        hp.set_target(self.points[target], &future);
+    }
+
+    /// Solve the horizon from `warm`, retrying cold once if the warm solve is not acceptable:
+    /// `Ok((report, cold_retry))`, or the failed report when the cold solve is not acceptable
+    /// either (both solves are counted in the totals except the accepted one, which the caller
+    /// counts).
+    fn solve(
+        &mut self,
+        optimizer: &mut dyn Optimizer,
+        hp: &mut HorizonProblem<'_>,
+        warm: &WarmStart,
+    ) -> Result<Result<(Report, bool), Report>, PlanError> {
+        let tol = self.settings.accept_violation;
+        let report = optimizer.solve(hp, warm, None)?;
+        if acceptable(&report, tol) {
+            return Ok(Ok((report, false)));
         }
-        Ok(finish(
-            Outcome::StepLimit { steps: max_steps },
-            traj,
-            stats,
-            totals,
-            closest,
-        ))
+        accumulate(&mut self.totals, &report);
+        let cold = WarmStart::new(hp.hold_start());
+        let report = optimizer.solve(hp, &cold, None)?;
+        if acceptable(&report, tol) {
+            Ok(Ok((report, true)))
+        } else {
+            accumulate(&mut self.totals, &report);
+            Ok(Err(report))
+        }
+    }
+
+    /// The plan with its summary.
+    fn finish(self, outcome: PlanOutcome) -> Plan {
+        let s = self.settings;
+        let mut traj = self.traj;
+        let final_tip = *traj.tip.last().unwrap_or(&self.start_tip);
+        let failure_step = match &outcome {
+            PlanOutcome::SolverFailure { step, .. } => Some(*step),
+            _ => None,
+        };
+        let margins = knot_margins(self.model, &traj, s);
+        traj.summary = Some(Summary {
+            outcome: outcome.kind(),
+            message: outcome.message(),
+            failure_step,
+            duration_s: traj.duration(),
+            final_distance_m: dist(&final_tip, &self.goal),
+            closest_distance_m: self.closest.0,
+            goal: self.goal,
+            solver: s.solver.clone(),
+            scheme: s.scheme,
+            rate_limit: s.rate_limit,
+            steps: self.stats.len(),
+            wall_time_s: self.wall.elapsed().as_secs_f64(),
+            totals: self.totals,
+            margins,
+            per_step: self.stats,
+        });
+        Plan {
+            outcome,
+            trajectory: traj,
+        }
     }
 }
 

@@ -19,9 +19,9 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 use softplan_model::{IkSettings, RobotModel, algorithms, inverse_kinematics};
 
-use crate::check::{BoundKind, Violation};
 use crate::error::PlanError;
 use crate::settings::{PlannerSettings, Weights};
+use crate::violation::{BoundKind, Violation};
 
 /// What the tip should do.
 #[derive(Clone, Debug, PartialEq)]

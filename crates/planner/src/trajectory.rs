@@ -11,9 +11,10 @@ use serde::{Deserialize, Serialize};
 use softplan_model::{RobotModel, algorithms};
 use softplan_optim::EvalCounts;
 
-use crate::check::{CheckReport, CheckSettings, JointTrajectory, Margins, check_trajectory};
+use crate::check::{CheckReport, CheckSettings, JointTrajectory, check_trajectory};
 use crate::error::PlanError;
 use crate::settings::{RateLimit, Scheme};
+use crate::violation::Margins;
 
 /// Version of the trajectory JSON schema written and read by this build.
 pub const SCHEMA_VERSION: u32 = 1;
@@ -38,8 +39,6 @@ pub enum OutcomeKind {
     Stalled,
     /// The step or planned-duration limit was reached.
     StepLimit,
-    /// The start state violates the limits.
-    InfeasibleStart,
     /// A horizon solve found no feasible point (after a cold retry).
     SolverFailure,
     /// The observer asked to stop.
@@ -53,7 +52,6 @@ impl OutcomeKind {
             OutcomeKind::Reached => "reached",
             OutcomeKind::Stalled => "stalled",
             OutcomeKind::StepLimit => "step-limit",
-            OutcomeKind::InfeasibleStart => "infeasible-start",
             OutcomeKind::SolverFailure => "solver-failure",
             OutcomeKind::Stopped => "stopped",
         }
@@ -73,8 +71,9 @@ pub struct StepStats {
     pub step: usize,
     /// Time of the accepted knot [s].
     pub t_s: f64,
-    /// The backend's status of the accepted solve.
-    pub status: String,
+    /// The backend's status of the accepted solve (written as its text, e.g. `"converged"`).
+    #[serde(with = "softplan_optim::report::status_text")]
+    pub status: softplan_optim::Status,
     /// Backend iterations.
     pub iterations: usize,
     /// Problem-function calls.

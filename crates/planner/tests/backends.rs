@@ -3,7 +3,7 @@
 #![allow(clippy::print_stderr)]
 
 use softplan_model::SoftArm;
-use softplan_planner::{CheckSettings, Outcome, Planner, preset};
+use softplan_planner::{CheckSettings, PlanOutcome, Planner, preset};
 
 #[test]
 fn every_built_backend_plans_paper_line() {
@@ -23,7 +23,7 @@ fn every_built_backend_plans_paper_line() {
         let s = plan.summary();
         assert_eq!(
             plan.outcome,
-            Outcome::Reached,
+            PlanOutcome::Reached,
             "{}: {}",
             info.name,
             s.message

@@ -34,9 +34,8 @@ fn check_with(scheme: Scheme, substeps: usize, rate: RateLimit, merge: Option<bo
         pressure_margin: 0.02,
         ..PlannerSettings::default()
     };
-    let mut hp = HorizonProblem::new(&robot, &s).unwrap();
     let state = moving_state(&robot, &s);
-    hp.set_state(state.clone()).unwrap();
+    let mut hp = HorizonProblem::new(&robot, &s, state.clone()).unwrap();
     hp.set_target(
         [-0.1, 0.7, 0.5],
         &[([-0.2, 0.6, 0.4], 0.1), ([0.0, 0.7, 0.6], 0.05)],

@@ -5,7 +5,7 @@
 use softplan_model::{IkSettings, RobotModel, SoftArm, inverse_kinematics};
 use softplan_optim::Control;
 use softplan_planner::{
-    BoundKind, Outcome, PlanError, Planner, StartSpec, StartState, StepRecord, Task, preset,
+    BoundKind, PlanError, PlanOutcome, Planner, StartSpec, StartState, StepRecord, Task, preset,
 };
 
 #[test]
@@ -28,7 +28,7 @@ fn an_unreachable_goal_stalls_with_the_closest_approach() {
         .plan(&start, &Task::Goal { goal }, None)
         .unwrap();
     match plan.outcome {
-        Outcome::Stalled {
+        PlanOutcome::Stalled {
             closest_distance_m,
             closest_step,
             closest_tip,
@@ -77,9 +77,9 @@ fn an_infeasible_start_is_refused_with_a_clear_error() {
         msg.contains("infeasible start") && msg.contains("Pa"),
         "{msg}"
     );
-    // The planner refuses the same state as an outcome.
+    // The planner refuses the same state with the same error (one representation).
     let state = StartState::at_rest(&robot, &q).unwrap();
-    let plan = Planner::new(&robot, preset("paper-line").unwrap().planner)
+    let refused = Planner::new(&robot, preset("paper-line").unwrap().planner)
         .unwrap()
         .plan(
             &state,
@@ -87,10 +87,11 @@ fn an_infeasible_start_is_refused_with_a_clear_error() {
                 goal: [-0.075, 0.769, 0.541],
             },
             None,
-        )
-        .unwrap();
-    assert!(matches!(plan.outcome, Outcome::InfeasibleStart { .. }));
-    assert_eq!(plan.trajectory.len(), 1);
+        );
+    match refused {
+        Err(PlanError::InfeasibleStart { violations }) => assert!(!violations.is_empty()),
+        other => panic!("expected InfeasibleStart, got {other:?}"),
+    }
     // A Cartesian start whose IK solutions all need pressures outside the limits.
     let cart = StartSpec {
         position: Some([-0.288, -0.012, 0.288]),
@@ -120,7 +121,7 @@ fn the_observer_can_stop_and_the_step_limit_ends_a_plan() {
     let plan = planner
         .plan(&start, &task, Some(&mut stop_after_3))
         .unwrap();
-    assert_eq!(plan.outcome, Outcome::Stopped { step: 3 });
+    assert_eq!(plan.outcome, PlanOutcome::Stopped { step: 3 });
     assert_eq!(seen, 3);
     assert_eq!(plan.trajectory.len(), 4);
     settings.max_duration_s = 0.5;
@@ -128,6 +129,6 @@ fn the_observer_can_stop_and_the_step_limit_ends_a_plan() {
         .unwrap()
         .plan(&start, &task, None)
         .unwrap();
-    assert_eq!(plan.outcome, Outcome::StepLimit { steps: 5 });
+    assert_eq!(plan.outcome, PlanOutcome::StepLimit { steps: 5 });
     assert_eq!(plan.summary().steps, 5);
 }

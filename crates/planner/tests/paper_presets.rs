@@ -3,7 +3,7 @@
 
 use softplan_model::SoftArm;
 use softplan_planner::{
-    CheckSettings, Outcome, OutcomeKind, Planner, SCHEMA_VERSION, Sampling, Trajectory, preset,
+    CheckSettings, OutcomeKind, PlanOutcome, Planner, SCHEMA_VERSION, Sampling, Trajectory, preset,
 };
 
 fn plan(
@@ -25,7 +25,12 @@ fn plan(
 #[test]
 fn paper_line_reaches_the_goal_and_is_feasible_at_knots_and_200_hz() {
     let (robot, plan, settings) = plan("paper-line");
-    assert_eq!(plan.outcome, Outcome::Reached, "{}", plan.summary().message);
+    assert_eq!(
+        plan.outcome,
+        PlanOutcome::Reached,
+        "{}",
+        plan.summary().message
+    );
     let s = plan.summary();
     assert!(s.final_distance_m <= settings.epsilon_m);
     assert_eq!(s.steps + 1, plan.trajectory.len());

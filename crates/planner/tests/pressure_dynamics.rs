@@ -3,7 +3,7 @@
 
 use softplan_model::SoftArm;
 use softplan_model::description::Segment;
-use softplan_planner::{CheckSettings, Outcome, Planner, RateLimit, preset};
+use softplan_planner::{CheckSettings, PlanOutcome, Planner, RateLimit, preset};
 
 fn arm_with_lag_scale(scale: f64) -> SoftArm {
     let mut d = SoftArm::default_robot().description().clone();
@@ -27,7 +27,7 @@ fn duration(robot: &SoftArm, rate: RateLimit) -> f64 {
         .unwrap();
     assert_eq!(
         plan.outcome,
-        Outcome::Reached,
+        PlanOutcome::Reached,
         "{rate:?}: {}",
         plan.summary().message
     );

@@ -179,7 +179,7 @@ fn the_shipped_example_task_file_plans() {
         .unwrap();
     assert_eq!(
         plan.outcome,
-        softplan_planner::Outcome::Reached,
+        softplan_planner::PlanOutcome::Reached,
         "{}",
         plan.summary().message
     );

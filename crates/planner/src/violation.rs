@@ -1,0 +1,102 @@
+//! What a violated bound is: its kind, the record of one violation, and the smallest slack of each
+//! bound family. Shared by the checker, the start-state test, the planner's outcome and its
+//! errors, and imported by all of them (this module imports none of them).
+
+use serde::{Deserialize, Serialize};
+
+/// Which bound a [`Violation`] breaks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BoundKind {
+    /// `q >= q_min`.
+    JointLower,
+    /// `q <= q_max`.
+    JointUpper,
+    /// `p >= p_min`.
+    PressureMin,
+    /// `p <= p_max`.
+    PressureMax,
+    /// Lag bound, lower side: `p + tau_p p_dot >= p_min`.
+    CommandMin,
+    /// Lag bound, upper side: `p + tau_p p_dot <= p_max`.
+    CommandMax,
+    /// Constant box, lower side: `p_dot >= -rate`.
+    RateMin,
+    /// Constant box, upper side: `p_dot <= rate`.
+    RateMax,
+}
+
+impl BoundKind {
+    fn describe(self) -> (&'static str, &'static str, &'static str) {
+        // (quantity, relation, unit)
+        match self {
+            BoundKind::JointLower => ("angle", "below q_min", "rad"),
+            BoundKind::JointUpper => ("angle", "above q_max", "rad"),
+            BoundKind::PressureMin => ("pressure", "below p_min", "Pa"),
+            BoundKind::PressureMax => ("pressure", "above p_max", "Pa"),
+            BoundKind::CommandMin => ("lag command p + tau_p p_dot", "below p_min", "Pa"),
+            BoundKind::CommandMax => ("lag command p + tau_p p_dot", "above p_max", "Pa"),
+            BoundKind::RateMin => ("pressure rate", "below -rate", "Pa/s"),
+            BoundKind::RateMax => ("pressure rate", "above rate", "Pa/s"),
+        }
+    }
+}
+
+/// One violated bound at one sample.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Violation {
+    /// Time [s].
+    pub t: f64,
+    /// Sample index.
+    pub sample: usize,
+    /// Which bound.
+    pub kind: BoundKind,
+    /// Index of the coordinate (joint bounds) or chamber (pressure bounds).
+    pub index: usize,
+    /// Its name (e.g. `joint1.v`, `joint0.+u`).
+    pub name: String,
+    /// The value [rad, Pa or Pa/s].
+    pub value: f64,
+    /// The bound [same unit].
+    pub bound: f64,
+    /// How far outside (> 0) [same unit].
+    pub amount: f64,
+}
+
+impl std::fmt::Display for Violation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (what, rel, unit) = self.kind.describe();
+        write!(
+            f,
+            "t = {:.3} s: {} {} = {:.6} {unit} is {rel} {:.6} {unit} by {:.6} {unit}",
+            self.t, self.name, what, self.value, self.bound, self.amount
+        )
+    }
+}
+
+/// The smallest slack of every bound family over a trajectory (negative: violated).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Margins {
+    /// `min (q - q_min, q_max - q)` [rad].
+    pub joint_rad: f64,
+    /// `min (p - p_min)` [Pa].
+    pub pressure_min_pa: f64,
+    /// `min (p_max - p)` [Pa].
+    pub pressure_max_pa: f64,
+    /// Lag bound: `min (p + tau_p p_dot - p_min)` [Pa]; constant box: `min (p_dot + rate)` [Pa/s].
+    pub rate_lower: f64,
+    /// Lag bound: `min (p_max - p - tau_p p_dot)` [Pa]; constant box: `min (rate - p_dot)` [Pa/s].
+    pub rate_upper: f64,
+}
+
+impl Default for Margins {
+    fn default() -> Self {
+        Margins {
+            joint_rad: f64::INFINITY,
+            pressure_min_pa: f64::INFINITY,
+            pressure_max_pa: f64::INFINITY,
+            rate_lower: f64::INFINITY,
+            rate_upper: f64::INFINITY,
+        }
+    }
+}
