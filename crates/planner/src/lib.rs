@@ -6,15 +6,17 @@ mod error;
 pub mod horizon;
 pub mod receding;
 pub mod settings;
+pub mod stencil;
 pub mod task;
 pub mod trajectory;
 pub mod violation;
 
 pub use check::{CheckReport, CheckSettings, JointTrajectory, check_trajectory};
 pub use error::PlanError;
-pub use horizon::{CarriedState, HorizonProblem, KnotState, Stencil};
+pub use horizon::HorizonProblem;
 pub use receding::{Plan, PlanObserver, PlanOutcome, Planner, StepRecord};
 pub use settings::{PlannerSettings, RateLimit, Scheme, Weights, default_solver};
+pub use stencil::{CarriedState, KnotState, Stencil};
 pub use task::{
     Circle, PRESETS, StartSpec, StartState, Task, TaskFile, TaskSpec, Waypoints, preset,
 };
