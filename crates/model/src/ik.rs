@@ -2,6 +2,8 @@
 //! (Levenberg-Marquardt with an adaptive damping), projected onto the limit box, from several
 //! seeds.
 
+use rand_xoshiro::Xoshiro256PlusPlus;
+use rand_xoshiro::rand_core::{RngCore, SeedableRng};
 use serde::{Deserialize, Serialize};
 
 use crate::algorithms::{forward_kinematics, tip_jacobian};
@@ -88,16 +90,10 @@ pub fn inverse_kinematics(
             q[i] = q[i].clamp(lim.lower[i], lim.upper[i]);
         }
     };
-    let mut rng = settings
-        .seed
-        .wrapping_mul(6364136223846793005)
-        .wrapping_add(1442695040888963407);
-    let mut next = || {
-        rng = rng
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (rng >> 11) as f64 / (1u64 << 53) as f64
-    };
+    // The project's one generator (xoshiro256++ seeded by SplitMix64; uniform from 53 bits),
+    // seeded by `settings.seed` alone.
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(settings.seed);
+    let mut next = || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
     let mut best: Option<IkSolution> = None;
     for seed_index in 0..settings.seeds.max(1) {
         let mut q: Vec<f64> = if seed_index == 0 {

@@ -1,52 +1,40 @@
-//! A small, seeded, portable pseudo-random generator (xoshiro256++ seeded by SplitMix64) with a
-//! Box-Muller normal sampler. Every random quantity of a run (plant perturbations, measurement
+//! The seeded, portable pseudo-random generator of a run (xoshiro256++ seeded by SplitMix64,
+//! from `rand_xoshiro`) with a Box-Muller normal sampler. Every random quantity of a run (plant perturbations, measurement
 //! noise) comes from one of these, so a run is bit-identical for the same seed on the same
 //! platform.
 
-/// xoshiro256++ (Blackman & Vigna), seeded from a `u64` by SplitMix64.
+use rand_xoshiro::Xoshiro256PlusPlus;
+use rand_xoshiro::rand_core::{RngCore, SeedableRng};
+
+/// xoshiro256++ (Blackman & Vigna, from the `rand_xoshiro` crate), seeded from a `u64` by
+/// SplitMix64, with a stream selector and a Box-Muller normal sampler on top.
+///
+/// Streams: `Rng::new(seed, stream)` seeds `Xoshiro256PlusPlus::seed_from_u64(seed ^ stream *
+/// 0xD1B5_4A32_D192_ED03)`. The simulator draws the plant's parameter perturbations from stream
+/// `0x5eed_0001` and the measurement noise from its own streams, so changing a noise level does
+/// not change the sampled plant. These are the streams of the hand-written generator this
+/// replaced, bit for bit (a test holds the first outputs), so recorded runs stay reproducible.
 #[derive(Clone, Debug)]
 pub struct Rng {
-    s: [u64; 4],
+    inner: Xoshiro256PlusPlus,
     spare_normal: Option<f64>,
-}
-
-fn splitmix64(x: &mut u64) -> u64 {
-    *x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let mut z = *x;
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
 }
 
 impl Rng {
     /// A generator for `seed`; `stream` selects an independent sequence for the same seed (so that,
     /// e.g., changing the noise level does not change the sampled plant parameters).
     pub fn new(seed: u64, stream: u64) -> Self {
-        let mut x = seed ^ stream.wrapping_mul(0xD1B5_4A32_D192_ED03);
-        let s = [
-            splitmix64(&mut x),
-            splitmix64(&mut x),
-            splitmix64(&mut x),
-            splitmix64(&mut x),
-        ];
         Rng {
-            s,
+            inner: Xoshiro256PlusPlus::seed_from_u64(
+                seed ^ stream.wrapping_mul(0xD1B5_4A32_D192_ED03),
+            ),
             spare_normal: None,
         }
     }
 
     /// The next 64 random bits.
     pub fn next_u64(&mut self) -> u64 {
-        let s = &mut self.s;
-        let result = s[0].wrapping_add(s[3]).rotate_left(23).wrapping_add(s[0]);
-        let t = s[1] << 17;
-        s[2] ^= s[0];
-        s[3] ^= s[1];
-        s[1] ^= s[2];
-        s[0] ^= s[3];
-        s[2] ^= t;
-        s[3] = s[3].rotate_left(45);
-        result
+        self.inner.next_u64()
     }
 
     /// Uniform in `[0, 1)` (53 random bits).
@@ -77,6 +65,34 @@ impl Rng {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The streams are those of the generator recorded runs were made with (first outputs
+    /// computed from the reference xoshiro256++ / SplitMix64 definitions).
+    #[test]
+    fn streams_are_the_recorded_ones() {
+        let mut a = Rng::new(7, 0);
+        let got: Vec<u64> = (0..4).map(|_| a.next_u64()).collect();
+        assert_eq!(
+            got,
+            [
+                1021219803524665661,
+                3174977118032272916,
+                13236943193235544178,
+                7880630202246103356
+            ]
+        );
+        let mut b = Rng::new(42, 0x5eed_0001);
+        let got: Vec<u64> = (0..4).map(|_| b.next_u64()).collect();
+        assert_eq!(
+            got,
+            [
+                11827147819975422702,
+                1753723055122299732,
+                3542824337533853394,
+                767018289057687650
+            ]
+        );
+    }
 
     #[test]
     fn same_seed_same_sequence_and_streams_differ() {
