@@ -62,7 +62,7 @@ pub(crate) struct EvalOptions {
 
 /// What a backend hands back to [`Evaluator::finish`].
 #[derive(Debug, Clone)]
-pub(crate) struct Outcome {
+pub(crate) struct BackendResult {
     pub status: Status,
     pub x: Vec<f64>,
     pub iterations: usize,
@@ -74,7 +74,7 @@ pub(crate) struct Outcome {
     pub hessian: Option<Vec<f64>>,
 }
 
-impl Outcome {
+impl BackendResult {
     pub(crate) fn new(
         status: Status,
         x: Vec<f64>,
@@ -669,7 +669,7 @@ impl<'p, 'o> Evaluator<'p, 'o> {
     /// Builds the report. Applies the crate-wide rules: an aborted solve reports the abort
     /// status and the best point seen; a backend's "converged" at an infeasible point becomes
     /// [`Status::Infeasible`]; a non-converged solve reports the best point seen.
-    pub(crate) fn finish(mut self, backend: &str, mut out: Outcome) -> Report {
+    pub(crate) fn finish(mut self, backend: &str, mut out: BackendResult) -> Report {
         let mut status = out.status;
         let mut message = std::mem::take(&mut out.message);
         let mut x = std::mem::take(&mut out.x);

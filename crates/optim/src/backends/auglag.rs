@@ -23,7 +23,7 @@ use argmin::core::{CostFunction, Error as ArgminError, Executor, Gradient, State
 use argmin::solver::linesearch::MoreThuenteLineSearch;
 use argmin::solver::quasinewton::LBFGS;
 
-use crate::eval::{EvalOptions, Evaluator, Outcome};
+use crate::eval::{BackendResult, EvalOptions, Evaluator};
 use crate::{AugLagSettings, Observer, OptimError, Optimizer, Problem, Report, Status, WarmStart};
 
 /// Registry name of this backend.
@@ -370,7 +370,7 @@ impl Optimizer for AugLag {
             prev_infeas = infeas;
         }
         let st = inner.into_inner();
-        let mut out = Outcome::new(status, x, iterations, text);
+        let mut out = BackendResult::new(status, x, iterations, text);
         out.kkt_residual = kkt;
         out.multipliers_ineq = Some(st.lambda.clone());
         out.multipliers_eq = Some(st.mu.clone());

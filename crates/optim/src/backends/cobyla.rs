@@ -7,7 +7,7 @@ use std::panic::{AssertUnwindSafe, catch_unwind, resume_unwind};
 
 use cobyla::{FailStatus, RhoBeg, StopTols, SuccessStatus};
 
-use crate::eval::{Abort, EvalOptions, Evaluator, Outcome};
+use crate::eval::{Abort, BackendResult, EvalOptions, Evaluator};
 use crate::{
     CobylaSettings, FiniteDifference, Observer, OptimError, Optimizer, Problem, Report, Status,
     WarmStart,
@@ -188,7 +188,7 @@ impl Optimizer for Cobyla {
                     .aborted()
                     .map(Abort::status)
                     .unwrap_or(Status::NumericalFailure);
-                Outcome::new(st, start.x.clone(), iterations, "interrupted".into())
+                BackendResult::new(st, start.x.clone(), iterations, "interrupted".into())
             }
             Ok(Ok((code, x, _f))) => {
                 let status = match code {
@@ -199,7 +199,7 @@ impl Optimizer for Cobyla {
                     SuccessStatus::MaxEvalReached => Status::MaxEvaluations,
                     SuccessStatus::MaxTimeReached => Status::MaxTime,
                 };
-                Outcome::new(status, x, iterations, format!("{code:?}"))
+                BackendResult::new(status, x, iterations, format!("{code:?}"))
             }
             Ok(Err((code, x, _f))) => {
                 let status = match code {
@@ -212,7 +212,7 @@ impl Optimizer for Cobyla {
                     FailStatus::ForcedStop => Status::StoppedByCallback,
                     _ => Status::NumericalFailure,
                 };
-                Outcome::new(status, x, iterations, format!("{code:?}"))
+                BackendResult::new(status, x, iterations, format!("{code:?}"))
             }
         };
         Ok(ev.finish(NAME, out))

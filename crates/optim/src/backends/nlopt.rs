@@ -21,7 +21,7 @@ use std::cell::RefCell;
 
 use nlopt::{Algorithm, FailState, Nlopt as NloptC, SuccessState, Target};
 
-use crate::eval::{EvalOptions, Evaluator, Outcome};
+use crate::eval::{BackendResult, EvalOptions, Evaluator};
 use crate::{
     CobylaSettings, FiniteDifference, NloptLocal, NloptSettings, Observer, OptimError, Optimizer,
     Problem, Report, Status, WarmStart,
@@ -409,6 +409,6 @@ impl Optimizer for Nlopt {
                 (st, format!("{code:?}"))
             }
         };
-        Ok(ev.finish(name, Outcome::new(status, x, iterations, text)))
+        Ok(ev.finish(name, BackendResult::new(status, x, iterations, text)))
     }
 }
