@@ -10,8 +10,8 @@
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use softplan_optim::test_problems;
 use softplan_optim::*;
+use softplan_optim_testproblems as test_problems;
 
 fn settings() -> SolverSettings {
     let mut s = SolverSettings::default();

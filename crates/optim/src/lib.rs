@@ -9,7 +9,6 @@ mod problem;
 mod registry;
 mod report;
 mod settings;
-pub mod test_problems;
 
 pub use error::{EvalError, OptimError};
 pub use observer::{Control, History, IterationRecord, Observer, StopFlag};

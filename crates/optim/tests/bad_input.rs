@@ -1,7 +1,7 @@
 //! Bad input gives typed errors, never a panic, for every built backend.
 
-use softplan_optim::test_problems;
 use softplan_optim::*;
+use softplan_optim_testproblems as test_problems;
 
 /// A problem whose bounds can be set to anything.
 struct Box2 {

@@ -1,5 +1,5 @@
 //! The conformance suite: every registered, built backend on every problem of
-//! `softplan_optim::test_problems`. Adding a backend to the registry adds it here.
+//! `softplan_optim_testproblems`. Adding a backend to the registry adds it here.
 //!
 //! Rules checked for every (backend, problem) run:
 //! 1. The report is self-consistent: `cost` and `max_violation` are the values at `x`, `x` is
@@ -15,8 +15,8 @@
 //! machine), all others 3 s, so slow pairs (MMA / CCSA with 200 constraints) end with
 //! `MaxTime` instead of running for minutes.
 
-use softplan_optim::test_problems::{self, Masked, TestCase};
 use softplan_optim::*;
+use softplan_optim_testproblems::{self as test_problems, Masked, TestCase};
 
 const F_TOL: f64 = 1e-6;
 const X_TOL: f64 = 1e-3;

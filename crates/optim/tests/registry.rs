@@ -65,7 +65,7 @@ fn settings_round_trip_and_defaults_fill_in() {
 
 #[test]
 fn report_serializes() {
-    let mut case = softplan_optim::test_problems::hs35();
+    let mut case = softplan_optim_testproblems::hs35();
     let r = create("sqp", &SolverSettings::default())
         .unwrap()
         .solve(&mut *case.problem, &WarmStart::new(case.x0.clone()), None)

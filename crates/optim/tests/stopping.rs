@@ -2,8 +2,8 @@
 //! requests, time limits. Every built backend must end with the right status and report the
 //! best feasible point it saw.
 
-use softplan_optim::test_problems::{self, TestCase};
 use softplan_optim::*;
+use softplan_optim_testproblems::{self as test_problems, TestCase};
 
 /// Wraps a problem; from call `fail_after` on, the cost is NaN or an error.
 struct Faulty<'a> {

@@ -23,6 +23,8 @@ use argmin::core::{CostFunction, Error as ArgminError, Executor, Gradient, State
 use argmin::solver::linesearch::MoreThuenteLineSearch;
 use argmin::solver::quasinewton::LBFGS;
 
+use softplan_dense::inf_norm;
+
 use crate::eval::{BackendResult, EvalOptions, Evaluator};
 use crate::{AugLagSettings, Observer, OptimError, Optimizer, Problem, Report, Status, WarmStart};
 
@@ -321,7 +323,7 @@ impl Optimizer for AugLag {
             {
                 break;
             }
-            let gscale = grad.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1.0);
+            let gscale = inf_norm(&grad).max(1.0);
             let mut r = grad.clone();
             for i in 0..mi {
                 for c in 0..n {
@@ -341,7 +343,7 @@ impl Optimizer for AugLag {
                     r[c] = r[c].max(0.0);
                 }
             }
-            let stat = r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let stat = inf_norm(&r);
             kkt = Some(stat);
             let viol = st.ev.violation(&x, &g, &h);
             if st.ev.observe(outer, &x, f, viol, None, Some(stat)).is_err() {

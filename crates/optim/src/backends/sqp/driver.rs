@@ -12,8 +12,8 @@ use crate::{HessianMode, OptimError, SqpSettings, Status, WarmStart};
 pub(super) enum Stop {
     /// Start the next iteration now (after a Hessian reset).
     Retry,
-    /// The solve ends with this result.
-    Done(BackendResult),
+    /// The solve ends with this result (boxed: it is large and rare).
+    Done(Box<BackendResult>),
     /// The QP setup is broken: the solve ends with this error.
     Broken(OptimError),
 }
@@ -217,12 +217,17 @@ impl SqpState {
 
     /// [`Self::stopped`] as a [`Stop`], for `map_err`.
     pub(super) fn abort(&self, a: Abort, iterations: usize) -> Stop {
-        Stop::Done(self.stopped(a, iterations))
+        Stop::Done(Box::new(self.stopped(a, iterations)))
     }
 
     /// `Stop::Done` with [`Self::outcome`] at the last KKT residual.
     pub(super) fn done(&self, status: Status, iterations: usize, backend_status: &str) -> Stop {
-        Stop::Done(self.outcome(status, iterations, backend_status, self.last_kkt))
+        Stop::Done(Box::new(self.outcome(
+            status,
+            iterations,
+            backend_status,
+            self.last_kkt,
+        )))
     }
 
     /// The SQP loop. `Err` only for a broken QP setup; every other ending is a
@@ -238,7 +243,7 @@ impl SqpState {
         for it in 1..=self.settings.max_iterations {
             match self.iteration(ev, &mut qps, it) {
                 Ok(()) | Err(Stop::Retry) => {}
-                Err(Stop::Done(out)) => return Ok(out),
+                Err(Stop::Done(out)) => return Ok(*out),
                 Err(Stop::Broken(e)) => return Err(e),
             }
         }

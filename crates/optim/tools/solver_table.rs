@@ -2,6 +2,7 @@
 //! prints one line per run: `cargo run --release -p softplan-optim --example solver_table [--features nlopt] [names…]`.
 #![allow(clippy::print_stdout)]
 use softplan_optim::*;
+use softplan_optim_testproblems as test_problems;
 
 fn main() {
     let settings = SolverSettings::default();

@@ -1,6 +1,7 @@
 //! Recomputes the planner-like reference optimum (printed as Rust constants).
 #![allow(clippy::print_stdout)]
 use softplan_optim::*;
+use softplan_optim_testproblems as test_problems;
 fn main() {
     let mut s = SolverSettings::default();
     s.sqp.hessian = HessianMode::Exact;

@@ -5,6 +5,7 @@
 use std::time::Instant;
 
 use softplan_optim::*;
+use softplan_optim_testproblems as test_problems;
 
 fn main() {
     let mut variants: Vec<(&str, SolverSettings)> = vec![("sqp", SolverSettings::default())];
