@@ -1,5 +1,6 @@
 //! Random strictly convex QPs (seeded), with a clarabel reference solution.
 
+use softplan_dense::dot;
 use softplan_optim::{
     Constraints, Cost, Domain, EvalError, Gradient, Jacobians, LagrangianHessian, Problem,
 };
@@ -157,7 +158,7 @@ impl Constraints for ConvexQp {
         let n = self.n;
         for i in 0..self.m {
             let row = &self.a[i * n..(i + 1) * n];
-            g[i] = row.iter().zip(x).map(|(a, b)| a * b).sum::<f64>() - self.b[i];
+            g[i] = dot(row, x) - self.b[i];
         }
         Ok(())
     }
@@ -167,7 +168,7 @@ impl Gradient for ConvexQp {
         let n = self.n;
         for i in 0..n {
             let row = &self.q_mat[i * n..(i + 1) * n];
-            grad[i] = row.iter().zip(x).map(|(a, b)| a * b).sum::<f64>() + self.q[i];
+            grad[i] = dot(row, x) + self.q[i];
         }
         Ok(())
     }
