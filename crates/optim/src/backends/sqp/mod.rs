@@ -12,7 +12,7 @@
 //! * **Inconsistent linearizations** are handled by an elastic QP (as in SNOPT / Sℓ1QP): the
 //!   constraints are relaxed by nonnegative slacks penalized by `elastic_penalty · Σ slacks`.
 //!   If the elastic QP's step vanishes while the point is still infeasible, the solve ends
-//!   with [`Status::Infeasible`] (a local minimizer of the violation).
+//!   with [`Status::Infeasible`](crate::Status::Infeasible) (a local minimizer of the violation).
 //! * **Hessian**: damped BFGS (Powell, threshold `bfgs_damping`), with Shanno–Phua scaling of
 //!   the initial identity; or the problem's exact Lagrangian / Gauss–Newton Hessian with a
 //!   diagonal shift found by Cholesky attempts so that the QP is strictly convex.
