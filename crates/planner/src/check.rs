@@ -80,9 +80,93 @@ pub fn check_trajectory(
     traj: &JointTrajectory<'_>,
     settings: &CheckSettings,
 ) -> Result<CheckReport, PlanError> {
-    let nq = model.nq();
     let act = model.pressure_actuation()?;
-    let nc = act.num_chambers();
+    check_shapes(traj, model.nq(), act.num_chambers())?;
+    let ns = traj.t.len();
+    // Velocities and accelerations: the trajectory's own, else backward differences.
+    let qd_owned;
+    let qd = match traj.qd {
+        Some(v) => v,
+        None => {
+            qd_owned = backward_differences(traj.t, traj.q);
+            &qd_owned[..]
+        }
+    };
+    let qdd_owned;
+    let qdd = match traj.qdd {
+        Some(v) => v,
+        None => {
+            qdd_owned = backward_differences(traj.t, qd);
+            &qdd_owned[..]
+        }
+    };
+    // Pressures by inverse dynamics and the allocation, then their rates.
+    let mut data = model.create_data();
+    let mut pressures = Vec::with_capacity(ns);
+    for j in 0..ns {
+        let p = algorithms::pressures(model, &mut data, &traj.q[j], &qd[j], &qdd[j])?;
+        pressures.push(p.as_slice().to_vec());
+    }
+    let p_dot = pressure_rates(traj, &pressures);
+
+    // Every bound at every sample.
+    let lim = model.limits();
+    let names = model.coordinate_names();
+    let mut bounds = Bounds::default();
+    for j in 0..ns {
+        bounds.at(traj.t[j], j);
+        let tol = settings.joint_tol_rad;
+        for (i, &q) in traj.q[j].iter().enumerate() {
+            let name = &names[i];
+            let lo = bounds.lower(BoundKind::JointLower, i, name, q, lim.lower[i], tol);
+            let hi = bounds.upper(BoundKind::JointUpper, i, name, q, lim.upper[i], tol);
+            bounds.margins.joint_rad = bounds.margins.joint_rad.min(lo).min(hi);
+        }
+        for (c, ch) in act.chambers().iter().enumerate() {
+            let (p, pd, name) = (pressures[j][c], p_dot[j][c], &ch.name);
+            let tol = settings.pressure_tol_pa;
+            let lo = bounds.lower(BoundKind::PressureMin, c, name, p, ch.p_min, tol);
+            let hi = bounds.upper(BoundKind::PressureMax, c, name, p, ch.p_max, tol);
+            bounds.margins.pressure_min_pa = bounds.margins.pressure_min_pa.min(lo);
+            bounds.margins.pressure_max_pa = bounds.margins.pressure_max_pa.min(hi);
+            let (lo, hi) = match settings.rate_limit {
+                RateLimit::Lag => {
+                    let u = p + ch.tau_p * pd;
+                    (
+                        bounds.lower(BoundKind::CommandMin, c, name, u, ch.p_min, tol),
+                        bounds.upper(BoundKind::CommandMax, c, name, u, ch.p_max, tol),
+                    )
+                }
+                RateLimit::ConstantBox { rate_pa_s } => {
+                    let r = rate_pa_s.unwrap_or((ch.p_max - ch.p_min) / ch.tau_p);
+                    let tol = settings.rate_tol_pa_s;
+                    (
+                        bounds.lower(BoundKind::RateMin, c, name, pd, -r, tol),
+                        bounds.upper(BoundKind::RateMax, c, name, pd, r, tol),
+                    )
+                }
+            };
+            bounds.margins.rate_lower = bounds.margins.rate_lower.min(lo);
+            bounds.margins.rate_upper = bounds.margins.rate_upper.min(hi);
+        }
+    }
+    let Bounds {
+        violations,
+        margins: m,
+        ..
+    } = bounds;
+    Ok(CheckReport {
+        samples: ns,
+        feasible: violations.is_empty(),
+        violations,
+        margins: m,
+        pressures,
+        p_dot,
+    })
+}
+
+/// The sizes of every field of `traj` against the robot's, and strictly increasing times.
+fn check_shapes(traj: &JointTrajectory<'_>, nq: usize, nc: usize) -> Result<(), PlanError> {
     let ns = traj.t.len();
     let dim = |what: &str, got: usize, want: usize| {
         if got == want {
@@ -115,49 +199,37 @@ pub fn check_trajectory(
             ));
         }
     }
-    // Velocities and accelerations.
-    let diff = |x: &[Vec<f64>]| -> Vec<Vec<f64>> {
-        (0..ns)
-            .map(|j| {
-                if j == 0 {
-                    vec![0.0; nq]
-                } else {
-                    let h = traj.t[j] - traj.t[j - 1];
-                    (0..nq).map(|i| (x[j][i] - x[j - 1][i]) / h).collect()
-                }
-            })
-            .collect()
-    };
-    let qd_owned;
-    let qd = match traj.qd {
-        Some(v) => v,
-        None => {
-            qd_owned = diff(traj.q);
-            &qd_owned[..]
-        }
-    };
-    let qdd_owned;
-    let qdd = match traj.qdd {
-        Some(v) => v,
-        None => {
-            qdd_owned = diff(qd);
-            &qdd_owned[..]
-        }
-    };
-    let mut data = model.create_data();
-    let mut pressures = vec![vec![0.0; nc]; ns];
-    for j in 0..ns {
-        let p = algorithms::pressures(model, &mut data, &traj.q[j], &qd[j], &qdd[j])?;
-        pressures[j].copy_from_slice(p.as_slice());
-    }
-    let p_dot: Vec<Vec<f64>> = (0..ns)
+    Ok(())
+}
+
+/// Backward differences of `x` over the times `t` (zero at the first sample).
+fn backward_differences(t: &[f64], x: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    (0..t.len())
         .map(|j| {
-            (0..nc)
+            if j == 0 {
+                vec![0.0; x[0].len()]
+            } else {
+                let h = t[j] - t[j - 1];
+                x[j].iter()
+                    .zip(&x[j - 1])
+                    .map(|(a, b)| (a - b) / h)
+                    .collect()
+            }
+        })
+        .collect()
+}
+
+/// Backward differences of the pressures; the first sample's rate is taken against
+/// [`JointTrajectory::p_initial`] over the first spacing (or 1 s if there is only one sample),
+/// or zero without it.
+fn pressure_rates(traj: &JointTrajectory<'_>, pressures: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    let ns = pressures.len();
+    (0..ns)
+        .map(|j| {
+            (0..pressures[j].len())
                 .map(|c| {
                     if j == 0 {
                         match traj.p_initial {
-                            // The first sample's rate against the initial pressures, over the first
-                            // spacing (or 1 s if there is only one sample).
                             Some(p0) => {
                                 let h = if ns > 1 { traj.t[1] - traj.t[0] } else { 1.0 };
                                 (pressures[0][c] - p0[c]) / h
@@ -170,134 +242,77 @@ pub fn check_trajectory(
                 })
                 .collect()
         })
-        .collect();
+        .collect()
+}
 
-    let lim = model.limits();
-    let names = model.coordinate_names();
-    let chambers = act.chambers();
-    let mut violations = Vec::new();
-    let mut m = Margins::default();
-    let mut push =
-        |t: f64, sample, kind, index, name: &str, value: f64, bound: f64, slack: f64, tol: f64| {
-            if slack < -tol {
-                violations.push(Violation {
-                    t,
-                    sample,
-                    kind,
-                    index,
-                    name: name.to_string(),
-                    value,
-                    bound,
-                    amount: -slack,
-                });
-            }
-        };
-    for j in 0..ns {
-        let t = traj.t[j];
-        for i in 0..nq {
-            let q = traj.q[j][i];
-            let (lo, hi) = (q - lim.lower[i], lim.upper[i] - q);
-            m.joint_rad = m.joint_rad.min(lo).min(hi);
-            let tol = settings.joint_tol_rad;
-            push(
-                t,
-                j,
-                BoundKind::JointLower,
-                i,
-                &names[i],
-                q,
-                lim.lower[i],
-                lo,
-                tol,
-            );
-            push(
-                t,
-                j,
-                BoundKind::JointUpper,
-                i,
-                &names[i],
-                q,
-                lim.upper[i],
-                hi,
-                tol,
-            );
-        }
-        for (c, ch) in chambers.iter().enumerate() {
-            let p = pressures[j][c];
-            let pd = p_dot[j][c];
-            let tol = settings.pressure_tol_pa;
-            let (lo, hi) = (p - ch.p_min, ch.p_max - p);
-            m.pressure_min_pa = m.pressure_min_pa.min(lo);
-            m.pressure_max_pa = m.pressure_max_pa.min(hi);
-            push(
-                t,
-                j,
-                BoundKind::PressureMin,
-                c,
-                &ch.name,
-                p,
-                ch.p_min,
-                lo,
-                tol,
-            );
-            push(
-                t,
-                j,
-                BoundKind::PressureMax,
-                c,
-                &ch.name,
-                p,
-                ch.p_max,
-                hi,
-                tol,
-            );
-            match settings.rate_limit {
-                RateLimit::Lag => {
-                    let u = p + ch.tau_p * pd;
-                    let (lo, hi) = (u - ch.p_min, ch.p_max - u);
-                    m.rate_lower = m.rate_lower.min(lo);
-                    m.rate_upper = m.rate_upper.min(hi);
-                    push(
-                        t,
-                        j,
-                        BoundKind::CommandMin,
-                        c,
-                        &ch.name,
-                        u,
-                        ch.p_min,
-                        lo,
-                        tol,
-                    );
-                    push(
-                        t,
-                        j,
-                        BoundKind::CommandMax,
-                        c,
-                        &ch.name,
-                        u,
-                        ch.p_max,
-                        hi,
-                        tol,
-                    );
-                }
-                RateLimit::ConstantBox { rate_pa_s } => {
-                    let r = rate_pa_s.unwrap_or((ch.p_max - ch.p_min) / ch.tau_p);
-                    let (lo, hi) = (pd + r, r - pd);
-                    m.rate_lower = m.rate_lower.min(lo);
-                    m.rate_upper = m.rate_upper.min(hi);
-                    let tol = settings.rate_tol_pa_s;
-                    push(t, j, BoundKind::RateMin, c, &ch.name, pd, -r, lo, tol);
-                    push(t, j, BoundKind::RateMax, c, &ch.name, pd, r, hi, tol);
-                }
-            }
+/// The violations found so far, the margins, and the sample being tested.
+#[derive(Default)]
+struct Bounds {
+    violations: Vec<Violation>,
+    margins: Margins,
+    t: f64,
+    sample: usize,
+}
+
+impl Bounds {
+    /// Test the bounds of sample `sample` at time `t` next.
+    fn at(&mut self, t: f64, sample: usize) {
+        self.t = t;
+        self.sample = sample;
+    }
+
+    /// `value >= bound` within `tol`; returns the slack `value - bound`.
+    fn lower(
+        &mut self,
+        kind: BoundKind,
+        index: usize,
+        name: &str,
+        value: f64,
+        bound: f64,
+        tol: f64,
+    ) -> f64 {
+        let slack = value - bound;
+        self.record(kind, index, name, value, bound, slack, tol);
+        slack
+    }
+
+    /// `value <= bound` within `tol`; returns the slack `bound - value`.
+    fn upper(
+        &mut self,
+        kind: BoundKind,
+        index: usize,
+        name: &str,
+        value: f64,
+        bound: f64,
+        tol: f64,
+    ) -> f64 {
+        let slack = bound - value;
+        self.record(kind, index, name, value, bound, slack, tol);
+        slack
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn record(
+        &mut self,
+        kind: BoundKind,
+        index: usize,
+        name: &str,
+        value: f64,
+        bound: f64,
+        slack: f64,
+        tol: f64,
+    ) {
+        if slack < -tol {
+            self.violations.push(Violation {
+                t: self.t,
+                sample: self.sample,
+                kind,
+                index,
+                name: name.to_string(),
+                value,
+                bound,
+                amount: -slack,
+            });
         }
     }
-    Ok(CheckReport {
-        samples: ns,
-        feasible: violations.is_empty(),
-        violations,
-        margins: m,
-        pressures,
-        p_dot,
-    })
 }
