@@ -1,0 +1,130 @@
+//! What a closed-loop run returns: the recorded time series, the tracking statistics and a
+//! summary of the run.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::SimError;
+use crate::output::{TimeSeries, write_atomic};
+use crate::perturb::Perturbation;
+use crate::settings::SimulationSettings;
+use crate::stats::TrackingStatistics;
+use crate::valve::{CommandKind, ValveParameter};
+
+/// Counters and timing of a run.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct RunSummary {
+    /// Plant steps (pressure-controller ticks).
+    pub steps: usize,
+    /// Joint-controller ticks (= statistics samples).
+    pub joint_ticks: usize,
+    /// Simulated time \[s\].
+    pub simulated_time: f64,
+    /// Wall-clock time of the loop \[s\].
+    pub wall_time: f64,
+    /// Simulated seconds per wall-clock second.
+    pub realtime_factor: f64,
+    /// Full forward-dynamics evaluations (with the mass matrix).
+    pub mass_matrix_evaluations: u64,
+    /// Bias-only evaluations (mass matrix held).
+    pub bias_evaluations: u64,
+    /// Fraction of joint ticks at which some reference pressure was clamped to its limits.
+    pub saturated_fraction: f64,
+}
+
+/// The result of a run: what was run, the statistics, and the recorded time series.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SimulationResult {
+    /// The controller model's name.
+    pub robot: String,
+    /// Coordinate names.
+    pub coordinates: Vec<String>,
+    /// Chamber names.
+    pub chambers: Vec<String>,
+    /// Pressure model of the plant (`lag`, `orifice`).
+    pub valve_model: String,
+    /// Meaning of `series.valve_commands`.
+    pub command_kind: CommandKind,
+    /// The settings of the run.
+    pub settings: SimulationSettings,
+    /// Every plant parameter that differs from the controller's model.
+    pub perturbations: Vec<Perturbation>,
+    /// The pressure model's parameters.
+    pub valve_parameters: Vec<ValveParameter>,
+    /// Tip tracking statistics (paper Tables I/II layout).
+    pub statistics: TrackingStatistics,
+    /// Counters and timing.
+    pub summary: RunSummary,
+    /// The recorded time series.
+    pub series: TimeSeries,
+}
+
+impl SimulationResult {
+    /// The first non-finite number in the result, named.
+    pub fn first_non_finite(&self) -> Option<String> {
+        if let Some(f) = self.series.first_non_finite() {
+            return Some(format!("series.{f}"));
+        }
+        let s = &self.statistics;
+        let mut tables = vec![("overall", &s.overall)];
+        if let Some(r) = &s.reference_span {
+            tables.push(("reference_span", r));
+        }
+        for (n, t) in tables {
+            for (row, a) in [("mean", &t.mean), ("median", &t.median), ("max", &t.max)] {
+                if ![a.x, a.y, a.z, a.total].iter().all(|x| x.is_finite()) {
+                    return Some(format!("statistics.{n}.{row}"));
+                }
+            }
+        }
+        if !s.final_error.is_finite() {
+            return Some("statistics.final_error".into());
+        }
+        None
+    }
+
+    /// The whole result as JSON.
+    pub fn to_json(&self) -> Result<String, SimError> {
+        serde_json::to_string_pretty(self).map_err(|e| SimError::Parse {
+            source_name: "simulation result".into(),
+            message: e.to_string(),
+        })
+    }
+
+    /// Write `simulation.json` (everything), `statistics.json`, `statistics.csv` and
+    /// `timeseries.csv` into `dir` (created if missing), each atomically; refuses (writing
+    /// nothing) if any number is non-finite. Returns the paths written.
+    pub fn write_files(&self, dir: &std::path::Path) -> Result<Vec<std::path::PathBuf>, SimError> {
+        if let Some(field) = self.first_non_finite() {
+            return Err(SimError::NonFiniteOutput {
+                path: dir.to_path_buf(),
+                field,
+            });
+        }
+        std::fs::create_dir_all(dir).map_err(|e| SimError::Io {
+            action: "create directory",
+            path: dir.to_path_buf(),
+            source: e,
+        })?;
+        let stats =
+            serde_json::to_string_pretty(&self.statistics).map_err(|e| SimError::Parse {
+                source_name: "statistics".into(),
+                message: e.to_string(),
+            })?;
+        let files = [
+            ("simulation.json", self.to_json()?),
+            ("statistics.json", stats),
+            ("statistics.csv", self.statistics.to_csv()),
+            (
+                "timeseries.csv",
+                self.series.to_csv(&self.coordinates, &self.chambers),
+            ),
+        ];
+        let mut out = Vec::new();
+        for (name, text) in files {
+            let p = dir.join(name);
+            write_atomic(&p, text.as_bytes())?;
+            out.push(p);
+        }
+        Ok(out)
+    }
+}
