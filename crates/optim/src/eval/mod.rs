@@ -2,6 +2,11 @@
 //! NaN / error detection, time and evaluation limits, finite-difference fallbacks, observer
 //! calls, best-point tracking, and assembling the [`Report`].
 
+mod finite_diff;
+mod validate;
+
+pub(crate) use validate::validate_input;
+
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
 
@@ -92,109 +97,6 @@ impl BackendResult {
             multipliers_eq: None,
             hessian: None,
         }
-    }
-}
-
-/// Validates a problem and start point against each other. Used by every backend before it
-/// touches the problem.
-pub(crate) fn validate_input(problem: &dyn Problem, start: &WarmStart) -> Result<(), OptimError> {
-    let n = problem.dim();
-    if n == 0 {
-        return Err(OptimError::DimensionMismatch {
-            what: "problem dimension (must be at least 1)",
-            expected: 1,
-            got: 0,
-        });
-    }
-    let (lb, ub) = problem.bounds();
-    if lb.len() != n {
-        return Err(OptimError::DimensionMismatch {
-            what: "lower bounds",
-            expected: n,
-            got: lb.len(),
-        });
-    }
-    if ub.len() != n {
-        return Err(OptimError::DimensionMismatch {
-            what: "upper bounds",
-            expected: n,
-            got: ub.len(),
-        });
-    }
-    for i in 0..n {
-        if lb[i].is_nan()
-            || ub[i].is_nan()
-            || lb[i] > ub[i]
-            || lb[i] == f64::INFINITY
-            || ub[i] == f64::NEG_INFINITY
-        {
-            return Err(OptimError::InvalidBounds {
-                index: i,
-                lower: lb[i],
-                upper: ub[i],
-            });
-        }
-    }
-    if start.x.len() != n {
-        return Err(OptimError::DimensionMismatch {
-            what: "start point",
-            expected: n,
-            got: start.x.len(),
-        });
-    }
-    check_finite("start point", &start.x)?;
-    for i in 0..n {
-        let v = start.x[i];
-        if v < lb[i] || v > ub[i] {
-            return Err(OptimError::StartOutsideBounds {
-                index: i,
-                value: v,
-                lower: lb[i],
-                upper: ub[i],
-            });
-        }
-    }
-    if let Some(l) = &start.multipliers_ineq {
-        if l.len() != problem.num_ineq() {
-            return Err(OptimError::DimensionMismatch {
-                what: "warm-start inequality multipliers",
-                expected: problem.num_ineq(),
-                got: l.len(),
-            });
-        }
-        check_finite("warm-start inequality multipliers", l)?;
-    }
-    if let Some(m) = &start.multipliers_eq {
-        if m.len() != problem.num_eq() {
-            return Err(OptimError::DimensionMismatch {
-                what: "warm-start equality multipliers",
-                expected: problem.num_eq(),
-                got: m.len(),
-            });
-        }
-        check_finite("warm-start equality multipliers", m)?;
-    }
-    if let Some(h) = &start.hessian {
-        if h.len() != n * n {
-            return Err(OptimError::DimensionMismatch {
-                what: "warm-start Hessian (n*n entries)",
-                expected: n * n,
-                got: h.len(),
-            });
-        }
-        check_finite("warm-start Hessian", h)?;
-    }
-    Ok(())
-}
-
-fn check_finite(what: &'static str, v: &[f64]) -> Result<(), OptimError> {
-    match v.iter().position(|a| !a.is_finite()) {
-        Some(index) => Err(OptimError::NonFinite {
-            what,
-            index,
-            value: v[index],
-        }),
-        None => Ok(()),
     }
 }
 
@@ -490,132 +392,6 @@ impl<'p, 'o> Evaluator<'p, 'o> {
             ));
         }
         Ok(())
-    }
-
-    /// Finite-difference gradient and/or Jacobians; steps stay inside the bounds.
-    fn finite_differences(
-        &mut self,
-        x: &[f64],
-        f0: f64,
-        g0: &[f64],
-        h0: &[f64],
-        mut grad: Option<&mut [f64]>,
-        mut jac: Option<(&mut [f64], &mut [f64])>,
-    ) -> Result<(), Abort> {
-        let n = self.n;
-        if grad.is_some() {
-            self.fd_use.gradient = true;
-        }
-        let need_con = jac.is_some();
-        if need_con {
-            self.fd_use.jacobian = true;
-        }
-        let mut xs = std::mem::take(&mut self.xs);
-        let mut gs = std::mem::take(&mut self.gs);
-        let mut hs = std::mem::take(&mut self.hs);
-        let mut gs2 = std::mem::take(&mut self.gs2);
-        let mut hs2 = std::mem::take(&mut self.hs2);
-        xs.copy_from_slice(x);
-        let mut result = Ok(());
-        for j in 0..n {
-            let xj = x[j];
-            let step = self.fd_step * xj.abs().max(1.0);
-            let room_up = self.ub[j] - xj;
-            let room_dn = xj - self.lb[j];
-            let central =
-                self.fd == FiniteDifference::Central && room_up >= step && room_dn >= step;
-            if central {
-                xs[j] = xj + step;
-                let fp = if need_con {
-                    self.eval(&xs, &mut gs, &mut hs)
-                } else {
-                    self.cost_only(&xs)
-                };
-                xs[j] = xj - step;
-                let fm = match &fp {
-                    Ok(_) if need_con => self.eval(&xs, &mut gs2, &mut hs2),
-                    Ok(_) => self.cost_only(&xs),
-                    Err(e) => Err(e.clone()),
-                };
-                xs[j] = xj;
-                let (fp, fm) = match (fp, fm) {
-                    (Ok(a), Ok(b)) => (a, b),
-                    (Err(e), _) | (_, Err(e)) => {
-                        result = Err(e);
-                        break;
-                    }
-                };
-                let d = 2.0 * step;
-                if let Some(gr) = grad.as_deref_mut() {
-                    gr[j] = (fp - fm) / d;
-                }
-                if let Some((jg, jh)) = jac.as_mut() {
-                    for i in 0..self.mi {
-                        jg[i * n + j] = (gs[i] - gs2[i]) / d;
-                    }
-                    for i in 0..self.me {
-                        jh[i * n + j] = (hs[i] - hs2[i]) / d;
-                    }
-                }
-            } else {
-                let xp = if room_up >= step {
-                    xj + step
-                } else if room_dn >= step {
-                    xj - step
-                } else if room_up >= room_dn {
-                    xj + room_up
-                } else {
-                    xj - room_dn
-                };
-                let d = xp - xj;
-                if d == 0.0 {
-                    // Fixed variable (lower == upper): the derivative does not matter.
-                    if let Some(gr) = grad.as_deref_mut() {
-                        gr[j] = 0.0;
-                    }
-                    if let Some((jg, jh)) = jac.as_mut() {
-                        for i in 0..self.mi {
-                            jg[i * n + j] = 0.0;
-                        }
-                        for i in 0..self.me {
-                            jh[i * n + j] = 0.0;
-                        }
-                    }
-                    continue;
-                }
-                xs[j] = xp;
-                let fp = if need_con {
-                    self.eval(&xs, &mut gs, &mut hs)
-                } else {
-                    self.cost_only(&xs)
-                };
-                xs[j] = xj;
-                let fp = match fp {
-                    Ok(v) => v,
-                    Err(e) => {
-                        result = Err(e);
-                        break;
-                    }
-                };
-                if let Some(gr) = grad.as_deref_mut() {
-                    gr[j] = (fp - f0) / d;
-                }
-                if let Some((jg, jh)) = jac.as_mut() {
-                    for i in 0..self.mi {
-                        jg[i * n + j] = (gs[i] - g0[i]) / d;
-                    }
-                    for i in 0..self.me {
-                        jh[i * n + j] = (hs[i] - h0[i]) / d;
-                    }
-                }
-            }
-        }
-        self.xs = xs;
-        self.gs = gs;
-        self.hs = hs;
-        self.gs2 = gs2;
-        self.hs2 = hs2;
-        result
     }
 
     /// Calls the observer (if any) with one iteration record.
