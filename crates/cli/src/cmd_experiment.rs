@@ -255,7 +255,7 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<()> {
         let s = SimulationSettings {
             plant,
             controller,
-            settle_time: settle,
+            settle_time_s: settle,
             ..SimulationSettings::default()
         };
         let sim = Simulation::new(std::sync::Arc::new(arm.clone()), &reference, &s)?;
@@ -270,7 +270,7 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<()> {
     let step_settings = SimulationSettings {
         plant: PlantSettings::nominal(),
         controller: pid_only,
-        settle_time: match &step_ref {
+        settle_time_s: match &step_ref {
             Reference::Step { .. } => duration + settle,
             Reference::Trajectory(r) => {
                 (duration - r.t.last().copied().unwrap_or(0.0)).max(0.0) + settle

@@ -58,7 +58,7 @@ pub struct SimulateArgs {
     pub settle: f64,
     /// Rate of the recorded time series [Hz].
     #[arg(long, default_value_t = 100.0)]
-    pub output_rate: f64,
+    pub output_rate_hz: f64,
     /// Full simulation settings as JSON (replaces every preset flag above; e.g. the `settings` of
     /// an earlier `simulation.json`, to replay it).
     #[arg(long)]
@@ -156,8 +156,8 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
             valve: ValveSettings::preset(&args.valve)?,
             plant: plant_settings(&args.plant, args.seed)?,
             controller: ControllerSettings::preset(&args.controller)?,
-            settle_time: args.settle,
-            output_rate: args.output_rate,
+            settle_time_s: args.settle,
+            output_rate_hz: args.output_rate_hz,
             ..SimulationSettings::default()
         },
     };

@@ -101,7 +101,7 @@ fn simulated_second(c: &mut Criterion) {
         let s = SimulationSettings {
             valve: ValveSettings::preset(valve).unwrap_or_default(),
             integrator: IntegratorSettings::preset(integrator).unwrap_or_default(),
-            settle_time: 0.0,
+            settle_time_s: 0.0,
             ..SimulationSettings::default()
         };
         let Ok(sim) = Simulation::new(std::sync::Arc::new(arm.clone()), &reference, &s) else {

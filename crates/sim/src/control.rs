@@ -26,7 +26,8 @@ pub struct JointPidSettings {
     pub kd: Vec<f64>,
     /// Cut-off of the first-order low-pass filter on the finite-difference velocity estimate of
     /// the measured angles \[Hz\].
-    pub velocity_filter: f64,
+    #[serde(alias = "velocity_filter")]
+    pub velocity_filter_hz: f64,
 }
 
 impl Default for JointPidSettings {
@@ -36,7 +37,7 @@ impl Default for JointPidSettings {
             kp: vec![136.0, 136.0, 13.5, 13.5, 108.0, 108.0],
             ki: vec![272.0, 272.0, 27.0, 27.0, 54.0, 54.0],
             kd: vec![54.4, 54.4, 5.4, 5.4, 43.2, 43.2],
-            velocity_filter: 20.0,
+            velocity_filter_hz: 20.0,
         }
     }
 }
@@ -117,14 +118,17 @@ impl Default for FeedforwardSettings {
 #[serde(deny_unknown_fields, default)]
 pub struct ControllerSettings {
     /// Joint-controller rate \[Hz\] (paper: 200).
-    pub joint_rate: f64,
+    #[serde(alias = "joint_rate")]
+    pub joint_rate_hz: f64,
     /// Pressure-controller rate \[Hz\] (paper: 1000); also the plant's step rate. Must be an
-    /// integer multiple of `joint_rate`.
-    pub pressure_rate: f64,
+    /// integer multiple of `joint_rate_hz`.
+    #[serde(alias = "pressure_rate")]
+    pub pressure_rate_hz: f64,
     /// Rate at which reference pressures are passed from the joint to the pressure controller
     /// \[Hz\] (paper: 475; `None`: at every pressure tick). Each transfer happens at the first
     /// pressure tick at or after its nominal time.
-    pub pressure_command_rate: Option<f64>,
+    #[serde(alias = "pressure_command_rate")]
+    pub pressure_command_rate_hz: Option<f64>,
     /// Joint PID.
     pub joint: JointPidSettings,
     /// Pressure PID (orifice valves only).
@@ -136,9 +140,9 @@ pub struct ControllerSettings {
 impl Default for ControllerSettings {
     fn default() -> Self {
         ControllerSettings {
-            joint_rate: 200.0,
-            pressure_rate: 1000.0,
-            pressure_command_rate: Some(475.0),
+            joint_rate_hz: 200.0,
+            pressure_rate_hz: 1000.0,
+            pressure_command_rate_hz: Some(475.0),
             joint: JointPidSettings::default(),
             pressure: PressurePidSettings::default(),
             feedforward: FeedforwardSettings::default(),
@@ -187,31 +191,31 @@ impl ControllerSettings {
 
     /// Pressure ticks per joint tick.
     pub fn joint_divider(&self) -> usize {
-        (self.pressure_rate / self.joint_rate).round() as usize
+        (self.pressure_rate_hz / self.joint_rate_hz).round() as usize
     }
 
     /// Check every field for a robot with `nq` coordinates.
     pub fn validate(&self, nq: usize) -> Result<(), SimError> {
-        check::positive("controller.joint_rate", self.joint_rate)?;
-        check::positive("controller.pressure_rate", self.pressure_rate)?;
-        let ratio = self.pressure_rate / self.joint_rate;
+        check::positive("controller.joint_rate_hz", self.joint_rate_hz)?;
+        check::positive("controller.pressure_rate_hz", self.pressure_rate_hz)?;
+        let ratio = self.pressure_rate_hz / self.joint_rate_hz;
         if ratio < 1.0 - 1e-9 || (ratio - ratio.round()).abs() > 1e-9 {
             return Err(SimError::invalid(
-                "controller.pressure_rate",
-                self.pressure_rate,
+                "controller.pressure_rate_hz",
+                self.pressure_rate_hz,
                 format!(
-                    "must be an integer multiple of joint_rate = {} Hz",
-                    self.joint_rate
+                    "must be an integer multiple of joint_rate_hz = {} Hz",
+                    self.joint_rate_hz
                 ),
             ));
         }
-        if let Some(r) = self.pressure_command_rate {
-            check::positive("controller.pressure_command_rate", r)?;
-            if r > self.pressure_rate * (1.0 + 1e-12) {
+        if let Some(r) = self.pressure_command_rate_hz {
+            check::positive("controller.pressure_command_rate_hz", r)?;
+            if r > self.pressure_rate_hz * (1.0 + 1e-12) {
                 return Err(SimError::invalid(
-                    "controller.pressure_command_rate",
+                    "controller.pressure_command_rate_hz",
                     r,
-                    "cannot exceed pressure_rate",
+                    "cannot exceed pressure_rate_hz",
                 ));
             }
         }
@@ -230,8 +234,8 @@ impl ControllerSettings {
             check::all_non_negative(name, v)?;
         }
         check::positive(
-            "controller.joint.velocity_filter",
-            self.joint.velocity_filter,
+            "controller.joint.velocity_filter_hz",
+            self.joint.velocity_filter_hz,
         )?;
         check::non_negative("controller.pressure.kp", self.pressure.kp)?;
         check::non_negative("controller.pressure.ki", self.pressure.ki)?;
@@ -291,7 +295,7 @@ impl JointPid {
                     .sum::<f64>()
             })
             .collect();
-        let wc = std::f64::consts::TAU * settings.velocity_filter;
+        let wc = std::f64::consts::TAU * settings.velocity_filter_hz;
         JointPid {
             settings: settings.clone(),
             dt,

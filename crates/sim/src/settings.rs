@@ -14,19 +14,22 @@ use crate::valve::ValveSettings;
 #[serde(deny_unknown_fields, default)]
 pub struct DivergenceSettings {
     /// Largest `|q_i|` \[rad\] (constant-curvature angles are only meaningful below pi).
-    pub max_angle: f64,
+    #[serde(alias = "max_angle")]
+    pub max_angle_rad: f64,
     /// Largest `|qd_i|` [rad/s].
-    pub max_velocity: f64,
+    #[serde(alias = "max_velocity")]
+    pub max_velocity_rad_s: f64,
     /// Largest `|p_i|` \[Pa\].
-    pub max_pressure: f64,
+    #[serde(alias = "max_pressure")]
+    pub max_pressure_pa: f64,
 }
 
 impl Default for DivergenceSettings {
     fn default() -> Self {
         DivergenceSettings {
-            max_angle: 3.0,
-            max_velocity: 1e3,
-            max_pressure: 5e6,
+            max_angle_rad: 3.0,
+            max_velocity_rad_s: 1e3,
+            max_pressure_pa: 5e6,
         }
     }
 }
@@ -44,10 +47,12 @@ pub struct SimulationSettings {
     /// The control cascade.
     pub controller: ControllerSettings,
     /// Hold at the reference's final point after it ends \[s\].
-    pub settle_time: f64,
+    #[serde(alias = "settle_time")]
+    pub settle_time_s: f64,
     /// Rate of the recorded time series \[Hz\]; rounded to a whole number of joint ticks
     /// (at most the joint rate).
-    pub output_rate: f64,
+    #[serde(alias = "output_rate")]
+    pub output_rate_hz: f64,
     /// Divergence bounds.
     pub divergence: DivergenceSettings,
 }
@@ -59,8 +64,8 @@ impl Default for SimulationSettings {
             valve: ValveSettings::default(),
             plant: PlantSettings::default(),
             controller: ControllerSettings::default(),
-            settle_time: 2.0,
-            output_rate: 100.0,
+            settle_time_s: 2.0,
+            output_rate_hz: 100.0,
             divergence: DivergenceSettings::default(),
         }
     }
@@ -73,11 +78,17 @@ impl SimulationSettings {
         self.valve.validate()?;
         self.plant.validate()?;
         self.controller.validate(nq)?;
-        check::non_negative("settle_time", self.settle_time)?;
-        check::positive("output_rate", self.output_rate)?;
-        check::positive("divergence.max_angle", self.divergence.max_angle)?;
-        check::positive("divergence.max_velocity", self.divergence.max_velocity)?;
-        check::positive("divergence.max_pressure", self.divergence.max_pressure)?;
+        check::non_negative("settle_time_s", self.settle_time_s)?;
+        check::positive("output_rate_hz", self.output_rate_hz)?;
+        check::positive("divergence.max_angle_rad", self.divergence.max_angle_rad)?;
+        check::positive(
+            "divergence.max_velocity_rad_s",
+            self.divergence.max_velocity_rad_s,
+        )?;
+        check::positive(
+            "divergence.max_pressure_pa",
+            self.divergence.max_pressure_pa,
+        )?;
         Ok(())
     }
     /// Parse JSON settings.

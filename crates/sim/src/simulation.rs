@@ -1,11 +1,11 @@
 //! A closed-loop run: reference -> joint PID (+ feedforward) -> reference pressures -> pressure
 //! loop -> valves -> plant, with recording and statistics.
 //!
-//! Timing: the pressure-controller period `1 / pressure_rate` is the base tick and the plant's
+//! Timing: the pressure-controller period `1 / pressure_rate_hz` is the base tick and the plant's
 //! step. At tick `k` (time `t_k`): if `k` is a joint tick, the joint controller measures the
 //! angles (with noise in the hardware-like plant), samples the reference, and computes reference
 //! pressures; if a transfer to the pressure controller is due (every tick, or at
-//! `pressure_command_rate`), the pressure controller's reference is updated; the pressure
+//! `pressure_command_rate_hz`), the pressure controller's reference is updated; the pressure
 //! controller measures the chamber pressures and computes the valve commands; the plant then
 //! advances one period with those commands held.
 
@@ -93,10 +93,10 @@ impl Simulation {
         }
         reference.validate(nq, nc)?;
         let c = &settings.controller;
-        let dt_j = 1.0 / c.joint_rate;
+        let dt_j = 1.0 / c.joint_rate_hz;
         let div = c.joint_divider();
         let duration = reference.duration();
-        let total = duration + settings.settle_time;
+        let total = duration + settings.settle_time_s;
         let joint_steps = ((total / dt_j) - 1e-9).ceil().max(0.0) as usize;
         let steps = joint_steps * div;
         let lag_scale = c
@@ -164,7 +164,7 @@ impl Simulation {
     }
     /// Simulated duration of a run \[s\].
     pub fn simulated_time(&self) -> f64 {
-        self.steps as f64 / self.settings.controller.pressure_rate
+        self.steps as f64 / self.settings.controller.pressure_rate_hz
     }
     /// The configuration the run starts from.
     pub fn start(&self) -> &[f64] {
@@ -190,10 +190,10 @@ impl Simulation {
                 got: state.q.len() + state.qd.len() + state.p.len(),
             });
         }
-        let dt_p = 1.0 / c.pressure_rate;
-        let dt_j = 1.0 / c.joint_rate;
+        let dt_p = 1.0 / c.pressure_rate_hz;
+        let dt_j = 1.0 / c.joint_rate_hz;
         let div = c.joint_divider();
-        let out_every = ((c.joint_rate / s.output_rate).round() as usize).max(1);
+        let out_every = ((c.joint_rate_hz / s.output_rate_hz).round() as usize).max(1);
         let pressure_kind = self.plant.pressure_dynamics().command_kind();
         let plant_model = self.plant.model().clone();
 
@@ -264,7 +264,7 @@ impl Simulation {
                 }
             }
             // Transfer of reference pressures to the pressure controller.
-            match c.pressure_command_rate {
+            match c.pressure_command_rate_hz {
                 None => p_ref.copy_from_slice(&p_ref_joint),
                 Some(rate) => {
                     if t + 1e-12 >= next_transfer {
@@ -370,9 +370,9 @@ fn check_state(
     time: f64,
 ) -> Result<(), SimError> {
     for (quantity, v, limit) in [
-        ("q", &state.q, d.max_angle),
-        ("qd", &state.qd, d.max_velocity),
-        ("p", &state.p, d.max_pressure),
+        ("q", &state.q, d.max_angle_rad),
+        ("qd", &state.qd, d.max_velocity_rad_s),
+        ("p", &state.p, d.max_pressure_pa),
     ] {
         for (index, &value) in v.iter().enumerate() {
             if !value.is_finite() {

@@ -243,25 +243,30 @@ pub enum OrificeSizing {
     },
 }
 
-/// Settings of the [`OrificeValves`] model. Pressures: `supply_pressure` is gauge,
-/// `atmospheric_pressure` absolute.
+/// Settings of the [`OrificeValves`] model. Pressures: `supply_pressure_pa` is gauge,
+/// `atmospheric_pressure_pa` absolute.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct OrificeSettings {
     /// Supply pressure, gauge \[Pa\]. Must exceed every chamber's `p_max`.
-    pub supply_pressure: f64,
+    #[serde(alias = "supply_pressure")]
+    pub supply_pressure_pa: f64,
     /// Atmospheric (vent) pressure, absolute \[Pa\].
-    pub atmospheric_pressure: f64,
+    #[serde(alias = "atmospheric_pressure")]
+    pub atmospheric_pressure_pa: f64,
     /// Gas temperature, assumed constant \[K\].
-    pub temperature: f64,
+    #[serde(alias = "temperature")]
+    pub temperature_k: f64,
     /// Specific gas constant [J/(kg K)] (air: 287.05).
-    pub gas_constant: f64,
+    #[serde(alias = "gas_constant")]
+    pub gas_constant_j_kg_k: f64,
     /// Heat-capacity ratio `k` of the gas, used in the orifice-flow function (air: 1.4).
     pub heat_capacity_ratio: f64,
     /// Polytropic index `n` of the chamber process: 1 isothermal, 1.4 adiabatic.
     pub polytropic_index: f64,
     /// Dead volume of each chamber group (tubing, valve manifold, end caps) [m^3].
-    pub dead_volume: f64,
+    #[serde(alias = "dead_volume")]
+    pub dead_volume_m3: f64,
     /// Above this downstream/upstream pressure ratio the flow is linearized to zero at ratio 1
     /// (the ideal-nozzle formula has an infinite slope there, which would make the ODE stiff).
     pub laminar_ratio: f64,
@@ -270,23 +275,24 @@ pub struct OrificeSettings {
     /// PWM switching model.
     pub pwm: PwmMode,
     /// PWM frequency \[Hz\].
-    pub pwm_frequency: f64,
+    #[serde(alias = "pwm_frequency")]
+    pub pwm_frequency_hz: f64,
 }
 
 impl Default for OrificeSettings {
     fn default() -> Self {
         OrificeSettings {
-            supply_pressure: 400e3,
-            atmospheric_pressure: 101_325.0,
-            temperature: 293.15,
-            gas_constant: 287.05,
+            supply_pressure_pa: 400e3,
+            atmospheric_pressure_pa: 101_325.0,
+            temperature_k: 293.15,
+            gas_constant_j_kg_k: 287.05,
             heat_capacity_ratio: 1.4,
             polytropic_index: 1.2,
-            dead_volume: 5e-5,
+            dead_volume_m3: 5e-5,
             laminar_ratio: 0.999,
             sizing: OrificeSizing::MatchLag { factor: 1.0 },
             pwm: PwmMode::Switched,
-            pwm_frequency: 100.0,
+            pwm_frequency_hz: 100.0,
         }
     }
 }
@@ -294,10 +300,13 @@ impl Default for OrificeSettings {
 impl OrificeSettings {
     /// Check every field.
     pub fn validate(&self) -> Result<(), SimError> {
-        check::positive("valve.supply_pressure", self.supply_pressure)?;
-        check::positive("valve.atmospheric_pressure", self.atmospheric_pressure)?;
-        check::positive("valve.temperature", self.temperature)?;
-        check::positive("valve.gas_constant", self.gas_constant)?;
+        check::positive("valve.supply_pressure_pa", self.supply_pressure_pa)?;
+        check::positive(
+            "valve.atmospheric_pressure_pa",
+            self.atmospheric_pressure_pa,
+        )?;
+        check::positive("valve.temperature_k", self.temperature_k)?;
+        check::positive("valve.gas_constant_j_kg_k", self.gas_constant_j_kg_k)?;
         check::in_range(
             "valve.heat_capacity_ratio",
             self.heat_capacity_ratio,
@@ -305,9 +314,9 @@ impl OrificeSettings {
             2.0,
         )?;
         check::in_range("valve.polytropic_index", self.polytropic_index, 1.0, 2.0)?;
-        check::positive("valve.dead_volume", self.dead_volume)?;
+        check::positive("valve.dead_volume_m3", self.dead_volume_m3)?;
         check::in_range("valve.laminar_ratio", self.laminar_ratio, 0.9, 0.999_999)?;
-        check::positive("valve.pwm_frequency", self.pwm_frequency)?;
+        check::positive("valve.pwm_frequency_hz", self.pwm_frequency_hz)?;
         match &self.sizing {
             OrificeSizing::MatchLag { factor } => {
                 check::positive("valve.sizing.factor", *factor)?;
@@ -442,9 +451,9 @@ impl OrificeValves {
         settings.validate()?;
         let act = actuation_of(model)?;
         let s = settings;
-        let rt = s.gas_constant * s.temperature;
+        let rt = s.gas_constant_j_kg_k * s.temperature_k;
         let nozzle = Nozzle::new(s.heat_capacity_ratio, rt, s.laminar_ratio);
-        let supply_abs = s.supply_pressure + s.atmospheric_pressure;
+        let supply_abs = s.supply_pressure_pa + s.atmospheric_pressure_pa;
         let nc = act.num_chambers();
         if let OrificeSizing::Areas { fill, vent } = &s.sizing {
             for (what, v) in [("valve.sizing.fill", fill), ("valve.sizing.vent", vent)] {
@@ -459,10 +468,10 @@ impl OrificeValves {
         }
         let mut chambers = Vec::with_capacity(nc);
         for (i, c) in act.chambers().iter().enumerate() {
-            if c.p_max >= s.supply_pressure {
+            if c.p_max >= s.supply_pressure_pa {
                 return Err(SimError::invalid(
-                    "valve.supply_pressure",
-                    s.supply_pressure,
+                    "valve.supply_pressure_pa",
+                    s.supply_pressure_pa,
                     format!("must exceed chamber `{}`'s p_max = {} Pa", c.name, c.p_max),
                 ));
             }
@@ -474,16 +483,16 @@ impl OrificeValves {
                 ),
             })?;
             let area = f64::from(c.count) * c.area;
-            let v0 = area * length + s.dead_volume;
+            let v0 = area * length + s.dead_volume_m3;
             let (fill_area, vent_area) = match &s.sizing {
                 OrificeSizing::MatchLag { factor } => {
                     let rate = factor * (c.p_max - c.p_min) / c.tau_p;
-                    let p_lo = c.p_min + s.atmospheric_pressure;
-                    let p_hi = c.p_max + s.atmospheric_pressure;
+                    let p_lo = c.p_min + s.atmospheric_pressure_pa;
+                    let p_hi = c.p_max + s.atmospheric_pressure_pa;
                     // P_dot = n R T mdot / V0 at rest.
                     let need = rate * v0 / (s.polytropic_index * rt);
                     let fill = need / nozzle.flow(supply_abs, p_lo);
-                    let vent = need / nozzle.flow(p_hi, s.atmospheric_pressure);
+                    let vent = need / nozzle.flow(p_hi, s.atmospheric_pressure_pa);
                     (fill, vent)
                 }
                 OrificeSizing::Areas { fill, vent } => (fill[i], vent[i]),
@@ -518,7 +527,7 @@ impl OrificeValves {
         // Guard against a non-physical (negative) length far outside the joint limits.
         let l = (c.length + dl).max(0.05 * c.length);
         let ldot = c.moment_arm * (ud * c.sin_psi - vd * c.cos_psi);
-        (c.area * l + self.settings.dead_volume, c.area * ldot)
+        (c.area * l + self.settings.dead_volume_m3, c.area * ldot)
     }
 
     /// Effective fill and vent areas of a chamber [m^2].
@@ -563,19 +572,19 @@ impl PressureDynamics for OrificeValves {
         match self.settings.pwm {
             PwmMode::Averaged => u,
             PwmMode::Switched => {
-                u.signum() * pwm_on_fraction(u.abs(), 1.0 / self.settings.pwm_frequency, t, h)
+                u.signum() * pwm_on_fraction(u.abs(), 1.0 / self.settings.pwm_frequency_hz, t, h)
             }
         }
     }
     fn rate(&self, i: usize, p: f64, input: f64, q: &[f64], qd: &[f64]) -> f64 {
         let c = &self.chambers[i];
         let s = &self.settings;
-        let pa = p + s.atmospheric_pressure;
+        let pa = p + s.atmospheric_pressure_pa;
         let mut mdot = 0.0;
         if input > 0.0 {
             mdot += input * c.fill_area * self.nozzle.flow(self.supply_abs, pa);
         } else if input < 0.0 {
-            mdot -= -input * c.vent_area * self.nozzle.flow(pa, s.atmospheric_pressure);
+            mdot -= -input * c.vent_area * self.nozzle.flow(pa, s.atmospheric_pressure_pa);
         }
         let (v, vdot) = self.volume(i, q, qd);
         s.polytropic_index / v * (self.nozzle.rt * mdot - pa.max(0.0) * vdot)
@@ -586,12 +595,12 @@ impl PressureDynamics for OrificeValves {
             ValveParameter {
                 chamber: "all".into(),
                 name: "supply_pressure_pa".into(),
-                value: s.supply_pressure,
+                value: s.supply_pressure_pa,
             },
             ValveParameter {
                 chamber: "all".into(),
                 name: "pwm_frequency_hz".into(),
-                value: s.pwm_frequency,
+                value: s.pwm_frequency_hz,
             },
             ValveParameter {
                 chamber: "all".into(),
@@ -601,7 +610,7 @@ impl PressureDynamics for OrificeValves {
             ValveParameter {
                 chamber: "all".into(),
                 name: "dead_volume_m3".into(),
-                value: s.dead_volume,
+                value: s.dead_volume_m3,
             },
         ];
         for c in &self.chambers {
@@ -618,7 +627,7 @@ impl PressureDynamics for OrificeValves {
             v.push(ValveParameter {
                 chamber: c.name.clone(),
                 name: "volume_at_zero_m3".into(),
-                value: c.area * c.length + s.dead_volume,
+                value: c.area * c.length + s.dead_volume_m3,
             });
         }
         v

@@ -112,9 +112,9 @@ fn an_unstable_step_size_is_reported_as_divergence() {
     let arm = SoftArm::default_robot();
     let settings = SimulationSettings {
         controller: ControllerSettings {
-            joint_rate: 100.0,
-            pressure_rate: 100.0,
-            pressure_command_rate: None,
+            joint_rate_hz: 100.0,
+            pressure_rate_hz: 100.0,
+            pressure_command_rate_hz: None,
             ..ControllerSettings::default()
         },
         ..SimulationSettings::default()
@@ -139,7 +139,7 @@ fn an_unstable_step_size_is_reported_as_divergence() {
 fn a_result_with_a_nan_is_never_written() {
     let arm = SoftArm::default_robot();
     let settings = SimulationSettings {
-        settle_time: 0.2,
+        settle_time_s: 0.2,
         ..SimulationSettings::default()
     };
     let q = [0.2, -0.2, 0.3, 0.0, 0.1, 0.0];
@@ -177,10 +177,10 @@ fn bad_settings_are_rejected_before_running() {
     let arm = SoftArm::default_robot();
     let reference = step_reference(&arm);
     let mut settings = SimulationSettings::default();
-    settings.controller.pressure_rate = 750.0; // not a multiple of 200 Hz
+    settings.controller.pressure_rate_hz = 750.0; // not a multiple of 200 Hz
     assert!(matches!(
         Simulation::new(std::sync::Arc::new(arm.clone()), &reference, &settings),
-        Err(SimError::InvalidSetting { ref field, .. }) if field == "controller.pressure_rate"
+        Err(SimError::InvalidSetting { ref field, .. }) if field == "controller.pressure_rate_hz"
     ));
     let mut settings = SimulationSettings::default();
     settings.controller.joint.kp = vec![1.0; 4];

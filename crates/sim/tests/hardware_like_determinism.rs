@@ -18,7 +18,7 @@ fn run(seed: u64, valve: &str) -> softplan_sim::SimulationResult {
             ..PlantSettings::hardware_like()
         },
         valve: ValveSettings::preset(valve).unwrap(),
-        settle_time: 0.5,
+        settle_time_s: 0.5,
         ..SimulationSettings::default()
     };
     Simulation::new(std::sync::Arc::new(arm.clone()), &reference, &settings)

@@ -40,8 +40,8 @@ fn worst_joint_error(controller: ControllerSettings, valve: &str) -> f64 {
     let settings = SimulationSettings {
         controller,
         valve: ValveSettings::preset(valve).unwrap(),
-        settle_time: 0.0,
-        output_rate: 200.0,
+        settle_time_s: 0.0,
+        output_rate_hz: 200.0,
         ..SimulationSettings::default()
     };
     let res = Simulation::new(std::sync::Arc::new(arm.clone()), &reference, &settings)

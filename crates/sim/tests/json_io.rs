@@ -20,8 +20,8 @@ fn files_round_trip_and_leave_no_temporaries() {
     let q1 = [0.2, -0.2, 0.3, 0.1, 0.0, 0.1];
     let reference = Reference::Trajectory(ReferenceTrajectory::minimum_jerk(&q0, &q1, 1.0, 0.1));
     let settings = SimulationSettings {
-        settle_time: 0.5,
-        output_rate: 50.0,
+        settle_time_s: 0.5,
+        output_rate_hz: 50.0,
         ..SimulationSettings::default()
     };
     let res = Simulation::new(std::sync::Arc::new(arm.clone()), &reference, &settings)
@@ -92,7 +92,7 @@ fn a_planner_shaped_trajectory_file_drives_a_run() {
     let read = ReferenceTrajectory::from_path(&path).unwrap();
     assert_eq!(read, r);
     let settings = SimulationSettings {
-        settle_time: 0.5,
+        settle_time_s: 0.5,
         ..SimulationSettings::default()
     };
     let res = Simulation::new(

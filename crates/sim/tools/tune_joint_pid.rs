@@ -39,9 +39,9 @@ fn step_metrics(
             joint: gains.clone(),
             ..ControllerSettings::paper_pid()
         },
-        settle_time: 8.0,
+        settle_time_s: 8.0,
         integrator: IntegratorSettings::fast(),
-        output_rate: 200.0,
+        output_rate_hz: 200.0,
         ..Default::default()
     };
     let res = Simulation::new(std::sync::Arc::new(arm.clone()), &reference, &s)
