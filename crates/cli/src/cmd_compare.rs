@@ -6,14 +6,14 @@ use std::path::PathBuf;
 use anyhow::Context;
 use clap::Args;
 use serde::Serialize;
-use softplan_model::SoftArm;
 use softplan_optim::Control;
 use softplan_planner::{CheckSettings, Planner, StepRecord, TaskFile};
 use softplan_sim::{Reference, Simulation, SimulationSettings};
 
-use crate::cmd_experiment::{reference_of, write_text};
+use crate::files::write_text;
 use crate::plot::write_bar_chart;
-use crate::{output, progress};
+use crate::reference::reference_of;
+use crate::{output, progress, robot};
 
 /// Arguments of `softplan compare`.
 #[derive(Debug, Args)]
@@ -99,12 +99,7 @@ struct Comparison {
 
 /// Run `softplan compare`.
 pub fn run(a: CompareArgs) -> anyhow::Result<()> {
-    let arm = match &a.robot {
-        None => SoftArm::default_robot(),
-        Some(p) => {
-            SoftArm::from_path(p).with_context(|| format!("loading robot {}", p.display()))?
-        }
-    };
+    let arm = robot::load(a.robot.as_deref(), None)?.into_soft_arm("compare")?;
     let mut file = match &a.task {
         Some(p) => TaskFile::from_path(p)?,
         None => softplan_planner::preset(&a.preset)?,

@@ -135,11 +135,12 @@ struct Info {
 }
 
 fn info(a: InfoArgs) -> anyhow::Result<()> {
-    let model = robot::load(a.robot.robot.as_deref(), a.robot.tip.as_deref())?;
+    let robot = robot::load(a.robot.robot.as_deref(), a.robot.tip.as_deref())?;
+    let model = robot.model();
     let chain = model.chain();
     let lim = model.limits();
     let mut d = model.create_data();
-    let tip = forward_kinematics(model.as_ref(), &mut d, &vec![0.0; model.nq()])?;
+    let tip = forward_kinematics(model, &mut d, &vec![0.0; model.nq()])?;
     // Backbone length: arc lengths of CC joints plus the lengths of fixed offsets.
     let norm = |p: &[f64; 3]| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
     let mut length = norm(&chain.tip().p);
@@ -276,8 +277,8 @@ fn check_vec(name: &str, v: &[f64], n: usize) -> anyhow::Result<()> {
 }
 
 fn eval(a: EvalArgs) -> anyhow::Result<()> {
-    let model = robot::load(a.robot.robot.as_deref(), a.robot.tip.as_deref())?;
-    let m = model.as_ref();
+    let robot = robot::load(a.robot.robot.as_deref(), a.robot.tip.as_deref())?;
+    let m = robot.model();
     let n = m.nq();
     let qd = a.qd.unwrap_or_else(|| vec![0.0; n]);
     let qdd = a.qdd.unwrap_or_else(|| vec![0.0; n]);
@@ -402,8 +403,8 @@ struct IkOut {
 }
 
 fn ik(a: IkArgs) -> anyhow::Result<()> {
-    let model = robot::load(a.robot.as_deref(), a.tip_link.as_deref())?;
-    let m = model.as_ref();
+    let robot = robot::load(a.robot.as_deref(), a.tip_link.as_deref())?;
+    let m = robot.model();
     if a.target.len() != 3 {
         bail!("--tip needs 3 values x,y,z, got {}", a.target.len());
     }

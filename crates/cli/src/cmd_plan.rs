@@ -11,6 +11,7 @@ use softplan_planner::{
     Trajectory,
 };
 
+use crate::files;
 use crate::output;
 use crate::progress;
 use crate::robot;
@@ -90,14 +91,14 @@ impl From<&CheckReport> for CheckBrief {
 }
 
 fn write(path: &Path, text: &str) -> anyhow::Result<String> {
-    std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
+    files::write_text(path, text)?;
     Ok(path.display().to_string())
 }
 
 /// Run `softplan plan`.
 pub fn run_plan(a: PlanArgs) -> anyhow::Result<()> {
-    let model = robot::load(a.robot.as_deref(), None)?;
-    let model: &dyn softplan_model::RobotModel = model.as_ref();
+    let robot = robot::load(a.robot.as_deref(), None)?;
+    let model = robot.model();
     let mut file = match (&a.preset, &a.task) {
         (Some(p), _) => softplan_planner::preset(p)?,
         (None, Some(t)) => TaskFile::from_path(t)?,
@@ -259,8 +260,8 @@ fn print_summary(r: &PlanReport<'_>) -> anyhow::Result<()> {
 
 /// Run `softplan check`.
 pub fn run_check(a: CheckArgs) -> anyhow::Result<()> {
-    let model = robot::load(a.robot.as_deref(), None)?;
-    let model: &dyn softplan_model::RobotModel = model.as_ref();
+    let robot = robot::load(a.robot.as_deref(), None)?;
+    let model = robot.model();
     let traj = Trajectory::read_json(&a.trajectory)?;
     let rate_limit = match a.constant_box {
         Some(r) if r > 0.0 => RateLimit::ConstantBox { rate_pa_s: Some(r) },

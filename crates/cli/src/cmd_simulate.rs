@@ -2,18 +2,18 @@
 //! joint-PID -> pressure-PID -> valve cascade on a nominal or hardware-like plant, and write the
 //! time series and the paper-style tracking statistics.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 use clap::Args;
 use serde::Serialize;
-use softplan_model::{RobotModel, SoftArm};
+use softplan_model::RobotModel;
 use softplan_sim::{
     ControllerSettings, IntegratorSettings, PlantSettings, Reference, ReferenceTrajectory,
     RunSummary, Simulation, SimulationSettings, TrackingStatistics, ValveSettings,
 };
 
-use crate::output;
+use crate::{output, robot};
 
 /// Arguments of `softplan simulate`.
 #[derive(Debug, Args)]
@@ -83,21 +83,6 @@ struct Summary<'a> {
     files: Vec<String>,
 }
 
-fn load_arm(path: Option<&Path>) -> anyhow::Result<SoftArm> {
-    match path {
-        None => Ok(SoftArm::default_robot()),
-        Some(p) => {
-            if p.extension().and_then(|e| e.to_str()) != Some("toml") {
-                bail!(
-                    "{}: `simulate` needs a pressure-driven soft arm description (.toml)",
-                    p.display()
-                );
-            }
-            SoftArm::from_path(p).with_context(|| format!("loading robot {}", p.display()))
-        }
-    }
-}
-
 fn plant_settings(name: &str, seed: Option<u64>) -> anyhow::Result<PlantSettings> {
     let mut s = if name.ends_with(".json") {
         let text = std::fs::read_to_string(name).with_context(|| format!("reading {name}"))?;
@@ -113,7 +98,7 @@ fn plant_settings(name: &str, seed: Option<u64>) -> anyhow::Result<PlantSettings
 
 /// Run `softplan simulate`.
 pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
-    let arm = load_arm(args.robot.as_deref())?;
+    let arm = robot::load(args.robot.as_deref(), None)?.into_soft_arm("simulate")?;
     let nq = arm.nq();
     let reference = match (&args.trajectory, &args.step_to) {
         (Some(path), _) => Reference::Trajectory(

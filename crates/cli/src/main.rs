@@ -4,15 +4,17 @@
 use clap::{Parser, Subcommand};
 
 mod cmd_compare;
-mod cmd_experiment;
 mod cmd_model;
 mod cmd_plan;
 mod cmd_simulate;
 mod cmd_solvers;
+mod experiment;
+mod files;
 mod output;
 mod paper;
 mod plot;
 mod progress;
+mod reference;
 mod robot;
 
 /// softplan: dynamically feasible trajectories for soft robots, proven in simulation.
@@ -35,7 +37,7 @@ enum Command {
     /// List every registered optimizer backend.
     Solvers(cmd_solvers::SolversArgs),
     /// Reproduce one of the paper's experiments end to end (plan, simulate, report, plots).
-    Experiment(cmd_experiment::ExperimentArgs),
+    Experiment(experiment::ExperimentArgs),
     /// Run every optimizer backend on one identical planning problem and compare.
     Compare(cmd_compare::CompareArgs),
     /// Execute a trajectory (or a joint step) through the control cascade on a simulated plant.
@@ -49,7 +51,7 @@ fn main() -> std::process::ExitCode {
         Command::Plan(a) => cmd_plan::run_plan(a),
         Command::Check(a) => cmd_plan::run_check(a),
         Command::Solvers(a) => cmd_solvers::run(a),
-        Command::Experiment(a) => cmd_experiment::run(a),
+        Command::Experiment(a) => experiment::run(a),
         Command::Compare(a) => cmd_compare::run(a),
         Command::Simulate(a) => cmd_simulate::run(a),
     };

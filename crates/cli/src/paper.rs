@@ -1,42 +1,23 @@
 //! The seed paper's published numbers (Sanders & Killpack, Tables I and II, section V), for
-//! side-by-side comparison in reports.
+//! side-by-side comparison in reports. Each table is the simulator's own
+//! [`ErrorTable`](softplan_sim::ErrorTable), known only by its rows (no window, no samples).
 
-use serde::Serialize;
+use softplan_sim::{Axes, ErrorTable};
 
-/// Mean, median or max of the absolute error per axis and of the total magnitude [m].
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct AxisErrors {
-    /// `|e_x|`.
-    pub x: f64,
-    /// `|e_y|`.
-    pub y: f64,
-    /// `|e_z|`.
-    pub z: f64,
-    /// `|e|`.
-    pub total: f64,
+const fn rows(mean: Axes, median: Axes, max: Axes) -> ErrorTable {
+    ErrorTable::from_rows(mean, median, max)
 }
 
-/// One row group of Tables I/II.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct ErrorTable {
-    /// Mean [m].
-    pub mean: AxisErrors,
-    /// Median [m].
-    pub median: AxisErrors,
-    /// Max [m].
-    pub max: AxisErrors,
-}
-
-const fn ax(x: f64, y: f64, z: f64, total: f64) -> AxisErrors {
-    AxisErrors { x, y, z, total }
+const fn ax(x: f64, y: f64, z: f64, total: f64) -> Axes {
+    Axes::new(x, y, z, total)
 }
 
 /// The paper's numbers for one experiment.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct PaperExperiment {
-    /// Its "Simulation" rows.
+    /// Its "Simulation" rows [m].
     pub simulation: ErrorTable,
-    /// Its "Hardware" rows.
+    /// Its "Hardware" rows [m].
     pub hardware: ErrorTable,
     /// Planned duration [s].
     pub planned_duration_s: f64,
@@ -44,31 +25,31 @@ pub struct PaperExperiment {
 
 /// Table I (the line).
 pub const LINE: PaperExperiment = PaperExperiment {
-    simulation: ErrorTable {
-        mean: ax(0.034, 0.027, 0.018, 0.051),
-        median: ax(0.011, 0.003, 0.008, 0.015),
-        max: ax(0.279, 0.167, 0.079, 0.320),
-    },
-    hardware: ErrorTable {
-        mean: ax(0.039, 0.023, 0.024, 0.056),
-        median: ax(0.020, 0.007, 0.022, 0.032),
-        max: ax(0.159, 0.097, 0.081, 0.183),
-    },
+    simulation: rows(
+        ax(0.034, 0.027, 0.018, 0.051),
+        ax(0.011, 0.003, 0.008, 0.015),
+        ax(0.279, 0.167, 0.079, 0.320),
+    ),
+    hardware: rows(
+        ax(0.039, 0.023, 0.024, 0.056),
+        ax(0.020, 0.007, 0.022, 0.032),
+        ax(0.159, 0.097, 0.081, 0.183),
+    ),
     planned_duration_s: 4.3,
 };
 
 /// Table II (the circle).
 pub const CIRCLE: PaperExperiment = PaperExperiment {
-    simulation: ErrorTable {
-        mean: ax(0.011, 0.010, 0.002, 0.017),
-        median: ax(0.011, 0.009, 0.002, 0.019),
-        max: ax(0.025, 0.028, 0.006, 0.029),
-    },
-    hardware: ErrorTable {
-        mean: ax(0.018, 0.011, 0.006, 0.025),
-        median: ax(0.016, 0.007, 0.004, 0.025),
-        max: ax(0.060, 0.042, 0.029, 0.072),
-    },
+    simulation: rows(
+        ax(0.011, 0.010, 0.002, 0.017),
+        ax(0.011, 0.009, 0.002, 0.019),
+        ax(0.025, 0.028, 0.006, 0.029),
+    ),
+    hardware: rows(
+        ax(0.018, 0.011, 0.006, 0.025),
+        ax(0.016, 0.007, 0.004, 0.025),
+        ax(0.060, 0.042, 0.029, 0.072),
+    ),
     planned_duration_s: 18.9,
 };
 

@@ -1,22 +1,50 @@
-//! A minimal progress line on stderr (only when stderr is a terminal, so logs stay clean).
+//! Progress on stderr through `indicatif`: a bar with an ETA when the number of steps is known, a
+//! spinner when it is not. Nothing is drawn when stderr is not a terminal (CI logs, redirected
+//! runs); there a bar writes one plain line when it starts and one when it finishes.
 
 use std::io::{IsTerminal, Write};
+use std::time::Duration;
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 /// A progress bar for `total` steps.
 pub struct Bar {
     label: String,
-    total: usize,
-    tty: bool,
+    bar: ProgressBar,
 }
 
 impl Bar {
-    /// Start a bar.
+    /// Start a bar for `total` steps; `total == 0` means the count is unknown (a spinner).
     pub fn new(label: &str, total: usize) -> Self {
-        let tty = std::io::stderr().is_terminal();
+        Self::with_target(label, total, std::io::stderr().is_terminal())
+    }
+
+    fn with_target(label: &str, total: usize, tty: bool) -> Self {
+        let target = if tty {
+            ProgressDrawTarget::stderr()
+        } else {
+            ProgressDrawTarget::hidden()
+        };
+        let bar = if total > 0 {
+            let style = ProgressStyle::with_template(
+                "{prefix} [{bar:30}] {percent:>3}% ETA {eta} {wide_msg}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("#>-");
+            ProgressBar::with_draw_target(Some(total as u64), target).with_style(style)
+        } else {
+            let style = ProgressStyle::with_template("{spinner} {prefix} {elapsed} {wide_msg}")
+                .unwrap_or_else(|_| ProgressStyle::default_spinner());
+            let bar = ProgressBar::with_draw_target(None, target).with_style(style);
+            if tty {
+                bar.enable_steady_tick(Duration::from_millis(120));
+            }
+            bar
+        };
+        bar.set_prefix(label.to_string());
         let b = Bar {
             label: label.to_string(),
-            total: total.max(1),
-            tty,
+            bar,
         };
         if !tty {
             b.print_line(&format!("{label} ..."));
@@ -31,32 +59,36 @@ impl Bar {
 
     /// Report step `i` with a detail text.
     pub fn set(&mut self, i: usize, detail: &str) {
-        if !self.tty {
-            return;
-        }
-        let frac = (i as f64 / self.total as f64).min(1.0);
-        let width = 30;
-        let filled = (frac * width as f64).round() as usize;
-        let mut e = std::io::stderr().lock();
-        let _ = write!(
-            e,
-            "\r{} [{}{}] {:>3.0}% {}\x1b[K",
-            self.label,
-            "#".repeat(filled),
-            "-".repeat(width - filled),
-            100.0 * frac,
-            detail
-        );
-        let _ = e.flush();
+        self.bar.set_position(i as u64);
+        self.bar.set_message(detail.to_string());
     }
 
-    /// End the bar with a final message.
+    /// End the bar with a final message (one line on stderr, also without a terminal).
     pub fn finish(&mut self, msg: &str) {
-        if self.tty {
-            let mut e = std::io::stderr().lock();
-            let _ = writeln!(e, "\r{}: {}\x1b[K", self.label, msg);
-        } else {
-            self.print_line(&format!("{}: {}", self.label, msg));
+        self.bar.finish_and_clear();
+        self.print_line(&format!("{}: {}", self.label, msg));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn without_a_terminal_nothing_is_drawn() {
+        for total in [0, 5] {
+            let mut b = Bar::with_target("test", total, false);
+            assert!(b.bar.is_hidden());
+            b.set(3, "detail");
+            assert_eq!(b.bar.position(), 3);
+            b.finish("done");
+            assert!(b.bar.is_finished());
         }
+    }
+
+    #[test]
+    fn a_known_total_is_a_bar_and_an_unknown_one_a_spinner() {
+        assert_eq!(Bar::with_target("a", 7, false).bar.length(), Some(7));
+        assert_eq!(Bar::with_target("b", 0, false).bar.length(), None);
     }
 }

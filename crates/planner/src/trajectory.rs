@@ -381,7 +381,6 @@ impl Trajectory {
     /// `qd.<coordinate>`..., `qdd.<coordinate>`..., `p.<chamber>`..., `p_dot.<chamber>`...,
     /// `tip.x`, `tip.y`, `tip.z` (SI units, pressures in Pa).
     pub fn to_csv(&self) -> String {
-        let mut s = String::new();
         let mut header = vec!["t".to_string()];
         for pre in ["q", "qd", "qdd"] {
             header.extend(self.coordinates.iter().map(|n| format!("{pre}.{n}")));
@@ -390,8 +389,8 @@ impl Trajectory {
             header.extend(self.chambers.iter().map(|n| format!("{pre}.{n}")));
         }
         header.extend(["tip.x", "tip.y", "tip.z"].map(String::from));
-        s.push_str(&header.join(","));
-        s.push('\n');
+        let mut w = csv::Writer::from_writer(Vec::new());
+        let mut records = vec![header];
         for j in 0..self.len() {
             let mut row: Vec<String> = vec![format!("{}", self.t[j])];
             for v in [
@@ -404,10 +403,18 @@ impl Trajectory {
                 row.extend(v.iter().map(|x| format!("{x}")));
             }
             row.extend(self.tip[j].iter().map(|x| format!("{x}")));
-            s.push_str(&row.join(","));
-            s.push('\n');
+            records.push(row);
         }
-        s
+        for r in &records {
+            if let Err(e) = w.write_record(r) {
+                unreachable!("writing CSV into memory cannot fail: {e}");
+            }
+        }
+        match w.into_inner().map(String::from_utf8) {
+            Ok(Ok(s)) => s,
+            Ok(Err(e)) => unreachable!("CSV of UTF-8 fields is UTF-8: {e}"),
+            Err(e) => unreachable!("flushing CSV into memory cannot fail: {e}"),
+        }
     }
 }
 
@@ -431,7 +438,55 @@ pub(crate) fn quintic(dt: f64, s: f64, l: [f64; 3], r: [f64; 3]) -> (f64, f64, f
 
 #[cfg(test)]
 mod tests {
-    use super::quintic;
+    use super::{Sampling, Trajectory, quintic};
+
+    #[test]
+    fn csv_quotes_names_and_keeps_the_column_order_and_numbers() {
+        let traj = Trajectory {
+            schema_version: super::SCHEMA_VERSION,
+            robot: "r".into(),
+            coordinates: vec!["a".into()],
+            chambers: vec!["+u,x".into(), "say \"hi\"".into()],
+            sampling: Sampling::Knots,
+            t: vec![0.0, 0.25],
+            q: vec![vec![0.1], vec![-2.5e-7]],
+            qd: vec![vec![0.0], vec![1.0]],
+            qdd: vec![vec![0.0], vec![3.0]],
+            pressures: vec![vec![1000.0, 2.5], vec![0.0, 1.0]],
+            p_dot: vec![vec![0.0, 0.0], vec![4.0, 5.0]],
+            tip: vec![[0.0, 0.1, 0.2], [0.3, 0.4, 0.5]],
+            summary: None,
+        };
+        let text = traj.to_csv();
+        // Plain names and numbers are written as before (`{}` of f64, `\n` line ends).
+        assert!(
+            text.ends_with("\n0.25,-0.00000025,1,3,0,1,4,5,0.3,0.4,0.5\n"),
+            "{text}"
+        );
+        let mut r = csv::Reader::from_reader(text.as_bytes());
+        let header: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
+        assert_eq!(
+            header,
+            [
+                "t",
+                "q.a",
+                "qd.a",
+                "qdd.a",
+                "p.+u,x",
+                "p.say \"hi\"",
+                "p_dot.+u,x",
+                "p_dot.say \"hi\"",
+                "tip.x",
+                "tip.y",
+                "tip.z"
+            ]
+        );
+        let rows: Vec<csv::StringRecord> = r.records().map(Result::unwrap).collect();
+        assert_eq!(rows.len(), 2);
+        assert_eq!(&rows[0][0], "0");
+        assert_eq!(&rows[0][4], "1000");
+        assert!(rows.iter().all(|row| row.len() == header.len()));
+    }
 
     #[test]
     fn quintic_matches_end_conditions_and_reproduces_cubics() {

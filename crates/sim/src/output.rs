@@ -1,9 +1,10 @@
-//! Recorded time series and file output (JSON and CSV). Files are written atomically: to a
-//! temporary file in the destination directory, then renamed over the destination. A result that
+//! Recorded time series and file output (JSON and CSV, the latter through the `csv` crate). Files
+//! are written atomically (`tempfile`): to a temporary file in the destination directory, then
+//! renamed over the destination. A result that
 //! holds any non-finite number is refused, so no file ever contains a NaN.
 
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde::de::Deserializer;
 use serde::ser::{SerializeSeq, Serializer};
@@ -156,7 +157,7 @@ impl TimeSeries {
     /// CSV with a header `t,q.<coord>...,qd.<coord>...,q_ref.<coord>...,p.<chamber>...,
     /// p_ref.<chamber>...,cmd.<chamber>...,tip.x,tip.y,tip.z,tip_ref.x,tip_ref.y,tip_ref.z`.
     pub fn to_csv(&self, coordinates: &[String], chambers: &[String]) -> String {
-        let mut s = String::from("t");
+        let mut header = vec!["t".to_string()];
         for (pre, names) in [
             ("q", coordinates),
             ("qd", coordinates),
@@ -165,27 +166,67 @@ impl TimeSeries {
             ("p_ref", chambers),
             ("cmd", chambers),
         ] {
-            for n in names {
-                s.push_str(&format!(",{pre}.{n}"));
-            }
+            header.extend(names.iter().map(|n| format!("{pre}.{n}")));
         }
-        s.push_str(",tip.x,tip.y,tip.z,tip_ref.x,tip_ref.y,tip_ref.z\n");
+        header.extend(
+            [
+                "tip.x",
+                "tip.y",
+                "tip.z",
+                "tip_ref.x",
+                "tip_ref.y",
+                "tip_ref.z",
+            ]
+            .map(String::from),
+        );
+        let mut w = CsvText::new();
+        w.record(&header);
+        let mut row = Vec::with_capacity(header.len());
         for k in 0..self.len() {
-            s.push_str(&format!("{}", self.t[k]));
+            row.clear();
+            row.push(format!("{}", self.t[k]));
             for (_, r) in self.fields() {
-                for x in r.row(k) {
-                    s.push(',');
-                    s.push_str(&format!("{x}"));
-                }
+                row.extend(r.row(k).iter().map(|x| format!("{x}")));
             }
-            s.push('\n');
+            w.record(&row);
         }
-        s
+        w.finish()
     }
 }
 
-/// Write `bytes` to `path` atomically: a temporary file beside it, flushed and synced, then
-/// renamed over `path`.
+/// CSV text built in memory with the `csv` crate (fields quoted where needed, `\n` line ends).
+pub(crate) struct CsvText(csv::Writer<Vec<u8>>);
+
+impl CsvText {
+    pub(crate) fn new() -> Self {
+        CsvText(csv::Writer::from_writer(Vec::new()))
+    }
+
+    /// Append one record.
+    pub(crate) fn record<I, T>(&mut self, fields: I)
+    where
+        I: IntoIterator<Item = T>,
+        T: AsRef<[u8]>,
+    {
+        if let Err(e) = self.0.write_record(fields) {
+            unreachable!("writing CSV into memory cannot fail: {e}");
+        }
+    }
+
+    /// The text written so far.
+    pub(crate) fn finish(self) -> String {
+        match self.0.into_inner().map(String::from_utf8) {
+            Ok(Ok(s)) => s,
+            Ok(Err(e)) => unreachable!("CSV of UTF-8 fields is UTF-8: {e}"),
+            Err(e) => unreachable!("flushing CSV into memory cannot fail: {e}"),
+        }
+    }
+}
+
+/// Write `bytes` to `path` atomically: a named temporary file in the destination directory
+/// (`tempfile`), written and synced, then persisted (renamed) over `path`, then the directory
+/// synced so the rename itself is durable. On any error the temporary file is removed (it is
+/// deleted on drop) and the error names `path`.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SimError> {
     let dir = path
         .parent()
@@ -195,7 +236,6 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SimError> {
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "out".into());
-    let tmp: PathBuf = dir.join(format!(".{name}.tmp-{}", std::process::id()));
     let io = |action: &'static str, p: &Path| {
         let p = p.to_path_buf();
         move |source| SimError::Io {
@@ -204,14 +244,118 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SimError> {
             source,
         }
     };
+    let mut tmp = tempfile::Builder::new()
+        .prefix(&format!(".{name}."))
+        .suffix(".tmp")
+        .tempfile_in(dir)
+        .map_err(io("create a temporary file for", path))?;
+    tmp.write_all(bytes).map_err(io("write", path))?;
+    tmp.as_file().sync_all().map_err(io("sync", path))?;
+    tmp.persist(path)
+        .map_err(|e| io("rename a temporary file over", path)(e.error))?;
+    sync_dir(dir).map_err(io("sync the directory of", path))
+}
+
+/// Make a rename in `dir` durable. Directories cannot be opened as files on Windows; there the
+/// rename is left to the file system.
+fn sync_dir(dir: &Path) -> std::io::Result<()> {
+    #[cfg(unix)]
     {
-        let mut f = std::fs::File::create(&tmp).map_err(io("create", &tmp))?;
-        f.write_all(bytes).map_err(io("write", &tmp))?;
-        f.sync_all().map_err(io("sync", &tmp))?;
+        std::fs::File::open(dir)?.sync_all()
     }
-    if let Err(e) = std::fs::rename(&tmp, path) {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(io("rename", path)(e));
+    #[cfg(not(unix))]
+    {
+        let _ = dir;
+        Ok(())
     }
-    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn entries(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn write_atomic_leaves_exactly_the_one_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("a.txt");
+        write_atomic(&path, b"first").unwrap();
+        write_atomic(&path, b"second").unwrap();
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "second");
+        assert_eq!(entries(dir.path()), ["a.txt"]);
+    }
+
+    #[test]
+    fn write_atomic_into_a_missing_directory_fails_naming_the_path_and_leaves_nothing() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("missing").join("a.txt");
+        let e = write_atomic(&path, b"x").unwrap_err();
+        assert!(e.to_string().contains(&path.display().to_string()), "{e}");
+        assert!(entries(dir.path()).is_empty());
+    }
+
+    #[test]
+    fn write_atomic_over_a_directory_fails_and_removes_the_temporary_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("taken");
+        std::fs::create_dir(&path).unwrap();
+        std::fs::write(path.join("inner"), b"keep").unwrap();
+        let e = write_atomic(&path, b"x").unwrap_err();
+        assert!(e.to_string().contains(&path.display().to_string()), "{e}");
+        assert_eq!(entries(dir.path()), ["taken"]);
+    }
+
+    #[test]
+    fn timeseries_csv_quotes_a_chamber_name_with_a_comma() {
+        let mut ts = TimeSeries::with_capacity(1, 1, 1);
+        ts.t.push(0.5);
+        for r in [&mut ts.q, &mut ts.qd, &mut ts.reference_q] {
+            r.push(&[0.25]);
+        }
+        for r in [
+            &mut ts.pressures,
+            &mut ts.reference_pressures,
+            &mut ts.valve_commands,
+        ] {
+            r.push(&[1000.0]);
+        }
+        ts.tip.push(&[0.1, 0.2, 0.3]);
+        ts.reference_tip.push(&[0.1, 0.2, -0.3]);
+        let text = ts.to_csv(&["a".to_string()], &["+u,x".to_string()]);
+        assert!(
+            text.ends_with("\n0.5,0.25,0.25,0.25,1000,1000,1000,0.1,0.2,0.3,0.1,0.2,-0.3\n"),
+            "{text}"
+        );
+        let mut r = csv::Reader::from_reader(text.as_bytes());
+        let header: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
+        assert_eq!(
+            header,
+            [
+                "t",
+                "q.a",
+                "qd.a",
+                "q_ref.a",
+                "p.+u,x",
+                "p_ref.+u,x",
+                "cmd.+u,x",
+                "tip.x",
+                "tip.y",
+                "tip.z",
+                "tip_ref.x",
+                "tip_ref.y",
+                "tip_ref.z"
+            ]
+        );
+        let rows: Vec<csv::StringRecord> = r.records().map(Result::unwrap).collect();
+        assert_eq!(rows.len(), 1);
+        assert_eq!(rows[0].len(), header.len());
+    }
 }

@@ -24,6 +24,13 @@ pub struct Axes {
     pub total: f64,
 }
 
+impl Axes {
+    /// The four statistics, in the order of the paper's columns (x, y, z, total) \[m\].
+    pub const fn new(x: f64, y: f64, z: f64, total: f64) -> Self {
+        Axes { x, y, z, total }
+    }
+}
+
 /// A table in the paper's layout: mean, median and max rows \[m\].
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct ErrorTable {
@@ -55,6 +62,19 @@ fn median(v: &mut [f64]) -> f64 {
 }
 
 impl ErrorTable {
+    /// A table known only by its three rows, such as published numbers: no time window
+    /// (`t_start = t_end = 0`) and no samples.
+    pub const fn from_rows(mean: Axes, median: Axes, max: Axes) -> Self {
+        ErrorTable {
+            t_start: 0.0,
+            t_end: 0.0,
+            samples: 0,
+            mean,
+            median,
+            max,
+        }
+    }
+
     /// Statistics of the tip errors `executed - reference` at the sample times `t`.
     pub fn from_tips(t: &[f64], executed: &[[f64; 3]], reference: &[[f64; 3]]) -> Self {
         let n = t.len().min(executed.len()).min(reference.len());
@@ -162,5 +182,26 @@ mod tests {
         assert!((s.median.x - 0.5).abs() < 1e-15);
         assert_eq!(s.max.total, 5.0);
         assert_eq!(s.max.z, 4.0);
+    }
+
+    #[test]
+    fn a_table_from_rows_holds_them_without_a_window() {
+        const T: ErrorTable = ErrorTable::from_rows(
+            Axes::new(0.1, 0.2, 0.3, 0.4),
+            Axes::new(0.01, 0.02, 0.03, 0.04),
+            Axes::new(1.0, 2.0, 3.0, 4.0),
+        );
+        assert_eq!(
+            T.mean,
+            Axes {
+                x: 0.1,
+                y: 0.2,
+                z: 0.3,
+                total: 0.4
+            }
+        );
+        assert_eq!(T.median.z, 0.03);
+        assert_eq!(T.max.total, 4.0);
+        assert_eq!((T.t_start, T.t_end, T.samples), (0.0, 0.0, 0));
     }
 }

@@ -1,0 +1,287 @@
+//! The experiment's statistics (the JSON of `--json` and `statistics.json`), the Markdown report
+//! and the summary table printed on stdout. Every table is the simulator's
+//! [`ErrorTable`]; in the JSON it shows its `mean`, `median` and `max` rows only.
+
+use std::path::PathBuf;
+
+use serde::Serialize;
+use serde::ser::{SerializeStruct, Serializer};
+use softplan_planner::Plan;
+use softplan_sim::{ErrorTable, SimulationResult};
+
+use super::runs::{Executed, Run};
+use crate::paper::{self, PaperExperiment};
+
+/// An error table as the experiment's JSON holds it: its three rows, each `{x, y, z, total}`
+/// (the window and sample count are not part of the report).
+fn table_rows<S: Serializer>(t: &ErrorTable, s: S) -> Result<S::Ok, S::Error> {
+    let mut m = s.serialize_struct("ErrorTable", 3)?;
+    m.serialize_field("mean", &t.mean)?;
+    m.serialize_field("median", &t.median)?;
+    m.serialize_field("max", &t.max)?;
+    m.end()
+}
+
+/// The paper's tables for the experiment.
+#[derive(Serialize)]
+pub struct PaperRows {
+    #[serde(serialize_with = "table_rows")]
+    simulation: ErrorTable,
+    #[serde(serialize_with = "table_rows")]
+    hardware: ErrorTable,
+    planned_duration_s: f64,
+}
+
+/// The JSON printed by `--json` and written to `statistics.json`.
+#[derive(Serialize)]
+pub struct ExperimentStatistics {
+    experiment: &'static str,
+    quick: bool,
+    #[serde(serialize_with = "table_rows")]
+    nominal: ErrorTable,
+    #[serde(serialize_with = "table_rows")]
+    hardware_like: ErrorTable,
+    #[serde(serialize_with = "table_rows")]
+    nominal_pid_only: ErrorTable,
+    #[serde(serialize_with = "table_rows")]
+    hardware_like_pid_only: ErrorTable,
+    #[serde(serialize_with = "table_rows")]
+    step_baseline: ErrorTable,
+    paper: PaperRows,
+    plan: softplan_planner::Summary,
+    feasibility: Feasibility,
+    commanded_pressure_range_pa: [f64; 2],
+}
+
+/// The feasibility checker's verdicts on the planned trajectory.
+#[derive(Serialize)]
+pub struct Feasibility {
+    /// At the planner's knots.
+    pub knots_feasible: bool,
+    /// Number of violations at the knots.
+    pub knots_violations: usize,
+    /// Resampled at 200 Hz.
+    pub resampled_200hz_feasible: bool,
+    /// Number of violations at 200 Hz.
+    pub resampled_200hz_violations: usize,
+}
+
+/// The statistics of one experiment.
+pub fn statistics(
+    name: &'static str,
+    quick: bool,
+    plan: &Plan,
+    feasibility: Feasibility,
+    executed: &Executed,
+    paper_numbers: &PaperExperiment,
+) -> ExperimentStatistics {
+    let table = |r: &SimulationResult| -> ErrorTable {
+        let s = &r.statistics;
+        s.reference_span.as_ref().unwrap_or(&s.overall).clone()
+    };
+    let runs = &executed.runs;
+    ExperimentStatistics {
+        experiment: name,
+        quick,
+        nominal: table(&runs[0].result),
+        hardware_like: table(&runs[1].result),
+        nominal_pid_only: table(&runs[2].result),
+        hardware_like_pid_only: table(&runs[3].result),
+        step_baseline: step_against_plan(&executed.step, &runs[0].result),
+        paper: PaperRows {
+            simulation: paper_numbers.simulation.clone(),
+            hardware: paper_numbers.hardware.clone(),
+            planned_duration_s: paper_numbers.planned_duration_s,
+        },
+        plan: plan.summary().clone(),
+        feasibility,
+        commanded_pressure_range_pa: commanded_range(runs),
+    }
+}
+
+/// Statistics of the step run's tip against the planned reference tip (as recorded in the nominal
+/// run) at the same sample times.
+fn step_against_plan(step: &SimulationResult, nominal: &SimulationResult) -> ErrorTable {
+    let a = &step.series;
+    let b = &nominal.series;
+    let n = a.t.len().min(b.t.len());
+    let mut t = Vec::with_capacity(n);
+    let mut exe = Vec::with_capacity(n);
+    let mut refr = Vec::with_capacity(n);
+    for i in 0..n {
+        if (a.t[i] - b.t[i]).abs() > 1e-9 {
+            break;
+        }
+        t.push(a.t[i]);
+        exe.push(row3(&a.tip, i));
+        refr.push(row3(&b.reference_tip, i));
+    }
+    ErrorTable::from_tips(&t, &exe, &refr)
+}
+
+fn row3(rows: &softplan_sim::Rows, i: usize) -> [f64; 3] {
+    let r = rows.row(i);
+    [r[0], r[1], r[2]]
+}
+
+/// The range of the reference pressures the joint controller sent over all runs [Pa].
+fn commanded_range(runs: &[Run]) -> [f64; 2] {
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    for r in runs {
+        for row in r.result.series.reference_pressures.iter() {
+            for &p in row.iter() {
+                lo = lo.min(p);
+                hi = hi.max(p);
+            }
+        }
+    }
+    [lo, hi]
+}
+
+fn fmt_rows(label: &str, t: &ErrorTable) -> String {
+    let mut s = String::new();
+    for (n, a) in [("Mean", &t.mean), ("Median", &t.median), ("Max", &t.max)] {
+        s.push_str(&format!(
+            "| {label} {n} (m) | {:.3} | {:.3} | {:.3} | {:.3} |\n",
+            a.x, a.y, a.z, a.total
+        ));
+    }
+    s
+}
+
+/// The summary table printed on stdout: ours beside the paper's.
+pub fn table(s: &ExperimentStatistics) -> String {
+    let mut t = String::from(paper::TABLE_HEADER);
+    t.push_str(&fmt_rows("Simulation (nominal)", &s.nominal));
+    t.push_str(&fmt_rows("Hardware-like", &s.hardware_like));
+    t.push_str(&fmt_rows("Paper simulation", &s.paper.simulation));
+    t.push_str(&fmt_rows("Paper hardware", &s.paper.hardware));
+    t
+}
+
+/// `report.md`.
+pub fn markdown(
+    name: &str,
+    s: &ExperimentStatistics,
+    runs: &[Run],
+    plots: &[PathBuf],
+    wall_s: f64,
+) -> String {
+    let mut r = String::new();
+    let table_no = if name == "line" { "I" } else { "II" };
+    r.push_str(&format!("# softplan experiment: {name}\n\n"));
+    if s.quick {
+        r.push_str("**Quick run** (shortened plan and settling, for smoke tests): numbers are not comparable with the paper.\n\n");
+    }
+    r.push_str(&format!(
+        "Plan: outcome **{}** after {} receding-horizon steps with `{}`; planned duration **{:.2} s** (paper: {:.1} s); final distance to the goal {:.4} m; planner wall time {:.2} s.\n\n",
+        s.plan.outcome.as_str(),
+        s.plan.steps,
+        s.plan.solver,
+        s.plan.duration_s,
+        s.paper.planned_duration_s,
+        s.plan.final_distance_m,
+        s.plan.wall_time_s,
+    ));
+    r.push_str(&format!(
+        "Feasibility checker: knots {} ({} violations); resampled at 200 Hz {} ({} violations). Reference pressures sent by the joint controller stayed in [{:.1}, {:.1}] kPa.\n\n",
+        if s.feasibility.knots_feasible { "feasible" } else { "INFEASIBLE" },
+        s.feasibility.knots_violations,
+        if s.feasibility.resampled_200hz_feasible { "feasible" } else { "INFEASIBLE" },
+        s.feasibility.resampled_200hz_violations,
+        s.commanded_pressure_range_pa[0] / 1e3,
+        s.commanded_pressure_range_pa[1] / 1e3,
+    ));
+    r.push_str(&format!("## Table {table_no}: tip error between the planned reference and the executed trajectory\n\n"));
+    r.push_str("Default controller (joint PID plus lag-compensated feedforward of the planned pressures). Errors are sampled at the 200 Hz joint-controller ticks over the reference's span, without time shift.\n\n");
+    r.push_str(paper::TABLE_HEADER);
+    r.push_str(&fmt_rows("Simulation", &s.nominal));
+    r.push_str(&fmt_rows("Hardware-like", &s.hardware_like));
+    r.push_str("\nThe paper's own numbers:\n\n");
+    r.push_str(paper::TABLE_HEADER);
+    r.push_str(&fmt_rows("Simulation", &s.paper.simulation));
+    r.push_str(&fmt_rows("Hardware", &s.paper.hardware));
+    r.push_str("\n## The paper's PID-only cascade (`paper-pid`) and the step input\n\n");
+    r.push_str(paper::TABLE_HEADER);
+    r.push_str(&fmt_rows("PID only, nominal", &s.nominal_pid_only));
+    r.push_str(&fmt_rows(
+        "PID only, hardware-like",
+        &s.hardware_like_pid_only,
+    ));
+    r.push_str(&fmt_rows("Step input vs plan", &s.step_baseline));
+    r.push_str("\n## Runs\n\n| run | final error (m) | real-time factor | saturated ticks |\n|---|---|---|---|\n");
+    for run in runs {
+        r.push_str(&format!(
+            "| {} | {:.4} | {:.0}x | {:.1} % |\n",
+            run.label,
+            run.result.statistics.final_error,
+            run.result.summary.realtime_factor,
+            100.0 * run.result.summary.saturated_fraction
+        ));
+    }
+    if let Some(p) = runs.get(1)
+        && !p.result.perturbations.is_empty()
+    {
+        r.push_str("\nHardware-like plant parameters (plant / model):\n\n| parameter | model | plant | factor |\n|---|---|---|---|\n");
+        for q in &p.result.perturbations {
+            r.push_str(&format!(
+                "| {} | {:.5} | {:.5} | {:.3} |\n",
+                q.parameter, q.nominal, q.actual, q.factor
+            ));
+        }
+    }
+    r.push_str("\n## Plots\n\n");
+    for p in plots
+        .iter()
+        .filter(|p| p.extension().is_some_and(|e| e == "png"))
+    {
+        if let Some(f) = p.file_name() {
+            let f = f.to_string_lossy();
+            r.push_str(&format!("![{f}]({f})\n\n"));
+        }
+    }
+    r.push_str(&format!(
+        "\nWall time of the whole experiment: {wall_s:.1} s.\n"
+    ));
+    r
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use softplan_sim::Axes;
+
+    #[derive(Serialize)]
+    struct One {
+        #[serde(serialize_with = "table_rows")]
+        run: ErrorTable,
+    }
+
+    #[test]
+    fn a_table_serializes_as_its_three_rows_in_the_old_layout() {
+        let mut t = ErrorTable::from_rows(
+            Axes::new(1.0, 2.0, 3.0, 4.0),
+            Axes::new(0.5, 0.25, 0.125, 0.0625),
+            Axes::new(9.0, 8.0, 7.0, 6.0),
+        );
+        t.samples = 17;
+        t.t_end = 3.5;
+        let v = serde_json::to_value(One { run: t }).unwrap();
+        assert_eq!(
+            v,
+            serde_json::json!({"run": {
+                "mean": {"x": 1.0, "y": 2.0, "z": 3.0, "total": 4.0},
+                "median": {"x": 0.5, "y": 0.25, "z": 0.125, "total": 0.0625},
+                "max": {"x": 9.0, "y": 8.0, "z": 7.0, "total": 6.0},
+            }})
+        );
+    }
+
+    #[test]
+    fn the_paper_rows_print_in_the_report_layout() {
+        let s = fmt_rows("Paper", &paper::LINE.simulation);
+        assert!(s.starts_with("| Paper Mean (m) | 0.034 | 0.027 | 0.018 | 0.051 |\n"));
+        assert!(s.ends_with("| Paper Max (m) | 0.279 | 0.167 | 0.079 | 0.320 |\n"));
+    }
+}
