@@ -6,14 +6,14 @@ use std::path::PathBuf;
 use anyhow::Context;
 use clap::Args;
 use serde::Serialize;
-use softplan_model::SoftArm;
 use softplan_optim::Control;
 use softplan_planner::{CheckSettings, Planner, StepRecord, TaskFile};
 use softplan_sim::{Reference, Simulation, SimulationSettings};
 
-use crate::cmd_experiment::{reference_of, write_text};
+use crate::files::write_text;
 use crate::plot::write_bar_chart;
-use crate::{output, progress};
+use crate::reference::reference_of;
+use crate::{output, progress, robot};
 
 /// Arguments of `softplan compare`.
 #[derive(Debug, Args)]
@@ -99,12 +99,7 @@ struct Comparison {
 
 /// Run `softplan compare`.
 pub fn run(a: CompareArgs) -> anyhow::Result<()> {
-    let arm = match &a.robot {
-        None => SoftArm::default_robot(),
-        Some(p) => {
-            SoftArm::from_path(p).with_context(|| format!("loading robot {}", p.display()))?
-        }
-    };
+    let arm = robot::load(a.robot.as_deref(), None)?;
     let mut file = match &a.task {
         Some(p) => TaskFile::from_path(p)?,
         None => softplan_planner::preset(&a.preset)?,
@@ -149,8 +144,8 @@ pub fn run(a: CompareArgs) -> anyhow::Result<()> {
         }
         let mut f = file.clone();
         f.planner.solver = name.clone();
-        let (start, task, settings) = f.resolve(&arm)?;
-        let planner = Planner::new(&arm, settings.clone())?;
+        let (start, task, settings) = f.resolve(&*arm)?;
+        let planner = Planner::new(&*arm, settings.clone())?;
         let mut bar = progress::Bar::new(&format!("{name:<20}"), settings.max_steps);
         let mut obs = |r: &StepRecord<'_>| {
             bar.set(r.step, &format!("distance {:.3} m", r.distance_m));
@@ -172,7 +167,7 @@ pub fn run(a: CompareArgs) -> anyhow::Result<()> {
             s.duration_s
         ));
         let check = plan.trajectory.check(
-            &arm,
+            &*arm,
             &CheckSettings {
                 rate_limit: settings.rate_limit,
                 ..CheckSettings::default()
@@ -188,7 +183,7 @@ pub fn run(a: CompareArgs) -> anyhow::Result<()> {
         if !a.no_simulate && plan.trajectory.len() > 1 {
             let reference = Reference::Trajectory(reference_of(&plan.trajectory));
             let sim = Simulation::new(
-                std::sync::Arc::new(arm.clone()),
+                std::sync::Arc::clone(&arm),
                 &reference,
                 &SimulationSettings::default(),
             )?;

@@ -2,18 +2,17 @@
 //! joint-PID -> pressure-PID -> valve cascade on a nominal or hardware-like plant, and write the
 //! time series and the paper-style tracking statistics.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 use clap::Args;
 use serde::Serialize;
-use softplan_model::{RobotModel, SoftArm};
 use softplan_sim::{
     ControllerSettings, IntegratorSettings, PlantSettings, Reference, ReferenceTrajectory,
     RunSummary, Simulation, SimulationSettings, TrackingStatistics, ValveSettings,
 };
 
-use crate::output;
+use crate::{output, robot};
 
 /// Arguments of `softplan simulate`.
 #[derive(Debug, Args)]
@@ -83,21 +82,6 @@ struct Summary<'a> {
     files: Vec<String>,
 }
 
-fn load_arm(path: Option<&Path>) -> anyhow::Result<SoftArm> {
-    match path {
-        None => Ok(SoftArm::default_robot()),
-        Some(p) => {
-            if p.extension().and_then(|e| e.to_str()) != Some("toml") {
-                bail!(
-                    "{}: `simulate` needs a pressure-driven soft arm description (.toml)",
-                    p.display()
-                );
-            }
-            SoftArm::from_path(p).with_context(|| format!("loading robot {}", p.display()))
-        }
-    }
-}
-
 fn plant_settings(name: &str, seed: Option<u64>) -> anyhow::Result<PlantSettings> {
     let mut s = if name.ends_with(".json") {
         let text = std::fs::read_to_string(name).with_context(|| format!("reading {name}"))?;
@@ -113,7 +97,7 @@ fn plant_settings(name: &str, seed: Option<u64>) -> anyhow::Result<PlantSettings
 
 /// Run `softplan simulate`.
 pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
-    let arm = load_arm(args.robot.as_deref())?;
+    let arm = robot::load(args.robot.as_deref(), None)?;
     let nq = arm.nq();
     let reference = match (&args.trajectory, &args.step_to) {
         (Some(path), _) => Reference::Trajectory(
@@ -161,7 +145,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
             ..SimulationSettings::default()
         },
     };
-    let sim = Simulation::new(std::sync::Arc::new(arm.clone()), &reference, &settings)
+    let sim = Simulation::new(std::sync::Arc::clone(&arm), &reference, &settings)
         .context("preparing the simulation")?;
     let result = sim.run().context("simulating")?;
     let out = args.out.unwrap_or_else(|| PathBuf::from("out/simulate"));
