@@ -170,7 +170,7 @@ impl<'m> Planner<'m> {
             self.model,
             s,
             carried_from_start(s, start),
-            merged_rows(s),
+            s.merged_rows(),
         )?;
         hp.set_target(target, &[]);
         Ok(hp)
@@ -201,7 +201,7 @@ impl<'m> Planner<'m> {
             self.model,
             s,
             carried_from_start(s, start),
-            merged_rows(s),
+            s.merged_rows(),
         )?;
         let mut optimizer: Box<dyn Optimizer> =
             softplan_optim::create(&s.solver, &s.solver_settings)?;
@@ -308,14 +308,6 @@ impl<'m> Planner<'m> {
         }
         Ok(run.finish(PlanOutcome::StepLimit { steps: max_steps }))
     }
-}
-
-/// Whether two-sided rows are merged for `settings` (explicitly, or because the backend is
-/// derivative free): the planner's decision, passed down to the horizon.
-pub(crate) fn merged_rows(settings: &PlannerSettings) -> bool {
-    settings.merge_two_sided.unwrap_or_else(|| {
-        softplan_optim::backend_info(&settings.solver).is_some_and(|b| !b.uses_derivatives)
-    })
 }
 
 /// The state of one receding-horizon run: the targets, the knots so far, per-step statistics,

@@ -185,6 +185,15 @@ impl Default for PlannerSettings {
 }
 
 impl PlannerSettings {
+    /// Whether the horizon merges the two sides of each bound into one row: as
+    /// `merge_two_sided` says, else when the backend is derivative free (the planner decides and
+    /// passes it down to the horizon).
+    pub fn merged_rows(&self) -> bool {
+        self.merge_two_sided.unwrap_or_else(|| {
+            softplan_optim::backend_info(&self.solver).is_some_and(|b| !b.uses_derivatives)
+        })
+    }
+
     /// Number of knots in the horizon, `round(T/dt)`.
     pub fn knots(&self) -> usize {
         (self.horizon_s / self.dt_s).round() as usize

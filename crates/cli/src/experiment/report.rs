@@ -9,7 +9,7 @@ use serde::ser::{SerializeStruct, Serializer};
 use softplan_planner::Plan;
 use softplan_sim::{ErrorTable, SimulationResult};
 
-use super::runs::{Executed, Run};
+use super::runs::{Executed, Feasibility, Run};
 use crate::paper::{self, PaperExperiment};
 
 /// An error table as the experiment's JSON holds it: its three rows, each `{x, y, z, total}`
@@ -51,19 +51,6 @@ pub struct ExperimentStatistics {
     plan: softplan_planner::Summary,
     feasibility: Feasibility,
     commanded_pressure_range_pa: [f64; 2],
-}
-
-/// The feasibility checker's verdicts on the planned trajectory.
-#[derive(Serialize)]
-pub struct Feasibility {
-    /// At the planner's knots.
-    pub knots_feasible: bool,
-    /// Number of violations at the knots.
-    pub knots_violations: usize,
-    /// Resampled at 200 Hz.
-    pub resampled_200hz_feasible: bool,
-    /// Number of violations at 200 Hz.
-    pub resampled_200hz_violations: usize,
 }
 
 /// The statistics of one experiment.

@@ -5,6 +5,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use anyhow::{Context, bail};
+use serde::Serialize;
 use softplan_model::{IkSettings, RobotModel, inverse_kinematics};
 use softplan_optim::Control;
 use softplan_planner::{
@@ -16,9 +17,21 @@ use softplan_sim::{
 };
 
 use super::Which;
-use super::report::Feasibility;
 use crate::progress;
 use crate::reference::reference_of;
+
+/// The feasibility checker's verdicts on the planned trajectory.
+#[derive(Serialize)]
+pub struct Feasibility {
+    /// At the planner's knots.
+    pub knots_feasible: bool,
+    /// Number of violations at the knots.
+    pub knots_violations: usize,
+    /// Resampled at 200 Hz.
+    pub resampled_200hz_feasible: bool,
+    /// Number of violations at 200 Hz.
+    pub resampled_200hz_violations: usize,
+}
 
 /// The plan and what it was planned for.
 pub struct Planned {

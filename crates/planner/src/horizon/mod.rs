@@ -133,12 +133,7 @@ impl<'m> HorizonProblem<'m> {
         state: CarriedState,
     ) -> Result<Self, PlanError> {
         settings.validate(model.nq())?;
-        Self::with_state(
-            model,
-            settings,
-            state,
-            crate::receding::merged_rows(settings),
-        )
+        Self::with_state(model, settings, state, settings.merged_rows())
     }
 
     /// [`Self::new`] for settings the caller has validated, with the row merging decided by the

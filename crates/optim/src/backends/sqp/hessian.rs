@@ -3,8 +3,8 @@
 
 use softplan_dense::{cholesky_in_place, dot, mat_vec};
 
-use super::driver::{SqpState, Stop};
 use super::kkt::{lagrangian_gradient, mult_threshold};
+use super::state::{SqpState, Stop};
 use crate::eval::{Abort, Evaluator};
 use crate::{HessianMode, Status};
 

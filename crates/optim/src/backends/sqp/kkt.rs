@@ -3,7 +3,7 @@
 
 use softplan_dense::inf_norm;
 
-use super::driver::{SqpState, Stop};
+use super::state::{SqpState, Stop};
 use crate::eval::Evaluator;
 use crate::{SqpSettings, Status};
 

@@ -3,10 +3,10 @@
 
 use softplan_dense::{dot, inf_norm, mat_vec};
 
-use super::driver::{SqpState, Stop};
 use super::kkt::Kkt;
 use super::qp::{Qp, QpResult};
-use super::subproblem::QP_TOL;
+use super::qp_set::QP_TOL;
+use super::state::{SqpState, Stop};
 use crate::eval::Evaluator;
 use crate::{HessianMode, Status};
 

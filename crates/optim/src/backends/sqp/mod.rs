@@ -37,13 +37,15 @@ mod hessian;
 mod kkt;
 mod merit;
 mod qp;
+mod qp_set;
+mod state;
 mod subproblem;
 
 use crate::eval::{EvalOptions, Evaluator};
 use crate::{
     HessianMode, Observer, OptimError, Optimizer, Problem, Report, SqpSettings, WarmStart,
 };
-use driver::SqpState;
+use state::SqpState;
 
 /// Registry name of this backend.
 pub const NAME: &str = "sqp";

@@ -10,94 +10,12 @@
 use clarabel::solver::SolverStatus;
 use softplan_dense::dot;
 
-use super::driver::{SqpState, Stop};
 use super::kkt::mult_threshold;
 use super::qp::{Qp, QpResult};
+use super::qp_set::{QP_TOL, Subproblems};
+use super::state::{SqpState, Stop};
 use crate::eval::{Abort, Evaluator};
 use crate::{HessianMode, Status};
-
-/// QP accuracy (inexact QPs far from the solution cost more SQP iterations than they save in
-/// clarabel iterations, so it is fixed).
-pub(super) const QP_TOL: f64 = 1e-10;
-
-/// The QP subproblems of one solve: the (screened) regular QP and the elastic QP, built on
-/// first use over all rows.
-pub(super) struct Subproblems {
-    /// The regular QP over the current rows.
-    pub(super) qp: Qp,
-    /// The elastic QP over all rows.
-    elastic: Option<Qp>,
-    /// All inequality rows, and the variables with a finite upper / lower bound.
-    all_ineq: Vec<usize>,
-    all_up: Vec<usize>,
-    all_lo: Vec<usize>,
-    /// Whether rows are screened (large QPs only).
-    screening: bool,
-    n: usize,
-    mi: usize,
-    me: usize,
-    rho_el: f64,
-    qp_iter: u32,
-}
-
-impl Subproblems {
-    /// The first regular QP over all rows.
-    pub(super) fn new(state: &SqpState) -> Self {
-        let (n, mi, me) = (state.n, state.mi, state.me);
-        let all_ineq: Vec<usize> = (0..mi).collect();
-        let all_up: Vec<usize> = (0..n).filter(|&j| state.ub[j].is_finite()).collect();
-        let all_lo: Vec<usize> = (0..n).filter(|&j| state.lb[j].is_finite()).collect();
-        let s = &state.settings;
-        let screening = s.qp_screening && mi + all_up.len() + all_lo.len() > 4 * n;
-        let (rho_el, qp_iter) = (s.elastic_penalty, s.qp_max_iterations);
-        let qp = Qp::new(
-            n,
-            mi,
-            me,
-            all_ineq.clone(),
-            all_up.clone(),
-            all_lo.clone(),
-            false,
-            rho_el,
-            qp_iter,
-        );
-        Self {
-            qp,
-            elastic: None,
-            all_ineq,
-            all_up,
-            all_lo,
-            screening,
-            n,
-            mi,
-            me,
-            rho_el,
-            qp_iter,
-        }
-    }
-
-    /// A regular QP over the given rows.
-    fn with_rows(&self, ineq: Vec<usize>, up: Vec<usize>, lo: Vec<usize>) -> Qp {
-        let (n, mi, me) = (self.n, self.mi, self.me);
-        Qp::new(n, mi, me, ineq, up, lo, false, self.rho_el, self.qp_iter)
-    }
-
-    /// A QP over all rows (elastic or not).
-    fn full(&self, elastic: bool) -> Qp {
-        let (n, mi, me) = (self.n, self.mi, self.me);
-        Qp::new(
-            n,
-            mi,
-            me,
-            self.all_ineq.clone(),
-            self.all_up.clone(),
-            self.all_lo.clone(),
-            elastic,
-            self.rho_el,
-            self.qp_iter,
-        )
-    }
-}
 
 impl SqpState {
     /// Solves the QP for the step and stores its solution; returns whether it is the elastic
