@@ -8,7 +8,7 @@ use clap::Args;
 use softplan_optim::Control;
 use softplan_planner::{
     CheckReport, CheckSettings, OutcomeKind, Planner, RateLimit, StepRecord, Summary, TaskFile,
-    Trajectory,
+    TrajectoryFormat,
 };
 
 use crate::files;
@@ -48,9 +48,15 @@ pub struct CheckArgs {
     /// Robot description (default: the shipped robots/bellows_arm.toml).
     #[arg(long)]
     pub robot: Option<PathBuf>,
-    /// Trajectory JSON (as written by `softplan plan`).
+    /// Joint trajectory: the planner's JSON, a plain JSON `{"t": [..], "q": [[..], ..]}` (optional
+    /// `qd`, `qdd`, `robot`, `dof`) or CSV (`t,<coordinates..>` or `t,q0,q1,..`, optional
+    /// `qd_*`, `qdd_*`). Pressures are always computed from the model, never read.
     #[arg(long)]
     pub trajectory: PathBuf,
+    /// File format: `json` (plain, or the planner's when it has `schema_version`), `csv` or
+    /// `plan`; default from the extension (`.csv`, else JSON).
+    #[arg(long)]
+    pub format: Option<TrajectoryFormat>,
     /// Check the constant rate box |p_dot| <= RATE [Pa/s] instead of the bound the trajectory was
     /// planned with (lag bound when it has no summary); 0 for each chamber's (p_max - p_min)/tau_p.
     #[arg(long)]
@@ -255,14 +261,25 @@ fn print_summary(r: &PlanReport<'_>) -> anyhow::Result<()> {
     for l in lines {
         output::line(l)?;
     }
+    for w in &s.warnings {
+        output::line(format!("warning         {w}"))?;
+    }
     Ok(())
+}
+
+fn source(s: softplan_planner::DerivativeSource) -> &'static str {
+    match s {
+        softplan_planner::DerivativeSource::File => "from the file",
+        softplan_planner::DerivativeSource::CubicSpline => "from the cubic spline",
+    }
 }
 
 /// Run `softplan check`.
 pub fn run_check(a: CheckArgs) -> anyhow::Result<()> {
     let robot = robot::load(a.robot.as_deref(), None)?;
     let model = robot.as_ref();
-    let traj = Trajectory::read_json(&a.trajectory)?;
+    let imported = softplan_planner::read_trajectory(&a.trajectory, a.format, model)?;
+    let traj = &imported.trajectory;
     let rate_limit = match a.constant_box {
         Some(r) if r > 0.0 => RateLimit::ConstantBox { rate_pa_s: Some(r) },
         Some(_) => RateLimit::ConstantBox { rate_pa_s: None },
@@ -281,6 +298,11 @@ pub fn run_check(a: CheckArgs) -> anyhow::Result<()> {
         // The verdict, every violation and the margins (the per-sample pressures are omitted).
         output::json(&serde_json::json!({
             "trajectory": a.trajectory.display().to_string(),
+            "format": imported.format,
+            "qd": imported.qd,
+            "qdd": imported.qdd,
+            "ignored": imported.ignored,
+            "rate_limit": rate_limit,
             "samples": report.samples,
             "feasible": report.feasible,
             "violations": report.violations,
@@ -288,8 +310,11 @@ pub fn run_check(a: CheckArgs) -> anyhow::Result<()> {
         }))?;
     } else {
         output::line(format!(
-            "{}: {} samples over {:.2} s, {} ({} violations)",
+            "{} ({}; qd {}, qdd {}): {} samples over {:.2} s, {} ({} violations)",
             a.trajectory.display(),
+            imported.format,
+            source(imported.qd),
+            source(imported.qdd),
             report.samples,
             traj.duration(),
             if report.feasible {

@@ -8,7 +8,7 @@ use anyhow::{Context, bail};
 use clap::Args;
 use serde::Serialize;
 use softplan_sim::{
-    ControllerSettings, IntegratorSettings, PlantSettings, Reference, ReferenceTrajectory,
+    ControllerSettings, IntegratorSettings, PlantSettings, Reference,
     RunSummary, Simulation, SimulationSettings, TrackingStatistics, ValveSettings,
 };
 
@@ -20,10 +20,14 @@ pub struct SimulateArgs {
     /// Robot description (`.toml`); default: the shipped robots/bellows_arm.toml.
     #[arg(long)]
     pub robot: Option<PathBuf>,
-    /// Reference trajectory JSON (the planner's output: `t`, `q`, `qd`, optional `qdd`,
-    /// `pressures`, `p_dot`).
+    /// Reference joint trajectory: the planner's JSON, a plain JSON `{"t": [..], "q": [[..], ..]}`
+    /// or CSV (as `softplan check` reads them). The reference pressures and rates are computed
+    /// from the model, never read from the file.
     #[arg(long, conflicts_with = "step_to", required_unless_present = "step_to")]
     pub trajectory: Option<PathBuf>,
+    /// File format of `--trajectory`: `json`, `csv` or `plan`; default from the extension.
+    #[arg(long, requires = "trajectory")]
+    pub format: Option<softplan_planner::TrajectoryFormat>,
     /// A step of joint angles instead [rad], comma separated (the paper's baseline).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub step_to: Option<Vec<f64>>,
@@ -100,10 +104,11 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     let arm = robot::load(args.robot.as_deref(), None)?;
     let nq = arm.nq();
     let reference = match (&args.trajectory, &args.step_to) {
-        (Some(path), _) => Reference::Trajectory(
-            ReferenceTrajectory::from_path(path)
-                .with_context(|| format!("reading trajectory {}", path.display()))?,
-        ),
+        (Some(path), _) => {
+            let imported = softplan_planner::read_trajectory(path, args.format, arm.as_ref())
+                .with_context(|| format!("reading trajectory {}", path.display()))?;
+            Reference::Trajectory(crate::reference::reference_of(&imported.trajectory))
+        }
         (None, Some(to)) => {
             let from = args.step_from.clone().unwrap_or_else(|| vec![0.0; nq]);
             for (what, v) in [("--step-from", &from), ("--step-to", to)] {

@@ -104,6 +104,38 @@ pub enum PlanError {
         /// The version this build reads and writes.
         supported: u32,
     },
+    /// A joint-trajectory file (plan JSON, plain JSON or CSV) holds a bad value: a time that does
+    /// not increase, a ragged row, a non-finite number, a wrong or unknown column.
+    #[error("{source_name}: `{field}`{} = {value}: {reason}", sample.map(|s| format!(" at sample {s}")).unwrap_or_default())]
+    BadTrajectory {
+        /// File path or `<string>`.
+        source_name: String,
+        /// The key or column (`t`, `q`, `qd[3]`, `joint0.u`, `header`, ...).
+        field: String,
+        /// The sample (row of data, from 0), when the error is in one.
+        sample: Option<usize>,
+        /// The offending value, as read.
+        value: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A trajectory file was recorded for another robot (its name or its number of coordinates
+    /// differs from the robot it is checked or simulated on).
+    #[error(
+        "{source_name}: the trajectory was recorded for {what} {in_file}, but the robot `{robot}` has {what} {robot_value}"
+    )]
+    RobotMismatch {
+        /// File path or `<string>`.
+        source_name: String,
+        /// `robot` (the name) or `dof` (the number of coordinates).
+        what: String,
+        /// The value recorded in the file.
+        in_file: String,
+        /// The robot's name.
+        robot: String,
+        /// The robot's value.
+        robot_value: String,
+    },
 }
 
 fn describe(v: &[crate::violation::Violation]) -> String {

@@ -4,16 +4,22 @@
 pub mod check;
 mod error;
 pub mod horizon;
+pub mod import;
 pub mod receding;
 pub mod settings;
 pub mod stencil;
+pub mod switching;
 pub mod task;
 pub mod trajectory;
 pub mod violation;
+pub mod warning;
 
 pub use check::{CheckReport, CheckSettings, JointTrajectory, check_trajectory};
 pub use error::PlanError;
 pub use horizon::HorizonProblem;
+pub use import::{
+    DerivativeSource, ImportedTrajectory, TrajectoryFormat, parse_trajectory, read_trajectory,
+};
 pub use receding::{Plan, PlanObserver, PlanOutcome, Planner, StepRecord};
 pub use settings::{PlannerSettings, RateLimit, Scheme, Weights, default_solver};
 pub use stencil::{CarriedState, KnotState, Stencil};
@@ -22,3 +28,4 @@ pub use task::{
 };
 pub use trajectory::{OutcomeKind, SCHEMA_VERSION, Sampling, StepStats, Summary, Trajectory};
 pub use violation::{BoundKind, Margins, Violation};
+pub use warning::{PlanWarning, plan_warnings};

@@ -11,9 +11,11 @@ use softplan_optim::{Control, Optimizer, Report, Status, WarmStart};
 use crate::error::PlanError;
 use crate::horizon::{CarriedState, HorizonProblem, Stencil};
 use crate::settings::PlannerSettings;
+use crate::switching::Switching;
 use crate::task::{StartState, Task, dist};
 use crate::trajectory::{OutcomeKind, Sampling, SolverTotals, StepStats, Summary, Trajectory};
 use crate::violation::Margins;
+use crate::warning::{PlanWarning, plan_warnings};
 
 /// How a plan ended, with its details.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -206,7 +208,7 @@ impl<'m> Planner<'m> {
         let mut optimizer: Box<dyn Optimizer> =
             softplan_optim::create(&s.solver, &s.solver_settings)?;
         // Skip way points the start already satisfies.
-        let mut target = run.next_target(&start.tip, 0);
+        let mut target = run.next_target(&start.tip, &start.tip, 0);
         run.aim(&mut hp, target);
         let mut best_remaining = run.remaining(&start.tip, target);
         let mut best_step = 0usize;
@@ -214,6 +216,7 @@ impl<'m> Planner<'m> {
             .max_steps
             .min((s.max_duration_s / s.dt_s + 1e-9).floor().max(1.0) as usize);
         let mut warm = WarmStart::new(hp.hold_start());
+        let mut previous_tip = start.tip;
         for step in 1..=max_steps {
             let t_solve = Instant::now();
             let (report, cold_retry) = match run.solve(optimizer.as_mut(), &mut hp, &warm)? {
@@ -245,7 +248,8 @@ impl<'m> Planner<'m> {
                 knot.tip,
             );
             let d_goal = run.distance_to_goal(&knot.tip);
-            let new_target = run.next_target(&knot.tip, target);
+            let new_target = run.next_target(&knot.tip, &previous_tip, target);
+            previous_tip = knot.tip;
             let rem = run.remaining(&knot.tip, new_target);
             if rem < run.closest.0 {
                 run.closest = (rem, step, knot.tip);
@@ -327,8 +331,9 @@ struct Run<'a> {
     start_tip: [f64; 3],
     points: Vec<[f64; 3]>,
     goal: [f64; 3],
-    switch_tolerance: f64,
+    switching: Switching,
     future: (f64, usize),
+    warnings: Vec<PlanWarning>,
     traj: Trajectory,
     stats: Vec<StepStats>,
     totals: SolverTotals,
@@ -363,8 +368,15 @@ impl<'a> Run<'a> {
             start_tip: start.tip,
             points: task.points().to_vec(),
             goal: task.final_goal(),
-            switch_tolerance: task.switch_tolerance(),
+            switching: Switching::new(
+                task.points(),
+                task.switch_tolerance(),
+                task.future(),
+                settings.stall_tolerance_m,
+                settings.stall_window,
+            ),
             future: task.future(),
+            warnings: plan_warnings(task, settings),
             traj,
             stats: Vec::new(),
             totals: SolverTotals::default(),
@@ -387,15 +399,11 @@ impl<'a> Run<'a> {
         d
     }
 
-    /// The target after `target` for a tip at `tip`: every way point within the switching
-    /// tolerance is passed.
-    fn next_target(&self, tip: &[f64; 3], mut target: usize) -> usize {
-        while target + 1 < self.points.len()
-            && dist(tip, &self.points[target]) <= self.switch_tolerance
-        {
-            target += 1;
-        }
-        target
+    /// The target after `target` for a predicted tip at `tip` that was at `previous` one step
+    /// before: the way points the switching rule passes are skipped ([`Switching`]).
+    fn next_target(&self, tip: &[f64; 3], previous: &[f64; 3], target: usize) -> usize {
+        self.switching
+            .next_target(&self.points, tip, previous, target)
     }
 
     /// Point the horizon at way point `target`, with the following way points as future terms.
@@ -463,6 +471,7 @@ impl<'a> Run<'a> {
             totals: self.totals,
             margins,
             per_step: self.stats,
+            warnings: self.warnings,
         });
         Plan {
             outcome,

@@ -27,6 +27,8 @@ pub enum Sampling {
     Knots,
     /// Resampled at a fixed rate by quintic Hermite interpolation of the knots' `(q, qd, qdd)`.
     QuinticHermite,
+    /// Read from a plain joint trajectory (JSON or CSV, [`crate::import`]).
+    Imported,
 }
 
 /// How a plan ended (the summary's `outcome`).
@@ -137,6 +139,10 @@ pub struct Summary {
     pub margins: Margins,
     /// Per-step solver statistics.
     pub per_step: Vec<StepStats>,
+    /// Warnings about the task's settings (e.g. a switching tolerance below the future term's
+    /// equilibrium offset); absent from the JSON when there are none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<crate::warning::PlanWarning>,
 }
 
 /// A joint trajectory with its pressures (one row per sample).
