@@ -1,10 +1,24 @@
-//! The task files shipped in `examples/` parse, resolve on the default robot, and (for the paper's
-//! two) describe exactly the presets.
+//! The task files shipped in `examples/` parse, resolve on the default robot, plan to `reached`
+//! with a trajectory that passes the checker at the knots and at 200 Hz, and (for the paper's two)
+//! describe exactly the presets.
 
 use std::path::PathBuf;
 
 use softplan_model::SoftArm;
-use softplan_planner::{TaskFile, preset};
+use softplan_planner::{CheckSettings, OutcomeKind, Planner, TaskFile, preset};
+
+/// Every `examples/*.toml`, sorted (a task file added there is planned by the tests below).
+fn example_names() -> Vec<String> {
+    let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples"));
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".toml"))
+        .collect();
+    names.sort();
+    names
+}
 
 fn example(name: &str) -> TaskFile {
     let p = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples")).join(name);
@@ -14,10 +28,46 @@ fn example(name: &str) -> TaskFile {
 #[test]
 fn every_example_resolves_on_the_default_robot() {
     let arm = SoftArm::default_robot();
-    for name in ["line.toml", "circle.toml", "waypoints.toml"] {
+    let names = example_names();
+    for shipped in ["line.toml", "circle.toml", "waypoints.toml"] {
+        assert!(names.iter().any(|n| n == shipped), "{shipped} missing");
+    }
+    for name in &names {
         let f = example(name);
         f.resolve(&arm)
             .unwrap_or_else(|e| panic!("{name} does not resolve: {e}"));
+    }
+}
+
+/// Every shipped task file plans to `reached` with the solver it names (the default `sqp`), and
+/// its knots and its 200 Hz resampling pass the checker. No coarser setting is needed: with
+/// `sqp` the longest example (the circle, 226 steps) plans in well under a second here.
+#[test]
+fn every_example_plans_to_reached_and_passes_the_checker() {
+    let arm = SoftArm::default_robot();
+    for name in example_names() {
+        let (start, task, settings) = example(&name).resolve(&arm).unwrap();
+        let cs = CheckSettings {
+            rate_limit: settings.rate_limit,
+            ..CheckSettings::default()
+        };
+        let plan = Planner::new(&arm, settings)
+            .unwrap()
+            .plan(&start, &task, None)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let s = plan.summary();
+        assert_eq!(
+            s.outcome,
+            OutcomeKind::Reached,
+            "{name}: {} (closest {:.4} m)",
+            s.message,
+            s.closest_distance_m
+        );
+        let knots = plan.trajectory.check(&arm, &cs).unwrap();
+        assert!(knots.feasible, "{name}: knots {:?}", knots.violations);
+        let fine = plan.trajectory.resample(&arm, 200.0).unwrap();
+        let fine = fine.check(&arm, &cs).unwrap();
+        assert!(fine.feasible, "{name}: 200 Hz {:?}", fine.violations);
     }
 }
 
