@@ -8,8 +8,8 @@ use anyhow::{Context, bail};
 use clap::Args;
 use serde::Serialize;
 use softplan_sim::{
-    ControllerSettings, IntegratorSettings, PlantSettings, Reference,
-    RunSummary, Simulation, SimulationSettings, TrackingStatistics, ValveSettings,
+    ControllerSettings, IntegratorSettings, PlantSettings, Reference, RunSummary, Simulation,
+    SimulationSettings, TrackingStatistics, ValveSettings,
 };
 
 use crate::{output, robot};

@@ -86,7 +86,10 @@ fn a_csv_exported_from_a_plan_checks_and_simulates_like_the_plan_json() {
     assert_eq!(a["format"], "plan");
     assert_eq!(b["format"], "csv");
     assert_eq!(a["feasible"], true);
-    assert_eq!((&a["feasible"], &a["margins"]), (&b["feasible"], &b["margins"]));
+    assert_eq!(
+        (&a["feasible"], &a["margins"]),
+        (&b["feasible"], &b["margins"])
+    );
     // The CSV has no summary: its rate bound is the default lag bound, the plan's too.
     assert_eq!(a["rate_limit"], b["rate_limit"]);
     // Explicit --format agrees with the extension.
@@ -95,7 +98,10 @@ fn a_csv_exported_from_a_plan_checks_and_simulates_like_the_plan_json() {
     let sb = simulate(&cs, &dir.join("sim-csv"));
     close(&sa, &sb, 1e-9);
     // Angles only, at 50 Hz (the shipped example): spline derivatives, similar tracking.
-    let sc = simulate(&PathBuf::from(ROOT).join("examples/trajectories/reach.csv"), &dir.join("sim-reach"));
+    let sc = simulate(
+        &PathBuf::from(ROOT).join("examples/trajectories/reach.csv"),
+        &dir.join("sim-reach"),
+    );
     close(&sa, &sc, 2e-3);
 }
 
@@ -122,8 +128,16 @@ fn doctored_pressures_change_neither_the_verdict_nor_the_simulation() {
         let f = dir.join(format!("{name}.json"));
         std::fs::write(&f, serde_json::to_string(&v).unwrap()).unwrap();
         let c = check(&f, &[]);
-        assert_eq!((&c["feasible"], &c["margins"]), (&base_check["feasible"], &base_check["margins"]), "{name}");
-        close(&simulate(&f, &dir.join(format!("sim-{name}"))), &base_sim, 1e-12);
+        assert_eq!(
+            (&c["feasible"], &c["margins"]),
+            (&base_check["feasible"], &base_check["margins"]),
+            "{name}"
+        );
+        close(
+            &simulate(&f, &dir.join(format!("sim-{name}"))),
+            &base_sim,
+            1e-12,
+        );
     }
 }
 
@@ -131,9 +145,14 @@ fn doctored_pressures_change_neither_the_verdict_nor_the_simulation() {
 fn a_trajectory_of_another_robot_is_refused_naming_both() {
     let dir = tmp("robot");
     plan_line(&dir);
-    let toml = std::fs::read_to_string(PathBuf::from(ROOT).join("robots/bellows_arm.toml")).unwrap();
+    let toml =
+        std::fs::read_to_string(PathBuf::from(ROOT).join("robots/bellows_arm.toml")).unwrap();
     let other = dir.join("other.toml");
-    std::fs::write(&other, toml.replacen("name = \"bellows_arm\"", "name = \"other_arm\"", 1)).unwrap();
+    std::fs::write(
+        &other,
+        toml.replacen("name = \"bellows_arm\"", "name = \"other_arm\"", 1),
+    )
+    .unwrap();
     let tr = s(&dir.join("trajectory.json"));
     let (robot, sim_out) = (s(&other), s(&dir.join("x")));
     for cmd in ["check", "simulate"] {
@@ -143,13 +162,19 @@ fn a_trajectory_of_another_robot_is_refused_naming_both() {
         }
         let (ok, _, err) = run(&args);
         assert!(!ok, "{cmd} accepted");
-        assert!(err.contains("`bellows_arm`") && err.contains("`other_arm`") && err.contains(&tr), "{cmd}: {err}");
+        assert!(
+            err.contains("`bellows_arm`") && err.contains("`other_arm`") && err.contains(&tr),
+            "{cmd}: {err}"
+        );
     }
     // A CSV with three joint columns for the 6-DOF arm.
     let bad = dir.join("three.csv");
     std::fs::write(&bad, "t,q0,q1,q2\n0,0.1,0.2,0.3\n").unwrap();
     let (ok, _, err) = run(&["check", "--trajectory", &s(&bad)]);
-    assert!(!ok && err.contains("dof 3") && err.contains("dof 6"), "{err}");
+    assert!(
+        !ok && err.contains("dof 3") && err.contains("dof 6"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -159,7 +184,10 @@ fn bad_rows_are_errors_naming_file_row_and_value() {
     std::fs::write(&f, "t,q0,q1,q2,q3,q4,q5\n0,0.37,-0.48,0.4,0,0.1,0\n0.1,0.37,-0.48,0.4,0,0.1,0\n0.1,0.37,-0.48,0.4,0,0.1,0\n").unwrap();
     let (ok, out, err) = run(&["check", "--trajectory", &s(&f)]);
     assert!(!ok && out.is_empty(), "{out}");
-    assert!(err.contains(&s(&f)) && err.contains("`t` at sample 2 = 0.1"), "{err}");
+    assert!(
+        err.contains(&s(&f)) && err.contains("`t` at sample 2 = 0.1"),
+        "{err}"
+    );
     let (ok, _, err) = run(&["check", "--trajectory", &s(&f), "--format", "yaml"]);
     assert!(!ok && err.contains("yaml"), "{err}");
 }
@@ -178,7 +206,8 @@ fn the_documented_check_and_simulate_commands_run() {
             continue;
         }
         let cmd = line.split('#').next().unwrap().trim();
-        if !in_block || !(cmd.starts_with("softplan check") || cmd.starts_with("softplan simulate")) {
+        if !in_block || !(cmd.starts_with("softplan check") || cmd.starts_with("softplan simulate"))
+        {
             continue;
         }
         if !cmd.contains("examples/") {

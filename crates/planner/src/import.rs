@@ -286,10 +286,11 @@ fn column_of(
         return Ok(kind(i));
     }
     let digits = rest.strip_prefix('q').unwrap_or(rest);
-    if !digits.is_empty() && digits.bytes().all(|b| b.is_ascii_digit()) {
-        if let Ok(i) = digits.parse::<usize>() {
-            return Ok(kind(i));
-        }
+    if !digits.is_empty()
+        && digits.bytes().all(|b| b.is_ascii_digit())
+        && let Ok(i) = digits.parse::<usize>()
+    {
+        return Ok(kind(i));
     }
     Err(bad(
         source_name,
@@ -420,15 +421,9 @@ fn parse_csv(text: &str, source_name: &str, model: &dyn RobotModel) -> Result<Ra
         for (c, field) in rec.iter().enumerate() {
             let v = match cols[c] {
                 Column::Ignored => continue,
-                _ => field.parse::<f64>().map_err(|_| {
-                    bad(
-                        source_name,
-                        &header[c],
-                        Some(j),
-                        field,
-                        "is not a number",
-                    )
-                })?,
+                _ => field
+                    .parse::<f64>()
+                    .map_err(|_| bad(source_name, &header[c], Some(j), field, "is not a number"))?,
             };
             match cols[c] {
                 Column::Time => t.push(v),
@@ -519,32 +514,38 @@ fn build(
     model: &dyn RobotModel,
 ) -> Result<ImportedTrajectory, PlanError> {
     let nq = model.nq();
-    if let Some(name) = &raw.robot {
-        if name != model.name() {
-            return Err(PlanError::RobotMismatch {
-                source_name: source_name.into(),
-                what: "robot".into(),
-                in_file: format!("`{name}`"),
-                robot: model.name().into(),
-                robot_value: format!("`{}`", model.name()),
-            });
-        }
+    if let Some(name) = &raw.robot
+        && name != model.name()
+    {
+        return Err(PlanError::RobotMismatch {
+            source_name: source_name.into(),
+            what: "robot".into(),
+            in_file: format!("`{name}`"),
+            robot: model.name().into(),
+            robot_value: format!("`{}`", model.name()),
+        });
     }
     let dof = raw.dof.or_else(|| raw.q.first().map(Vec::len));
-    if let Some(d) = dof {
-        if d != nq {
-            return Err(PlanError::RobotMismatch {
-                source_name: source_name.into(),
-                what: "dof".into(),
-                in_file: d.to_string(),
-                robot: model.name().into(),
-                robot_value: nq.to_string(),
-            });
-        }
+    if let Some(d) = dof
+        && d != nq
+    {
+        return Err(PlanError::RobotMismatch {
+            source_name: source_name.into(),
+            what: "dof".into(),
+            in_file: d.to_string(),
+            robot: model.name().into(),
+            robot_value: nq.to_string(),
+        });
     }
     let n = raw.t.len();
     if n == 0 {
-        return Err(bad(source_name, "t", None, "[]", "needs at least one sample"));
+        return Err(bad(
+            source_name,
+            "t",
+            None,
+            "[]",
+            "needs at least one sample",
+        ));
     }
     for j in 0..n {
         if !raw.t[j].is_finite() {
@@ -573,7 +574,10 @@ fn build(
     }
     let (qd, qd_src) = match raw.qd {
         Some(v) => (v, DerivativeSource::File),
-        None => (spline_derivatives(&raw.t, &raw.q).0, DerivativeSource::CubicSpline),
+        None => (
+            spline_derivatives(&raw.t, &raw.q).0,
+            DerivativeSource::CubicSpline,
+        ),
     };
     let (qdd, qdd_src) = match (raw.qdd, qd_src) {
         (Some(v), _) => (v, DerivativeSource::File),
@@ -581,9 +585,10 @@ fn build(
             spline_derivatives(&raw.t, &raw.q).1,
             DerivativeSource::CubicSpline,
         ),
-        (None, DerivativeSource::File) => {
-            (spline_derivatives(&raw.t, &qd).0, DerivativeSource::CubicSpline)
-        }
+        (None, DerivativeSource::File) => (
+            spline_derivatives(&raw.t, &qd).0,
+            DerivativeSource::CubicSpline,
+        ),
     };
     let act = model.pressure_actuation()?;
     let nc = act.num_chambers();
@@ -708,15 +713,33 @@ mod tests {
 
     #[test]
     fn the_not_a_knot_spline_reproduces_cubics_on_uneven_samples() {
-        let f = |t: f64| (1.0 - 2.0 * t + 0.5 * t * t - 3.0 * t.powi(3), -2.0 + t - 9.0 * t * t, 1.0 - 18.0 * t);
+        let f = |t: f64| {
+            (
+                1.0 - 2.0 * t + 0.5 * t * t - 3.0 * t.powi(3),
+                -2.0 + t - 9.0 * t * t,
+                1.0 - 18.0 * t,
+            )
+        };
         for n in [4usize, 5, 9] {
-            let t: Vec<f64> = (0..n).map(|j| 0.1 * j as f64 + 0.013 * (j * j) as f64).collect();
+            let t: Vec<f64> = (0..n)
+                .map(|j| 0.1 * j as f64 + 0.013 * (j * j) as f64)
+                .collect();
             let y: Vec<f64> = t.iter().map(|&x| f(x).0).collect();
             let (s, a) = spline_column(&t, &y);
             for j in 0..n {
                 let e = f(t[j]);
-                assert!((s[j] - e.1).abs() < 1e-9, "n {n} j {j}: {} vs {}", s[j], e.1);
-                assert!((a[j] - e.2).abs() < 1e-8, "n {n} j {j}: {} vs {}", a[j], e.2);
+                assert!(
+                    (s[j] - e.1).abs() < 1e-9,
+                    "n {n} j {j}: {} vs {}",
+                    s[j],
+                    e.1
+                );
+                assert!(
+                    (a[j] - e.2).abs() < 1e-8,
+                    "n {n} j {j}: {} vs {}",
+                    a[j],
+                    e.2
+                );
             }
         }
         // The parabola and the line.

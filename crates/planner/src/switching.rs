@@ -131,7 +131,10 @@ mod tests {
         let s = Switching::new(&pts, 0.005, (0.1, 1), 1e-3, 30);
         let settled = [0.01, 0.0, 0.0];
         // Within the tolerance: passed whatever the approach.
-        assert_eq!(s.next_target(&pts, &[0.004, 0.0, 0.0], &[0.1, 0.0, 0.0], 0), 1);
+        assert_eq!(
+            s.next_target(&pts, &[0.004, 0.0, 0.0], &[0.1, 0.0, 0.0], 0),
+            1
+        );
         // Settled at the equilibrium (no progress): passed.
         assert_eq!(s.next_target(&pts, &settled, &settled, 0), 1);
         // Still approaching fast inside the capture radius: not yet.

@@ -38,9 +38,17 @@ fn the_plan_json_and_its_csv_export_read_back_to_the_same_trajectory_and_verdict
         assert_eq!(got.qdd, DerivativeSource::File);
         let tr = &got.trajectory;
         // `{}` of f64 round-trips: the samples are the plan's bit for bit.
-        assert_eq!((&tr.t, &tr.q, &tr.qd, &tr.qdd), (&plan.t, &plan.q, &plan.qd, &plan.qdd));
+        assert_eq!(
+            (&tr.t, &tr.q, &tr.qd, &tr.qdd),
+            (&plan.t, &plan.q, &plan.qd, &plan.qdd)
+        );
         // The pressures are recomputed, and are the planner's.
-        for (a, b) in tr.pressures.iter().flatten().zip(plan.pressures.iter().flatten()) {
+        for (a, b) in tr
+            .pressures
+            .iter()
+            .flatten()
+            .zip(plan.pressures.iter().flatten())
+        {
             assert!((a - b).abs() < 1e-6, "{a} vs {b}");
         }
         let r = tr.check(&arm, &cs).unwrap();
@@ -86,7 +94,13 @@ fn doctored_pressures_in_a_plan_file_are_ignored() {
         let f: Vec<String> = l
             .split(',')
             .zip(&cols)
-            .map(|(x, c)| if c.starts_with("p.") || c.starts_with("p_dot.") { "0".into() } else { x.to_string() })
+            .map(|(x, c)| {
+                if c.starts_with("p.") || c.starts_with("p_dot.") {
+                    "0".into()
+                } else {
+                    x.to_string()
+                }
+            })
             .collect();
         doctored.push(f.join(","));
     }
@@ -132,7 +146,10 @@ fn plain_json_and_csv_of_angles_only_get_spline_derivatives() {
                 eqdd = eqdd.max((tr.qdd[j][i] - fine.qdd[j][i]).abs());
             }
         }
-        assert!(eqd < 1e-4 && eqdd < 2e-2, "qd error {eqd}, qdd error {eqdd}");
+        assert!(
+            eqd < 1e-4 && eqdd < 2e-2,
+            "qd error {eqd}, qdd error {eqdd}"
+        );
         let r = tr.check(&arm, &cs).unwrap();
         assert_eq!(r.feasible, want.feasible, "{:?}", r.violations);
         results.push(tr.pressures);
@@ -150,11 +167,20 @@ fn velocities_without_accelerations_differentiate_the_velocity_spline() {
     let q0 = [0.3, -0.4, 0.4, 0.0, 0.1, 0.0];
     let t: Vec<f64> = (0..=200).map(|j| j as f64 * 0.01).collect();
     let w = 1.5;
-    let q: Vec<Vec<f64>> = t.iter().map(|&x| q0.iter().map(|a| a + 0.1 * (w * x).sin()).collect()).collect();
-    let qd: Vec<Vec<f64>> = t.iter().map(|&x| vec![0.1 * w * (w * x).cos(); 6]).collect();
+    let q: Vec<Vec<f64>> = t
+        .iter()
+        .map(|&x| q0.iter().map(|a| a + 0.1 * (w * x).sin()).collect())
+        .collect();
+    let qd: Vec<Vec<f64>> = t
+        .iter()
+        .map(|&x| vec![0.1 * w * (w * x).cos(); 6])
+        .collect();
     let text = serde_json::json!({"t": t, "q": q, "qd": qd}).to_string();
     let got = parse_trajectory(&text, "f", TrajectoryFormat::Json, &arm).unwrap();
-    assert_eq!((got.qd, got.qdd), (DerivativeSource::File, DerivativeSource::CubicSpline));
+    assert_eq!(
+        (got.qd, got.qdd),
+        (DerivativeSource::File, DerivativeSource::CubicSpline)
+    );
     let e = (0..t.len())
         .map(|j| (got.trajectory.qdd[j][0] + 0.1 * w * w * (w * t[j]).sin()).abs())
         .fold(0.0, f64::max);
@@ -254,5 +280,8 @@ fn a_plan_file_of_another_robot_is_refused_naming_both() {
     let mut v: serde_json::Value = serde_json::from_str(&plan.to_json().unwrap()).unwrap();
     v["robot"] = serde_json::json!("my_other_arm");
     let e = err_of(&v.to_string(), TrajectoryFormat::Plan);
-    assert!(e.contains("`my_other_arm`") && e.contains(arm.name()), "{e}");
+    assert!(
+        e.contains("`my_other_arm`") && e.contains(arm.name()),
+        "{e}"
+    );
 }

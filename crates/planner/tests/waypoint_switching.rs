@@ -27,7 +27,10 @@ fn the_waypoints_example_passes_way_point_1_by_the_capture_rule_and_reaches_its_
     // The future term holds the optimum beyond the tolerance at way point 1 (0.0327 m > 0.03 m).
     assert!(offsets[1] > tol && offsets[1] < 0.034, "{offsets:?}");
 
-    let plan = Planner::new(&arm, settings).unwrap().plan(&start, &task, None).unwrap();
+    let plan = Planner::new(&arm, settings)
+        .unwrap()
+        .plan(&start, &task, None)
+        .unwrap();
     let s = plan.summary();
     assert_eq!(s.outcome, OutcomeKind::Reached, "{}", s.message);
     assert!(s.final_distance_m <= 0.01);
@@ -40,7 +43,10 @@ fn the_waypoints_example_passes_way_point_1_by_the_capture_rule_and_reaches_its_
     let last_on_1 = s.per_step.iter().rposition(|r| r.target == 1).unwrap();
     let leaving = &plan.trajectory.tip[last_on_1 + 1];
     let d = dist(leaving, &task.points()[1]);
-    assert!(d > tol && d <= tol + offsets[1], "left way point 1 at {d} m");
+    assert!(
+        d > tol && d <= tol + offsets[1],
+        "left way point 1 at {d} m"
+    );
     // And the summary says why.
     assert!(s.warnings.iter().any(|w| matches!(
         w,
