@@ -208,7 +208,7 @@ impl<'m> Planner<'m> {
         let mut optimizer: Box<dyn Optimizer> =
             softplan_optim::create(&s.solver, &s.solver_settings)?;
         // Skip way points the start already satisfies.
-        let mut target = run.next_target(&start.tip, &start.tip, 0);
+        let mut target = run.next_target(&start.tip, None, 0);
         run.aim(&mut hp, target);
         let mut best_remaining = run.remaining(&start.tip, target);
         let mut best_step = 0usize;
@@ -248,7 +248,7 @@ impl<'m> Planner<'m> {
                 knot.tip,
             );
             let d_goal = run.distance_to_goal(&knot.tip);
-            let new_target = run.next_target(&knot.tip, &previous_tip, target);
+            let new_target = run.next_target(&knot.tip, Some(&previous_tip), target);
             previous_tip = knot.tip;
             let rem = run.remaining(&knot.tip, new_target);
             if rem < run.closest.0 {
@@ -401,7 +401,7 @@ impl<'a> Run<'a> {
 
     /// The target after `target` for a predicted tip at `tip` that was at `previous` one step
     /// before: the way points the switching rule passes are skipped ([`Switching`]).
-    fn next_target(&self, tip: &[f64; 3], previous: &[f64; 3], target: usize) -> usize {
+    fn next_target(&self, tip: &[f64; 3], previous: Option<&[f64; 3]>, target: usize) -> usize {
         self.switching
             .next_target(&self.points, tip, previous, target)
     }

@@ -82,11 +82,13 @@ impl Switching {
     /// predicted tip was `previous`: every way point the rule passes is skipped (the final one
     /// never is). The capture condition applies to the current target only, the one whose
     /// approach `previous -> tip` measures; the following ones are passed within the tolerance.
+    /// Without a previous tip (at the start, before any step) only the tolerance counts: a start
+    /// at rest near a way point has not tried to approach it yet.
     pub fn next_target(
         &self,
         points: &[[f64; 3]],
         tip: &[f64; 3],
-        previous: &[f64; 3],
+        previous: Option<&[f64; 3]>,
         mut target: usize,
     ) -> usize {
         let mut first = true;
@@ -95,7 +97,7 @@ impl Switching {
             let within = d <= self.tolerance_m;
             let captured = first
                 && d <= self.capture_m[target]
-                && dist(previous, &points[target]) - d < self.stopped_progress_m;
+                && previous.is_some_and(|p| dist(p, &points[target]) - d < self.stopped_progress_m);
             if !(within || captured) {
                 break;
             }
@@ -132,18 +134,20 @@ mod tests {
         let settled = [0.01, 0.0, 0.0];
         // Within the tolerance: passed whatever the approach.
         assert_eq!(
-            s.next_target(&pts, &[0.004, 0.0, 0.0], &[0.1, 0.0, 0.0], 0),
+            s.next_target(&pts, &[0.004, 0.0, 0.0], Some(&[0.1, 0.0, 0.0]), 0),
             1
         );
         // Settled at the equilibrium (no progress): passed.
-        assert_eq!(s.next_target(&pts, &settled, &settled, 0), 1);
+        assert_eq!(s.next_target(&pts, &settled, Some(&settled), 0), 1);
         // Still approaching fast inside the capture radius: not yet.
-        assert_eq!(s.next_target(&pts, &settled, &[0.02, 0.0, 0.0], 0), 0);
+        assert_eq!(s.next_target(&pts, &settled, Some(&[0.02, 0.0, 0.0]), 0), 0);
         // Stopped, but outside the capture radius (0.015 m): not passed (the stall test decides).
         let far = [0.02, 0.0, 0.0];
-        assert_eq!(s.next_target(&pts, &far, &far, 0), 0);
+        assert_eq!(s.next_target(&pts, &far, Some(&far), 0), 0);
+        // At the start (no previous step) only the tolerance counts.
+        assert_eq!(s.next_target(&pts, &settled, None, 0), 0);
         // The final way point is never skipped.
         let end = pts[2];
-        assert_eq!(s.next_target(&pts, &end, &end, 2), 2);
+        assert_eq!(s.next_target(&pts, &end, Some(&end), 2), 2);
     }
 }

@@ -82,3 +82,21 @@ fn an_epsilon_below_the_stall_tolerance_is_warned_about() {
     );
     assert!(w[0].to_string().contains("epsilon_m = 0.0005"), "{}", w[0]);
 }
+
+/// The stall was not a backend's: the derivative-free and the argmin backends stalled on the same
+/// way point before the capture rule, and reach the goal with it.
+#[test]
+fn the_waypoints_example_reaches_its_goal_with_the_other_backends_too() {
+    let arm = SoftArm::default_robot();
+    for solver in ["cobyla", "argmin-auglag-lbfgs"] {
+        let mut file = waypoints_example();
+        file.planner.solver = solver.to_string();
+        let (start, task, settings) = file.resolve(&arm).unwrap();
+        let plan = Planner::new(&arm, settings)
+            .unwrap()
+            .plan(&start, &task, None)
+            .unwrap();
+        let s = plan.summary();
+        assert_eq!(s.outcome, OutcomeKind::Reached, "{solver}: {}", s.message);
+    }
+}
