@@ -51,16 +51,25 @@ pub enum PlanError {
         /// The robot's reach (backbone length) [m].
         reach_m: f64,
     },
-    /// Inverse kinematics found no configuration within the joint limits that puts the tip at
-    /// the Cartesian start point.
+    /// No configuration was found that puts the tip at the point at rest with static pressures
+    /// inside the chamber limits moved inwards by the required margin, within the joint limits
+    /// (see [`crate::statics::static_ik`]).
     #[error(
-        "start position {position:?} is not reachable within the joint limits (closest tip {residual_m:.4} m away)"
+        "no statically feasible configuration found for the tip at {position:?}: closest tip {residual_m:.4} m away, best static pressure margin {} (required {required_fraction} of each chamber's range)",
+        describe_margin(*margin_pa, *margin_fraction)
     )]
-    StartUnreachable {
-        /// The requested start [m].
+    NoStaticConfiguration {
+        /// The requested tip position [m].
         position: [f64; 3],
         /// Distance of the closest tip found [m].
         residual_m: f64,
+        /// Best static pressure margin to `[p_min, p_max]` among configurations that reach the
+        /// point [Pa] (negative: outside the limits); `None` when none reached it.
+        margin_pa: Option<f64>,
+        /// The same as a fraction of the chamber's range.
+        margin_fraction: Option<f64>,
+        /// The margin asked for, as a fraction of each chamber's range.
+        required_fraction: f64,
     },
     /// Holding the start configuration at rest needs pressures outside the chamber limits.
     #[error("infeasible start: {}", describe(violations))]
@@ -104,6 +113,13 @@ pub enum PlanError {
         /// The version this build reads and writes.
         supported: u32,
     },
+}
+
+fn describe_margin(pa: Option<f64>, fraction: Option<f64>) -> String {
+    match (pa, fraction) {
+        (Some(pa), Some(f)) => format!("{:.1} kPa ({:.4} of the range)", pa / 1e3, f),
+        _ => "none (no configuration reached the point)".to_string(),
+    }
 }
 
 fn describe(v: &[crate::violation::Violation]) -> String {

@@ -6,6 +6,7 @@ mod error;
 pub mod horizon;
 pub mod receding;
 pub mod settings;
+pub mod statics;
 pub mod stencil;
 pub mod task;
 pub mod trajectory;
@@ -16,6 +17,9 @@ pub use error::PlanError;
 pub use horizon::HorizonProblem;
 pub use receding::{Plan, PlanObserver, PlanOutcome, Planner, StepRecord};
 pub use settings::{PlannerSettings, RateLimit, Scheme, Weights, default_solver};
+pub use statics::{
+    StaticIkSettings, StaticMargin, StaticProblem, StaticSolution, StaticSource, static_ik,
+};
 pub use stencil::{CarriedState, KnotState, Stencil};
 pub use task::{
     Circle, PRESETS, StartSpec, StartState, Task, TaskFile, TaskSpec, Waypoints, preset,

@@ -17,10 +17,11 @@
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
-use softplan_model::{IkSettings, RobotModel, algorithms, inverse_kinematics};
+use softplan_model::{RobotModel, algorithms};
 
 use crate::error::PlanError;
 use crate::settings::{PlannerSettings, Weights};
+use crate::statics::{StaticIkSettings, static_ik};
 use crate::violation::{BoundKind, Violation};
 
 /// What the tip should do.
@@ -409,37 +410,22 @@ impl StartState {
         Self::new(model, q, &vec![0.0; q.len()])
     }
 
-    /// At rest with the tip at `position`: IK within the joint limits (from `q = 0`, then the
-    /// IK's other seeds); among converged solutions, the first whose static pressures are within
-    /// the limits. Errors: [`PlanError::StartUnreachable`], [`PlanError::InfeasibleStart`].
-    pub fn from_position(model: &dyn RobotModel, position: [f64; 3]) -> Result<Self, PlanError> {
-        let mut data = model.create_data();
-        let mut first_infeasible: Option<Vec<Violation>> = None;
-        let mut best_residual = f64::INFINITY;
-        for seed in 1..=4u64 {
-            let ik = IkSettings {
-                seed,
-                ..IkSettings::default()
-            };
-            let sol = inverse_kinematics(model, &mut data, position, None, &ik)?;
-            best_residual = best_residual.min(sol.residual);
-            if sol.residual > 1e-6 {
-                continue;
-            }
-            let s = Self::at_rest(model, &sol.q)?;
-            let v = s.violations(model);
-            if v.is_empty() {
-                return Ok(s);
-            }
-            first_infeasible.get_or_insert(v);
-        }
-        match first_infeasible {
-            Some(violations) => Err(PlanError::InfeasibleStart { violations }),
-            None => Err(PlanError::StartUnreachable {
-                position,
-                residual_m: best_residual,
-            }),
-        }
+    /// At rest with the tip at `position`, holding statically with pressures at least
+    /// `pressure_margin` of each chamber's range inside its limits (the planner's margin): the
+    /// first configuration [`static_ik`] verifies (a plain IK answer unchanged when it already
+    /// holds, otherwise the constrained search). Error: [`PlanError::NoStaticConfiguration`]
+    /// with the best tip residual and margin found.
+    pub fn from_position(
+        model: &dyn RobotModel,
+        position: [f64; 3],
+        pressure_margin: f64,
+    ) -> Result<Self, PlanError> {
+        let settings = StaticIkSettings {
+            pressure_margin,
+            ..StaticIkSettings::default()
+        };
+        let sol = static_ik(model, position, None, &settings)?;
+        Self::at_rest(model, &sol.q)
     }
 
     /// Every joint or pressure limit the start violates (pressures to 1 Pa).
@@ -508,8 +494,14 @@ impl StartState {
 }
 
 impl StartSpec {
-    /// Resolve to a start state; errors when the start is unreachable or violates the limits.
-    pub fn resolve(&self, model: &dyn RobotModel) -> Result<StartState, PlanError> {
+    /// Resolve to a start state; errors when the start is unreachable or violates the limits. A
+    /// Cartesian start is held statically with pressures `pressure_margin` of each chamber's
+    /// range inside the limits (see [`StartState::from_position`]).
+    pub fn resolve(
+        &self,
+        model: &dyn RobotModel,
+        pressure_margin: f64,
+    ) -> Result<StartState, PlanError> {
         let s = match (&self.q, &self.position) {
             (Some(_), Some(_)) => {
                 return Err(PlanError::task(
@@ -534,7 +526,7 @@ impl StartSpec {
                 }
                 let (base, reach) = reach(model)?;
                 check_point("start.position", p, base, reach)?;
-                StartState::from_position(model, *p)?
+                StartState::from_position(model, *p, pressure_margin)?
             }
             (Some(q), None) => {
                 let qd = self.qd.clone().unwrap_or_else(|| vec![0.0; q.len()]);
@@ -600,7 +592,7 @@ impl TaskFile {
     ) -> Result<(StartState, Task, PlannerSettings), PlanError> {
         self.planner.validate(model.nq())?;
         let task = self.task.build(model)?;
-        let start = self.start.resolve(model)?;
+        let start = self.start.resolve(model, self.planner.pressure_margin)?;
         Ok((start, task, self.planner.clone()))
     }
 }
