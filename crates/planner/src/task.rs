@@ -619,14 +619,13 @@ pub fn paper_settings() -> PlannerSettings {
 ///
 /// - `paper-line`: the first experiment, from `c0 = [-0.769, 0.075, 0.541]` to
 ///   `c_e = [-0.075, 0.769, 0.541]`.
-/// - `paper-circle`: the second, a circle of radius 0.15 m starting at its "top"
-///   `[-0.288, 0.288, 0.288]`. The paper plots the circle in the xy plane, so it is horizontal
-///   (normal `z`). Its centre is 0.15 m from the start along the arm's radial direction
-///   `(-1, 1, 0)/sqrt(2)`, `[-0.394, 0.394, 0.288]`: with the centre at `[-0.288, 0.138, 0.288]`
-///   (the start as the largest `y`), a quarter of the circle needs static pressures outside
-///   `[0, 310 kPa]` on this model (up to 60 kPa over), see `docs/planner.md`. 16 way points,
-///   counter-clockwise seen from above, back to the start; future-way-point weight 0.05 (the
-///   paper: "relatively small").
+/// - `paper-circle`: the second, as the paper states it: a circle of radius 0.15 m in the xy
+///   plane (normal `z`), starting at its "top" `[-0.288, 0.288, 0.288]` (the largest `y`), so its
+///   centre is `[-0.288, 0.138, 0.288]`. Our choices where the paper is silent: 16 way points,
+///   counter-clockwise seen from above, back to the start; switching tolerance 0.02 m;
+///   future-way-point weight 0.05 (the paper: "relatively small"); `epsilon_m` the planner's
+///   default 0.01 m. Every way point holds statically within the pressure limits (see
+///   [`crate::statics::static_ik`] and `docs/planner.md` §6).
 pub fn preset(name: &str) -> Result<TaskFile, PlanError> {
     match name {
         "paper-line" => Ok(TaskFile {
@@ -643,8 +642,6 @@ pub fn preset(name: &str) -> Result<TaskFile, PlanError> {
         }),
         "paper-circle" => {
             let start = [-0.288, 0.288, 0.288];
-            // 0.15 m along the arm's radial direction (-1, 1, 0)/sqrt(2).
-            let d = 0.15 * std::f64::consts::FRAC_1_SQRT_2;
             Ok(TaskFile {
                 name: name.into(),
                 description:
@@ -655,7 +652,8 @@ pub fn preset(name: &str) -> Result<TaskFile, PlanError> {
                     ..StartSpec::default()
                 },
                 task: TaskSpec::Circle {
-                    centre: [-0.288 - d, 0.288 + d, 0.288],
+                    // The start is the circle's top (largest y): the centre is 0.15 m below it in y.
+                    centre: [-0.288, 0.138, 0.288],
                     radius_m: 0.15,
                     normal: [0.0, 0.0, 1.0],
                     count: 16,

@@ -59,7 +59,7 @@ fn an_infeasible_start_is_refused_with_a_clear_error() {
         q: Some(q.clone()),
         ..StartSpec::default()
     };
-    let err = spec.resolve(&robot).unwrap_err();
+    let err = spec.resolve(&robot, 0.01).unwrap_err();
     let msg = err.to_string();
     match &err {
         PlanError::InfeasibleStart { violations } => {
@@ -92,15 +92,24 @@ fn an_infeasible_start_is_refused_with_a_clear_error() {
         Err(PlanError::InfeasibleStart { violations }) => assert!(!violations.is_empty()),
         other => panic!("expected InfeasibleStart, got {other:?}"),
     }
-    // A Cartesian start whose IK solutions all need pressures outside the limits.
+    // A Cartesian start that no configuration found holds statically (straight above the base:
+    // the arm must fold back on itself).
     let cart = StartSpec {
+        position: Some([0.0, 0.0, 0.3]),
+        ..StartSpec::default()
+    };
+    match cart.resolve(&robot, 0.01) {
+        Err(PlanError::NoStaticConfiguration {
+            margin_pa: Some(m), ..
+        }) => assert!(m < 0.0),
+        other => panic!("expected a refused start, got {other:?}"),
+    }
+    // The paper circle's lowest point, whose plain IK answer needs 50 kPa below p_min, holds.
+    let low = StartSpec {
         position: Some([-0.288, -0.012, 0.288]),
         ..StartSpec::default()
     };
-    match cart.resolve(&robot) {
-        Err(PlanError::InfeasibleStart { .. }) | Err(PlanError::StartUnreachable { .. }) => {}
-        other => panic!("expected a refused start, got {other:?}"),
-    }
+    assert!(low.resolve(&robot, 0.01).is_ok());
 }
 
 #[test]

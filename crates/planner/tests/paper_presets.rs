@@ -135,7 +135,21 @@ fn paper_circle_goes_around_and_back() {
     let s = plan.summary();
     // It visited every way point: the last target index is the last way point.
     assert_eq!(s.per_step.last().unwrap().target, 15);
-    assert!(s.duration_s > 5.0, "{} s", s.duration_s);
+    // The paper's circle: centre [-0.288, 0.138, 0.288], so the tip passes near y = -0.012 (the
+    // way points near y = 0, whose plain IK answers need pressures below p_min).
+    let min_y = plan
+        .trajectory
+        .tip
+        .iter()
+        .map(|t| t[1])
+        .fold(f64::INFINITY, f64::min);
+    assert!(min_y < 0.01, "lowest tip y {min_y}");
+    // Measured 37.0 s (370 steps) against the paper's 18.9 s; a change here is a planner change.
+    assert!(
+        s.duration_s > 18.0 && s.duration_s < 60.0,
+        "{} s",
+        s.duration_s
+    );
     let cs = CheckSettings::default();
     assert!(plan.trajectory.check(&robot, &cs).unwrap().feasible);
     assert!(
