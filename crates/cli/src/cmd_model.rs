@@ -9,6 +9,7 @@ use softplan_model::algorithms::{
     bias, forward_kinematics, gravity, inverse_dynamics, mass_matrix,
 };
 use softplan_model::{IkSettings, JointKind, inverse_kinematics};
+use softplan_planner::{StaticIkSettings, StaticSource, static_ik};
 
 use crate::{output, robot};
 
@@ -19,7 +20,9 @@ pub enum ModelCommand {
     Info(InfoArgs),
     /// Kinematics and dynamics at one state (SI units, gravity from the description).
     Eval(EvalArgs),
-    /// Inverse kinematics of the tip position within the joint limits.
+    /// Inverse kinematics of the tip position at rest: within the joint limits and, for a
+    /// pressure-driven robot, with static pressures inside the chamber limits (moved inwards by
+    /// `--pressure-margin`).
     Ik(IkArgs),
 }
 
@@ -88,9 +91,14 @@ pub struct IkArgs {
         required = true
     )]
     target: Vec<f64>,
-    /// Number of IK seeds (the first is q = 0).
+    /// Number of IK seeds (the first is q = 0). For a pressure-driven robot, also the number of
+    /// plain IK answers that seed the statically feasible search.
     #[arg(long, default_value_t = 8)]
     seeds: usize,
+    /// Pressure-driven robots: keep the static pressures this fraction of each chamber's range
+    /// inside its limits (the planner's `pressure_margin`).
+    #[arg(long, default_value_t = softplan_planner::PlannerSettings::default().pressure_margin)]
+    pressure_margin: f64,
     /// Print JSON.
     #[arg(long)]
     json: bool,
@@ -389,17 +397,33 @@ fn eval(a: EvalArgs) -> anyhow::Result<()> {
 
 #[derive(Serialize)]
 struct IkOut {
+    /// `static-ik` (pressure-driven robots: statically feasible within the margin) or `ik`
+    /// (plain IK within the joint limits, rigid robots).
+    method: &'static str,
     q: Vec<f64>,
     q_deg: Vec<f64>,
     residual_m: f64,
     converged: bool,
-    seed_index: usize,
-    iterations: usize,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    seed_index: Option<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    iterations: Option<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    source: Option<StaticSource>,
     tip_position: [f64; 3],
     #[serde(skip_serializing_if = "Option::is_none")]
     static_pressures: Option<Vec<f64>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     static_pressures_feasible: Option<bool>,
+    /// Smallest slack of the static pressures to `[p_min, p_max]` [Pa].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    static_margin_pa: Option<f64>,
+    /// The same as a fraction of the chamber's range.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    static_margin_fraction: Option<f64>,
+    /// The margin asked for (fraction of each range).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    required_margin_fraction: Option<f64>,
 }
 
 fn ik(a: IkArgs) -> anyhow::Result<()> {
@@ -410,32 +434,55 @@ fn ik(a: IkArgs) -> anyhow::Result<()> {
     }
     let target = [a.target[0], a.target[1], a.target[2]];
     let mut d = m.create_data();
-    let settings = IkSettings {
-        seeds: a.seeds.max(1),
-        ..IkSettings::default()
-    };
-    let sol =
-        inverse_kinematics(m, &mut d, target, None, &settings).context("inverse kinematics")?;
-    let tip = forward_kinematics(m, &mut d, &sol.q)?;
-    let (sp, feas) = match m.actuation() {
-        Some(act) => {
-            let n = m.nq();
-            let tau = inverse_dynamics(m, &mut d, &sol.q, &vec![0.0; n], &vec![0.0; n])?;
-            let f = act.check(tau.as_slice());
-            (Some(f.pressures), Some(f.feasible))
+    let out = if m.pressure_actuation().is_ok() {
+        let settings = StaticIkSettings {
+            pressure_margin: a.pressure_margin,
+            ik_seeds: a.seeds.max(1),
+            ..StaticIkSettings::default()
+        };
+        let sol = static_ik(m, target, None, &settings)
+            .context("inverse kinematics at rest within the pressure limits")?;
+        let tip = forward_kinematics(m, &mut d, &sol.q)?;
+        IkOut {
+            method: "static-ik",
+            q_deg: sol.q.iter().map(|x| x.to_degrees()).collect(),
+            q: sol.q,
+            residual_m: sol.tip_residual_m,
+            converged: true,
+            seed_index: None,
+            iterations: None,
+            source: Some(sol.source),
+            tip_position: [tip.position[0], tip.position[1], tip.position[2]],
+            static_pressures_feasible: Some(sol.margin.margin_pa >= 0.0),
+            static_margin_pa: Some(sol.margin.margin_pa),
+            static_margin_fraction: Some(sol.margin.margin_fraction),
+            static_pressures: Some(sol.margin.pressures),
+            required_margin_fraction: Some(a.pressure_margin),
         }
-        None => (None, None),
-    };
-    let out = IkOut {
-        q_deg: sol.q.iter().map(|x| x.to_degrees()).collect(),
-        q: sol.q,
-        residual_m: sol.residual,
-        converged: sol.converged,
-        seed_index: sol.seed_index,
-        iterations: sol.iterations,
-        tip_position: [tip.position[0], tip.position[1], tip.position[2]],
-        static_pressures: sp,
-        static_pressures_feasible: feas,
+    } else {
+        let settings = IkSettings {
+            seeds: a.seeds.max(1),
+            ..IkSettings::default()
+        };
+        let sol = inverse_kinematics(m, &mut d, target, None, &settings)
+            .context("inverse kinematics")?;
+        let tip = forward_kinematics(m, &mut d, &sol.q)?;
+        IkOut {
+            method: "ik",
+            q_deg: sol.q.iter().map(|x| x.to_degrees()).collect(),
+            q: sol.q,
+            residual_m: sol.residual,
+            converged: sol.converged,
+            seed_index: Some(sol.seed_index),
+            iterations: Some(sol.iterations),
+            source: None,
+            tip_position: [tip.position[0], tip.position[1], tip.position[2]],
+            static_pressures: None,
+            static_pressures_feasible: None,
+            static_margin_pa: None,
+            static_margin_fraction: None,
+            required_margin_fraction: None,
+        }
     };
     if a.json {
         return output::json(&out);
@@ -467,16 +514,22 @@ fn ik(a: IkArgs) -> anyhow::Result<()> {
     ))?;
     if let Some(p) = &out.static_pressures {
         output::line(format!(
-            "static p   {} kPa{}",
+            "static p   {} kPa",
             p.iter()
                 .map(|x| format!("{:.1}", x / 1e3))
                 .collect::<Vec<_>>()
-                .join(", "),
-            if out.static_pressures_feasible == Some(false) {
-                "  (OUTSIDE the limits)"
-            } else {
-                ""
-            }
+                .join(", ")
+        ))?;
+    }
+    if let (Some(pa), Some(f), Some(req)) = (
+        out.static_margin_pa,
+        out.static_margin_fraction,
+        out.required_margin_fraction,
+    ) {
+        output::line(format!(
+            "margin     {:.1} kPa ({:.4} of the range; required {req})",
+            pa / 1e3,
+            f
         ))?;
     }
     Ok(())

@@ -14,7 +14,12 @@ fn example(name: &str) -> TaskFile {
 #[test]
 fn every_example_resolves_on_the_default_robot() {
     let arm = SoftArm::default_robot();
-    for name in ["line.toml", "circle.toml", "waypoints.toml"] {
+    for name in [
+        "line.toml",
+        "circle.toml",
+        "circle_radial.toml",
+        "waypoints.toml",
+    ] {
         let f = example(name);
         f.resolve(&arm)
             .unwrap_or_else(|e| panic!("{name} does not resolve: {e}"));
@@ -70,4 +75,15 @@ fn bad_task_files_name_the_field() {
             "{what}: error does not name `{field}`: {err}"
         );
     }
+}
+
+#[test]
+fn the_radial_circle_is_ours_and_not_the_papers() {
+    let f = example("circle_radial.toml");
+    assert_ne!(f.task, preset("paper-circle").unwrap().task);
+    let text = std::fs::read_to_string(
+        PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples")).join("circle_radial.toml"),
+    )
+    .unwrap();
+    assert!(text.contains("NOT THE PAPER'S"), "the file must say it is ours");
 }

@@ -105,6 +105,52 @@ fn ik_finds_the_papers_start_within_limits() {
     assert_eq!(v["converged"], true);
     assert!(v["residual_m"].as_f64().unwrap() < 1e-6);
     assert_eq!(v["static_pressures_feasible"], true);
+    assert_eq!(v["method"], "static-ik");
+    // The answer states its static pressure margin, at least the planner's 1 % of the range.
+    let margin = v["static_margin_pa"].as_f64().unwrap();
+    let fraction = v["static_margin_fraction"].as_f64().unwrap();
+    assert!(fraction >= 0.01 - 1e-6 && margin >= 0.01 * 310e3 - 1.0, "{margin} {fraction}");
+    let p = floats(&v["static_pressures"]);
+    let lowest = p.iter().cloned().fold(f64::INFINITY, f64::min);
+    let highest = p.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    assert!((margin - lowest.min(310e3 - highest)).abs() < 1e-6);
+}
+
+#[test]
+fn ik_holds_the_papers_circle_bottom_within_the_pressure_limits() {
+    // The way point whose plain IK answer needs about 50 kPa below p_min.
+    let (ok, out, err) = softplan(&["model", "ik", "--tip", "-0.288,-0.012,0.288", "--json"]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(v["residual_m"].as_f64().unwrap() < 1e-6);
+    assert!(v["static_margin_fraction"].as_f64().unwrap() >= 0.01 - 1e-6);
+    for p in floats(&v["static_pressures"]) {
+        assert!((0.0..=310e3).contains(&p), "{p}");
+    }
+    // A point no configuration holds: a clear error, non-zero exit.
+    let (ok, _, err) = softplan(&["model", "ik", "--tip", "0,0,0.3"]);
+    assert!(
+        !ok && err.contains("no statically feasible configuration found"),
+        "{err}"
+    );
+}
+
+#[test]
+fn ik_of_a_rigid_urdf_robot_is_plain_ik() {
+    let (ok, out, err) = softplan(&[
+        "model",
+        "ik",
+        "--robot",
+        "crates/model/tests/data/panda_like.urdf",
+        "--tip",
+        "0.3,0.0,0.5",
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["method"], "ik");
+    assert!(v.get("static_margin_pa").is_none());
+    assert!(v.get("static_pressures").is_none());
 }
 
 #[test]

@@ -20,6 +20,29 @@ fn tmp(name: &str) -> std::path::PathBuf {
 }
 
 #[test]
+fn plan_the_papers_circle_task_file_reaches_the_goal_and_passes_the_checker() {
+    let dir = tmp("circle");
+    let d = dir.to_str().unwrap();
+    let (ok, out, err) = softplan(&[
+        "plan",
+        "--task",
+        "examples/circle.toml",
+        "--out",
+        d,
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["summary"]["outcome"], "reached");
+    // Measured: 370 steps, 37.0 s of robot time (the paper: 18.9 s).
+    let t = v["summary"]["duration_s"].as_f64().unwrap();
+    assert!(t > 18.0 && t < 60.0, "{t} s");
+    assert_eq!(v["check_knots"]["feasible"], true);
+    assert_eq!(v["check_resampled"]["feasible"], true);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn plan_paper_line_writes_a_feasible_trajectory_and_check_agrees() {
     let dir = tmp("line");
     let d = dir.to_str().unwrap();
