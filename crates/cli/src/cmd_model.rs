@@ -464,8 +464,8 @@ fn ik(a: IkArgs) -> anyhow::Result<()> {
             seeds: a.seeds.max(1),
             ..IkSettings::default()
         };
-        let sol = inverse_kinematics(m, &mut d, target, None, &settings)
-            .context("inverse kinematics")?;
+        let sol =
+            inverse_kinematics(m, &mut d, target, None, &settings).context("inverse kinematics")?;
         let tip = forward_kinematics(m, &mut d, &sol.q)?;
         IkOut {
             method: "ik",

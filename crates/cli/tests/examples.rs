@@ -82,8 +82,12 @@ fn the_radial_circle_is_ours_and_not_the_papers() {
     let f = example("circle_radial.toml");
     assert_ne!(f.task, preset("paper-circle").unwrap().task);
     let text = std::fs::read_to_string(
-        PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples")).join("circle_radial.toml"),
+        PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples"))
+            .join("circle_radial.toml"),
     )
     .unwrap();
-    assert!(text.contains("NOT THE PAPER'S"), "the file must say it is ours");
+    assert!(
+        text.contains("NOT THE PAPER'S"),
+        "the file must say it is ours"
+    );
 }

@@ -109,7 +109,10 @@ fn ik_finds_the_papers_start_within_limits() {
     // The answer states its static pressure margin, at least the planner's 1 % of the range.
     let margin = v["static_margin_pa"].as_f64().unwrap();
     let fraction = v["static_margin_fraction"].as_f64().unwrap();
-    assert!(fraction >= 0.01 - 1e-6 && margin >= 0.01 * 310e3 - 1.0, "{margin} {fraction}");
+    assert!(
+        fraction >= 0.01 - 1e-6 && margin >= 0.01 * 310e3 - 1.0,
+        "{margin} {fraction}"
+    );
     let p = floats(&v["static_pressures"]);
     let lowest = p.iter().cloned().fold(f64::INFINITY, f64::min);
     let highest = p.iter().cloned().fold(f64::NEG_INFINITY, f64::max);

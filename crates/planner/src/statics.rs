@@ -73,7 +73,11 @@ impl StaticIkSettings {
             ));
         }
         if self.ik_seeds == 0 {
-            return Err(PlanError::setting("ik_seeds", self.ik_seeds, "must be >= 1"));
+            return Err(PlanError::setting(
+                "ik_seeds",
+                self.ik_seeds,
+                "must be >= 1",
+            ));
         }
         if self.max_iterations == 0 {
             return Err(PlanError::setting(
@@ -217,7 +221,10 @@ pub fn static_ik(
     if let Some(s) = start {
         seeds.push((clamp(s), StaticSource::ConstrainedFromStart));
     }
-    seeds.push((clamp(&vec![0.0; model.nq()]), StaticSource::ConstrainedFromZero));
+    seeds.push((
+        clamp(&vec![0.0; model.nq()]),
+        StaticSource::ConstrainedFromZero,
+    ));
 
     let solver_settings = SolverSettings {
         sqp: softplan_optim::SqpSettings {
@@ -288,7 +295,10 @@ fn verify(
         return Ok(None);
     }
     let margin = StaticMargin::of(model, data, q)?;
-    if best.margin_fraction.is_none_or(|m| margin.margin_fraction > m) {
+    if best
+        .margin_fraction
+        .is_none_or(|m| margin.margin_fraction > m)
+    {
         best.margin_fraction = Some(margin.margin_fraction);
     }
     if best.margin_pa.is_none_or(|m| margin.margin_pa > m) {

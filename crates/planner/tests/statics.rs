@@ -3,7 +3,7 @@
 
 use softplan_model::{IkSettings, RobotModel, SoftArm, algorithms, inverse_kinematics};
 use softplan_planner::{
-    PlanError, StaticIkSettings, StaticMargin, StaticSource, StartState, preset, static_ik,
+    PlanError, StartState, StaticIkSettings, StaticMargin, StaticSource, preset, static_ik,
 };
 
 fn margin_of(robot: &SoftArm, q: &[f64]) -> StaticMargin {
@@ -152,7 +152,12 @@ fn bad_settings_and_non_pressure_models_are_refused() {
         Err(PlanError::InvalidSetting { ref field, .. }) if field == "pressure_margin"
     ));
     assert!(matches!(
-        static_ik(&robot, [f64::NAN, 0.3, 0.3], None, &StaticIkSettings::default()),
+        static_ik(
+            &robot,
+            [f64::NAN, 0.3, 0.3],
+            None,
+            &StaticIkSettings::default()
+        ),
         Err(PlanError::InvalidTask { .. })
     ));
 }

@@ -34,7 +34,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         task.points().len(),
         settings.pressure_margin
     );
-    println!("point [m]                      | plain IK margin [kPa] | static IK: margin [kPa], p range [kPa], source");
+    println!(
+        "point [m]                      | plain IK margin [kPa] | static IK: margin [kPa], p range [kPa], source"
+    );
     let mut data = robot.create_data();
     let mut feasible = 0;
     for p in task.points() {
@@ -44,8 +46,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         match static_ik(&robot, *p, None, &settings) {
             Ok(s) => {
                 feasible += 1;
-                let lo = s.margin.pressures.iter().cloned().fold(f64::INFINITY, f64::min);
-                let hi = s.margin.pressures.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+                let lo = s
+                    .margin
+                    .pressures
+                    .iter()
+                    .cloned()
+                    .fold(f64::INFINITY, f64::min);
+                let hi = s
+                    .margin
+                    .pressures
+                    .iter()
+                    .cloned()
+                    .fold(f64::NEG_INFINITY, f64::max);
                 println!(
                     "{pt} | {:8.1} | feasible: {:6.1}, [{:5.1}, {:5.1}], {:?}",
                     plain.margin_pa / 1e3,
