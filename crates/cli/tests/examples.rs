@@ -29,7 +29,12 @@ fn example(name: &str) -> TaskFile {
 fn every_example_resolves_on_the_default_robot() {
     let arm = SoftArm::default_robot();
     let names = example_names();
-    for shipped in ["line.toml", "circle.toml", "waypoints.toml"] {
+    for shipped in [
+        "line.toml",
+        "circle.toml",
+        "circle_radial.toml",
+        "waypoints.toml",
+    ] {
         assert!(names.iter().any(|n| n == shipped), "{shipped} missing");
     }
     for name in &names {
@@ -120,4 +125,19 @@ fn bad_task_files_name_the_field() {
             "{what}: error does not name `{field}`: {err}"
         );
     }
+}
+
+#[test]
+fn the_radial_circle_is_ours_and_not_the_papers() {
+    let f = example("circle_radial.toml");
+    assert_ne!(f.task, preset("paper-circle").unwrap().task);
+    let text = std::fs::read_to_string(
+        PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples"))
+            .join("circle_radial.toml"),
+    )
+    .unwrap();
+    assert!(
+        text.contains("NOT THE PAPER'S"),
+        "the file must say it is ours"
+    );
 }

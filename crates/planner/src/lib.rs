@@ -7,6 +7,7 @@ pub mod horizon;
 pub mod import;
 pub mod receding;
 pub mod settings;
+pub mod statics;
 pub mod stencil;
 pub mod switching;
 pub mod task;
@@ -22,6 +23,9 @@ pub use import::{
 };
 pub use receding::{Plan, PlanObserver, PlanOutcome, Planner, StepRecord};
 pub use settings::{PlannerSettings, RateLimit, Scheme, Weights, default_solver};
+pub use statics::{
+    StaticIkSettings, StaticMargin, StaticProblem, StaticSolution, StaticSource, static_ik,
+};
 pub use stencil::{CarriedState, KnotState, Stencil};
 pub use task::{
     Circle, PRESETS, StartSpec, StartState, Task, TaskFile, TaskSpec, Waypoints, preset,
