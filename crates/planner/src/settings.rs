@@ -50,21 +50,60 @@ pub enum RateLimit {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Weights {
-    /// `diag(Q)`: tip distance to the target [1/m^2].
+    /// `diag(Q)`: tip distance to the target [1/m^2]; in a file, three values or one for all
+    /// axes (`q = 5.0`).
+    #[serde(deserialize_with = "broadcast::axes")]
     pub q: [f64; 3],
-    /// `diag(R)`: joint-space smoothness, one per coordinate or a single value for all [1/rad^2].
+    /// `diag(R)`: joint-space smoothness, one per coordinate or a single value for all [1/rad^2];
+    /// in a file, a list or a number (`r = 10.0`).
+    #[serde(deserialize_with = "broadcast::list")]
     pub r: Vec<f64>,
-    /// `diag(H)`: Cartesian smoothness of the tip [1/m^2].
+    /// `diag(H)`: Cartesian smoothness of the tip [1/m^2]; three values or one for all axes.
+    #[serde(deserialize_with = "broadcast::axes")]
     pub h: [f64; 3],
 }
 
 impl Default for Weights {
-    /// The paper's weights: `Q = diag(5,5,5)`, `R = diag(10,...,10)`, `H = diag(5,5,5)`.
+    /// The paper's weights: `Q = diag(5,5,5)`, `R = diag(10,...,10)` (one value for every
+    /// coordinate of whatever robot), `H = diag(5,5,5)`.
     fn default() -> Self {
         Weights {
             q: [5.0; 3],
-            r: vec![10.0; 6],
+            r: vec![10.0],
             h: [5.0; 3],
+        }
+    }
+}
+
+/// Settings written as one number for every entry, or as the full list.
+mod broadcast {
+    use serde::{Deserialize, Deserializer};
+
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum OneOrMany {
+        One(f64),
+        Many(Vec<f64>),
+    }
+
+    /// A list, or one number (a list of one entry, broadcast by the user of the field).
+    pub(super) fn list<'de, D: Deserializer<'de>>(de: D) -> Result<Vec<f64>, D::Error> {
+        Ok(match OneOrMany::deserialize(de)? {
+            OneOrMany::One(x) => vec![x],
+            OneOrMany::Many(v) => v,
+        })
+    }
+
+    /// Three values (x, y, z), or one number for all three.
+    pub(super) fn axes<'de, D: Deserializer<'de>>(de: D) -> Result<[f64; 3], D::Error> {
+        match OneOrMany::deserialize(de)? {
+            OneOrMany::One(x) => Ok([x; 3]),
+            OneOrMany::Many(v) => <[f64; 3]>::try_from(v.as_slice()).map_err(|_| {
+                serde::de::Error::custom(format!(
+                    "expected one number or 3 (x, y, z), got {} entries",
+                    v.len()
+                ))
+            }),
         }
     }
 }

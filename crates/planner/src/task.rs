@@ -608,7 +608,7 @@ pub fn paper_settings() -> PlannerSettings {
         dt_s: 0.1,
         weights: Weights {
             q: [5.0; 3],
-            r: vec![10.0; 6],
+            r: vec![10.0],
             h: [5.0; 3],
         },
         ..PlannerSettings::default()

@@ -16,7 +16,7 @@ fn presets_have_the_papers_numbers_and_round_trip_through_toml() {
     let p = &line.planner;
     assert_eq!((p.horizon_s, p.dt_s, p.knots()), (0.3, 0.1, 3));
     assert_eq!(p.weights.q, [5.0; 3]);
-    assert_eq!(p.weights.r, vec![10.0; 6]);
+    assert_eq!(p.weights.r_diag(6), vec![10.0; 6]);
     assert_eq!(p.weights.h, [5.0; 3]);
     for name in PRESETS {
         let f = preset(name).unwrap();
@@ -191,5 +191,38 @@ fn the_shipped_example_task_file_plans() {
             .check(&robot, &cs)
             .unwrap()
             .feasible
+    );
+}
+
+/// Per-joint and per-axis weights may be written as one number for all.
+#[test]
+fn weights_broadcast_from_a_scalar() {
+    let f = softplan_planner::TaskFile::from_toml_str(
+        r#"
+name = "scalar weights"
+[start]
+q = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+[task]
+kind = "goal"
+goal = [-0.2, 0.3, 0.9]
+[planner.weights]
+q = 5.0
+r = 10.0
+h = [5.0, 5.0, 5.0]
+"#,
+        "<scalar>",
+    )
+    .unwrap();
+    assert_eq!(f.planner.weights.q, [5.0; 3]);
+    assert_eq!(f.planner.weights.r_diag(4), vec![10.0; 4]);
+    let bad = softplan_planner::TaskFile::from_toml_str(
+        "name = \"x\"\n[start]\nq = [0.0]\n[task]\nkind = \"goal\"\ngoal = [0.0, 0.0, 1.0]\n[planner.weights]\nq = [1.0, 2.0]\nr = 1.0\nh = 1.0\n",
+        "<bad>",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        bad.contains("<bad>") && bad.contains("3 (x, y, z)"),
+        "{bad}"
     );
 }

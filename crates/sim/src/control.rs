@@ -9,7 +9,7 @@
 //! frozen while its output is saturated and the error would drive it further into saturation.
 
 use serde::{Deserialize, Serialize};
-use softplan_model::PressureActuation;
+use softplan_model::{PressureActuation, RobotModel};
 
 use crate::error::{SimError, check};
 
@@ -31,15 +31,117 @@ pub struct JointPidSettings {
 }
 
 impl Default for JointPidSettings {
+    /// Gains derived from the robot (empty `kp`, `ki`, `kd`: see [`derive_joint_gains`]); on the
+    /// default arm they are the step-response-tuned gains of docs/simulation.md.
     fn default() -> Self {
-        // Tuned on the default arm by the step-response test in docs/simulation.md.
         JointPidSettings {
-            kp: vec![136.0, 136.0, 13.5, 13.5, 108.0, 108.0],
-            ki: vec![272.0, 272.0, 27.0, 27.0, 54.0, 54.0],
-            kd: vec![54.4, 54.4, 5.4, 5.4, 43.2, 43.2],
+            kp: Vec::new(),
+            ki: Vec::new(),
+            kd: Vec::new(),
             velocity_filter_hz: 20.0,
         }
     }
+}
+
+impl JointPidSettings {
+    /// Whether every gain vector is given (else [`Self::resolved`] derives the missing ones).
+    pub fn is_complete(&self) -> bool {
+        !self.kp.is_empty() && !self.ki.is_empty() && !self.kd.is_empty()
+    }
+
+    /// These settings with every empty gain vector filled in by [`derive_joint_gains`] for
+    /// `model` at the configuration `q_start` (given vectors are kept as they are).
+    pub fn resolved(&self, model: &dyn RobotModel, q_start: &[f64]) -> Result<Self, SimError> {
+        if self.is_complete() {
+            return Ok(self.clone());
+        }
+        let derived = derive_joint_gains(model, q_start)?;
+        let pick = |given: &Vec<f64>, d: Vec<f64>| if given.is_empty() { d } else { given.clone() };
+        Ok(JointPidSettings {
+            kp: pick(&self.kp, derived.kp),
+            ki: pick(&self.ki, derived.ki),
+            kd: pick(&self.kd, derived.kd),
+            velocity_filter_hz: self.velocity_filter_hz,
+        })
+    }
+}
+
+/// Joint-PID gains for any pressure-driven robot, per coordinate `i`, from its stiffness `K_i`
+/// (the model's passive elements), its effective inertia `M_ii(q_start)` and the mean lag `tau_i`
+/// of the chambers acting on it:
+///
+/// `rho_i = tau_i sqrt(K_i / M_ii)` (the chamber lag against the joint's own time scale) picks
+/// the regime, and with it `kp = a K`, `T_i = kp / ki` and `kd = 0.4 kp`:
+///
+/// | regime | `rho` | `a` | `T_i` |
+/// |---|---|---|---|
+/// | lag faster than the mechanics | `<= 2.5` | 1 | `2.5 tau` |
+/// | lag and mechanics comparable | `2.5 .. 10` | 0.5 | `tau` |
+/// | quasi-static joint (inertia negligible behind the lag) | `> 10` | 4 | `2.5 tau` |
+///
+/// The rule distils the step-response tuning of the default arm (docs/simulation.md §4: the
+/// grid `a in {0.25..4}`, `T_i in {0.5..4} s`, `kd = c kp`), and reproduces its tuned gains
+/// exactly at the paper's start configuration (rho = 1.6 / 1.4, 3.8 / 3.7 and 72 for the three
+/// joints). For a new robot it is a starting point; `cargo run --release -p softplan-sim
+/// --example tune_joint_pid` tunes it properly. A coordinate without stiffness (a rigid joint)
+/// gets `kp = 4 M_ii / tau^2` (a closed-loop bandwidth of half the lag's corner), one without
+/// chambers zero gains.
+pub fn derive_joint_gains(
+    model: &dyn RobotModel,
+    q_start: &[f64],
+) -> Result<JointPidSettings, SimError> {
+    let nq = model.nq();
+    let act = model
+        .pressure_actuation()
+        .map_err(SimError::model("deriving the joint gains"))?;
+    let mut data = model.create_data();
+    let m = softplan_model::algorithms::mass_matrix(model, &mut data, q_start).map_err(
+        SimError::model("deriving the joint gains (mass matrix at the start)"),
+    )?;
+    let k_prs = act.pressure_to_torque();
+    let (mut kp, mut ki, mut kd) = (vec![0.0; nq], vec![0.0; nq], vec![0.0; nq]);
+    for i in 0..nq {
+        let acting: Vec<f64> = act
+            .chambers()
+            .iter()
+            .enumerate()
+            .filter(|(c, _)| k_prs[(i, *c)].abs() > 0.0)
+            .map(|(_, ch)| ch.tau_p)
+            .collect();
+        if acting.is_empty() {
+            continue;
+        }
+        let tau = if acting.iter().all(|&t| t == acting[0]) {
+            acting[0]
+        } else {
+            acting.iter().sum::<f64>() / acting.len() as f64
+        };
+        let stiffness = model.passive().map_or(0.0, |p| p.stiffness[i]);
+        let inertia = m[(i, i)];
+        let (p, ti) = if stiffness > 0.0 {
+            let rho = tau * (stiffness / inertia).sqrt();
+            let (a, ti) = if rho <= 2.5 {
+                (1.0, 2.5 * tau)
+            } else if rho <= 10.0 {
+                (0.5, tau)
+            } else {
+                (4.0, 2.5 * tau)
+            };
+            (a * stiffness, ti)
+        } else {
+            (4.0 * inertia / (tau * tau), 2.5 * tau)
+        };
+        kp[i] = p;
+        ki[i] = p / ti;
+        // 0.4 kp, written so that it rounds like the decimal gains of the tuning table.
+        kd[i] = 2.0 * p / 5.0;
+    }
+    Ok(JointPidSettings {
+        kp,
+        ki,
+        kd,
+        velocity_filter_hz: JointPidSettings::default().velocity_filter_hz,
+    })
 }
 
 /// Pressure PID gains on the normalized error `e = (p_ref - p_measured) / (p_max - p_min)`:
@@ -224,7 +326,7 @@ impl ControllerSettings {
             ("controller.joint.ki", &self.joint.ki),
             ("controller.joint.kd", &self.joint.kd),
         ] {
-            if v.len() != 1 && v.len() != nq {
+            if !v.is_empty() && v.len() != 1 && v.len() != nq {
                 return Err(SimError::DimensionMismatch {
                     what: name.into(),
                     expected: nq,
@@ -247,8 +349,15 @@ impl ControllerSettings {
     }
 }
 
+/// The gain of coordinate `i`: one value for all, one per coordinate, or zero when the vector is
+/// empty (a [`JointPid`] built from unresolved settings; [`crate::Simulation`] resolves them
+/// with [`JointPidSettings::resolved`] first).
 fn gain(v: &[f64], i: usize) -> f64 {
-    if v.len() == 1 { v[0] } else { v[i] }
+    match v.len() {
+        0 => 0.0,
+        1 => v[0],
+        _ => v[i],
+    }
 }
 
 /// State of the joint PID (created once per run; no allocation per tick).

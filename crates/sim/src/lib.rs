@@ -17,7 +17,7 @@ pub mod valve;
 
 pub use control::{
     ControllerSettings, FeedforwardSettings, JointPid, JointPidSettings, PressurePid,
-    PressurePidSettings,
+    PressurePidSettings, derive_joint_gains,
 };
 pub use error::SimError;
 pub use integrator::{IntegratorMethod, IntegratorSettings};

@@ -92,6 +92,13 @@ impl Simulation {
             });
         }
         reference.validate(nq, nc)?;
+        // Gains not given are derived from the controller's model at the reference's start.
+        let mut settings = settings.clone();
+        settings.controller.joint = settings
+            .controller
+            .joint
+            .resolved(model.as_ref(), reference.start())?;
+        let settings = &settings;
         let c = &settings.controller;
         let dt_j = 1.0 / c.joint_rate_hz;
         let div = c.joint_divider();
