@@ -75,17 +75,11 @@ pub struct EvalArgs {
 /// Arguments of `softplan model ik`.
 #[derive(Debug, Args)]
 pub struct IkArgs {
-    /// Robot description: `.toml` (soft arm) or `.urdf` (rigid chain). Default: the shipped
-    /// robots/bellows_arm.toml.
-    #[arg(long)]
-    robot: Option<PathBuf>,
-    /// Tip link of a URDF chain (default: the last link).
-    #[arg(long)]
-    tip_link: Option<String>,
+    #[command(flatten)]
+    robot: RobotArgs,
     /// Target tip position x,y,z [m] in the world frame.
     #[arg(
-        long = "tip",
-        alias = "target",
+        long,
         value_delimiter = ',',
         allow_hyphen_values = true,
         required = true
@@ -427,10 +421,10 @@ struct IkOut {
 }
 
 fn ik(a: IkArgs) -> anyhow::Result<()> {
-    let robot = robot::load(a.robot.as_deref(), a.tip_link.as_deref())?;
+    let robot = robot::load(a.robot.robot.as_deref(), a.robot.tip.as_deref())?;
     let m = robot.as_ref();
     if a.target.len() != 3 {
-        bail!("--tip needs 3 values x,y,z, got {}", a.target.len());
+        bail!("--target needs 3 values x,y,z, got {}", a.target.len());
     }
     let target = [a.target[0], a.target[1], a.target[2]];
     let mut d = m.create_data();

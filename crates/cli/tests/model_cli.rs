@@ -99,7 +99,7 @@ fn default_robot_is_used_without_robot_flag_and_info_works() {
 
 #[test]
 fn ik_finds_the_papers_start_within_limits() {
-    let (ok, out, err) = softplan(&["model", "ik", "--tip", "-0.769,0.075,0.541", "--json"]);
+    let (ok, out, err) = softplan(&["model", "ik", "--target", "-0.769,0.075,0.541", "--json"]);
     assert!(ok, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["converged"], true);
@@ -122,7 +122,7 @@ fn ik_finds_the_papers_start_within_limits() {
 #[test]
 fn ik_holds_the_papers_circle_bottom_within_the_pressure_limits() {
     // The way point whose plain IK answer needs about 50 kPa below p_min.
-    let (ok, out, err) = softplan(&["model", "ik", "--tip", "-0.288,-0.012,0.288", "--json"]);
+    let (ok, out, err) = softplan(&["model", "ik", "--target", "-0.288,-0.012,0.288", "--json"]);
     assert!(ok, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert!(v["residual_m"].as_f64().unwrap() < 1e-6);
@@ -131,7 +131,7 @@ fn ik_holds_the_papers_circle_bottom_within_the_pressure_limits() {
         assert!((0.0..=310e3).contains(&p), "{p}");
     }
     // A point no configuration holds: a clear error, non-zero exit.
-    let (ok, _, err) = softplan(&["model", "ik", "--tip", "0,0,0.3"]);
+    let (ok, _, err) = softplan(&["model", "ik", "--target", "0,0,0.3"]);
     assert!(
         !ok && err.contains("no statically feasible configuration found"),
         "{err}"
@@ -145,7 +145,7 @@ fn ik_of_a_rigid_urdf_robot_is_plain_ik() {
         "ik",
         "--robot",
         "crates/model/tests/data/panda_like.urdf",
-        "--tip",
+        "--target",
         "0.3,0.0,0.5",
         "--json",
     ]);
@@ -164,8 +164,11 @@ fn bad_input_gives_clear_errors() {
     assert!(!ok && err.contains("no/such/robot.toml"), "{err}");
     let (ok, _, err) = softplan(&["model", "eval", "--q", "0,0,0,0,0,nan"]);
     assert!(!ok && err.contains("not finite"), "{err}");
-    let (ok, _, err) = softplan(&["model", "ik", "--tip", "1,2"]);
-    assert!(!ok && err.contains("--tip needs 3 values"), "{err}");
+    let (ok, _, err) = softplan(&["model", "ik", "--target", "1,2"]);
+    assert!(!ok && err.contains("--target needs 3 values"), "{err}");
+    // `--tip` names a URDF tip link in every `model` command (not a position).
+    let (ok, _, err) = softplan(&["model", "ik", "--tip", "-0.769,0.075,0.541"]);
+    assert!(!ok && err.contains("--target"), "{err}");
 }
 
 #[test]
