@@ -115,6 +115,15 @@ pub fn run(a: CompareArgs) -> anyhow::Result<()> {
             .map(|b| b.name.to_string())
             .collect(),
     };
+    // Every name is checked before anything is solved (the registry's error lists the known ones).
+    for name in &names {
+        if !softplan_optim::backends()
+            .iter()
+            .any(|b| b.name == name.as_str())
+        {
+            softplan_optim::create(name, &Default::default())?;
+        }
+    }
     let out_dir = a
         .out
         .clone()

@@ -207,8 +207,17 @@ fn print_summary(r: &PlanReport<'_>) -> anyhow::Result<()> {
             s.duration_s, s.steps
         ),
         format!(
-            "final distance  {:.4} m (closest {:.4} m) to [{:.3}, {:.3}, {:.3}]",
-            s.final_distance_m, s.closest_distance_m, s.goal[0], s.goal[1], s.goal[2]
+            "final distance  {:.4} m to the goal [{:.3}, {:.3}, {:.3}]",
+            s.final_distance_m, s.goal[0], s.goal[1], s.goal[2]
+        ),
+        format!(
+            "closest         {:.4} m left along the remaining way points at the closest approach{}",
+            s.closest_distance_m,
+            if s.per_step.iter().map(|p| p.target).max().unwrap_or(0) == 0 {
+                " (single target: the smallest distance to it)"
+            } else {
+                ""
+            }
         ),
         format!(
             "solver          {}: {:.3} s in total, per step median {:.2} ms, max {:.2} ms; wall {:.3} s",
