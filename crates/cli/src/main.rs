@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand};
 mod cmd_compare;
 mod cmd_model;
 mod cmd_plan;
+mod cmd_plot;
 mod cmd_simulate;
 mod cmd_solvers;
 mod experiment;
@@ -36,8 +37,11 @@ enum Command {
     Check(cmd_plan::CheckArgs),
     /// List every registered optimizer backend.
     Solvers(cmd_solvers::SolversArgs),
-    /// Reproduce one of the paper's experiments end to end (plan, simulate, report, plots).
+    /// Run one of the paper's experiments, or any task file, end to end (plan, simulate, report,
+    /// plots).
     Experiment(experiment::ExperimentArgs),
+    /// Draw the figures of a plan, simulation or experiment directory.
+    Plot(cmd_plot::PlotArgs),
     /// Run every optimizer backend on one identical planning problem and compare.
     Compare(cmd_compare::CompareArgs),
     /// Execute a trajectory (or a joint step) through the control cascade on a simulated plant.
@@ -52,6 +56,7 @@ fn main() -> std::process::ExitCode {
         Command::Check(a) => cmd_plan::run_check(a),
         Command::Solvers(a) => cmd_solvers::run(a),
         Command::Experiment(a) => experiment::run(a),
+        Command::Plot(a) => cmd_plot::run(a),
         Command::Compare(a) => cmd_compare::run(a),
         Command::Simulate(a) => cmd_simulate::run(a),
     };

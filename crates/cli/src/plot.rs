@@ -1,13 +1,22 @@
-//! Plots as files a person can open: every chart is written as SVG and PNG. Text is drawn with the
-//! DejaVu Sans font shipped in `assets/fonts` (registered once through `ab_glyph`), so plotting
-//! works on a machine without system fonts or fontconfig.
+//! Plots as files a person can open and a journal can print: every figure is written as SVG and
+//! PNG. Text is drawn with the DejaVu Sans font shipped in `assets/fonts` (registered once
+//! through `ab_glyph`), so plotting works on a machine without system fonts or fontconfig.
+//!
+//! A [`Figure`] is a grid of [`Panel`]s with **one legend** for the whole figure, drawn in a strip
+//! below the panels (outside the data). Figures are sized for print at 300 dpi: one journal
+//! column ([`Width::OneColumn`], 3.5 in = 1050 px) or two ([`Width::TwoColumn`], 7 in = 2100 px),
+//! with text at 7.5-9 pt at that size. Legend swatches are drawn with the same code as the
+//! series (same colour, dash pattern, width and marker). Tick labels are the shortest decimal of
+//! the value (never `-0`), and panels that show a path in a plane have truly equal scales.
 
 use std::path::{Path, PathBuf};
 use std::sync::Once;
 
 use anyhow::{Context, anyhow};
 use plotters::coord::Shift;
+use plotters::element::DashedPathElement;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 static FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
@@ -19,107 +28,432 @@ fn register_font() {
     });
 }
 
-/// Line style of a series.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// Pixels per typographic point at 300 dpi.
+const PX_PER_PT: f64 = 300.0 / 72.0;
+
+/// A length in points as pixels at 300 dpi.
+fn pt(points: f64) -> u32 {
+    (points * PX_PER_PT).round() as u32
+}
+
+/// Font sizes [pt].
+const TITLE_PT: f64 = 8.5;
+const LABEL_PT: f64 = 8.0;
+const TICK_PT: f64 = 7.5;
+const LEGEND_PT: f64 = 8.0;
+/// Line width of a data series [pt].
+const LINE_PT: f64 = 1.1;
+/// Line width of limits, bands' edges and the end-of-plan line [pt].
+const THIN_PT: f64 = 0.8;
+
+/// Printed width of a figure.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Width {
+    /// One journal column: 3.5 in (1050 px at 300 dpi).
+    OneColumn,
+    /// Two journal columns: 7 in (2100 px at 300 dpi).
+    TwoColumn,
+}
+
+impl Width {
+    /// The width in pixels at 300 dpi.
+    pub fn pixels(self) -> u32 {
+        match self {
+            Width::OneColumn => 1050,
+            Width::TwoColumn => 2100,
+        }
+    }
+}
+
+/// How a series is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Style {
     /// Solid line.
     Solid,
-    /// Dashed line.
+    /// Dashed line (long dashes).
     Dashed,
-    /// Points only.
+    /// Dotted line (short dashes).
+    Dotted,
+    /// Filled circles at the points, no line.
     Points,
 }
 
-/// One series of a chart.
-#[derive(Clone, Debug)]
-pub struct Series {
-    /// Legend label.
-    pub label: String,
-    /// Points `(x, y)`.
-    pub points: Vec<(f64, f64)>,
-    /// Colour index into the palette.
-    pub color: usize,
-    /// Line style.
-    pub style: Style,
+/// A marker shape.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Shape {
+    /// Filled circle.
+    Circle,
+    /// Filled triangle.
+    Triangle,
+    /// Cross (x).
+    Cross,
 }
 
-/// A horizontal reference line (e.g. a limit).
-#[derive(Clone, Debug)]
-pub struct HLine {
-    /// Label.
-    pub label: String,
-    /// Value.
-    pub y: f64,
-}
-
-/// One panel of a figure.
-#[derive(Clone, Debug, Default)]
-pub struct Panel {
-    /// Panel title.
-    pub title: String,
-    /// X axis label.
-    pub x_label: String,
-    /// Y axis label.
-    pub y_label: String,
-    /// Series.
-    pub series: Vec<Series>,
-    /// Horizontal reference lines.
-    pub hlines: Vec<HLine>,
-    /// Mark the first point of series 0 with a dot and its last with a triangle.
-    pub start_end_markers: bool,
-    /// Equal axis scales (for paths in a plane).
-    pub equal_axes: bool,
-    /// Put the legend in the lower right instead of the upper right.
-    pub legend_lower_right: bool,
-}
-
+/// Colours: index 0 is black (the planned reference), then a colour-blind-safe palette
+/// (Okabe-Ito), then grey.
 const PALETTE: [RGBColor; 8] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(127, 127, 127),
+    RGBColor(0, 0, 0),
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
+    RGBColor(120, 120, 120),
 ];
+
+/// Palette index of the planned reference (black).
+pub const REFERENCE: usize = 0;
+/// Palette index of grey (limits, auxiliary lines).
+pub const GREY: usize = 7;
 
 fn color(i: usize) -> RGBColor {
     PALETTE[i % PALETTE.len()]
 }
 
-fn bounds(panel: &Panel) -> ((f64, f64), (f64, f64)) {
-    let mut x = (f64::INFINITY, f64::NEG_INFINITY);
-    let mut y = (f64::INFINITY, f64::NEG_INFINITY);
-    for s in &panel.series {
-        for &(a, b) in &s.points {
-            if a.is_finite() && b.is_finite() {
-                x = (x.0.min(a), x.1.max(a));
-                y = (y.0.min(b), y.1.max(b));
-            }
+/// One series of a panel.
+#[derive(Clone, Debug)]
+pub struct Series {
+    /// Legend label (series with the same label share one legend entry).
+    pub label: String,
+    /// Points `(x, y)`; non-finite points are skipped.
+    pub points: Vec<(f64, f64)>,
+    /// Colour index into the palette ([`REFERENCE`] is black).
+    pub color: usize,
+    /// Line style.
+    pub style: Style,
+}
+
+/// A shaded band between two curves sampled at the same `x` (e.g. a bound that depends on time).
+#[derive(Clone, Debug)]
+pub struct Band {
+    /// Legend label.
+    pub label: String,
+    /// `(x, lower, upper)`.
+    pub points: Vec<(f64, f64, f64)>,
+    /// Colour index into the palette.
+    pub color: usize,
+}
+
+/// A horizontal reference line (e.g. a limit), grey and dashed.
+#[derive(Clone, Debug)]
+pub struct HLine {
+    /// Legend label.
+    pub label: String,
+    /// Value.
+    pub y: f64,
+}
+
+/// A vertical reference line (e.g. the end of the plan), grey and dotted.
+#[derive(Clone, Debug)]
+pub struct VLine {
+    /// Legend label.
+    pub label: String,
+    /// Value.
+    pub x: f64,
+}
+
+/// A single marked point (start, end, a way point).
+#[derive(Clone, Debug)]
+pub struct Marker {
+    /// Legend label.
+    pub label: String,
+    /// Where.
+    pub at: (f64, f64),
+    /// Shape.
+    pub shape: Shape,
+    /// Colour index into the palette.
+    pub color: usize,
+}
+
+/// One panel of a figure. Drawing order: bands, horizontal and vertical lines, series in the
+/// order given (put the planned reference last so it lies on top), markers.
+#[derive(Clone, Debug, Default)]
+pub struct Panel {
+    /// Panel title (empty for none).
+    pub title: String,
+    /// X axis label, with units in brackets.
+    pub x_label: String,
+    /// Y axis label, with units in brackets.
+    pub y_label: String,
+    /// Series.
+    pub series: Vec<Series>,
+    /// Shaded bands.
+    pub bands: Vec<Band>,
+    /// Horizontal reference lines.
+    pub hlines: Vec<HLine>,
+    /// Vertical reference lines.
+    pub vlines: Vec<VLine>,
+    /// Marked points.
+    pub markers: Vec<Marker>,
+    /// Equal scales on both axes (for paths in a plane).
+    pub equal_axes: bool,
+}
+
+/// A figure: panels in a grid (row-major) and one legend below them.
+#[derive(Clone, Debug)]
+pub struct Figure {
+    /// The panels.
+    pub panels: Vec<Panel>,
+    /// Number of grid columns.
+    pub columns: usize,
+    /// Printed width.
+    pub width: Width,
+    /// Height of one panel as a fraction of its width.
+    pub panel_aspect: f64,
+}
+
+/// The shortest decimal of a tick value (up to 6 decimals), never `-0`.
+pub fn tick_label(v: f64) -> String {
+    let s = format!("{v:.6}");
+    let s = if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    };
+    if s == "-0" { "0".to_string() } else { s }
+}
+
+/// The kind of legend swatch.
+#[derive(Clone, Debug, PartialEq)]
+enum Swatch {
+    Line(usize, Style),
+    Band(usize),
+    HLine,
+    VLine,
+    Marker(usize, Shape),
+}
+
+fn legend_entries(panels: &[Panel]) -> Vec<(String, Swatch)> {
+    let mut out: Vec<(String, Swatch)> = Vec::new();
+    let mut add = |label: &str, s: Swatch| {
+        if !label.is_empty() && !out.iter().any(|(l, _)| l == label) {
+            out.push((label.to_string(), s));
+        }
+    };
+    for p in panels {
+        // Legend order: series (reference first), markers, bands, reference lines.
+        let mut series: Vec<&Series> = p.series.iter().collect();
+        series.sort_by_key(|s| usize::from(s.color != REFERENCE));
+        for s in series {
+            add(&s.label, Swatch::Line(s.color, s.style));
+        }
+        for m in &p.markers {
+            add(&m.label, Swatch::Marker(m.color, m.shape));
+        }
+        for b in &p.bands {
+            add(&b.label, Swatch::Band(b.color));
+        }
+        for h in &p.hlines {
+            add(&h.label, Swatch::HLine);
+        }
+        for v in &p.vlines {
+            add(&v.label, Swatch::VLine);
         }
     }
-    for h in &panel.hlines {
-        y = (y.0.min(h.y), y.1.max(h.y));
+    out
+}
+
+fn plot_err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
+    anyhow!("plot: {e:?}")
+}
+
+fn line_style(c: usize, width_pt: f64) -> ShapeStyle {
+    color(c).stroke_width(pt(width_pt).max(1))
+}
+
+/// Dash and gap lengths [px] of a style.
+fn dashes(style: Style) -> (i32, i32) {
+    match style {
+        Style::Dotted => (pt(1.2) as i32, pt(1.8) as i32),
+        _ => (pt(4.5) as i32, pt(2.5) as i32),
     }
-    let pad = |r: (f64, f64)| {
+}
+
+fn draw_shape<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    at: (i32, i32),
+    shape: Shape,
+    c: usize,
+    size: i32,
+) -> anyhow::Result<()> {
+    let col = color(c);
+    match shape {
+        Shape::Circle => area
+            .draw(&Circle::new(at, size, col.filled()))
+            .map_err(plot_err),
+        Shape::Triangle => area
+            .draw(&TriangleMarker::new(at, size + 2, col.filled()))
+            .map_err(plot_err),
+        Shape::Cross => area
+            .draw(&Cross::new(at, size, col.stroke_width(pt(1.0))))
+            .map_err(plot_err),
+    }
+}
+
+fn draw_swatch<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    (x, y): (i32, i32),
+    len: i32,
+    s: &Swatch,
+) -> anyhow::Result<()> {
+    let grey = GREY;
+    match *s {
+        Swatch::Line(c, Style::Solid) => area
+            .draw(&PathElement::new(
+                vec![(x, y), (x + len, y)],
+                line_style(c, LINE_PT),
+            ))
+            .map_err(plot_err),
+        Swatch::Line(c, st @ (Style::Dashed | Style::Dotted)) => {
+            let (d, g) = dashes(st);
+            area.draw(&DashedPathElement::new(
+                vec![(x, y), (x + len, y)],
+                d,
+                g,
+                line_style(c, LINE_PT),
+            ))
+            .map_err(plot_err)
+        }
+        Swatch::Line(c, Style::Points) => {
+            for k in [len / 4, 3 * len / 4] {
+                draw_shape(area, (x + k, y), Shape::Circle, c, pt(1.5) as i32)?;
+            }
+            Ok(())
+        }
+        Swatch::Band(c) => {
+            let h = pt(2.5) as i32;
+            area.draw(&Rectangle::new(
+                [(x, y - h), (x + len, y + h)],
+                color(c).mix(0.18).filled(),
+            ))
+            .map_err(plot_err)
+        }
+        Swatch::HLine => {
+            let (d, g) = dashes(Style::Dashed);
+            area.draw(&DashedPathElement::new(
+                vec![(x, y), (x + len, y)],
+                d,
+                g,
+                line_style(grey, THIN_PT),
+            ))
+            .map_err(plot_err)
+        }
+        Swatch::VLine => {
+            let h = pt(3.0) as i32;
+            let (d, g) = dashes(Style::Dotted);
+            area.draw(&DashedPathElement::new(
+                vec![(x + len / 2, y - h), (x + len / 2, y + h)],
+                d,
+                g,
+                line_style(grey, LINE_PT),
+            ))
+            .map_err(plot_err)
+        }
+        Swatch::Marker(c, shape) => draw_shape(area, (x + len / 2, y), shape, c, pt(2.0) as i32),
+    }
+}
+
+/// The legend's layout: entries per row and its height [px].
+fn legend_layout<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    entries: &[(String, Swatch)],
+    width: u32,
+) -> anyhow::Result<(usize, u32)> {
+    if entries.is_empty() {
+        return Ok((1, 0));
+    }
+    let font: TextStyle<'_> = ("sans-serif", pt(LEGEND_PT)).into_font().into();
+    let mut widest = 0;
+    for (l, _) in entries {
+        widest = widest.max(root.estimate_text_size(l, &font).map_err(plot_err)?.0);
+    }
+    let item = pt(14.0) + pt(3.0) + widest + pt(8.0);
+    let per_row = ((width.saturating_sub(pt(8.0))) / item).clamp(1, entries.len() as u32) as usize;
+    let rows = entries.len().div_ceil(per_row) as u32;
+    Ok((per_row, rows * pt(LEGEND_PT * 1.55) + pt(6.0)))
+}
+
+fn draw_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    entries: &[(String, Swatch)],
+    per_row: usize,
+) -> anyhow::Result<()> {
+    if entries.is_empty() {
+        return Ok(());
+    }
+    let (w, _) = area.dim_in_pixel();
+    let font = ("sans-serif", pt(LEGEND_PT))
+        .into_font()
+        .color(&BLACK)
+        .pos(Pos::new(HPos::Left, VPos::Center));
+    let col_w = (w.saturating_sub(pt(8.0))) as i32 / per_row as i32;
+    let row_h = pt(LEGEND_PT * 1.55) as i32;
+    let swatch = pt(14.0) as i32;
+    for (k, (label, s)) in entries.iter().enumerate() {
+        let x = pt(4.0) as i32 + (k % per_row) as i32 * col_w;
+        let y = pt(3.0) as i32 + (k / per_row) as i32 * row_h + row_h / 2;
+        draw_swatch(area, (x, y), swatch, s)?;
+        area.draw(&Text::new(label.clone(), (x + swatch + pt(3.0) as i32, y), font.clone()))
+            .map_err(plot_err)?;
+    }
+    Ok(())
+}
+
+fn data_bounds(panel: &Panel) -> ((f64, f64), (f64, f64)) {
+    let mut x = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut y = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut add = |a: f64, b: f64| {
+        if a.is_finite() && b.is_finite() {
+            x = (x.0.min(a), x.1.max(a));
+            y = (y.0.min(b), y.1.max(b));
+        }
+    };
+    for s in &panel.series {
+        for &(a, b) in &s.points {
+            add(a, b);
+        }
+    }
+    for b in &panel.bands {
+        for &(a, lo, hi) in &b.points {
+            add(a, lo);
+            add(a, hi);
+        }
+    }
+    for m in &panel.markers {
+        add(m.at.0, m.at.1);
+    }
+    for h in &panel.hlines {
+        if h.y.is_finite() {
+            y = (y.0.min(h.y), y.1.max(h.y));
+        }
+    }
+    for v in &panel.vlines {
+        if v.x.is_finite() {
+            x = (x.0.min(v.x), x.1.max(v.x));
+        }
+    }
+    let pad = |r: (f64, f64), f: f64| {
         if !r.0.is_finite() {
             return (0.0, 1.0);
         }
-        let w = (r.1 - r.0).max(1e-9);
-        (r.0 - 0.05 * w, r.1 + 0.05 * w)
+        let w = (r.1 - r.0).max(1e-6 * r.0.abs().max(r.1.abs())).max(1e-9);
+        (r.0 - f * w, r.1 + f * w)
     };
-    let (mut x, mut y) = (pad(x), pad(y));
-    if panel.equal_axes {
-        let wx = x.1 - x.0;
-        let wy = y.1 - y.0;
-        let w = wx.max(wy);
-        let cx = 0.5 * (x.0 + x.1);
-        let cy = 0.5 * (y.0 + y.1);
-        x = (cx - w / 2.0, cx + w / 2.0);
-        y = (cy - w / 2.0, cy + w / 2.0);
-    }
-    (x, y)
+    (pad(x, 0.02), pad(y, 0.06))
+}
+
+/// Widen one of the ranges so that a data unit has the same length in pixels on both axes.
+fn equalize(x: (f64, f64), y: (f64, f64), (pw, ph): (u32, u32)) -> ((f64, f64), (f64, f64)) {
+    let (pw, ph) = (f64::from(pw.max(1)), f64::from(ph.max(1)));
+    let sx = (x.1 - x.0) / pw;
+    let sy = (y.1 - y.0) / ph;
+    let s = sx.max(sy);
+    let (cx, cy) = (0.5 * (x.0 + x.1), 0.5 * (y.0 + y.1));
+    (
+        (cx - 0.5 * s * pw, cx + 0.5 * s * pw),
+        (cy - 0.5 * s * ph, cy + 0.5 * s * ph),
+    )
 }
 
 fn draw_panel<DB: DrawingBackend>(
@@ -129,127 +463,222 @@ fn draw_panel<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    let ((x0, x1), (y0, y1)) = bounds(panel);
-    let mut chart = ChartBuilder::on(area)
-        .caption(&panel.title, ("sans-serif", 20))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(64)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(|e| anyhow!("plot: {e}"))?;
+    let area = if panel.title.is_empty() {
+        area.clone()
+    } else {
+        area.titled(&panel.title, ("sans-serif", pt(TITLE_PT)))
+            .map_err(plot_err)?
+    };
+    let (mut xr, mut yr) = data_bounds(panel);
+    let x_area = pt(TICK_PT * 1.4 + LABEL_PT * 1.5) + pt(2.0);
+    let y_area = pt(TICK_PT * 3.6 + LABEL_PT * 1.5);
+    fn builder<'a, 'b, DB: DrawingBackend>(
+        a: &'a DrawingArea<DB, Shift>,
+        x_area: u32,
+        y_area: u32,
+    ) -> ChartBuilder<'a, 'b, DB> {
+        let mut b = ChartBuilder::on(a);
+        b.margin_top(pt(3.0))
+            .margin_right(pt(6.0))
+            .margin_left(pt(1.0))
+            .x_label_area_size(x_area)
+            .y_label_area_size(y_area);
+        b
+    }
+    if panel.equal_axes {
+        let probe = builder(&area, x_area, y_area)
+            .build_cartesian_2d(0.0..1.0, 0.0..1.0)
+            .map_err(plot_err)?;
+        (xr, yr) = equalize(xr, yr, probe.plotting_area().dim_in_pixel());
+    }
+    let mut chart = builder(&area, x_area, y_area)
+        .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
+        .map_err(plot_err)?;
+    let fmt = |v: &f64| tick_label(*v);
     chart
         .configure_mesh()
         .x_desc(panel.x_label.as_str())
         .y_desc(panel.y_label.as_str())
-        .label_style(("sans-serif", 14))
+        .x_labels(5)
+        .y_labels(5)
+        .x_label_formatter(&fmt)
+        .y_label_formatter(&fmt)
+        .label_style(("sans-serif", pt(TICK_PT)))
+        .axis_desc_style(("sans-serif", pt(LABEL_PT)))
+        .bold_line_style(RGBColor(228, 228, 228).stroke_width(1))
+        .light_line_style(WHITE.mix(0.0))
+        .axis_style(BLACK.stroke_width(pt(0.6)))
+        .set_all_tick_mark_size(pt(1.5))
         .draw()
-        .map_err(|e| anyhow!("plot: {e}"))?;
+        .map_err(plot_err)?;
+    for b in &panel.bands {
+        let mut poly: Vec<(f64, f64)> = b
+            .points
+            .iter()
+            .filter(|p| p.0.is_finite() && p.1.is_finite())
+            .map(|p| (p.0, p.1))
+            .collect();
+        poly.extend(
+            b.points
+                .iter()
+                .rev()
+                .filter(|p| p.0.is_finite() && p.2.is_finite())
+                .map(|p| (p.0, p.2)),
+        );
+        chart
+            .draw_series(std::iter::once(Polygon::new(
+                poly,
+                color(b.color).mix(0.18).filled(),
+            )))
+            .map_err(plot_err)?;
+    }
+    let (d, g) = dashes(Style::Dashed);
     for h in &panel.hlines {
-        let c = RGBColor(90, 90, 90);
         chart
             .draw_series(DashedLineSeries::new(
-                vec![(x0, h.y), (x1, h.y)],
-                6,
-                4,
-                c.stroke_width(1),
+                vec![(xr.0, h.y), (xr.1, h.y)],
+                d,
+                g,
+                line_style(GREY, THIN_PT),
             ))
-            .map_err(|e| anyhow!("plot: {e}"))?
-            .label(h.label.clone())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 18, y)], RGBColor(90, 90, 90))
-            });
+            .map_err(plot_err)?;
+    }
+    let (dd, dg) = dashes(Style::Dotted);
+    for v in &panel.vlines {
+        chart
+            .draw_series(DashedLineSeries::new(
+                vec![(v.x, yr.0), (v.x, yr.1)],
+                dd,
+                dg,
+                line_style(GREY, LINE_PT),
+            ))
+            .map_err(plot_err)?;
     }
     for s in &panel.series {
-        let c = color(s.color);
         let pts: Vec<(f64, f64)> = s
             .points
             .iter()
             .copied()
             .filter(|(a, b)| a.is_finite() && b.is_finite())
             .collect();
-        let anno = match s.style {
-            Style::Solid => chart
-                .draw_series(LineSeries::new(pts, c.stroke_width(2)))
-                .map_err(|e| anyhow!("plot: {e}"))?,
-            Style::Dashed => chart
-                .draw_series(DashedLineSeries::new(pts, 8, 5, c.stroke_width(2)))
-                .map_err(|e| anyhow!("plot: {e}"))?,
-            Style::Points => chart
-                .draw_series(pts.into_iter().map(|p| Circle::new(p, 3, c.filled())))
-                .map_err(|e| anyhow!("plot: {e}"))?,
-        };
-        anno.label(s.label.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+        let st = line_style(s.color, LINE_PT);
+        match s.style {
+            Style::Solid => {
+                chart
+                    .draw_series(LineSeries::new(pts, st))
+                    .map_err(plot_err)?;
+            }
+            Style::Dashed | Style::Dotted => {
+                let (d, g) = dashes(s.style);
+                chart
+                    .draw_series(DashedLineSeries::new(pts, d, g, st))
+                    .map_err(plot_err)?;
+            }
+            Style::Points => {
+                let c = color(s.color);
+                chart
+                    .draw_series(
+                        pts.into_iter()
+                            .map(|p| Circle::new(p, pt(1.5) as i32, c.filled())),
+                    )
+                    .map_err(plot_err)?;
+            }
+        }
     }
-    if panel.start_end_markers
-        && let Some(s) = panel.series.first()
-        && let (Some(&a), Some(&b)) = (s.points.first(), s.points.last())
-    {
-        chart
-            .draw_series(std::iter::once(Circle::new(a, 6, BLACK.filled())))
-            .map_err(|e| anyhow!("plot: {e}"))?
-            .label("start")
-            .legend(|(x, y)| Circle::new((x + 9, y), 4, BLACK.filled()));
-        chart
-            .draw_series(std::iter::once(TriangleMarker::new(b, 8, BLACK.filled())))
-            .map_err(|e| anyhow!("plot: {e}"))?
-            .label("end")
-            .legend(|(x, y)| TriangleMarker::new((x + 9, y), 5, BLACK.filled()));
+    for m in &panel.markers {
+        if !(m.at.0.is_finite() && m.at.1.is_finite()) {
+            continue;
+        }
+        let c = color(m.color);
+        let size = pt(2.2) as i32;
+        match m.shape {
+            Shape::Circle => chart
+                .draw_series(std::iter::once(Circle::new(m.at, size, c.filled())))
+                .map(|_| ()),
+            Shape::Triangle => chart
+                .draw_series(std::iter::once(TriangleMarker::new(
+                    m.at,
+                    size + 2,
+                    c.filled(),
+                )))
+                .map(|_| ()),
+            Shape::Cross => chart
+                .draw_series(std::iter::once(Cross::new(
+                    m.at,
+                    size,
+                    c.stroke_width(pt(1.0)),
+                )))
+                .map(|_| ()),
+        }
+        .map_err(plot_err)?;
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 13))
-        .position(if panel.legend_lower_right {
-            SeriesLabelPosition::LowerRight
-        } else {
-            SeriesLabelPosition::UpperRight
-        })
-        .draw()
-        .map_err(|e| anyhow!("plot: {e}"))?;
     Ok(())
 }
 
-fn draw_figure<DB: DrawingBackend>(
-    root: DrawingArea<DB, Shift>,
-    panels: &[Panel],
-) -> anyhow::Result<()>
+fn draw_figure<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, fig: &Figure) -> anyhow::Result<()>
 where
     DB::ErrorType: 'static,
 {
-    root.fill(&WHITE).map_err(|e| anyhow!("plot: {e}"))?;
-    let areas = root.split_evenly((panels.len().max(1), 1));
-    for (a, p) in areas.iter().zip(panels) {
+    root.fill(&WHITE).map_err(plot_err)?;
+    let (w, h) = root.dim_in_pixel();
+    let entries = legend_entries(&fig.panels);
+    let (per_row, legend_h) = legend_layout(&root, &entries, w)?;
+    let (grid, legend) = root.split_vertically(h.saturating_sub(legend_h));
+    let cols = fig.columns.max(1);
+    let rows = fig.panels.len().div_ceil(cols).max(1);
+    let areas = grid.split_evenly((rows, cols));
+    for (a, p) in areas.iter().zip(&fig.panels) {
         draw_panel(a, p)?;
     }
-    root.present().map_err(|e| anyhow!("plot: {e}"))?;
+    draw_legend(&legend, &entries, per_row)?;
+    root.present().map_err(plot_err)?;
     Ok(())
 }
 
-/// Write a figure of vertically stacked panels as `<stem>.svg` and `<stem>.png` (each written to a
-/// temporary file first and renamed, so no half-written plot is left behind). Returns both paths.
-pub fn write_figure(
-    stem: &Path,
-    panels: &[Panel],
-    width: u32,
-    panel_height: u32,
-) -> anyhow::Result<[PathBuf; 2]> {
+/// The figure's size in pixels: the width of its [`Width`], the panels' rows at `panel_aspect`,
+/// and the legend strip.
+fn figure_size(fig: &Figure) -> anyhow::Result<(u32, u32)> {
+    let w = fig.width.pixels();
+    let cols = fig.columns.max(1);
+    let rows = fig.panels.len().div_ceil(cols).max(1) as u32;
+    let panel_h = (f64::from(w) / cols as f64 * fig.panel_aspect).round() as u32;
+    // The legend's height needs text measurement: measure on a throwaway SVG.
+    let mut scratch = String::new();
+    let legend_h = {
+        let root = SVGBackend::with_string(&mut scratch, (w, 100)).into_drawing_area();
+        legend_layout(&root, &legend_entries(&fig.panels), w)?.1
+    };
+    Ok((w, rows * panel_h + legend_h))
+}
+
+/// Write `bytes` to `path` atomically (temporary file in the same directory, then renamed).
+fn write_bytes(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    softplan_sim::write_atomic(path, bytes).with_context(|| format!("writing {}", path.display()))
+}
+
+/// Write a figure as `<stem>.svg` and `<stem>.png`. The SVG is drawn in memory and written
+/// atomically; the PNG is drawn to a temporary file beside it and renamed (removed on error),
+/// so no half-written plot is left behind. Returns both paths.
+pub fn write_figure(stem: &Path, fig: &Figure) -> anyhow::Result<[PathBuf; 2]> {
     register_font();
-    let height = panel_height * panels.len().max(1) as u32;
+    let (w, h) = figure_size(fig)?;
     let svg = stem.with_extension("svg");
     let png = stem.with_extension("png");
-    let tmp_svg = stem.with_extension("svg.tmp");
+    let mut text = String::new();
+    {
+        let root = SVGBackend::with_string(&mut text, (w, h)).into_drawing_area();
+        draw_figure(root, fig).with_context(|| format!("drawing {}", svg.display()))?;
+    }
     let tmp_png = stem.with_extension("tmp.png");
-    {
-        let root = SVGBackend::new(&tmp_svg, (width, height)).into_drawing_area();
-        draw_figure(root, panels).with_context(|| format!("drawing {}", svg.display()))?;
+    let drawn = (|| {
+        let root = BitMapBackend::new(&tmp_png, (w, h)).into_drawing_area();
+        draw_figure(root, fig)
+    })();
+    if let Err(e) = drawn {
+        let _ = std::fs::remove_file(&tmp_png);
+        return Err(e.context(format!("drawing {}", png.display())));
     }
-    {
-        let root = BitMapBackend::new(&tmp_png, (width, height)).into_drawing_area();
-        draw_figure(root, panels).with_context(|| format!("drawing {}", png.display()))?;
-    }
-    std::fs::rename(&tmp_svg, &svg).with_context(|| format!("writing {}", svg.display()))?;
+    write_bytes(&svg, text.as_bytes())?;
     std::fs::rename(&tmp_png, &png).with_context(|| format!("writing {}", png.display()))?;
     Ok([svg, png])
 }
@@ -271,7 +700,7 @@ pub fn write_bar_chart(
     where
         DB::ErrorType: 'static,
     {
-        root.fill(&WHITE).map_err(|e| anyhow!("plot: {e}"))?;
+        root.fill(&WHITE).map_err(plot_err)?;
         let vmax = bars
             .iter()
             .map(|b| b.1)
@@ -287,7 +716,8 @@ pub fn write_bar_chart(
             .x_label_area_size(40)
             .y_label_area_size(150)
             .build_cartesian_2d(0.0..vmax, 0.0..n as f64)
-            .map_err(|e| anyhow!("plot: {e}"))?;
+            .map_err(plot_err)?;
+        let xfmt = |v: &f64| tick_label(*v);
         chart
             .configure_mesh()
             .disable_y_mesh()
@@ -301,47 +731,84 @@ pub fn write_bar_chart(
                     String::new()
                 }
             })
+            .x_label_formatter(&xfmt)
             .x_desc(value_label)
             .label_style(("sans-serif", 14))
             .draw()
-            .map_err(|e| anyhow!("plot: {e}"))?;
+            .map_err(plot_err)?;
         chart
             .draw_series(bars.iter().enumerate().map(|(i, b)| {
                 let v = if b.1.is_finite() { b.1 } else { 0.0 };
                 Rectangle::new(
                     [(0.0, i as f64 + 0.15), (v, i as f64 + 0.85)],
-                    color(i).filled(),
+                    color(i + 1).filled(),
                 )
             }))
-            .map_err(|e| anyhow!("plot: {e}"))?;
-        root.present().map_err(|e| anyhow!("plot: {e}"))?;
+            .map_err(plot_err)?;
+        root.present().map_err(plot_err)?;
         Ok(())
     }
     let h = 90 + 50 * bars.len() as u32;
     let svg = stem.with_extension("svg");
     let png = stem.with_extension("png");
-    let tmp_svg = stem.with_extension("svg.tmp");
-    let tmp_png = stem.with_extension("tmp.png");
+    let mut text = String::new();
     draw(
-        SVGBackend::new(&tmp_svg, (900, h)).into_drawing_area(),
+        SVGBackend::with_string(&mut text, (900, h)).into_drawing_area(),
         title,
         value_label,
         bars,
     )?;
-    draw(
+    let tmp_png = stem.with_extension("tmp.png");
+    if let Err(e) = draw(
         BitMapBackend::new(&tmp_png, (900, h)).into_drawing_area(),
         title,
         value_label,
         bars,
-    )?;
-    std::fs::rename(&tmp_svg, &svg)?;
-    std::fs::rename(&tmp_png, &png)?;
+    ) {
+        let _ = std::fs::remove_file(&tmp_png);
+        return Err(e);
+    }
+    write_bytes(&svg, text.as_bytes())?;
+    std::fs::rename(&tmp_png, &png).with_context(|| format!("writing {}", png.display()))?;
     Ok([svg, png])
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn tick_labels_are_short_and_never_negative_zero() {
+        assert_eq!(tick_label(-0.0), "0");
+        assert_eq!(tick_label(-1e-12), "0");
+        assert_eq!(tick_label(0.30000000000000004), "0.3");
+        assert_eq!(tick_label(-0.25), "-0.25");
+        assert_eq!(tick_label(2000.0), "2000");
+    }
+
+    #[test]
+    fn equal_axes_give_equal_pixels_per_unit() {
+        let (x, y) = equalize((0.0, 1.0), (0.0, 1.0), (400, 200));
+        assert!(((x.1 - x.0) / 400.0 - (y.1 - y.0) / 200.0).abs() < 1e-12);
+        assert!(x.1 - x.0 >= 1.0 && y.1 - y.0 >= 1.0);
+    }
+
+    #[test]
+    fn one_legend_entry_per_label_reference_first() {
+        let s = |label: &str, c| Series {
+            label: label.into(),
+            points: vec![(0.0, 0.0)],
+            color: c,
+            style: Style::Solid,
+        };
+        let p = Panel {
+            series: vec![s("tracked", 1), s("planned", REFERENCE)],
+            ..Panel::default()
+        };
+        let e = legend_entries(&[p.clone(), p]);
+        let labels: Vec<&str> = e.iter().map(|(l, _)| l.as_str()).collect();
+        assert_eq!(labels, ["planned", "tracked"]);
+    }
 
     #[test]
     fn writes_svg_and_png_with_text() {
@@ -356,22 +823,37 @@ mod tests {
                 points: (0..50)
                     .map(|i| (i as f64 * 0.1, (i as f64 * 0.1).sin()))
                     .collect(),
-                color: 0,
-                style: Style::Solid,
+                color: REFERENCE,
+                style: Style::Dashed,
             }],
             hlines: vec![HLine {
                 label: "limit".into(),
                 y: 0.9,
             }],
-            start_end_markers: true,
-            equal_axes: false,
-            legend_lower_right: false,
+            vlines: vec![VLine {
+                label: "end of plan".into(),
+                x: 4.0,
+            }],
+            markers: vec![Marker {
+                label: "start".into(),
+                at: (0.0, 0.0),
+                shape: Shape::Circle,
+                color: REFERENCE,
+            }],
+            ..Panel::default()
         };
-        let [svg, png] = write_figure(&dir.join("fig"), &[panel.clone(), panel], 800, 300).unwrap();
+        let fig = Figure {
+            panels: vec![panel.clone(), panel],
+            columns: 1,
+            width: Width::OneColumn,
+            panel_aspect: 0.5,
+        };
+        let [svg, png] = write_figure(&dir.join("fig"), &fig).unwrap();
         let s = std::fs::read_to_string(&svg).unwrap();
-        assert!(s.contains("<svg") && s.contains("planned"));
+        assert!(s.contains("<svg") && s.contains("planned") && s.contains("end of plan"));
         let p = std::fs::read(&png).unwrap();
         assert_eq!(&p[1..4], b"PNG");
+        assert!(!dir.join("fig.tmp.png").exists());
         let [bs, _] = write_bar_chart(
             &dir.join("bars"),
             "t",

@@ -1,20 +1,26 @@
-//! `softplan experiment line | circle`: the paper's two experiments end to end (plan, execute in
-//! the nominal and hardware-like plants with and without the lag-compensated feedforward, execute
-//! the step-input baseline), with the statistics, `report.md` and plots.
+//! `softplan experiment line | circle | --task FILE`: the paper's two experiments, or any task
+//! file, end to end (plan, execute in the nominal and hardware-like plants with and without the
+//! lag-compensated feedforward, execute the step-input baseline), with the statistics,
+//! `report.md` and plots. The paper's reference numbers appear for `line` and `circle` only.
 //!
 //! [`run`] reads top to bottom; the planning and the simulated runs are in [`runs`], the
 //! statistics, report and JSON in [`report`], the figures in [`plots`].
 
-mod plots;
+pub mod plots;
 mod report;
 mod runs;
+
+/// The experiment's targets (goal or way points), for `softplan plot` to redraw the figures.
+pub const TARGETS_FILE: &str = "targets.json";
 
 use std::path::PathBuf;
 use std::time::Instant;
 
-use anyhow::Context;
+use anyhow::{Context, bail};
 use clap::{Args, ValueEnum};
-use softplan_planner::Task;
+use softplan_planner::{Task, TaskFile};
+
+use plots::{FigureData, Tracked};
 
 use crate::files::write_text;
 use crate::paper::{self, PaperExperiment};
@@ -32,16 +38,19 @@ pub enum Which {
 /// Arguments of `softplan experiment`.
 #[derive(Debug, Args)]
 pub struct ExperimentArgs {
-    /// The experiment.
-    #[arg(value_enum)]
-    which: Which,
+    /// The paper's experiment (`line` or `circle`); or give `--task FILE`.
+    #[arg(value_enum, required_unless_present = "task", conflicts_with = "task")]
+    which: Option<Which>,
+    /// A task file (TOML, as `softplan plan --task` reads): goal, way points or circle.
+    #[arg(long)]
+    task: Option<PathBuf>,
     /// Robot description (`.toml`); default: the shipped robots/bellows_arm.toml.
     #[arg(long)]
     robot: Option<PathBuf>,
     /// Optimizer backend (see `softplan solvers`); default: the planner's default.
     #[arg(long)]
     solver: Option<String>,
-    /// Output directory; default `out/experiment-<which>`.
+    /// Output directory; default `out/experiment-<name>` (the task file's `name`).
     #[arg(long)]
     out: Option<PathBuf>,
     /// Seed of the hardware-like plant (parameter draws and noise).
@@ -55,13 +64,58 @@ pub struct ExperimentArgs {
     json: bool,
 }
 
+/// What an experiment runs: its name, the task file, the paper's numbers (the paper's two
+/// experiments only) and how the step baseline is built.
+pub struct Setup {
+    /// The experiment's name (`line`, `circle`, or the task file's `name`).
+    pub name: String,
+    /// The progress label of the planning stage.
+    pub label: String,
+    /// The task file (a preset for the paper's experiments).
+    pub task_file: TaskFile,
+    /// The paper's reference numbers, for `line` and `circle` only.
+    pub paper: Option<PaperExperiment>,
+    /// How the step-input baseline reaches its configurations.
+    pub baseline: runs::Baseline,
+}
+
+impl Setup {
+    fn of(a: &ExperimentArgs) -> anyhow::Result<Setup> {
+        let paper = |name: &str, preset: &str, numbers, baseline| -> anyhow::Result<Setup> {
+            Ok(Setup {
+                name: name.into(),
+                label: preset.into(),
+                task_file: softplan_planner::preset(preset)?,
+                paper: Some(numbers),
+                baseline,
+            })
+        };
+        match (a.which, &a.task) {
+            (Some(Which::Line), _) => paper("line", "paper-line", paper::LINE, runs::Baseline::Ik),
+            (Some(Which::Circle), _) => {
+                paper("circle", "paper-circle", paper::CIRCLE, runs::Baseline::Ik)
+            }
+            (None, Some(path)) => {
+                let task_file = TaskFile::from_path(path)
+                    .with_context(|| format!("reading task file {}", path.display()))?;
+                Ok(Setup {
+                    name: task_file.name.clone(),
+                    label: task_file.name.clone(),
+                    task_file,
+                    paper: None,
+                    baseline: runs::Baseline::StaticIk,
+                })
+            }
+            (None, None) => bail!("give `line`, `circle` or --task FILE"),
+        }
+    }
+}
+
 /// Run `softplan experiment`.
 pub fn run(a: ExperimentArgs) -> anyhow::Result<()> {
     let wall = Instant::now();
-    let (name, preset, paper_numbers): (&'static str, &str, PaperExperiment) = match a.which {
-        Which::Line => ("line", "paper-line", paper::LINE),
-        Which::Circle => ("circle", "paper-circle", paper::CIRCLE),
-    };
+    let setup = Setup::of(&a)?;
+    let name = setup.name.as_str();
     let arm = robot::load(a.robot.as_deref(), None)?;
     let out_dir = a
         .out
@@ -71,17 +125,39 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<()> {
         .with_context(|| format!("creating output directory {}", out_dir.display()))?;
 
     // 1. Plan.
-    let planned = runs::plan(arm.as_ref(), preset, a.solver.as_deref(), a.quick)?;
+    let planned = runs::plan(
+        arm.as_ref(),
+        setup.task_file.clone(),
+        &setup.label,
+        a.solver.as_deref(),
+        a.quick,
+    )?;
     let traj = &planned.plan.trajectory;
     write_text(&out_dir.join("trajectory.json"), &traj.to_json()?)?;
     write_text(&out_dir.join("trajectory.csv"), &traj.to_csv())?;
+    let targets: Vec<[f64; 3]> = match &planned.task {
+        Task::Waypoints(w) => w.points.clone(),
+        Task::Goal { goal } => vec![*goal],
+    };
+    write_text(
+        &out_dir.join(TARGETS_FILE),
+        &serde_json::to_string_pretty(&serde_json::json!({ "targets": targets }))?,
+    )?;
 
     // 2. Feasibility at the knots and at the controller rate.
     let feasibility = runs::feasibility(arm.as_ref(), traj, &planned.settings)?;
 
     // 3. Execute: the four controller/plant runs, then the step baseline.
     let settle = if a.quick { 0.5 } else { 2.0 };
-    let executed = runs::execute(&arm, a.which, &planned.task, traj, a.seed, settle, &out_dir)?;
+    let executed = runs::execute(
+        &arm,
+        setup.baseline,
+        &planned.task,
+        traj,
+        a.seed,
+        settle,
+        &out_dir,
+    )?;
 
     // 4. Statistics.
     let stats = report::statistics(
@@ -90,7 +166,7 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<()> {
         &planned.plan,
         feasibility,
         &executed,
-        &paper_numbers,
+        setup.paper.as_ref(),
     );
     write_text(
         &out_dir.join("statistics.json"),
@@ -98,23 +174,32 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<()> {
     )?;
 
     // 5. Plots and report.
-    let waypoints: Vec<[f64; 3]> = match &planned.task {
-        Task::Waypoints(w) => w.points.clone(),
-        Task::Goal { goal } => vec![*goal],
+    let chambers = arm
+        .actuation()
+        .map(|a| a.chambers().to_vec())
+        .unwrap_or_default();
+    let data = FigureData {
+        plan: Some(traj),
+        runs: executed
+            .runs
+            .iter()
+            .take(2)
+            .zip(["tracked, nominal", "tracked, hardware-like"])
+            .map(|(r, label)| Tracked {
+                label: label.into(),
+                result: &r.result,
+            })
+            .collect(),
+        step: Some(&executed.step),
+        targets: &targets,
+        chambers: &chambers,
     };
-    let plots = plots::write_plots(
-        &out_dir,
-        name,
-        traj,
-        &executed,
-        arm.as_ref(),
-        &waypoints,
-        paper_numbers.planned_duration_s,
-    )?;
+    let plots = plots::write_plots(&out_dir, &data)?;
     let report = report::markdown(
         name,
         &stats,
-        &executed.runs,
+        &executed,
+        setup.baseline,
         &plots,
         wall.elapsed().as_secs_f64(),
     );

@@ -1,210 +1,513 @@
-//! The experiment's figures: the tip against time (Figs. 4 / 6), the path in the xy plane
-//! (Figs. 5 / 7), and the planned pressures and pressure rates with their limits.
+//! The figures of a plan, a simulation or an experiment: the tip against time with the tracking
+//! error (the paper's Figs. 4 / 6), the path in the xy plane (Figs. 5 / 7), the chamber pressures
+//! (planned, commanded, measured) against their limits, and the planned pressure rates inside the
+//! bound the planner enforced. Each figure is written for one journal column (`<stem>.svg/png`)
+//! and for two (`<stem>_wide.svg/png`).
+//!
+//! [`FigureData`] is what the figures are drawn from; `softplan experiment` fills it from its
+//! runs, `softplan plot DIR` from the files of a plan, simulation or experiment directory.
 
 use std::path::{Path, PathBuf};
 
-use anyhow::Context;
-use softplan_model::RobotModel;
-use softplan_planner::Trajectory;
+use softplan_model::Chamber;
+use softplan_planner::{RateLimit, Trajectory};
 use softplan_sim::SimulationResult;
 
-use super::runs::Executed;
-use crate::plot::{HLine, Panel, Series, Style, write_figure};
+use crate::plot::{
+    Band, Figure, GREY, HLine, Marker, Panel, REFERENCE, Series, Shape, Style, VLine, Width,
+    write_figure,
+};
 
-/// Write the figures into `dir` (each as SVG and PNG); returns the files written.
-pub fn write_plots(
-    dir: &Path,
-    name: &str,
-    traj: &Trajectory,
-    executed: &Executed,
-    arm: &dyn RobotModel,
-    waypoints: &[[f64; 3]],
-    paper_duration: f64,
-) -> anyhow::Result<Vec<PathBuf>> {
-    let (runs, step) = (&executed.runs, &executed.step);
-    let mut files = Vec::new();
-    let series_of = |r: &SimulationResult, axis: usize| -> Vec<(f64, f64)> {
-        r.series
-            .t
-            .iter()
-            .zip(r.series.tip.iter())
-            .map(|(&t, p)| (t, p[axis]))
-            .collect()
-    };
-    // Figs. 4 / 6: x, y, z against time.
-    let mut panels = Vec::new();
-    for (axis, an) in ["x", "y", "z"].iter().enumerate() {
-        let planned: Vec<(f64, f64)> = traj
-            .t
-            .iter()
-            .zip(&traj.tip)
-            .map(|(&t, p)| (t, p[axis]))
-            .collect();
-        panels.push(Panel {
-            title: format!(
-                "{name}: tip {an} against time (planned {:.2} s; paper {:.1} s)",
-                traj.duration(),
-                paper_duration
-            ),
-            x_label: "t [s]".into(),
-            y_label: format!("{an} [m]"),
-            series: vec![
-                Series {
-                    label: "planned reference".into(),
-                    points: planned,
-                    color: 0,
-                    style: Style::Dashed,
-                },
-                Series {
-                    label: "tracked, nominal".into(),
-                    points: series_of(&runs[0].result, axis),
-                    color: 1,
-                    style: Style::Solid,
-                },
-                Series {
-                    label: "tracked, hardware-like".into(),
-                    points: series_of(&runs[1].result, axis),
-                    color: 2,
-                    style: Style::Solid,
-                },
-                Series {
-                    label: "step input".into(),
-                    points: series_of(step, axis),
-                    color: 3,
-                    style: Style::Solid,
-                },
-            ],
-            ..Panel::default()
-        });
+/// One simulated run drawn against the plan.
+pub struct Tracked<'a> {
+    /// Legend label, e.g. `tracked, nominal`.
+    pub label: String,
+    /// The run.
+    pub result: &'a SimulationResult,
+}
+
+/// Everything the figures are drawn from. Any part may be missing: a plan directory has no runs,
+/// a simulation directory no plan.
+pub struct FigureData<'a> {
+    /// The planned trajectory.
+    pub plan: Option<&'a Trajectory>,
+    /// The tracked runs of the plan (colours in this order).
+    pub runs: Vec<Tracked<'a>>,
+    /// The step-input baseline, compared with the plan.
+    pub step: Option<&'a SimulationResult>,
+    /// The task's targets (the goal, or the way points) [m].
+    pub targets: &'a [[f64; 3]],
+    /// The robot's chambers (names, limits, time constants), in the trajectory's order.
+    pub chambers: &'a [Chamber],
+}
+
+impl FigureData<'_> {
+    /// The reference tip path: the plan's, else the first run's recorded reference.
+    fn reference_tip(&self) -> Vec<(f64, [f64; 3])> {
+        if let Some(p) = self.plan {
+            return p.t.iter().copied().zip(p.tip.iter().copied()).collect();
+        }
+        self.runs
+            .first()
+            .map(|r| {
+                let s = &r.result.series;
+                s.t.iter()
+                    .enumerate()
+                    .map(|(i, &t)| (t, row3(&s.reference_tip, i)))
+                    .collect()
+            })
+            .unwrap_or_default()
     }
-    files.extend(write_figure(&dir.join("tip_vs_time"), &panels, 1000, 320)?);
-    // Figs. 5 / 7: the path in the xy plane.
-    let xy = |r: &SimulationResult| -> Vec<(f64, f64)> {
-        r.series.tip.iter().map(|p| (p[0], p[1])).collect()
+
+    /// When the reference ends [s].
+    fn reference_end(&self) -> Option<f64> {
+        if let Some(p) = self.plan {
+            return Some(p.duration());
+        }
+        self.runs.first().and_then(|r| {
+            r.result
+                .statistics
+                .reference_span
+                .as_ref()
+                .map(|s| s.t_end)
+        })
+    }
+
+    /// The run whose pressures are shown: the hardware-like one when there is one (where the
+    /// commanded and measured pressures differ from the plan), else the first.
+    fn pressure_run(&self) -> Option<&Tracked<'_>> {
+        self.runs
+            .iter()
+            .find(|r| r.label.contains("hardware"))
+            .or(self.runs.first())
+    }
+}
+
+fn row3(rows: &softplan_sim::Rows, i: usize) -> [f64; 3] {
+    let r = rows.row(i);
+    [r[0], r[1], r[2]]
+}
+
+/// `joint0.+u` as a person writes it: `joint 0, chamber +u`.
+pub fn chamber_label(name: &str) -> String {
+    match name.split_once('.') {
+        Some((joint, chamber)) => {
+            let joint = match joint.strip_prefix("joint") {
+                Some(n) if !n.is_empty() && n.chars().all(|c| c.is_ascii_digit()) => {
+                    format!("joint {n}")
+                }
+                _ => joint.to_string(),
+            };
+            format!("{joint}, chamber {chamber}")
+        }
+        None => format!("chamber {name}"),
+    }
+}
+
+const AXES: [&str; 3] = ["x", "y", "z"];
+
+fn end_line(d: &FigureData<'_>) -> Vec<VLine> {
+    d.reference_end()
+        .map(|x| VLine {
+            label: "end of plan".into(),
+            x,
+        })
+        .into_iter()
+        .collect()
+}
+
+/// The tip's x, y, z against time and the tip error `|e|` against time.
+fn tip_vs_time(d: &FigureData<'_>) -> Vec<Panel> {
+    let reference = d.reference_tip();
+    let ref_label = if d.plan.is_some() {
+        "planned reference"
+    } else {
+        "reference"
     };
-    let planned_xy: Vec<(f64, f64)> = traj.tip.iter().map(|p| (p[0], p[1])).collect();
-    let panel = Panel {
-        title: format!("{name}: path in the xy plane (dot: start, triangle: end)"),
-        x_label: "x [m]".into(),
-        y_label: "y [m]".into(),
-        series: vec![
-            Series {
-                label: "planned reference".into(),
-                points: planned_xy,
-                color: 0,
-                style: Style::Dashed,
-            },
-            Series {
-                label: "tracked, nominal".into(),
-                points: xy(&runs[0].result),
-                color: 1,
-                style: Style::Solid,
-            },
-            Series {
-                label: "tracked, hardware-like".into(),
-                points: xy(&runs[1].result),
-                color: 2,
-                style: Style::Solid,
-            },
-            Series {
-                label: "step input".into(),
-                points: xy(step),
-                color: 3,
-                style: Style::Solid,
-            },
-            Series {
-                label: "way points".into(),
-                points: waypoints.iter().map(|p| (p[0], p[1])).collect(),
-                color: 4,
-                style: Style::Points,
-            },
-        ],
-        start_end_markers: true,
-        equal_axes: true,
-        legend_lower_right: true,
-        ..Panel::default()
-    };
-    files.extend(write_figure(&dir.join("path_xy"), &[panel], 800, 760)?);
-    // Pressures and p_dot against time, with the limits.
-    let act = arm
-        .actuation()
-        .context("the robot has no pressure actuation")?;
-    let chambers = act.chambers();
-    let p_max = chambers
-        .iter()
-        .map(|c| c.p_max)
-        .fold(f64::NEG_INFINITY, f64::max);
-    let p_min = chambers
-        .iter()
-        .map(|c| c.p_min)
-        .fold(f64::INFINITY, f64::min);
-    let mut pp = Vec::new();
-    let mut pd = Vec::new();
-    for j in 0..3 {
-        let mut sp = Vec::new();
-        let mut sd = Vec::new();
-        for (ci, c) in chambers.iter().enumerate() {
-            if c.coord / 2 != j {
-                continue;
-            }
-            sp.push(Series {
-                label: c.name.clone(),
-                points: traj
+    let mut panels = Vec::new();
+    for (axis, an) in AXES.iter().enumerate() {
+        let mut series = Vec::new();
+        for (k, r) in d.runs.iter().enumerate() {
+            let s = &r.result.series;
+            series.push(Series {
+                label: r.label.clone(),
+                points: s
                     .t
                     .iter()
-                    .zip(&traj.pressures)
-                    .map(|(&t, p)| (t, p[ci] / 1e3))
+                    .enumerate()
+                    .map(|(i, &t)| (t, s.tip.row(i)[axis]))
                     .collect(),
-                color: ci % 4,
-                style: Style::Solid,
-            });
-            sd.push(Series {
-                label: c.name.clone(),
-                points: traj
-                    .t
-                    .iter()
-                    .zip(&traj.p_dot)
-                    .map(|(&t, p)| (t, p[ci] / 1e3))
-                    .collect(),
-                color: ci % 4,
+                color: k + 1,
                 style: Style::Solid,
             });
         }
-        pp.push(Panel {
-            title: format!("joint {j}: planned chamber pressures"),
-            x_label: "t [s]".into(),
-            y_label: "p [kPa]".into(),
-            series: sp,
-            hlines: vec![
-                HLine {
-                    label: "p_max".into(),
-                    y: p_max / 1e3,
-                },
-                HLine {
-                    label: "p_min".into(),
-                    y: p_min / 1e3,
-                },
-            ],
-            ..Panel::default()
+        if let Some(step) = d.step {
+            let s = &step.series;
+            series.push(Series {
+                label: "step input".into(),
+                points: s
+                    .t
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &t)| (t, s.tip.row(i)[axis]))
+                    .collect(),
+                color: 5,
+                style: Style::Dotted,
+            });
+        }
+        series.push(Series {
+            label: ref_label.into(),
+            points: reference.iter().map(|(t, p)| (*t, p[axis])).collect(),
+            color: REFERENCE,
+            style: Style::Dashed,
         });
-        let tau_p = chambers
-            .iter()
-            .filter(|c| c.coord / 2 == j)
-            .map(|c| c.tau_p)
-            .fold(f64::INFINITY, f64::min);
-        pd.push(Panel {
-            title: format!("joint {j}: planned pressure rates (lag bound |p_dot| <= (p_max - p_min)/tau_p envelope)"),
+        panels.push(Panel {
             x_label: "t [s]".into(),
-            y_label: "p_dot [kPa/s]".into(),
-            series: sd,
-            hlines: vec![
-                HLine { label: "envelope".into(), y: (p_max - p_min) / tau_p / 1e3 },
-                HLine { label: "-envelope".into(), y: -(p_max - p_min) / tau_p / 1e3 },
-            ],
+            y_label: format!("{an} [m]"),
+            series,
+            vlines: end_line(d),
             ..Panel::default()
         });
     }
-    files.extend(write_figure(&dir.join("pressures"), &pp, 1000, 300)?);
-    files.extend(write_figure(&dir.join("pressure_rates"), &pd, 1000, 300)?);
+    // The tracking error of each run against its reference, and of the step against the plan.
+    let mut err = Vec::new();
+    for (k, r) in d.runs.iter().enumerate() {
+        let s = &r.result.series;
+        err.push(Series {
+            label: r.label.clone(),
+            points: (0..s.t.len())
+                .map(|i| (s.t[i], dist(row3(&s.tip, i), row3(&s.reference_tip, i))))
+                .collect(),
+            color: k + 1,
+            style: Style::Solid,
+        });
+    }
+    if let (Some(step), Some(first)) = (d.step, d.runs.first()) {
+        let (a, b) = (&step.series, &first.result.series);
+        err.push(Series {
+            label: "step input".into(),
+            points: (0..a.t.len().min(b.t.len()))
+                .take_while(|&i| (a.t[i] - b.t[i]).abs() < 1e-9)
+                .map(|i| (a.t[i], dist(row3(&a.tip, i), row3(&b.reference_tip, i))))
+                .collect(),
+            color: 5,
+            style: Style::Dotted,
+        });
+    }
+    if !err.is_empty() {
+        panels.push(Panel {
+            x_label: "t [s]".into(),
+            y_label: "|e| [m]".into(),
+            series: err,
+            vlines: end_line(d),
+            ..Panel::default()
+        });
+    }
+    panels
+}
+
+fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+/// The path in the xy plane, start and end of the reference marked, targets as crosses.
+fn path_xy(d: &FigureData<'_>) -> Panel {
+    let reference = d.reference_tip();
+    let mut series = Vec::new();
+    for (k, r) in d.runs.iter().enumerate() {
+        let s = &r.result.series;
+        series.push(Series {
+            label: r.label.clone(),
+            points: (0..s.t.len())
+                .map(|i| (s.tip.row(i)[0], s.tip.row(i)[1]))
+                .collect(),
+            color: k + 1,
+            style: Style::Solid,
+        });
+    }
+    if let Some(step) = d.step {
+        let s = &step.series;
+        series.push(Series {
+            label: "step input".into(),
+            points: (0..s.t.len())
+                .map(|i| (s.tip.row(i)[0], s.tip.row(i)[1]))
+                .collect(),
+            color: 5,
+            style: Style::Dotted,
+        });
+    }
+    series.push(Series {
+        label: if d.plan.is_some() {
+            "planned reference".into()
+        } else {
+            "reference".into()
+        },
+        points: reference.iter().map(|(_, p)| (p[0], p[1])).collect(),
+        color: REFERENCE,
+        style: Style::Dashed,
+    });
+    let mut markers: Vec<Marker> = d
+        .targets
+        .iter()
+        .map(|p| Marker {
+            label: if d.targets.len() > 1 {
+                "way points".into()
+            } else {
+                "goal".into()
+            },
+            at: (p[0], p[1]),
+            shape: Shape::Cross,
+            color: GREY,
+        })
+        .collect();
+    if let (Some(a), Some(b)) = (reference.first(), reference.last()) {
+        markers.push(Marker {
+            label: "start".into(),
+            at: (a.1[0], a.1[1]),
+            shape: Shape::Circle,
+            color: REFERENCE,
+        });
+        markers.push(Marker {
+            label: "end".into(),
+            at: (b.1[0], b.1[1]),
+            shape: Shape::Triangle,
+            color: REFERENCE,
+        });
+    }
+    Panel {
+        x_label: "x [m]".into(),
+        y_label: "y [m]".into(),
+        series,
+        markers,
+        equal_axes: true,
+        ..Panel::default()
+    }
+}
+
+fn limits(c: &Chamber) -> Vec<HLine> {
+    vec![
+        HLine {
+            label: "pressure limits".into(),
+            y: c.p_max / 1e3,
+        },
+        HLine {
+            label: "pressure limits".into(),
+            y: c.p_min / 1e3,
+        },
+    ]
+}
+
+/// One panel per chamber: planned, commanded (sent to the pressure loop) and measured pressures.
+fn pressures(d: &FigureData<'_>) -> Vec<Panel> {
+    let run = d.pressure_run();
+    let mut panels = Vec::new();
+    for (ci, c) in d.chambers.iter().enumerate() {
+        let mut series = Vec::new();
+        if let Some(r) = run {
+            let s = &r.result.series;
+            let which = r.label.trim_start_matches("tracked, ");
+            for (label, rows, color) in [
+                (
+                    format!("commanded, {which}"),
+                    &s.reference_pressures,
+                    1usize,
+                ),
+                (format!("measured, {which}"), &s.pressures, 2),
+            ] {
+                series.push(Series {
+                    label,
+                    points: (0..s.t.len())
+                        .map(|i| (s.t[i], rows.row(i)[ci] / 1e3))
+                        .collect(),
+                    color,
+                    style: Style::Solid,
+                });
+            }
+        }
+        if let Some(p) = d.plan {
+            series.push(Series {
+                label: "planned".into(),
+                points: p
+                    .t
+                    .iter()
+                    .zip(&p.pressures)
+                    .map(|(&t, row)| (t, row[ci] / 1e3))
+                    .collect(),
+                color: REFERENCE,
+                style: Style::Dashed,
+            });
+        }
+        panels.push(Panel {
+            title: chamber_label(&c.name),
+            x_label: "t [s]".into(),
+            y_label: "p [kPa]".into(),
+            series,
+            hlines: limits(c),
+            vlines: end_line(d),
+            ..Panel::default()
+        });
+    }
+    panels
+}
+
+/// One panel per chamber: the planned pressure rate inside the bound the planner enforced (the
+/// lag bound `(p_min - p)/tau_p <= p_dot <= (p_max - p)/tau_p` at the planned pressure, or the
+/// constant box). `None` without a plan.
+fn pressure_rates(d: &FigureData<'_>) -> Option<Vec<Panel>> {
+    let plan = d.plan?;
+    let rate_limit = plan
+        .summary
+        .as_ref()
+        .map(|s| s.rate_limit)
+        .unwrap_or_default();
+    let mut panels = Vec::new();
+    for (ci, c) in d.chambers.iter().enumerate() {
+        let (bands, hlines) = match rate_limit {
+            RateLimit::Lag => (
+                vec![Band {
+                    label: "bound: p_min ≤ p + τ_p ṗ ≤ p_max".into(),
+                    points: plan
+                        .t
+                        .iter()
+                        .zip(&plan.pressures)
+                        .map(|(&t, p)| {
+                            (
+                                t,
+                                (c.p_min - p[ci]) / c.tau_p / 1e3,
+                                (c.p_max - p[ci]) / c.tau_p / 1e3,
+                            )
+                        })
+                        .collect(),
+                    color: GREY,
+                }],
+                Vec::new(),
+            ),
+            RateLimit::ConstantBox { rate_pa_s } => {
+                let r = rate_pa_s.unwrap_or((c.p_max - c.p_min) / c.tau_p) / 1e3;
+                (
+                    Vec::new(),
+                    vec![
+                        HLine {
+                            label: "bound: |ṗ| ≤ constant".into(),
+                            y: r,
+                        },
+                        HLine {
+                            label: "bound: |ṗ| ≤ constant".into(),
+                            y: -r,
+                        },
+                    ],
+                )
+            }
+        };
+        panels.push(Panel {
+            title: chamber_label(&c.name),
+            x_label: "t [s]".into(),
+            y_label: "ṗ [kPa/s]".into(),
+            series: vec![Series {
+                label: "planned ṗ".into(),
+                points: plan
+                    .t
+                    .iter()
+                    .zip(&plan.p_dot)
+                    .map(|(&t, p)| (t, p[ci] / 1e3))
+                    .collect(),
+                color: REFERENCE,
+                style: Style::Solid,
+            }],
+            bands,
+            hlines,
+            ..Panel::default()
+        });
+    }
+    Some(panels)
+}
+
+/// Write both widths of one figure (`<stem>` and `<stem>_wide`); returns the four files.
+fn both_widths(
+    dir: &Path,
+    stem: &str,
+    panels: Vec<Panel>,
+    (cols_one, aspect_one): (usize, f64),
+    (cols_two, aspect_two): (usize, f64),
+) -> anyhow::Result<Vec<PathBuf>> {
+    let mut files = Vec::new();
+    let mut fig = Figure {
+        panels,
+        columns: cols_one,
+        width: Width::OneColumn,
+        panel_aspect: aspect_one,
+    };
+    files.extend(write_figure(&dir.join(stem), &fig)?);
+    fig.columns = cols_two;
+    fig.width = Width::TwoColumn;
+    fig.panel_aspect = aspect_two;
+    files.extend(write_figure(&dir.join(format!("{stem}_wide")), &fig)?);
     Ok(files)
+}
+
+/// Write every figure the data allows into `dir` (each as SVG and PNG, in one- and two-column
+/// widths); returns the files written.
+pub fn write_plots(dir: &Path, d: &FigureData<'_>) -> anyhow::Result<Vec<PathBuf>> {
+    let mut files = Vec::new();
+    let tip = tip_vs_time(d);
+    let n = tip.len();
+    files.extend(both_widths(
+        dir,
+        "tip_vs_time",
+        tip,
+        (1, 0.42),
+        (if n > 3 { 2 } else { 3 }, if n > 3 { 0.42 } else { 0.7 }),
+    )?);
+    files.extend(both_widths(
+        dir,
+        "path_xy",
+        vec![path_xy(d)],
+        (1, 0.85),
+        (1, 0.5),
+    )?);
+    let per_joint = chambers_per_joint(d.chambers);
+    if !d.chambers.is_empty() {
+        files.extend(both_widths(
+            dir,
+            "pressures",
+            pressures(d),
+            (2, 0.62),
+            (per_joint, 0.62),
+        )?);
+    }
+    if let Some(panels) = pressure_rates(d)
+        && !panels.is_empty()
+    {
+        files.extend(both_widths(
+            dir,
+            "pressure_rates",
+            panels,
+            (2, 0.62),
+            (per_joint, 0.62),
+        )?);
+    }
+    Ok(files)
+}
+
+/// The number of chambers of the first joint (the columns of the two-column pressure figures).
+fn chambers_per_joint(chambers: &[Chamber]) -> usize {
+    let first = chambers.first().map(|c| c.coord);
+    chambers
+        .iter()
+        .filter(|c| Some(c.coord) == first)
+        .count()
+        .clamp(1, 4)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::chamber_label;
+
+    #[test]
+    fn chambers_are_labelled_as_a_person_writes_them() {
+        assert_eq!(chamber_label("joint0.+u"), "joint 0, chamber +u");
+        assert_eq!(chamber_label("joint12.-v"), "joint 12, chamber -v");
+        assert_eq!(chamber_label("base.a"), "base, chamber a");
+        assert_eq!(chamber_label("c1"), "chamber c1");
+    }
 }

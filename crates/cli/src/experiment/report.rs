@@ -9,7 +9,7 @@ use serde::ser::{SerializeStruct, Serializer};
 use softplan_planner::Plan;
 use softplan_sim::{ErrorTable, SimulationResult};
 
-use super::runs::{Executed, Feasibility, Run};
+use super::runs::{Baseline, Executed, Feasibility, Run, StepShape};
 use crate::paper::{self, PaperExperiment};
 
 /// An error table as the experiment's JSON holds it: its three rows, each `{x, y, z, total}`
@@ -35,7 +35,7 @@ pub struct PaperRows {
 /// The JSON printed by `--json` and written to `statistics.json`.
 #[derive(Serialize)]
 pub struct ExperimentStatistics {
-    experiment: &'static str,
+    experiment: String,
     quick: bool,
     #[serde(serialize_with = "table_rows")]
     nominal: ErrorTable,
@@ -47,7 +47,9 @@ pub struct ExperimentStatistics {
     hardware_like_pid_only: ErrorTable,
     #[serde(serialize_with = "table_rows")]
     step_baseline: ErrorTable,
-    paper: PaperRows,
+    /// The paper's numbers: `line` and `circle` only.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    paper: Option<PaperRows>,
     plan: softplan_planner::Summary,
     feasibility: Feasibility,
     commanded_pressure_range_pa: [f64; 2],
@@ -55,12 +57,12 @@ pub struct ExperimentStatistics {
 
 /// The statistics of one experiment.
 pub fn statistics(
-    name: &'static str,
+    name: &str,
     quick: bool,
     plan: &Plan,
     feasibility: Feasibility,
     executed: &Executed,
-    paper_numbers: &PaperExperiment,
+    paper_numbers: Option<&PaperExperiment>,
 ) -> ExperimentStatistics {
     let table = |r: &SimulationResult| -> ErrorTable {
         let s = &r.statistics;
@@ -68,18 +70,18 @@ pub fn statistics(
     };
     let runs = &executed.runs;
     ExperimentStatistics {
-        experiment: name,
+        experiment: name.to_string(),
         quick,
         nominal: table(&runs[0].result),
         hardware_like: table(&runs[1].result),
         nominal_pid_only: table(&runs[2].result),
         hardware_like_pid_only: table(&runs[3].result),
         step_baseline: step_against_plan(&executed.step, &runs[0].result),
-        paper: PaperRows {
-            simulation: paper_numbers.simulation.clone(),
-            hardware: paper_numbers.hardware.clone(),
-            planned_duration_s: paper_numbers.planned_duration_s,
-        },
+        paper: paper_numbers.map(|p| PaperRows {
+            simulation: p.simulation.clone(),
+            hardware: p.hardware.clone(),
+            planned_duration_s: p.planned_duration_s,
+        }),
         plan: plan.summary().clone(),
         feasibility,
         commanded_pressure_range_pa: commanded_range(runs),
@@ -142,32 +144,45 @@ pub fn table(s: &ExperimentStatistics) -> String {
     let mut t = String::from(paper::TABLE_HEADER);
     t.push_str(&fmt_rows("Simulation (nominal)", &s.nominal));
     t.push_str(&fmt_rows("Hardware-like", &s.hardware_like));
-    t.push_str(&fmt_rows("Paper simulation", &s.paper.simulation));
-    t.push_str(&fmt_rows("Paper hardware", &s.paper.hardware));
+    if let Some(p) = &s.paper {
+        t.push_str(&fmt_rows("Paper simulation", &p.simulation));
+        t.push_str(&fmt_rows("Paper hardware", &p.hardware));
+    }
     t
 }
 
-/// `report.md`.
+/// `report.md`: for the paper's experiments its Table I / II beside ours; for a task file the same
+/// tables without the paper's numbers.
 pub fn markdown(
     name: &str,
     s: &ExperimentStatistics,
-    runs: &[Run],
+    executed: &Executed,
+    baseline: Baseline,
     plots: &[PathBuf],
     wall_s: f64,
 ) -> String {
+    let runs = &executed.runs;
     let mut r = String::new();
-    let table_no = if name == "line" { "I" } else { "II" };
+    let table_title = match (&s.paper, name) {
+        (Some(_), "line") => "Table I: tip error".to_string(),
+        (Some(_), _) => "Table II: tip error".to_string(),
+        (None, _) => "Tip error".to_string(),
+    };
     r.push_str(&format!("# softplan experiment: {name}\n\n"));
     if s.quick {
         r.push_str("**Quick run** (shortened plan and settling, for smoke tests): numbers are not comparable with the paper.\n\n");
     }
+    let paper_duration = s
+        .paper
+        .as_ref()
+        .map(|p| format!(" (paper: {:.1} s)", p.planned_duration_s))
+        .unwrap_or_default();
     r.push_str(&format!(
-        "Plan: outcome **{}** after {} receding-horizon steps with `{}`; planned duration **{:.2} s** (paper: {:.1} s); final distance to the goal {:.4} m; planner wall time {:.2} s.\n\n",
+        "Plan: outcome **{}** after {} receding-horizon steps with `{}`; planned duration **{:.2} s**{paper_duration}; final distance to the goal {:.4} m; planner wall time {:.2} s.\n\n",
         s.plan.outcome.as_str(),
         s.plan.steps,
         s.plan.solver,
         s.plan.duration_s,
-        s.paper.planned_duration_s,
         s.plan.final_distance_m,
         s.plan.wall_time_s,
     ));
@@ -180,15 +195,19 @@ pub fn markdown(
         s.commanded_pressure_range_pa[0] / 1e3,
         s.commanded_pressure_range_pa[1] / 1e3,
     ));
-    r.push_str(&format!("## Table {table_no}: tip error between the planned reference and the executed trajectory\n\n"));
+    r.push_str(&format!("## {table_title} between the planned reference and the executed trajectory\n\n"));
     r.push_str("Default controller (joint PID plus lag-compensated feedforward of the planned pressures). Errors are sampled at the 200 Hz joint-controller ticks over the reference's span, without time shift.\n\n");
     r.push_str(paper::TABLE_HEADER);
     r.push_str(&fmt_rows("Simulation", &s.nominal));
     r.push_str(&fmt_rows("Hardware-like", &s.hardware_like));
-    r.push_str("\nThe paper's own numbers:\n\n");
-    r.push_str(paper::TABLE_HEADER);
-    r.push_str(&fmt_rows("Simulation", &s.paper.simulation));
-    r.push_str(&fmt_rows("Hardware", &s.paper.hardware));
+    if let Some(p) = &s.paper {
+        r.push_str("\nThe paper's own numbers:\n\n");
+        r.push_str(paper::TABLE_HEADER);
+        r.push_str(&fmt_rows("Simulation", &p.simulation));
+        r.push_str(&fmt_rows("Hardware", &p.hardware));
+    } else {
+        r.push_str("\nThis task is not one of the paper's experiments; the paper has no numbers for it.\n");
+    }
     r.push_str("\n## The paper's PID-only cascade (`paper-pid`) and the step input\n\n");
     r.push_str(paper::TABLE_HEADER);
     r.push_str(&fmt_rows("PID only, nominal", &s.nominal_pid_only));
@@ -197,6 +216,7 @@ pub fn markdown(
         &s.hardware_like_pid_only,
     ));
     r.push_str(&fmt_rows("Step input vs plan", &s.step_baseline));
+    r.push_str(&format!("\n{}\n", step_description(baseline, executed)));
     r.push_str("\n## Runs\n\n| run | final error (m) | real-time factor | saturated ticks |\n|---|---|---|---|\n");
     for run in runs {
         r.push_str(&format!(
@@ -218,11 +238,11 @@ pub fn markdown(
             ));
         }
     }
-    r.push_str("\n## Plots\n\n");
-    for p in plots
-        .iter()
-        .filter(|p| p.extension().is_some_and(|e| e == "png"))
-    {
+    r.push_str("\n## Plots\n\nOne-column figures (3.5 in at 300 dpi); each also exists as `<name>_wide.png` (7 in) and as SVG.\n\n");
+    for p in plots.iter().filter(|p| {
+        p.extension().is_some_and(|e| e == "png")
+            && !p.to_string_lossy().ends_with("_wide.png")
+    }) {
         if let Some(f) = p.file_name() {
             let f = f.to_string_lossy();
             r.push_str(&format!("![{f}]({f})\n\n"));
@@ -232,6 +252,23 @@ pub fn markdown(
         "\nWall time of the whole experiment: {wall_s:.1} s.\n"
     ));
     r
+}
+
+/// One sentence on what the step-input baseline was.
+fn step_description(baseline: Baseline, executed: &Executed) -> String {
+    let steps = match &executed.step_reference {
+        StepShape::Single => "a single joint-angle step to the goal's IK configuration".to_string(),
+        StepShape::Series(n) => format!(
+            "a series of {n} joint-angle steps through the way points' {} configurations, evenly spaced over the planned duration",
+            match baseline {
+                Baseline::Ik => "IK",
+                Baseline::StaticIk => "static (at rest, pressures within the limits)",
+            }
+        ),
+    };
+    format!(
+        "The step input is {steps}, tracked by the PID-only gains in the nominal plant; its row compares its tip with the planned reference at the same times."
+    )
 }
 
 #[cfg(test)]

@@ -9,14 +9,14 @@ use serde::Serialize;
 use softplan_model::{IkSettings, RobotModel, inverse_kinematics};
 use softplan_optim::Control;
 use softplan_planner::{
-    CheckSettings, Plan, Planner, PlannerSettings, StepRecord, Task, TaskFile, Trajectory,
+    CheckSettings, Plan, Planner, PlannerSettings, StaticIkSettings, StepRecord, Task, TaskFile,
+    Trajectory, static_ik,
 };
 use softplan_sim::{
     ControllerSettings, PlantSettings, Reference, ReferenceTrajectory, Simulation,
     SimulationResult, SimulationSettings,
 };
 
-use super::Which;
 use crate::progress;
 use crate::reference::reference_of;
 
@@ -58,16 +58,39 @@ pub struct Executed {
     pub runs: Vec<Run>,
     /// The step-input baseline.
     pub step: SimulationResult,
+    /// What the step baseline's reference was.
+    pub step_reference: StepShape,
 }
 
-/// Plan the `preset` (with `solver` instead of its own, and at most 12 steps when `quick`).
+/// The shape of the step baseline's reference.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StepShape {
+    /// One step to the goal's configuration.
+    Single,
+    /// A series of steps through this many way points.
+    Series(usize),
+}
+
+/// How the step-input baseline finds the configuration of each target.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Baseline {
+    /// Plain inverse kinematics from the previous configuration (the paper's `line` and
+    /// `circle`, as they have always been run).
+    Ik,
+    /// A goal: plain IK as above; way points: static IK (`softplan_planner::static_ik`), the
+    /// configuration at rest with the tip at the point and static pressures inside the limits.
+    StaticIk,
+}
+
+/// Plan the task file (with `solver` instead of its own, and at most 12 steps when `quick`);
+/// `label` names the planning stage in the progress output.
 pub fn plan(
     arm: &dyn RobotModel,
-    preset: &str,
+    mut task_file: TaskFile,
+    label: &str,
     solver: Option<&str>,
     quick: bool,
 ) -> anyhow::Result<Planned> {
-    let mut task_file: TaskFile = softplan_planner::preset(preset)?;
     if let Some(s) = solver {
         task_file.planner.solver = s.to_string();
     }
@@ -76,7 +99,7 @@ pub fn plan(
     }
     let (start, task, settings) = task_file.resolve(arm)?;
     let planner = Planner::new(arm, settings.clone())?;
-    let mut bar = progress::Bar::new(&format!("planning {preset}"), settings.max_steps);
+    let mut bar = progress::Bar::new(&format!("planning {label}"), settings.max_steps);
     let mut observer = |r: &StepRecord<'_>| {
         bar.set(
             r.step,
@@ -124,7 +147,7 @@ pub fn feasibility(
 /// `settle` seconds after its reference, writing each run's files under `out_dir/<key>`.
 pub fn execute(
     model: &Arc<dyn RobotModel>,
-    which: Which,
+    baseline: Baseline,
     task: &Task,
     traj: &Trajectory,
     seed: u64,
@@ -181,14 +204,23 @@ pub fn execute(
             settle_time_s: settle,
             ..SimulationSettings::default()
         };
-        let sim = Simulation::new(Arc::clone(model), &reference, &s)?;
+        let sim = Simulation::new(Arc::clone(model), &reference, &s).with_context(|| {
+            format!(
+                "preparing the simulation ({label}) of robot `{}` with default settings",
+                arm.name()
+            )
+        })?;
         let result = sim.run().with_context(|| format!("simulating {label}"))?;
         result.write_files(&out_dir.join(key))?;
         runs.push(Run { label, result });
     }
     // Step baseline: the same PID gains, a step (line) or a series of steps (circle).
     sim_bar.set(total - 1, "step baseline");
-    let step_ref = step_reference(arm, which, task, traj)?;
+    let step_ref = step_reference(arm, baseline, task, traj)?;
+    let step_reference = match task {
+        Task::Goal { .. } => StepShape::Single,
+        Task::Waypoints(w) => StepShape::Series(w.points.len()),
+    };
     let duration = traj.duration();
     let step_settings = SimulationSettings {
         plant: PlantSettings::nominal(),
@@ -201,20 +233,31 @@ pub fn execute(
         },
         ..SimulationSettings::default()
     };
-    let step = Simulation::new(Arc::clone(model), &step_ref, &step_settings)?
+    let step = Simulation::new(Arc::clone(model), &step_ref, &step_settings)
+        .with_context(|| {
+            format!(
+                "preparing the step baseline of robot `{}` with default settings",
+                arm.name()
+            )
+        })?
         .run()
         .context("simulating the step baseline")?;
     step.write_files(&out_dir.join("step_baseline"))?;
     sim_bar.finish(&format!("{} runs", total));
-    Ok(Executed { runs, step })
+    Ok(Executed {
+        runs,
+        step,
+        step_reference,
+    })
 }
 
-/// The step-input baseline: a joint-angle step to the goal's configuration (line), or a series of
-/// steps through the way points' configurations, evenly spaced over the planned duration (circle),
-/// each a 5 ms ramp with zero velocity at both ends.
+/// The step-input baseline: a joint-angle step to the goal's IK configuration (a goal task), or a
+/// series of steps through the way points' configurations (plain IK for the paper's circle, static
+/// IK for a task file, see [`Baseline`]), evenly spaced over the planned duration, each a 5 ms
+/// ramp with zero velocity at both ends.
 fn step_reference(
     arm: &dyn RobotModel,
-    which: Which,
+    baseline: Baseline,
     task: &Task,
     traj: &Trajectory,
 ) -> anyhow::Result<Reference> {
@@ -228,8 +271,8 @@ fn step_reference(
     let solve = |data: &mut softplan_model::Data, p: [f64; 3], seed: &[f64]| {
         inverse_kinematics(arm, data, p, Some(seed), &ik)
     };
-    match (which, task) {
-        (Which::Line, Task::Goal { goal }) => {
+    match task {
+        Task::Goal { goal } => {
             let sol = solve(&mut data, *goal, &last)?;
             if !sol.converged {
                 bail!(
@@ -239,7 +282,7 @@ fn step_reference(
             }
             Ok(Reference::Step { from, to: sol.q })
         }
-        (_, Task::Waypoints(w)) => {
+        Task::Waypoints(w) => {
             let pts = &w.points;
             let n = pts.len();
             let dur = traj.duration().max(n as f64 * 0.1);
@@ -248,15 +291,24 @@ fn step_reference(
             let mut q = vec![from.clone()];
             let mut prev = from.clone();
             for (k, p) in pts.iter().enumerate() {
-                let sol = solve(&mut data, *p, &prev)?;
+                let qk = match baseline {
+                    Baseline::Ik => solve(&mut data, *p, &prev)?.q,
+                    Baseline::StaticIk => {
+                        static_ik(arm, *p, Some(&prev), &StaticIkSettings::default())
+                            .with_context(|| {
+                                format!("step baseline: way point {k} at {p:?} has no static configuration")
+                            })?
+                            .q
+                    }
+                };
                 let tk = dur * k as f64 / n as f64;
                 if k > 0 {
                     t.push(tk);
                     q.push(prev.clone());
                 }
                 t.push(tk + ramp);
-                q.push(sol.q.clone());
-                prev = sol.q;
+                q.push(qk.clone());
+                prev = qk;
             }
             let qd = vec![vec![0.0; from.len()]; t.len()];
             Ok(Reference::Trajectory(ReferenceTrajectory {
@@ -268,10 +320,6 @@ fn step_reference(
                 p_dot: None,
                 tip: None,
             }))
-        }
-        (_, Task::Goal { goal }) => {
-            let sol = solve(&mut data, *goal, &last)?;
-            Ok(Reference::Step { from, to: sol.q })
         }
     }
 }
