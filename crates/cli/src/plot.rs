@@ -74,8 +74,6 @@ pub enum Style {
     Dashed,
     /// Dotted line (short dashes).
     Dotted,
-    /// Filled circles at the points, no line.
-    Points,
 }
 
 /// A marker shape.
@@ -91,7 +89,7 @@ pub enum Shape {
 
 /// Colours: index 0 is black (the planned reference), then a colour-blind-safe palette
 /// (Okabe-Ito), then grey.
-const PALETTE: [RGBColor; 8] = [
+const PALETTE: [RGBColor; 9] = [
     RGBColor(0, 0, 0),
     RGBColor(0, 114, 178),
     RGBColor(213, 94, 0),
@@ -100,12 +98,15 @@ const PALETTE: [RGBColor; 8] = [
     RGBColor(230, 159, 0),
     RGBColor(86, 180, 233),
     RGBColor(120, 120, 120),
+    RGBColor(150, 195, 228),
 ];
 
 /// Palette index of the planned reference (black).
 pub const REFERENCE: usize = 0;
 /// Palette index of grey (limits, auxiliary lines).
 pub const GREY: usize = 7;
+/// Palette index of a pale blue (a noisy signal drawn underneath the others).
+pub const PALE_BLUE: usize = 8;
 
 fn color(i: usize) -> RGBColor {
     PALETTE[i % PALETTE.len()]
@@ -315,12 +316,6 @@ fn draw_swatch<DB: DrawingBackend>(
             ))
             .map_err(plot_err)
         }
-        Swatch::Line(c, Style::Points) => {
-            for k in [len / 4, 3 * len / 4] {
-                draw_shape(area, (x + k, y), Shape::Circle, c, pt(1.5) as i32)?;
-            }
-            Ok(())
-        }
         Swatch::Band(c) => {
             let h = pt(2.5) as i32;
             area.draw(&Rectangle::new(
@@ -340,10 +335,9 @@ fn draw_swatch<DB: DrawingBackend>(
             .map_err(plot_err)
         }
         Swatch::VLine => {
-            let h = pt(3.0) as i32;
             let (d, g) = dashes(Style::Dotted);
             area.draw(&DashedPathElement::new(
-                vec![(x + len / 2, y - h), (x + len / 2, y + h)],
+                vec![(x, y), (x + len, y)],
                 d,
                 g,
                 line_style(grey, LINE_PT),
@@ -456,9 +450,26 @@ fn equalize(x: (f64, f64), y: (f64, f64), (pw, ph): (u32, u32)) -> ((f64, f64), 
     )
 }
 
+/// Where a panel sits in its figure's grid: whether it carries the axis titles (the bottom row
+/// carries the x title and the left column the y title when all panels share them) and whether
+/// solid lines are drawn segment by segment (bitmaps: plotters joins thick polylines with
+/// unlimited miters, which draws spikes at the sharp corners of noisy signals).
+#[derive(Clone, Copy, Debug)]
+struct Place {
+    x_desc: bool,
+    y_desc: bool,
+    segments: bool,
+}
+
+/// Height of an x axis title (and width of a y axis title) [px].
+fn desc_px() -> u32 {
+    pt(LABEL_PT * 1.45)
+}
+
 fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     panel: &Panel,
+    place: Place,
 ) -> anyhow::Result<()>
 where
     DB::ErrorType: 'static,
@@ -470,8 +481,8 @@ where
             .map_err(plot_err)?
     };
     let (mut xr, mut yr) = data_bounds(panel);
-    let x_area = pt(TICK_PT * 1.4 + LABEL_PT * 1.5) + pt(2.0);
-    let y_area = pt(TICK_PT * 3.6 + LABEL_PT * 1.5);
+    let x_area = pt(TICK_PT * 1.5) + if place.x_desc { desc_px() } else { 0 };
+    let y_area = pt(TICK_PT * 3.3) + if place.y_desc { desc_px() } else { 0 };
     fn builder<'a, 'b, DB: DrawingBackend>(
         a: &'a DrawingArea<DB, Shift>,
         x_area: u32,
@@ -497,8 +508,8 @@ where
     let fmt = |v: &f64| tick_label(*v);
     chart
         .configure_mesh()
-        .x_desc(panel.x_label.as_str())
-        .y_desc(panel.y_label.as_str())
+        .x_desc(if place.x_desc { panel.x_label.as_str() } else { "" })
+        .y_desc(if place.y_desc { panel.y_label.as_str() } else { "" })
         .x_labels(5)
         .y_labels(5)
         .x_label_formatter(&fmt)
@@ -563,6 +574,14 @@ where
             .collect();
         let st = line_style(s.color, LINE_PT);
         match s.style {
+            Style::Solid if place.segments => {
+                chart
+                    .draw_series(
+                        pts.windows(2)
+                            .map(|w| PathElement::new(vec![w[0], w[1]], st)),
+                    )
+                    .map_err(plot_err)?;
+            }
             Style::Solid => {
                 chart
                     .draw_series(LineSeries::new(pts, st))
@@ -572,15 +591,6 @@ where
                 let (d, g) = dashes(s.style);
                 chart
                     .draw_series(DashedLineSeries::new(pts, d, g, st))
-                    .map_err(plot_err)?;
-            }
-            Style::Points => {
-                let c = color(s.color);
-                chart
-                    .draw_series(
-                        pts.into_iter()
-                            .map(|p| Circle::new(p, pt(1.5) as i32, c.filled())),
-                    )
                     .map_err(plot_err)?;
             }
         }
@@ -615,7 +625,40 @@ where
     Ok(())
 }
 
-fn draw_figure<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, fig: &Figure) -> anyhow::Result<()>
+/// The figure's grid: the panels' rows and columns, and the extra height of the bottom row and
+/// width of the left column for shared axis titles (0 when the panels' titles differ).
+struct Grid {
+    rows: usize,
+    cols: usize,
+    shared_x: bool,
+    shared_y: bool,
+}
+
+impl Grid {
+    fn of(fig: &Figure) -> Grid {
+        let cols = fig.columns.max(1).min(fig.panels.len().max(1));
+        let rows = fig.panels.len().div_ceil(cols).max(1);
+        let same = |f: fn(&Panel) -> &str| {
+            fig.panels.windows(2).all(|w| f(&w[0]) == f(&w[1]))
+        };
+        Grid {
+            rows,
+            cols,
+            shared_x: same(|p| p.x_label.as_str()),
+            shared_y: same(|p| p.y_label.as_str()),
+        }
+    }
+
+    fn extra_height(&self) -> u32 {
+        if self.shared_x { desc_px() } else { 0 }
+    }
+}
+
+fn draw_figure<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    fig: &Figure,
+    segments: bool,
+) -> anyhow::Result<()>
 where
     DB::ErrorType: 'static,
 {
@@ -623,12 +666,32 @@ where
     let (w, h) = root.dim_in_pixel();
     let entries = legend_entries(&fig.panels);
     let (per_row, legend_h) = legend_layout(&root, &entries, w)?;
-    let (grid, legend) = root.split_vertically(h.saturating_sub(legend_h));
-    let cols = fig.columns.max(1);
-    let rows = fig.panels.len().div_ceil(cols).max(1);
-    let areas = grid.split_evenly((rows, cols));
-    for (a, p) in areas.iter().zip(&fig.panels) {
-        draw_panel(a, p)?;
+    let (grid_area, legend) = root.split_vertically(h.saturating_sub(legend_h));
+    let g = Grid::of(fig);
+    let (gw, gh) = grid_area.dim_in_pixel();
+    // Equal data areas: the bottom row is taller and the left column wider by the axis titles.
+    let ex = if g.shared_y { desc_px() } else { 0 };
+    let ey = g.extra_height();
+    let cw = (gw.saturating_sub(ex)) as f64 / g.cols as f64;
+    let rh = (gh.saturating_sub(ey)) as f64 / g.rows as f64;
+    let xs: Vec<i32> = (1..g.cols)
+        .map(|c| (ex as f64 + cw * c as f64).round() as i32)
+        .collect();
+    let ys: Vec<i32> = (1..g.rows)
+        .map(|r| (rh * r as f64).round() as i32)
+        .collect();
+    let areas = grid_area.split_by_breakpoints(xs, ys);
+    let n = fig.panels.len();
+    for (k, (a, p)) in areas.iter().zip(&fig.panels).enumerate() {
+        let (row, col) = (k / g.cols, k % g.cols);
+        let place = Place {
+            // The bottom panel of each column carries the x title (all panels do when they differ).
+            x_desc: !g.shared_x || k + g.cols >= n,
+            y_desc: !g.shared_y || col == 0,
+            segments,
+        };
+        let _ = row;
+        draw_panel(a, p, place)?;
     }
     draw_legend(&legend, &entries, per_row)?;
     root.present().map_err(plot_err)?;
@@ -639,16 +702,16 @@ where
 /// and the legend strip.
 fn figure_size(fig: &Figure) -> anyhow::Result<(u32, u32)> {
     let w = fig.width.pixels();
-    let cols = fig.columns.max(1);
-    let rows = fig.panels.len().div_ceil(cols).max(1) as u32;
-    let panel_h = (f64::from(w) / cols as f64 * fig.panel_aspect).round() as u32;
+    let g = Grid::of(fig);
+    let panel_h = (f64::from(w) / g.cols as f64 * fig.panel_aspect).round() as u32;
+    let rows = g.rows as u32;
     // The legend's height needs text measurement: measure on a throwaway SVG.
     let mut scratch = String::new();
     let legend_h = {
         let root = SVGBackend::with_string(&mut scratch, (w, 100)).into_drawing_area();
         legend_layout(&root, &legend_entries(&fig.panels), w)?.1
     };
-    Ok((w, rows * panel_h + legend_h))
+    Ok((w, rows * panel_h + g.extra_height() + legend_h))
 }
 
 /// Write `bytes` to `path` atomically (temporary file in the same directory, then renamed).
@@ -667,12 +730,12 @@ pub fn write_figure(stem: &Path, fig: &Figure) -> anyhow::Result<[PathBuf; 2]> {
     let mut text = String::new();
     {
         let root = SVGBackend::with_string(&mut text, (w, h)).into_drawing_area();
-        draw_figure(root, fig).with_context(|| format!("drawing {}", svg.display()))?;
+        draw_figure(root, fig, false).with_context(|| format!("drawing {}", svg.display()))?;
     }
     let tmp_png = stem.with_extension("tmp.png");
     let drawn = (|| {
         let root = BitMapBackend::new(&tmp_png, (w, h)).into_drawing_area();
-        draw_figure(root, fig)
+        draw_figure(root, fig, true)
     })();
     if let Err(e) = drawn {
         let _ = std::fs::remove_file(&tmp_png);

@@ -14,7 +14,7 @@ use softplan_planner::{RateLimit, Trajectory};
 use softplan_sim::SimulationResult;
 
 use crate::plot::{
-    Band, Figure, GREY, HLine, Marker, Panel, REFERENCE, Series, Shape, Style, VLine, Width,
+    Band, Figure, GREY, PALE_BLUE, HLine, Marker, Panel, REFERENCE, Series, Shape, Style, VLine, Width,
     write_figure,
 };
 
@@ -310,7 +310,7 @@ fn pressures(d: &FigureData<'_>) -> Vec<Panel> {
                 (
                     format!("commanded, {which}"),
                     &s.reference_pressures,
-                    1usize,
+                    PALE_BLUE,
                 ),
                 (format!("measured, {which}"), &s.pressures, 2),
             ] {
@@ -455,8 +455,8 @@ pub fn write_plots(dir: &Path, d: &FigureData<'_>) -> anyhow::Result<Vec<PathBuf
         dir,
         "tip_vs_time",
         tip,
-        (1, 0.42),
-        (if n > 3 { 2 } else { 3 }, if n > 3 { 0.42 } else { 0.7 }),
+        (1, 0.34),
+        (if n > 3 { 2 } else { 3 }, if n > 3 { 0.3 } else { 0.6 }),
     )?);
     files.extend(both_widths(
         dir,
@@ -471,8 +471,8 @@ pub fn write_plots(dir: &Path, d: &FigureData<'_>) -> anyhow::Result<Vec<PathBuf
             dir,
             "pressures",
             pressures(d),
-            (2, 0.62),
-            (per_joint, 0.62),
+            (2, 0.5),
+            (per_joint, 0.5),
         )?);
     }
     if let Some(panels) = pressure_rates(d)
@@ -482,8 +482,8 @@ pub fn write_plots(dir: &Path, d: &FigureData<'_>) -> anyhow::Result<Vec<PathBuf
             dir,
             "pressure_rates",
             panels,
-            (2, 0.62),
-            (per_joint, 0.62),
+            (2, 0.5),
+            (per_joint, 0.5),
         )?);
     }
     Ok(files)
