@@ -118,8 +118,12 @@ fn read_targets(dir: &Path, plan: Option<&Trajectory>) -> anyhow::Result<Vec<[f6
         }
         let text = std::fs::read_to_string(&path)
             .with_context(|| format!("reading {}", path.display()))?;
-        let t: Targets = serde_json::from_str(&text)
-            .with_context(|| format!("parsing {} (expected {{\"targets\": [[x, y, z], ..]}})", path.display()))?;
+        let t: Targets = serde_json::from_str(&text).with_context(|| {
+            format!(
+                "parsing {} (expected {{\"targets\": [[x, y, z], ..]}})",
+                path.display()
+            )
+        })?;
         return Ok(t.targets);
     }
     Ok(plan
@@ -138,7 +142,9 @@ pub fn run(a: PlotArgs) -> anyhow::Result<()> {
         Kind::Simulation => None,
     };
     if let Some(p) = &plan
-        && p.pressures.first().is_some_and(|r| r.len() != chambers.len())
+        && p.pressures
+            .first()
+            .is_some_and(|r| r.len() != chambers.len())
     {
         bail!(
             "{} has {} pressures per knot; robot `{}` has {} chambers",

@@ -388,8 +388,12 @@ fn draw_legend<DB: DrawingBackend>(
         let x = pt(4.0) as i32 + (k % per_row) as i32 * col_w;
         let y = pt(3.0) as i32 + (k / per_row) as i32 * row_h + row_h / 2;
         draw_swatch(area, (x, y), swatch, s)?;
-        area.draw(&Text::new(label.clone(), (x + swatch + pt(3.0) as i32, y), font.clone()))
-            .map_err(plot_err)?;
+        area.draw(&Text::new(
+            label.clone(),
+            (x + swatch + pt(3.0) as i32, y),
+            font.clone(),
+        ))
+        .map_err(plot_err)?;
     }
     Ok(())
 }
@@ -508,8 +512,16 @@ where
     let fmt = |v: &f64| tick_label(*v);
     chart
         .configure_mesh()
-        .x_desc(if place.x_desc { panel.x_label.as_str() } else { "" })
-        .y_desc(if place.y_desc { panel.y_label.as_str() } else { "" })
+        .x_desc(if place.x_desc {
+            panel.x_label.as_str()
+        } else {
+            ""
+        })
+        .y_desc(if place.y_desc {
+            panel.y_label.as_str()
+        } else {
+            ""
+        })
         .x_labels(5)
         .y_labels(5)
         .x_label_formatter(&fmt)
@@ -638,9 +650,7 @@ impl Grid {
     fn of(fig: &Figure) -> Grid {
         let cols = fig.columns.max(1).min(fig.panels.len().max(1));
         let rows = fig.panels.len().div_ceil(cols).max(1);
-        let same = |f: fn(&Panel) -> &str| {
-            fig.panels.windows(2).all(|w| f(&w[0]) == f(&w[1]))
-        };
+        let same = |f: fn(&Panel) -> &str| fig.panels.windows(2).all(|w| f(&w[0]) == f(&w[1]));
         Grid {
             rows,
             cols,
@@ -683,14 +693,13 @@ where
     let areas = grid_area.split_by_breakpoints(xs, ys);
     let n = fig.panels.len();
     for (k, (a, p)) in areas.iter().zip(&fig.panels).enumerate() {
-        let (row, col) = (k / g.cols, k % g.cols);
+        let col = k % g.cols;
         let place = Place {
             // The bottom panel of each column carries the x title (all panels do when they differ).
             x_desc: !g.shared_x || k + g.cols >= n,
             y_desc: !g.shared_y || col == 0,
             segments,
         };
-        let _ = row;
         draw_panel(a, p, place)?;
     }
     draw_legend(&legend, &entries, per_row)?;
@@ -733,10 +742,11 @@ pub fn write_figure(stem: &Path, fig: &Figure) -> anyhow::Result<[PathBuf; 2]> {
         draw_figure(root, fig, false).with_context(|| format!("drawing {}", svg.display()))?;
     }
     let tmp_png = stem.with_extension("tmp.png");
-    let drawn = (|| {
-        let root = BitMapBackend::new(&tmp_png, (w, h)).into_drawing_area();
-        draw_figure(root, fig, true)
-    })();
+    let drawn = draw_figure(
+        BitMapBackend::new(&tmp_png, (w, h)).into_drawing_area(),
+        fig,
+        true,
+    );
     if let Err(e) = drawn {
         let _ = std::fs::remove_file(&tmp_png);
         return Err(e.context(format!("drawing {}", png.display())));

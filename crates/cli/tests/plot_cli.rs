@@ -41,7 +41,11 @@ fn assert_figure(dir: &Path, stem: &str) {
 fn no_temporaries(dir: &Path) {
     for e in std::fs::read_dir(dir).unwrap() {
         let n = e.unwrap().file_name().to_string_lossy().into_owned();
-        assert!(!n.contains(".tmp"), "temporary file {n} left in {}", dir.display());
+        assert!(
+            !n.contains(".tmp"),
+            "temporary file {n} left in {}",
+            dir.display()
+        );
     }
 }
 
@@ -65,9 +69,17 @@ fn experiment_with_a_task_file_writes_report_statistics_and_figures() {
             .unwrap();
     assert_eq!(printed, written);
     assert_eq!(written["experiment"], "waypoints");
-    assert!(written.get("paper").is_none(), "no paper numbers for a task file");
+    assert!(
+        written.get("paper").is_none(),
+        "no paper numbers for a task file"
+    );
     for run in ["nominal", "hardware_like", "step_baseline"] {
-        assert!(written[run]["median"]["total"].as_f64().unwrap().is_finite());
+        assert!(
+            written[run]["median"]["total"]
+                .as_f64()
+                .unwrap()
+                .is_finite()
+        );
     }
     let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
     assert!(report.contains("# softplan experiment: waypoints"));
@@ -75,7 +87,11 @@ fn experiment_with_a_task_file_writes_report_statistics_and_figures() {
     assert!(!report.contains("The paper's own numbers"));
     assert!(report.contains("static (at rest, pressures within the limits) configurations"));
     assert!(report.contains("![tip_vs_time.png](tip_vs_time.png)"));
-    for f in ["trajectory.json", "targets.json", "step_baseline/simulation.json"] {
+    for f in [
+        "trajectory.json",
+        "targets.json",
+        "step_baseline/simulation.json",
+    ] {
         assert!(dir.join(f).is_file(), "{f} missing");
     }
     for stem in ["tip_vs_time", "path_xy", "pressures", "pressure_rates"] {
@@ -97,7 +113,12 @@ fn experiment_with_a_task_file_writes_report_statistics_and_figures() {
 
 #[test]
 fn a_missing_task_file_is_named() {
-    let (ok, _, err) = run(&["experiment", "--task", "examples/no-such-task.toml", "--quick"]);
+    let (ok, _, err) = run(&[
+        "experiment",
+        "--task",
+        "examples/no-such-task.toml",
+        "--quick",
+    ]);
     assert!(!ok);
     assert!(err.contains("examples/no-such-task.toml"), "{err}");
 }
@@ -110,7 +131,10 @@ fn plot_draws_a_plan_directory_next_to_its_data() {
     assert!(ok, "{err}");
     let (ok, stdout, err) = run(&["plot", &d]);
     assert!(ok, "{err}");
-    assert!(stdout.contains("(plan directory): wrote 16 figures"), "{stdout}");
+    assert!(
+        stdout.contains("(plan directory): wrote 16 figures"),
+        "{stdout}"
+    );
     for stem in ["tip_vs_time", "path_xy", "pressures", "pressure_rates"] {
         assert_figure(&dir, stem);
         assert!(stdout.contains(&format!("{stem}.png")));
@@ -150,6 +174,9 @@ fn plot_names_a_directory_without_data() {
     std::fs::create_dir_all(&dir).unwrap();
     let (ok, _, err) = run(&["plot", &dir.to_string_lossy()]);
     assert!(!ok);
-    assert!(err.contains(&*dir.to_string_lossy()) && err.contains("trajectory.json"), "{err}");
+    assert!(
+        err.contains(&*dir.to_string_lossy()) && err.contains("trajectory.json"),
+        "{err}"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -14,8 +14,8 @@ use softplan_planner::{RateLimit, Trajectory};
 use softplan_sim::SimulationResult;
 
 use crate::plot::{
-    Band, Figure, GREY, PALE_BLUE, HLine, Marker, Panel, REFERENCE, Series, Shape, Style, VLine, Width,
-    write_figure,
+    Band, Figure, GREY, HLine, Marker, PALE_BLUE, Panel, REFERENCE, Series, Shape, Style, VLine,
+    Width, write_figure,
 };
 
 /// One simulated run drawn against the plan.
@@ -64,13 +64,9 @@ impl FigureData<'_> {
         if let Some(p) = self.plan {
             return Some(p.duration());
         }
-        self.runs.first().and_then(|r| {
-            r.result
-                .statistics
-                .reference_span
-                .as_ref()
-                .map(|s| s.t_end)
-        })
+        self.runs
+            .first()
+            .and_then(|r| r.result.statistics.reference_span.as_ref().map(|s| s.t_end))
     }
 
     /// The run whose pressures are shown: the hardware-like one when there is one (where the
@@ -109,7 +105,11 @@ const AXES: [&str; 3] = ["x", "y", "z"];
 fn end_line(d: &FigureData<'_>) -> Vec<VLine> {
     d.reference_end()
         .map(|x| VLine {
-            label: "end of plan".into(),
+            label: if d.plan.is_some() {
+                "end of plan".into()
+            } else {
+                "end of reference".into()
+            },
             x,
         })
         .into_iter()
@@ -305,14 +305,19 @@ fn pressures(d: &FigureData<'_>) -> Vec<Panel> {
         let mut series = Vec::new();
         if let Some(r) = run {
             let s = &r.result.series;
-            let which = r.label.trim_start_matches("tracked, ");
+            // `tracked, hardware-like` -> `commanded, hardware-like`; a lone run: `commanded`.
+            let which = r
+                .label
+                .strip_prefix("tracked, ")
+                .map(|w| format!(", {w}"))
+                .unwrap_or_default();
             for (label, rows, color) in [
                 (
-                    format!("commanded, {which}"),
+                    format!("commanded{which}"),
                     &s.reference_pressures,
                     PALE_BLUE,
                 ),
-                (format!("measured, {which}"), &s.pressures, 2),
+                (format!("measured{which}"), &s.pressures, 2),
             ] {
                 series.push(Series {
                     label,

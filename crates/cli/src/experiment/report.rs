@@ -195,7 +195,9 @@ pub fn markdown(
         s.commanded_pressure_range_pa[0] / 1e3,
         s.commanded_pressure_range_pa[1] / 1e3,
     ));
-    r.push_str(&format!("## {table_title} between the planned reference and the executed trajectory\n\n"));
+    r.push_str(&format!(
+        "## {table_title} between the planned reference and the executed trajectory\n\n"
+    ));
     r.push_str("Default controller (joint PID plus lag-compensated feedforward of the planned pressures). Errors are sampled at the 200 Hz joint-controller ticks over the reference's span, without time shift.\n\n");
     r.push_str(paper::TABLE_HEADER);
     r.push_str(&fmt_rows("Simulation", &s.nominal));
@@ -206,7 +208,9 @@ pub fn markdown(
         r.push_str(&fmt_rows("Simulation", &p.simulation));
         r.push_str(&fmt_rows("Hardware", &p.hardware));
     } else {
-        r.push_str("\nThis task is not one of the paper's experiments; the paper has no numbers for it.\n");
+        r.push_str(
+            "\nThis task is not one of the paper's experiments; the paper has no numbers for it.\n",
+        );
     }
     r.push_str("\n## The paper's PID-only cascade (`paper-pid`) and the step input\n\n");
     r.push_str(paper::TABLE_HEADER);
@@ -240,8 +244,7 @@ pub fn markdown(
     }
     r.push_str("\n## Plots\n\nOne-column figures (3.5 in at 300 dpi); each also exists as `<name>_wide.png` (7 in) and as SVG.\n\n");
     for p in plots.iter().filter(|p| {
-        p.extension().is_some_and(|e| e == "png")
-            && !p.to_string_lossy().ends_with("_wide.png")
+        p.extension().is_some_and(|e| e == "png") && !p.to_string_lossy().ends_with("_wide.png")
     }) {
         if let Some(f) = p.file_name() {
             let f = f.to_string_lossy();

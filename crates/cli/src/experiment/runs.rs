@@ -293,13 +293,16 @@ fn step_reference(
             for (k, p) in pts.iter().enumerate() {
                 let qk = match baseline {
                     Baseline::Ik => solve(&mut data, *p, &prev)?.q,
-                    Baseline::StaticIk => {
-                        static_ik(arm, *p, Some(&prev), &StaticIkSettings::default())
-                            .with_context(|| {
-                                format!("step baseline: way point {k} at {p:?} has no static configuration")
-                            })?
-                            .q
-                    }
+                    Baseline::StaticIk => static_ik(
+                        arm,
+                        *p,
+                        Some(&prev),
+                        &StaticIkSettings::default(),
+                    )
+                    .with_context(|| {
+                        format!("step baseline: way point {k} at {p:?} has no static configuration")
+                    })?
+                    .q,
                 };
                 let tk = dur * k as f64 / n as f64;
                 if k > 0 {
