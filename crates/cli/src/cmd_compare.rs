@@ -155,7 +155,7 @@ pub fn run(a: CompareArgs) -> anyhow::Result<()> {
         f.planner.solver = name.clone();
         let (start, task, settings) = f.resolve(&*arm)?;
         let planner = Planner::new(&*arm, settings.clone())?;
-        let mut bar = progress::Bar::new(&format!("{name:<20}"), settings.max_steps);
+        let mut bar = progress::Bar::new(&format!("{name:<20}"), 0);
         let mut obs = |r: &StepRecord<'_>| {
             bar.set(r.step, &format!("distance {:.3} m", r.distance_m));
             Control::Continue

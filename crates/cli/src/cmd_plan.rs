@@ -121,10 +121,9 @@ pub fn run_plan(a: PlanArgs) -> anyhow::Result<()> {
         .unwrap_or_else(|| PathBuf::from(format!("out/plan-{}", file.name)));
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
 
-    let max_steps = settings
-        .max_steps
-        .min((settings.max_duration_s / settings.dt_s).floor() as usize);
-    let mut bar = progress::Bar::new(&format!("planning {}", file.name), max_steps);
+    // How many steps a plan takes is not known before it ends (the step limit is only a bound):
+    // a spinner with the step, the target and the distance left.
+    let mut bar = progress::Bar::new(&format!("planning {}", file.name), 0);
     let mut observer = |r: &StepRecord<'_>| {
         bar.set(
             r.step,

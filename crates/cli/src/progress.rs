@@ -33,8 +33,9 @@ impl Bar {
             .progress_chars("#>-");
             ProgressBar::with_draw_target(Some(total as u64), target).with_style(style)
         } else {
-            let style = ProgressStyle::with_template("{spinner} {prefix} {elapsed} {wide_msg}")
-                .unwrap_or_else(|_| ProgressStyle::default_spinner());
+            let style =
+                ProgressStyle::with_template("{spinner} {prefix} step {pos} {elapsed} {wide_msg}")
+                    .unwrap_or_else(|_| ProgressStyle::default_spinner());
             let bar = ProgressBar::with_draw_target(None, target).with_style(style);
             if tty {
                 bar.enable_steady_tick(Duration::from_millis(120));

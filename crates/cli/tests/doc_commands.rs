@@ -28,10 +28,8 @@ fn command_of(line: &str) -> Option<Vec<String>> {
             return None;
         }
         r
-    } else if let Some(r) = line.strip_prefix("softplan ") {
-        r
     } else {
-        return None;
+        line.strip_prefix("softplan ")?
     };
     let template = ["[", "DIR", "FILE", "my_", "<", "...", " | ", "NAME"];
     if template.iter().any(|t| rest.contains(t)) {

@@ -1,6 +1,6 @@
 //! The second and third shipped robots (a two-joint arm with three chambers per joint at 120
-//! degrees, and a four-joint arm) go through plan, check and simulate (nominal and hardware-like)
-//! with nothing but the robot file and their task file: every default follows the robot.
+//! degrees, and a four-joint arm) go through plan, check, simulate (nominal and hardware-like) and
+//! experiment with nothing but the robot file and their task file: every default follows the robot.
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -96,6 +96,36 @@ fn end_to_end(robot: &str, dof: usize, chambers: usize) -> [[f64; 2]; 2] {
             overall["median"]["total"].as_f64().unwrap(),
             overall["max"]["total"].as_f64().unwrap(),
         ];
+    }
+    // The whole experiment (plan, four simulated runs and the step baseline, report, plots) on
+    // the robot's own task, again with nothing but the two files.
+    let exp_dir = dir.join("experiment").to_string_lossy().into_owned();
+    let (ok, out, err) = run(&[
+        "experiment",
+        "--robot",
+        &robot_file,
+        "--task",
+        &task_file,
+        "--quick",
+        "--out",
+        &exp_dir,
+        "--json",
+    ]);
+    assert!(ok, "{robot} experiment: {err}");
+    let stats = json(&out);
+    assert!(
+        stats.get("paper").is_none(),
+        "{robot}: no paper numbers for a task file"
+    );
+    for f in [
+        "report.md",
+        "statistics.json",
+        "tip_vs_time.png",
+        "path_xy.png",
+    ] {
+        let p = dir.join("experiment").join(f);
+        let len = std::fs::metadata(&p).map(|m| m.len()).unwrap_or(0);
+        assert!(len > 0, "{robot}: {} missing or empty", p.display());
     }
     let _ = std::fs::remove_dir_all(&dir);
     errors

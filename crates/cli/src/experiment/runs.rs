@@ -99,7 +99,8 @@ pub fn plan(
     }
     let (start, task, settings) = task_file.resolve(arm)?;
     let planner = Planner::new(arm, settings.clone())?;
-    let mut bar = progress::Bar::new(&format!("planning {label}"), settings.max_steps);
+    // The step count is known only when the plan ends: a spinner with the distance left.
+    let mut bar = progress::Bar::new(&format!("planning {label}"), 0);
     let mut observer = |r: &StepRecord<'_>| {
         bar.set(
             r.step,
