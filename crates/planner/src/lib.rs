@@ -7,6 +7,7 @@ pub mod horizon;
 pub mod import;
 pub mod receding;
 pub mod settings;
+pub mod spline;
 pub mod statics;
 pub mod stencil;
 pub mod switching;
