@@ -264,7 +264,11 @@ fn column_of(
     source_name: &str,
     col: usize,
 ) -> Result<Column, PlanError> {
-    let name = name.trim();
+    // A unit in brackets after the name (`t [s]`, `q.joint0.u [rad]`) is not part of it.
+    let name = match name.trim().rsplit_once(" [") {
+        Some((base, unit)) if unit.ends_with(']') => base.trim_end(),
+        _ => name.trim(),
+    };
     if name == "t" {
         return Ok(Column::Time);
     }

@@ -378,18 +378,23 @@ impl Trajectory {
         Self::from_json_str(&text, &path.display().to_string())
     }
 
-    /// CSV text: a header row, then one row per sample with the columns `t`, `q.<coordinate>`...,
-    /// `qd.<coordinate>`..., `qdd.<coordinate>`..., `p.<chamber>`..., `p_dot.<chamber>`...,
-    /// `tip.x`, `tip.y`, `tip.z` (SI units, pressures in Pa).
+    /// CSV text: a header row, then one row per sample with the columns `t [s]`,
+    /// `q.<coordinate> [rad]`..., `qd.<coordinate> [rad/s]`..., `qdd.<coordinate> [rad/s^2]`...,
+    /// `p.<chamber> [Pa]`..., `p_dot.<chamber> [Pa/s]`..., `tip.x [m]`, `tip.y [m]`, `tip.z [m]`
+    /// (each header names its unit in brackets; readers strip it).
     pub fn to_csv(&self) -> String {
-        let mut header = vec!["t".to_string()];
-        for pre in ["q", "qd", "qdd"] {
-            header.extend(self.coordinates.iter().map(|n| format!("{pre}.{n}")));
+        let mut header = vec!["t [s]".to_string()];
+        for (pre, unit) in [("q", "rad"), ("qd", "rad/s"), ("qdd", "rad/s^2")] {
+            header.extend(
+                self.coordinates
+                    .iter()
+                    .map(|n| format!("{pre}.{n} [{unit}]")),
+            );
         }
-        for pre in ["p", "p_dot"] {
-            header.extend(self.chambers.iter().map(|n| format!("{pre}.{n}")));
+        for (pre, unit) in [("p", "Pa"), ("p_dot", "Pa/s")] {
+            header.extend(self.chambers.iter().map(|n| format!("{pre}.{n} [{unit}]")));
         }
-        header.extend(["tip.x", "tip.y", "tip.z"].map(String::from));
+        header.extend(["tip.x [m]", "tip.y [m]", "tip.z [m]"].map(String::from));
         let mut w = csv::Writer::from_writer(Vec::new());
         let mut records = vec![header];
         for j in 0..self.len() {
@@ -469,17 +474,17 @@ mod tests {
         assert_eq!(
             header,
             [
-                "t",
-                "q.a",
-                "qd.a",
-                "qdd.a",
-                "p.+u,x",
-                "p.say \"hi\"",
-                "p_dot.+u,x",
-                "p_dot.say \"hi\"",
-                "tip.x",
-                "tip.y",
-                "tip.z"
+                "t [s]",
+                "q.a [rad]",
+                "qd.a [rad/s]",
+                "qdd.a [rad/s^2]",
+                "p.+u,x [Pa]",
+                "p.say \"hi\" [Pa]",
+                "p_dot.+u,x [Pa/s]",
+                "p_dot.say \"hi\" [Pa/s]",
+                "tip.x [m]",
+                "tip.y [m]",
+                "tip.z [m]"
             ]
         );
         let rows: Vec<csv::StringRecord> = r.records().map(Result::unwrap).collect();

@@ -118,8 +118,8 @@ fn paper_line_json_and_csv_round_trip() {
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     assert_eq!(header.len(), 1 + 3 * 6 + 2 * 12 + 3);
-    assert_eq!(header[0], "t");
-    assert_eq!(header[1], "q.joint0.u");
+    assert_eq!(header[0], "t [s]");
+    assert_eq!(header[1], "q.joint0.u [rad]");
     assert_eq!(lines.count(), plan.trajectory.len());
 }
 

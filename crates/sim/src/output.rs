@@ -154,28 +154,36 @@ impl TimeSeries {
             .find_map(|(n, r)| r.first_non_finite().map(|(k, c)| format!("{n}[{k}][{c}]")))
     }
 
-    /// CSV with a header `t,q.<coord>...,qd.<coord>...,q_ref.<coord>...,p.<chamber>...,
-    /// p_ref.<chamber>...,cmd.<chamber>...,tip.x,tip.y,tip.z,tip_ref.x,tip_ref.y,tip_ref.z`.
-    pub fn to_csv(&self, coordinates: &[String], chambers: &[String]) -> String {
-        let mut header = vec!["t".to_string()];
-        for (pre, names) in [
-            ("q", coordinates),
-            ("qd", coordinates),
-            ("q_ref", coordinates),
-            ("p", chambers),
-            ("p_ref", chambers),
-            ("cmd", chambers),
+    /// CSV with a header `t [s]`, `q.<coord> [rad]`..., `qd.<coord> [rad/s]`...,
+    /// `q_ref.<coord> [rad]`..., `p.<chamber> [Pa]`..., `p_ref.<chamber> [Pa]`...,
+    /// `cmd.<chamber> [<command_unit>]`..., `tip.x [m]` ... `tip_ref.z [m]`: each header names
+    /// its unit in brackets. `command_unit` is the valve command's (`Pa` for pressure commands,
+    /// `duty` for PWM duties in `[-1, 1]`).
+    pub fn to_csv(
+        &self,
+        coordinates: &[String],
+        chambers: &[String],
+        command_unit: &str,
+    ) -> String {
+        let mut header = vec!["t [s]".to_string()];
+        for (pre, names, unit) in [
+            ("q", coordinates, "rad"),
+            ("qd", coordinates, "rad/s"),
+            ("q_ref", coordinates, "rad"),
+            ("p", chambers, "Pa"),
+            ("p_ref", chambers, "Pa"),
+            ("cmd", chambers, command_unit),
         ] {
-            header.extend(names.iter().map(|n| format!("{pre}.{n}")));
+            header.extend(names.iter().map(|n| format!("{pre}.{n} [{unit}]")));
         }
         header.extend(
             [
-                "tip.x",
-                "tip.y",
-                "tip.z",
-                "tip_ref.x",
-                "tip_ref.y",
-                "tip_ref.z",
+                "tip.x [m]",
+                "tip.y [m]",
+                "tip.z [m]",
+                "tip_ref.x [m]",
+                "tip_ref.y [m]",
+                "tip_ref.z [m]",
             ]
             .map(String::from),
         );
@@ -329,7 +337,7 @@ mod tests {
         }
         ts.tip.push(&[0.1, 0.2, 0.3]);
         ts.reference_tip.push(&[0.1, 0.2, -0.3]);
-        let text = ts.to_csv(&["a".to_string()], &["+u,x".to_string()]);
+        let text = ts.to_csv(&["a".to_string()], &["+u,x".to_string()], "Pa");
         assert!(
             text.ends_with("\n0.5,0.25,0.25,0.25,1000,1000,1000,0.1,0.2,0.3,0.1,0.2,-0.3\n"),
             "{text}"

@@ -116,7 +116,14 @@ impl SimulationResult {
             ("statistics.csv", self.statistics.to_csv()),
             (
                 "timeseries.csv",
-                self.series.to_csv(&self.coordinates, &self.chambers),
+                self.series.to_csv(
+                    &self.coordinates,
+                    &self.chambers,
+                    match self.command_kind {
+                        CommandKind::PressureCommand => "Pa",
+                        CommandKind::PwmDuty => "duty",
+                    },
+                ),
             ),
         ];
         let mut out = Vec::new();
