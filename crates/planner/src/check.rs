@@ -7,14 +7,22 @@
 //! Rates are backward differences `p_dot_j = (p_j - p_{j-1})/(t_j - t_{j-1})`, with
 //! `p_{-1}` = [`JointTrajectory::p_initial`] (default `p_0`, so `p_dot_0 = 0`).
 //! Bounds: joint limits, `p_min <= p <= p_max`, and the rate bound of [`RateLimit`]: for `lag`
-//! the command `p + tau_p p_dot` within `[p_min, p_max]`, for `constant-box` `|p_dot| <= rate`.
+//! the command `p + tau_p p_dot` within `[p_min, p_max]`, for `constant-box` `|p_dot| <= rate`;
+//! and the torque residual `tau - K_prs p` of every coordinate within
+//! [`CheckSettings::torque_tol_nm`] plus [`CheckSettings::torque_tol_rel`] times the largest
+//! `|tau|` of the sample (torque the chambers cannot make, which the allocation drops).
+//!
+//! Every non-finite value of a computed quantity (`q`, `qd`, `qdd`, `tau`, `p`, `p_dot`, the lag
+//! command) is a [`BoundKind::NonFinite`] violation naming the quantity, sample and coordinate or
+//! chamber; the margins of its families are then NaN, never `+inf`. A trajectory without samples
+//! is refused with [`PlanError::EmptyTrajectory`].
 
 use serde::{Deserialize, Serialize};
 use softplan_model::{RobotModel, algorithms};
 
 use crate::error::PlanError;
 use crate::settings::RateLimit;
-use crate::violation::{BoundKind, Margins, Violation};
+use crate::violation::{BoundKind, Margins, Quantity, Violation};
 
 /// Settings of [`check_trajectory`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -28,6 +36,10 @@ pub struct CheckSettings {
     pub rate_tol_pa_s: f64,
     /// Tolerance on joint limits [rad].
     pub joint_tol_rad: f64,
+    /// Absolute tolerance on the torque residual `|tau - K_prs p|` of each coordinate [N m].
+    pub torque_tol_nm: f64,
+    /// Relative tolerance on the torque residual, times the sample's largest `|tau_i|`.
+    pub torque_tol_rel: f64,
 }
 
 impl Default for CheckSettings {
@@ -37,6 +49,8 @@ impl Default for CheckSettings {
             pressure_tol_pa: 1.0,
             rate_tol_pa_s: 1.0,
             joint_tol_rad: 1e-9,
+            torque_tol_nm: 1e-6,
+            torque_tol_rel: 1e-9,
         }
     }
 }
@@ -83,6 +97,9 @@ pub fn check_trajectory(
     let act = model.pressure_actuation()?;
     check_shapes(traj, model.nq(), act.num_chambers())?;
     let ns = traj.t.len();
+    if ns == 0 {
+        return Err(PlanError::EmptyTrajectory);
+    }
     // Velocities and accelerations: the trajectory's own, else backward differences.
     let qd_owned;
     let qd = match traj.qd {
@@ -103,9 +120,20 @@ pub fn check_trajectory(
     // Pressures by inverse dynamics and the allocation, then their rates.
     let mut data = model.create_data();
     let mut pressures = Vec::with_capacity(ns);
+    let mut torques = Vec::with_capacity(ns);
+    let mut residuals = Vec::with_capacity(ns);
+    let k_prs = act.pressure_to_torque();
     for j in 0..ns {
-        let p = algorithms::pressures(model, &mut data, &traj.q[j], &qd[j], &qdd[j])?;
-        pressures.push(p.as_slice().to_vec());
+        let p = algorithms::pressures(model, &mut data, &traj.q[j], &qd[j], &qdd[j])?
+            .as_slice()
+            .to_vec();
+        let tau = data.tau.as_slice();
+        let r: Vec<f64> = (0..tau.len())
+            .map(|i| tau[i] - (0..p.len()).map(|c| k_prs[(i, c)] * p[c]).sum::<f64>())
+            .collect();
+        pressures.push(p);
+        torques.push(tau.to_vec());
+        residuals.push(r);
     }
     let p_dot = pressure_rates(traj, &pressures);
 
@@ -115,23 +143,38 @@ pub fn check_trajectory(
     let mut bounds = Bounds::default();
     for j in 0..ns {
         bounds.at(traj.t[j], j);
+        for (quantity, row) in [
+            (Quantity::Q, &traj.q[j]),
+            (Quantity::Qd, &qd[j]),
+            (Quantity::Qdd, &qdd[j]),
+            (Quantity::Torque, &torques[j]),
+        ] {
+            for (i, &v) in row.iter().enumerate() {
+                bounds.finite(quantity, i, &names[i], v);
+            }
+        }
         let tol = settings.joint_tol_rad;
         for (i, &q) in traj.q[j].iter().enumerate() {
             let name = &names[i];
             let lo = bounds.lower(BoundKind::JointLower, i, name, q, lim.lower[i], tol);
             let hi = bounds.upper(BoundKind::JointUpper, i, name, q, lim.upper[i], tol);
-            bounds.margins.joint_rad = bounds.margins.joint_rad.min(lo).min(hi);
+            bounds.margins.joint_rad = nan_min(nan_min(bounds.margins.joint_rad, lo), hi);
         }
         for (c, ch) in act.chambers().iter().enumerate() {
             let (p, pd, name) = (pressures[j][c], p_dot[j][c], &ch.name);
+            bounds.finite(Quantity::Pressure, c, name, p);
+            bounds.finite(Quantity::PressureRate, c, name, pd);
             let tol = settings.pressure_tol_pa;
             let lo = bounds.lower(BoundKind::PressureMin, c, name, p, ch.p_min, tol);
             let hi = bounds.upper(BoundKind::PressureMax, c, name, p, ch.p_max, tol);
-            bounds.margins.pressure_min_pa = bounds.margins.pressure_min_pa.min(lo);
-            bounds.margins.pressure_max_pa = bounds.margins.pressure_max_pa.min(hi);
+            bounds.margins.pressure_min_pa = nan_min(bounds.margins.pressure_min_pa, lo);
+            bounds.margins.pressure_max_pa = nan_min(bounds.margins.pressure_max_pa, hi);
             let (lo, hi) = match settings.rate_limit {
                 RateLimit::Lag => {
                     let u = p + ch.tau_p * pd;
+                    if p.is_finite() && pd.is_finite() {
+                        bounds.finite(Quantity::Command, c, name, u);
+                    }
                     (
                         bounds.lower(BoundKind::CommandMin, c, name, u, ch.p_min, tol),
                         bounds.upper(BoundKind::CommandMax, c, name, u, ch.p_max, tol),
@@ -146,8 +189,8 @@ pub fn check_trajectory(
                     )
                 }
             };
-            bounds.margins.rate_lower = bounds.margins.rate_lower.min(lo);
-            bounds.margins.rate_upper = bounds.margins.rate_upper.min(hi);
+            bounds.margins.rate_lower = nan_min(bounds.margins.rate_lower, lo);
+            bounds.margins.rate_upper = nan_min(bounds.margins.rate_upper, hi);
         }
     }
     let Bounds {
@@ -189,6 +232,9 @@ fn check_shapes(traj: &JointTrajectory<'_>, nq: usize, nc: usize) -> Result<(), 
     }
     if let Some(p) = traj.p_initial {
         dim("p_initial", p.len(), nc)?;
+    }
+    if let Some(t) = traj.t.iter().find(|t| !t.is_finite()) {
+        return Err(PlanError::task("t", t, "sample times must be finite"));
     }
     for w in traj.t.windows(2) {
         if w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater) {
@@ -245,6 +291,16 @@ fn pressure_rates(traj: &JointTrajectory<'_>, pressures: &[Vec<f64>]) -> Vec<Vec
         .collect()
 }
 
+/// The smaller of `a` and `b`, or NaN when either is NaN (`f64::min` would drop the NaN and hide
+/// a failed evaluation behind a finite or infinite margin).
+fn nan_min(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.min(b)
+    }
+}
+
 /// The violations found so far, the margins, and the sample being tested.
 #[derive(Default)]
 struct Bounds {
@@ -259,6 +315,22 @@ impl Bounds {
     fn at(&mut self, t: f64, sample: usize) {
         self.t = t;
         self.sample = sample;
+    }
+
+    /// Record a [`BoundKind::NonFinite`] violation when `value` is NaN or infinite.
+    fn finite(&mut self, quantity: Quantity, index: usize, name: &str, value: f64) {
+        if !value.is_finite() {
+            self.violations.push(Violation {
+                t: self.t,
+                sample: self.sample,
+                kind: BoundKind::NonFinite(quantity),
+                index,
+                name: name.to_string(),
+                value,
+                bound: f64::NAN,
+                amount: f64::NAN,
+            });
+        }
     }
 
     /// `value >= bound` within `tol`; returns the slack `value - bound`.

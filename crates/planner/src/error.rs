@@ -77,6 +77,9 @@ pub enum PlanError {
         /// Every violated bound at the start.
         violations: Vec<crate::violation::Violation>,
     },
+    /// A trajectory to check has no samples (there is nothing to call feasible).
+    #[error("the trajectory has no samples: nothing to check")]
+    EmptyTrajectory,
     /// No preset has this name.
     #[error("unknown preset `{name}`; known presets: {}", known.join(", "))]
     UnknownPreset {

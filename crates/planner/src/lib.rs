@@ -31,5 +31,5 @@ pub use task::{
     Circle, PRESETS, StartSpec, StartState, Task, TaskFile, TaskSpec, Waypoints, preset,
 };
 pub use trajectory::{OutcomeKind, SCHEMA_VERSION, Sampling, StepStats, Summary, Trajectory};
-pub use violation::{BoundKind, Margins, Violation};
+pub use violation::{BoundKind, Margins, Quantity, Violation};
 pub use warning::{PlanWarning, plan_warnings};

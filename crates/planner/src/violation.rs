@@ -24,6 +24,48 @@ pub enum BoundKind {
     RateMin,
     /// Constant box, upper side: `p_dot <= rate`.
     RateMax,
+    /// A computed quantity is NaN or infinite (the model's pass overflowed, or the input held a
+    /// non-finite number); which quantity is the payload. `value` is the non-finite value,
+    /// `bound` and `amount` are NaN.
+    NonFinite(Quantity),
+    /// Torque the chambers cannot produce: `|tau - K_prs p| <= tol` on one coordinate, where `p`
+    /// is the allocated pressure (the allocation projects `tau` onto what the chambers can make).
+    TorqueResidual,
+}
+
+/// A quantity the checker computes at each sample, named in [`BoundKind::NonFinite`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Quantity {
+    /// Joint angle `q` [rad].
+    Q,
+    /// Joint velocity `qd` [rad/s] (given or differenced).
+    Qd,
+    /// Joint acceleration `qdd` [rad/s^2] (given or differenced).
+    Qdd,
+    /// Joint torque `tau` of the inverse dynamics [N m].
+    Torque,
+    /// Chamber pressure `p` [Pa].
+    Pressure,
+    /// Pressure rate `p_dot` [Pa/s].
+    PressureRate,
+    /// Lag command `p + tau_p p_dot` [Pa].
+    Command,
+}
+
+impl Quantity {
+    /// `(name, unit)` as written in messages.
+    pub fn describe(self) -> (&'static str, &'static str) {
+        match self {
+            Quantity::Q => ("angle q", "rad"),
+            Quantity::Qd => ("velocity qd", "rad/s"),
+            Quantity::Qdd => ("acceleration qdd", "rad/s^2"),
+            Quantity::Torque => ("torque tau", "N m"),
+            Quantity::Pressure => ("pressure p", "Pa"),
+            Quantity::PressureRate => ("pressure rate p_dot", "Pa/s"),
+            Quantity::Command => ("lag command p + tau_p p_dot", "Pa"),
+        }
+    }
 }
 
 impl BoundKind {
@@ -38,6 +80,12 @@ impl BoundKind {
             BoundKind::CommandMax => ("lag command p + tau_p p_dot", "above p_max", "Pa"),
             BoundKind::RateMin => ("pressure rate", "below -rate", "Pa/s"),
             BoundKind::RateMax => ("pressure rate", "above rate", "Pa/s"),
+            BoundKind::NonFinite(q) => (q.describe().0, "not finite", q.describe().1),
+            BoundKind::TorqueResidual => (
+                "torque residual tau - K_prs p",
+                "beyond the tolerance",
+                "N m",
+            ),
         }
     }
 }
@@ -51,7 +99,8 @@ pub struct Violation {
     pub sample: usize,
     /// Which bound.
     pub kind: BoundKind,
-    /// Index of the coordinate (joint bounds) or chamber (pressure bounds).
+    /// Index of the coordinate (joint bounds, joint quantities, torque residual) or chamber
+    /// (pressure quantities and bounds).
     pub index: usize,
     /// Its name (e.g. `joint1.v`, `joint0.+u`).
     pub name: String,
@@ -66,6 +115,13 @@ pub struct Violation {
 impl std::fmt::Display for Violation {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let (what, rel, unit) = self.kind.describe();
+        if let BoundKind::NonFinite(_) = self.kind {
+            return write!(
+                f,
+                "t = {:.3} s (sample {}): {} {} = {} {unit} is {rel}",
+                self.t, self.sample, self.name, what, self.value
+            );
+        }
         write!(
             f,
             "t = {:.3} s: {} {} = {:.6} {unit} is {rel} {:.6} {unit} by {:.6} {unit}",
@@ -74,7 +130,8 @@ impl std::fmt::Display for Violation {
     }
 }
 
-/// The smallest slack of every bound family over a trajectory (negative: violated).
+/// The smallest slack of every bound family over a trajectory (negative: violated; NaN: some
+/// value of the family was not finite, which is a failure too).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Margins {
     /// `min (q - q_min, q_max - q)` [rad].

@@ -2,7 +2,9 @@
 //! accelerations; every violated bound reported with time, joint or chamber, and amount.
 
 use softplan_model::SoftArm;
-use softplan_planner::{BoundKind, CheckSettings, JointTrajectory, RateLimit, check_trajectory};
+use softplan_planner::{
+    BoundKind, CheckSettings, JointTrajectory, PlanError, Quantity, RateLimit, check_trajectory,
+};
 
 #[test]
 fn a_trajectory_at_rest_is_feasible_with_zero_rates() {
@@ -105,4 +107,77 @@ fn bad_input_is_an_error() {
         p_initial: None,
     };
     assert!(check_trajectory(&robot, &jt, &CheckSettings::default()).is_err());
+}
+
+#[test]
+fn non_finite_values_are_violations_and_margins_do_not_hide_them() {
+    let robot = SoftArm::default_robot();
+    let t = vec![0.0, 0.1, 0.2];
+    let q = vec![vec![0.3, -0.4, 0.4, 0.0, 0.1, 0.0]; 3];
+    // A velocity of 1e160 rad/s overflows the inverse dynamics (qd^2) into NaN pressures.
+    let mut qd = vec![vec![0.0; 6]; 3];
+    qd[1][2] = 1e160;
+    let qdd = vec![vec![0.0; 6]; 3];
+    let jt = JointTrajectory {
+        t: &t,
+        q: &q,
+        qd: Some(&qd),
+        qdd: Some(&qdd),
+        p_initial: None,
+    };
+    let r = check_trajectory(&robot, &jt, &CheckSettings::default()).unwrap();
+    assert!(!r.feasible, "NaN pressures must not pass");
+    let v = r
+        .violations
+        .iter()
+        .find(|v| matches!(v.kind, BoundKind::NonFinite(Quantity::Pressure)))
+        .expect("a non-finite pressure violation");
+    assert_eq!(v.sample, 1);
+    assert!((v.t - 0.1).abs() < 1e-12);
+    let line = v.to_string();
+    assert!(
+        line.contains("sample 1") && line.contains("pressure") && line.contains("not finite"),
+        "{line}"
+    );
+    assert!(r.pressures[1].iter().any(|p| !p.is_finite()));
+    for m in [
+        r.margins.pressure_min_pa,
+        r.margins.pressure_max_pa,
+        r.margins.rate_lower,
+        r.margins.rate_upper,
+    ] {
+        assert!(!(m >= 0.0), "a margin of {m} hides the NaN");
+    }
+    // A NaN angle is named as such, at its sample and coordinate.
+    let mut q = q.clone();
+    q[2][4] = f64::NAN;
+    let jt = JointTrajectory {
+        t: &t,
+        q: &q,
+        qd: None,
+        qdd: None,
+        p_initial: None,
+    };
+    let r = check_trajectory(&robot, &jt, &CheckSettings::default()).unwrap();
+    assert!(!r.feasible);
+    assert!(
+        r.violations
+            .iter()
+            .any(|v| v.kind == BoundKind::NonFinite(Quantity::Q) && v.sample == 2 && v.index == 4)
+    );
+    assert!(r.margins.joint_rad.is_nan());
+}
+
+#[test]
+fn an_empty_trajectory_is_refused() {
+    let robot = SoftArm::default_robot();
+    let jt = JointTrajectory {
+        t: &[],
+        q: &[],
+        qd: None,
+        qdd: None,
+        p_initial: None,
+    };
+    let e = check_trajectory(&robot, &jt, &CheckSettings::default()).unwrap_err();
+    assert!(matches!(e, PlanError::EmptyTrajectory), "{e}");
 }
