@@ -157,6 +157,40 @@ impl PressureActuation {
         self.chambers.iter().map(|c| c.p_max)
     }
 
+    /// An orthonormal basis of the torques no pressures can produce (the left null space of
+    /// `K_prs`, the range of `P_perp = I - K_prs K_prs^+`), one row of `nq` entries per
+    /// direction, sorted so that a basis vector along one coordinate comes out as that unit
+    /// vector. Empty for a fully actuated robot. A coordinate without chambers gives its unit
+    /// vector; chambers of a joint all at one angle leave the perpendicular `(u, v)` direction.
+    pub fn unactuated_directions(&self) -> Vec<Vec<f64>> {
+        let nq = self.k_prs.nrows();
+        let proj = DMatrix::<f64>::identity(nq, nq) - &self.k_prs * &self.k_pinv;
+        let eig = proj.symmetric_eigen();
+        let mut out: Vec<Vec<f64>> = (0..nq)
+            .filter(|&i| eig.eigenvalues[i] > 0.5)
+            .map(|i| {
+                let mut v: Vec<f64> = eig.eigenvectors.column(i).iter().copied().collect();
+                // Sign: the largest entry positive; tiny entries exactly zero.
+                let big = v
+                    .iter()
+                    .fold(0.0_f64, |a, &x| if x.abs() > a.abs() { x } else { a });
+                for x in &mut v {
+                    if x.abs() < 1e-12 {
+                        *x = 0.0;
+                    } else if big < 0.0 {
+                        *x = -*x;
+                    }
+                }
+                v
+            })
+            .collect();
+        out.sort_by(|a, b| {
+            let key = |v: &[f64]| v.iter().position(|x| x.abs() > 1e-9).unwrap_or(nq);
+            key(a).cmp(&key(b))
+        });
+        out
+    }
+
     /// Joint torque from pressures: `tau = K_prs p` into `tau`.
     pub fn torque(&self, p: &[f64], tau: &mut [f64]) {
         for (i, t) in tau.iter_mut().enumerate() {

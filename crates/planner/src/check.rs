@@ -153,6 +153,23 @@ pub fn check_trajectory(
                 bounds.finite(quantity, i, &names[i], v);
             }
         }
+        // Torque the chambers cannot make: the residual of the allocation.
+        let scale = torques[j].iter().fold(0.0_f64, |a, t| a.max(t.abs()));
+        let ttol = settings.torque_tol_nm + settings.torque_tol_rel * scale;
+        for (i, &r) in residuals[j].iter().enumerate() {
+            if r.is_finite() && r.abs() > ttol {
+                bounds.violations.push(Violation {
+                    t: bounds.t,
+                    sample: j,
+                    kind: BoundKind::TorqueResidual,
+                    index: i,
+                    name: names[i].clone(),
+                    value: r,
+                    bound: ttol,
+                    amount: r.abs() - ttol,
+                });
+            }
+        }
         let tol = settings.joint_tol_rad;
         for (i, &q) in traj.q[j].iter().enumerate() {
             let name = &names[i];

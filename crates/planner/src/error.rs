@@ -80,6 +80,20 @@ pub enum PlanError {
     /// A trajectory to check has no samples (there is nothing to call feasible).
     #[error("the trajectory has no samples: nothing to check")]
     EmptyTrajectory,
+    /// The robot has torque directions no chamber can produce (a passive coordinate), which the
+    /// planner constrains with equality rows, and the chosen backend does not take equality
+    /// constraints.
+    #[error(
+        "solver `{solver}` does not take equality constraints, but the robot has {directions} unactuated torque direction(s) ({coordinates}) that the planner constrains with equality rows; choose a backend that takes them (`softplan solvers`, e.g. sqp)"
+    )]
+    EqualityUnsupported {
+        /// The backend's registry name.
+        solver: String,
+        /// Number of unactuated torque directions.
+        directions: usize,
+        /// The coordinates they involve, by name.
+        coordinates: String,
+    },
     /// No preset has this name.
     #[error("unknown preset `{name}`; known presets: {}", known.join(", "))]
     UnknownPreset {

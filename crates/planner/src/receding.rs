@@ -151,8 +151,23 @@ pub struct Planner<'m> {
 impl<'m> Planner<'m> {
     /// A planner for a pressure-driven `model`; the settings are validated.
     pub fn new(model: &'m dyn RobotModel, settings: PlannerSettings) -> Result<Self, PlanError> {
+        let act = model.pressure_actuation()?;
+        let dirs = act.unactuated_directions();
+        if !dirs.is_empty()
+            && softplan_optim::backend_info(&settings.solver).is_some_and(|b| !b.equality)
+        {
+            let names = model.coordinate_names();
+            let coords: Vec<&str> = (0..model.nq())
+                .filter(|&i| dirs.iter().any(|d| d[i] != 0.0))
+                .map(|i| names[i].as_str())
+                .collect();
+            return Err(PlanError::EqualityUnsupported {
+                solver: settings.solver.clone(),
+                directions: dirs.len(),
+                coordinates: coords.join(", "),
+            });
+        }
         settings.validate(model.nq())?;
-        model.pressure_actuation()?;
         Ok(Planner { model, settings })
     }
 

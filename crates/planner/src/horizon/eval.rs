@@ -89,6 +89,7 @@ impl HorizonProblem<'_> {
             )
             .map_err(|e| EvalError::new(e.to_string()))?;
             self.d.sp[smp * nc..(smp + 1) * nc].copy_from_slice(p.as_slice());
+            self.torque_rows(smp);
         }
         self.d.evaluations += 1;
         self.d.values_ok = true;
@@ -106,6 +107,7 @@ impl HorizonProblem<'_> {
         self.sample_states(x);
         let (nq, nc, n) = (self.c.nq, self.c.nc, self.c.n);
         self.d.sdp.iter_mut().for_each(|v| *v = 0.0);
+        self.d.sdh.iter_mut().for_each(|v| *v = 0.0);
         let a_mat = self.c.act.allocation_matrix();
         for smp in 0..self.c.nk * self.c.m {
             let (k, j) = (smp / self.c.m, smp % self.c.m);
@@ -130,6 +132,7 @@ impl HorizonProblem<'_> {
             )
             .map_err(|e| EvalError::new(e.to_string()))?;
             self.d.sp[smp * nc..(smp + 1) * nc].copy_from_slice(p.as_slice());
+            self.torque_rows(smp);
             let st = self.c.stencils[j];
             for s in 0..4 {
                 let b = k as isize - s as isize;
@@ -143,6 +146,15 @@ impl HorizonProblem<'_> {
                         self.d.dmat[i * nq + c] = cq * self.d.data.dtau_dq[(i, c)]
                             + cv * self.d.data.dtau_dqd[(i, c)]
                             + ca * self.d.data.mass_matrix[(i, c)];
+                    }
+                }
+                let ne = if j == self.c.m - 1 { self.c.ne } else { 0 };
+                for e in 0..ne {
+                    let w = &self.c.null[e * nq..(e + 1) * nq];
+                    let row = &mut self.d.sdh[(k * ne + e) * n..(k * ne + e + 1) * n];
+                    for c in 0..nq {
+                        let acc: f64 = (0..nq).map(|i| w[i] * self.d.dmat[i * nq + c]).sum();
+                        row[b * nq + c] = super::TORQUE_ROW_SCALE * acc;
                     }
                 }
                 for ch in 0..nc {
@@ -161,6 +173,22 @@ impl HorizonProblem<'_> {
         self.d.values_ok = true;
         self.d.derivs_ok = true;
         Ok(())
+    }
+
+    /// The equality rows of sample `smp` (when it is a knot) from the torque of the model pass
+    /// just made (`data.tau`): `TORQUE_ROW_SCALE W tau`.
+    #[inline]
+    fn torque_rows(&mut self, smp: usize) {
+        let (nq, ne, m) = (self.c.nq, self.c.ne, self.c.m);
+        if smp % m != m - 1 {
+            return;
+        }
+        let k = smp / m;
+        for e in 0..ne {
+            let w = &self.c.null[e * nq..(e + 1) * nq];
+            let v: f64 = (0..nq).map(|i| w[i] * self.d.data.tau[i]).sum();
+            self.d.sh[k * ne + e] = super::TORQUE_ROW_SCALE * v;
+        }
     }
 
     pub(super) fn cost_value(&self) -> f64 {

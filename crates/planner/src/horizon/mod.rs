@@ -15,6 +15,15 @@
 //! (the `r` rows are divided by `r` instead). `p_lo`, `p_hi` are the chamber limits moved inwards by
 //! the margin. The joint limits are the variable bounds.
 //!
+//! Equality rows, only for a robot whose chambers cannot produce every torque: with `W` an
+//! orthonormal basis of the left null space of `K_prs` (`ne` rows,
+//! [`softplan_model::PressureActuation::unactuated_directions`]), `1e3 W tau_k = 0` at every
+//! knot `k` (`ne` rows per knot, in mN m): the torque the allocation would drop is zero there, so
+//! an unactuated coordinate moves by the dynamics alone. Only at the knots: rows at every
+//! sub-step sample would give `substeps ne` equations per knot against `nq` unknowns (over-
+//! determined, the solve is infeasible). A fully actuated robot (the default arm) has `ne = 0`
+//! and no equality rows.
+//!
 //! Derivatives are exact: `p_k = offset + A tau_k` with `A = dp/dtau` (the allocation), and
 //! `d tau_k / d X_{k-s} = cq_s dtau/dq + cv_s dtau/dqd + ca_s M` from the model's dual-number
 //! `inverse_dynamics_derivatives`; the cost gradient uses the tip Jacobian. One model evaluation
@@ -85,7 +94,15 @@ struct HorizonModel<'m> {
     tau_p: Vec<f64>,
     /// Whether the two sides of each bound share one row (decided by the planner).
     merge: bool,
+    /// Unactuated torque directions `W` (`ne x nq`, row-major, orthonormal rows).
+    null: Vec<f64>,
+    /// Their number `ne` (equality rows per sample).
+    ne: usize,
 }
+
+/// Scale of the equality rows: `W tau` in mN m, so the accepted violation (1e-4 by default) is
+/// 1e-7 N m of unproducible torque.
+pub(crate) const TORQUE_ROW_SCALE: f64 = 1e3;
 
 /// The evaluation caches of one horizon (the Data of the split): the model's scratch, the point
 /// `cx` the caches hold, the sampled states, pressures and their derivatives, tips and tip
@@ -109,6 +126,10 @@ struct HorizonData {
     khess: Vec<f64>,
     gfull: Vec<f64>,
     jfull: Vec<f64>,
+    /// Equality row values per knot (`nk ne`).
+    sh: Vec<f64>,
+    /// Their derivatives (`nk ne` rows of `n`).
+    sdh: Vec<f64>,
     evaluations: usize,
 }
 
@@ -186,6 +207,9 @@ impl<'m> HorizonProblem<'m> {
             .collect();
         let full_rows = nk * (4 * nc + if m > 1 { 2 * nc * (m + 1) } else { 0 });
         check_state(&state, nq, nc)?;
+        let dirs = act.unactuated_directions();
+        let ne = dirs.len();
+        let null: Vec<f64> = dirs.into_iter().flatten().collect();
         let data = model.create_data();
         let c = HorizonModel {
             model,
@@ -208,6 +232,8 @@ impl<'m> HorizonProblem<'m> {
             range,
             tau_p,
             merge,
+            null,
+            ne,
         };
         let d = HorizonData {
             data,
@@ -230,6 +256,8 @@ impl<'m> HorizonProblem<'m> {
             } else {
                 Vec::new()
             },
+            sh: vec![0.0; nk * ne],
+            sdh: vec![0.0; nk * ne * n],
             evaluations: 0,
         };
         Ok(HorizonProblem {
@@ -252,6 +280,14 @@ impl<'m> HorizonProblem<'m> {
     /// Chambers.
     pub fn nc(&self) -> usize {
         self.c.nc
+    }
+    /// Unactuated torque directions `ne` (equality rows per sample; 0 when fully actuated).
+    pub fn unactuated_directions(&self) -> usize {
+        self.c.ne
+    }
+    /// Equality rows per knot: `ne`.
+    pub fn eq_rows_per_knot(&self) -> usize {
+        self.c.ne
     }
     /// Pressure samples per knot interval.
     pub fn substeps(&self) -> usize {
@@ -284,7 +320,7 @@ impl<'m> HorizonProblem<'m> {
     /// bounds.
     pub fn shifted_warm_start(&self, report: &softplan_optim::Report) -> softplan_optim::WarmStart {
         let mut w = softplan_optim::WarmStart::from_report(report);
-        w.shift(self.c.nq, self.rows_per_knot(), 0);
+        w.shift(self.c.nq, self.rows_per_knot(), self.eq_rows_per_knot());
         self.clamp(&mut w.x);
         w
     }

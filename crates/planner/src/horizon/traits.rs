@@ -32,6 +32,14 @@ impl Constraints for HorizonProblem<'_> {
         self.ineq_values(g);
         Ok(())
     }
+    fn num_eq(&self) -> usize {
+        self.c.nk * self.eq_rows_per_knot()
+    }
+    fn eq(&mut self, x: &[f64], h: &mut [f64]) -> Result<(), EvalError> {
+        self.ensure_values(x)?;
+        h.copy_from_slice(&self.d.sh);
+        Ok(())
+    }
 }
 
 impl Gradient for HorizonProblem<'_> {
@@ -63,6 +71,11 @@ impl Jacobians for HorizonProblem<'_> {
         } else {
             self.jacobian_full(jac);
         }
+        Ok(())
+    }
+    fn eq_jacobian(&mut self, x: &[f64], jac: &mut [f64]) -> Result<(), EvalError> {
+        self.ensure_derivatives(x)?;
+        jac.copy_from_slice(&self.d.sdh);
         Ok(())
     }
 }
@@ -211,9 +224,9 @@ impl Problem for HorizonProblem<'_> {
         Some(self)
     }
     fn evaluate(&mut self, x: &[f64], g: &mut [f64], h: &mut [f64]) -> Result<f64, EvalError> {
-        let _ = h;
         self.ensure_values(x)?;
         self.ineq_values(g);
+        h.copy_from_slice(&self.d.sh);
         Ok(self.cost_value())
     }
     fn evaluate_derivatives(
@@ -223,8 +236,8 @@ impl Problem for HorizonProblem<'_> {
         jac_ineq: &mut [f64],
         jac_eq: &mut [f64],
     ) -> Result<(), EvalError> {
-        let _ = jac_eq;
         self.gradient(x, grad)?;
-        self.ineq_jacobian(x, jac_ineq)
+        self.ineq_jacobian(x, jac_ineq)?;
+        self.eq_jacobian(x, jac_eq)
     }
 }
