@@ -146,7 +146,7 @@ fn non_finite_values_are_violations_and_margins_do_not_hide_them() {
         r.margins.rate_lower,
         r.margins.rate_upper,
     ] {
-        assert!(!(m >= 0.0), "a margin of {m} hides the NaN");
+        assert!(m.is_nan(), "a margin of {m} hides the NaN");
     }
     // A NaN angle is named as such, at its sample and coordinate.
     let mut q = q.clone();
