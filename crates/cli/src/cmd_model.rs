@@ -134,6 +134,9 @@ struct Info {
     backbone_length_m: f64,
     tip_at_zero_m: [f64; 3],
     chambers: Vec<ChamberInfo>,
+    /// Torque directions no pressures can produce (unit vectors over the coordinates; empty for
+    /// a fully actuated robot). A robot without chambers is unactuated in every direction.
+    unactuated_directions: Vec<Vec<f64>>,
 }
 
 fn info(a: InfoArgs) -> anyhow::Result<()> {
@@ -198,6 +201,16 @@ fn info(a: InfoArgs) -> anyhow::Result<()> {
                     .collect()
             })
             .unwrap_or_default(),
+        unactuated_directions: match model.actuation() {
+            Some(act) => act.unactuated_directions(),
+            None => (0..model.nq())
+                .map(|i| {
+                    (0..model.nq())
+                        .map(|j| f64::from(u8::from(i == j)))
+                        .collect()
+                })
+                .collect(),
+        },
     };
     if a.json {
         return output::json(&info);
@@ -242,6 +255,28 @@ fn info(a: InfoArgs) -> anyhow::Result<()> {
                 c.torque_per_kpa_nm[0],
                 c.torque_per_kpa_nm[1]
             ))?;
+        }
+    }
+    if info.unactuated_directions.is_empty() {
+        output::line("actuation    every coordinate is actuated (K_prs has full row rank)")?;
+    } else {
+        output::line(
+            "unactuated   torque directions no pressures can produce (moved by the dynamics alone):",
+        )?;
+        for d in &info.unactuated_directions {
+            let terms: Vec<String> = d
+                .iter()
+                .zip(model.coordinate_names())
+                .filter(|(x, _)| x.abs() > 1e-9)
+                .map(|(x, n)| {
+                    if (x - 1.0).abs() < 1e-12 {
+                        n.clone()
+                    } else {
+                        format!("{x:.3} {n}")
+                    }
+                })
+                .collect();
+            output::line(format!("  {}", terms.join(" + ")))?;
         }
     }
     Ok(())

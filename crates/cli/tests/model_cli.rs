@@ -213,3 +213,38 @@ fn urdf_chains_evaluate_without_pressures() {
         "{err}"
     );
 }
+
+/// `model info` names the torque directions no chamber can produce.
+#[test]
+fn info_names_unactuated_directions() {
+    let (ok, out, err) = softplan(&["model", "info", "--json"]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["unactuated_directions"].as_array().unwrap().len(), 0);
+    // The default arm with joint 0's chambers removed.
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../robots/bellows_arm.toml"
+    ))
+    .unwrap();
+    let first = text.find("[[segment.chamber]]").unwrap();
+    let next = first + text[first..].find("[[segment]]").unwrap();
+    let cut = format!("{}{}", &text[..first], &text[next..]);
+    let path = std::env::temp_dir().join(format!("softplan-passive-{}.toml", std::process::id()));
+    std::fs::write(&path, cut).unwrap();
+    let p = path.to_string_lossy().into_owned();
+    let (ok, out, err) = softplan(&["model", "info", "--robot", &p, "--json"]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let dirs = v["unactuated_directions"].as_array().unwrap();
+    assert_eq!(dirs.len(), 2, "{dirs:?}");
+    let (ok, text_out, err) = softplan(&["model", "info", "--robot", &p]);
+    assert!(ok, "{err}");
+    assert!(
+        text_out.contains("unactuated")
+            && text_out.contains("joint0.u")
+            && text_out.contains("joint0.v"),
+        "{text_out}"
+    );
+    let _ = std::fs::remove_file(&path);
+}
