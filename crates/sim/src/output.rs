@@ -347,19 +347,19 @@ mod tests {
         assert_eq!(
             header,
             [
-                "t",
-                "q.a",
-                "qd.a",
-                "q_ref.a",
-                "p.+u,x",
-                "p_ref.+u,x",
-                "cmd.+u,x",
-                "tip.x",
-                "tip.y",
-                "tip.z",
-                "tip_ref.x",
-                "tip_ref.y",
-                "tip_ref.z"
+                "t [s]",
+                "q.a [rad]",
+                "qd.a [rad/s]",
+                "q_ref.a [rad]",
+                "p.+u,x [Pa]",
+                "p_ref.+u,x [Pa]",
+                "cmd.+u,x [Pa]",
+                "tip.x [m]",
+                "tip.y [m]",
+                "tip.z [m]",
+                "tip_ref.x [m]",
+                "tip_ref.y [m]",
+                "tip_ref.z [m]"
             ]
         );
         let rows: Vec<csv::StringRecord> = r.records().map(Result::unwrap).collect();

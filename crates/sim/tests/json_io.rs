@@ -60,8 +60,8 @@ fn files_round_trip_and_leave_no_temporaries() {
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     // t, q/qd/q_ref (6 each), p/p_ref/cmd (12 each), tip and reference tip.
     assert_eq!(header.len(), 1 + 18 + 36 + 6);
-    assert_eq!(header[1], "q.joint0.u");
-    assert!(header.contains(&"p_ref.joint2.-v"));
+    assert_eq!(header[1], "q.joint0.u [rad]");
+    assert!(header.contains(&"p_ref.joint2.-v [Pa]"));
     assert_eq!(lines.clone().count(), res.series.len());
     assert!(lines.all(|l| l.split(',').count() == header.len()));
 
