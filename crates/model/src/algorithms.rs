@@ -8,6 +8,7 @@
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use num_dual::Dual64;
 
+use crate::actuation::PressureActuation;
 use crate::crba::crba;
 use crate::data::{Data, TipPose};
 use crate::error::ModelError;
@@ -176,11 +177,7 @@ pub fn pressures<'d>(
 ) -> Result<&'d DVector<f64>, ModelError> {
     let act = model.pressure_actuation()?;
     inverse_dynamics(model, data, q, qd, qdd)?;
-    if data.pressures.len() != act.num_chambers() {
-        data.pressures = DVector::zeros(act.num_chambers());
-    }
-    act.allocate(data.tau.as_slice(), data.pressures.as_mut_slice());
-    Ok(&data.pressures)
+    Ok(allocate_tau(act, data))
 }
 
 /// [`inverse_dynamics_derivatives`] and the pressures of the state (as [`pressures`], in
@@ -195,11 +192,16 @@ pub fn pressures_and_derivatives<'d>(
 ) -> Result<&'d DVector<f64>, ModelError> {
     let act = model.pressure_actuation()?;
     inverse_dynamics_derivatives(model, data, q, qd, qdd)?;
+    Ok(allocate_tau(act, data))
+}
+
+/// `data.pressures = alloc(data.tau)` (sized to the chambers on first use).
+fn allocate_tau<'d>(act: &PressureActuation, data: &'d mut Data) -> &'d DVector<f64> {
     if data.pressures.len() != act.num_chambers() {
         data.pressures = DVector::zeros(act.num_chambers());
     }
     act.allocate(data.tau.as_slice(), data.pressures.as_mut_slice());
-    Ok(&data.pressures)
+    &data.pressures
 }
 
 /// The pressures that hold `q` at rest: [`pressures`] at `qd = qdd = 0` (`data.pressures`).
