@@ -470,7 +470,7 @@ def _task(task: TaskLike) -> Task:
 @dataclass(frozen=True)
 class CheckReport:
     """The feasibility checker's verdict: ``feasible``, the number of ``samples``, every
-    ``violations`` entry (dicts: sample, time, quantity, index, bound, value, limit), the worst
+    ``violations`` entry (dicts: t, sample, kind, index, name, value, bound, amount), the worst
     ``margins`` and the recomputed ``pressures`` and ``p_dot`` (samples x chambers)."""
 
     samples: int
@@ -515,7 +515,7 @@ class Trajectory:
 
     @property
     def sampling(self) -> str:
-        """``knots`` (the planner's) or ``resampled``."""
+        """``knots`` (the planner's), ``quintic-hermite`` (resampled) or ``imported``."""
         return self._data["sampling"]
 
     @property
