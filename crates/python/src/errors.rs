@@ -50,7 +50,10 @@ pub fn model(py: Python<'_>, e: ModelError) -> PyErr {
             py,
             "InvalidInputError",
             &msg,
-            &[("field", s(format!("{what}[{index}]"))), ("value", s(value))],
+            &[
+                ("field", s(format!("{what}[{index}]"))),
+                ("value", s(value)),
+            ],
             "NonFinite",
         ),
         ModelError::Io { path, .. } => raise(
@@ -116,12 +119,14 @@ pub fn model(py: Python<'_>, e: ModelError) -> PyErr {
 pub fn optim(py: Python<'_>, e: OptimError) -> PyErr {
     let msg = e.to_string();
     let (kind, attrs): (&str, Vec<(&'static str, Option<String>)>) = match &e {
-        OptimError::UnknownBackend { name, .. } => {
-            ("UnknownBackend", vec![("field", s("solver")), ("value", s(name))])
-        }
-        OptimError::BackendNotBuilt { name, .. } => {
-            ("BackendNotBuilt", vec![("field", s("solver")), ("value", s(name))])
-        }
+        OptimError::UnknownBackend { name, .. } => (
+            "UnknownBackend",
+            vec![("field", s("solver")), ("value", s(name))],
+        ),
+        OptimError::BackendNotBuilt { name, .. } => (
+            "BackendNotBuilt",
+            vec![("field", s("solver")), ("value", s(name))],
+        ),
         OptimError::InvalidSetting { field, .. } => ("InvalidSetting", vec![("field", s(field))]),
         _ => ("Other", vec![]),
     };
@@ -138,7 +143,10 @@ pub fn plan(py: Python<'_>, e: PlanError) -> PyErr {
         PlanError::Optim(o) => optim(py, o),
         PlanError::InvalidSetting { field, value, .. } => task(
             "InvalidSetting",
-            &[("field", s(format!("planner.{field}"))), ("value", s(value))],
+            &[
+                ("field", s(format!("planner.{field}"))),
+                ("value", s(value)),
+            ],
         ),
         PlanError::InvalidTask { field, value, .. } => {
             task("InvalidTask", &[("field", s(field)), ("value", s(value))])
@@ -216,17 +224,20 @@ pub fn plan(py: Python<'_>, e: PlanError) -> PyErr {
 pub fn sim(py: Python<'_>, e: SimError) -> PyErr {
     let msg = e.to_string();
     let (kind, attrs): (&str, Vec<(&'static str, Option<String>)>) = match &e {
-        SimError::InvalidSetting { field, value, .. } => {
-            ("InvalidSetting", vec![("field", s(field)), ("value", s(value))])
-        }
-        SimError::DimensionMismatch { what, got, .. } => {
-            ("DimensionMismatch", vec![("field", s(what)), ("value", s(got))])
-        }
+        SimError::InvalidSetting { field, value, .. } => (
+            "InvalidSetting",
+            vec![("field", s(field)), ("value", s(value))],
+        ),
+        SimError::DimensionMismatch { what, got, .. } => (
+            "DimensionMismatch",
+            vec![("field", s(what)), ("value", s(got))],
+        ),
         SimError::InvalidReference { .. } => ("InvalidReference", vec![]),
         SimError::UnsupportedModel { robot, .. } => ("UnsupportedModel", vec![("value", s(robot))]),
-        SimError::UnknownPreset { kind, name, .. } => {
-            ("UnknownPreset", vec![("field", s(kind)), ("value", s(name))])
-        }
+        SimError::UnknownPreset { kind, name, .. } => (
+            "UnknownPreset",
+            vec![("field", s(kind)), ("value", s(name))],
+        ),
         SimError::Model { .. } => ("Model", vec![]),
         SimError::ModelAtStep { .. } => ("ModelAtStep", vec![]),
         SimError::NonFinite {
@@ -236,7 +247,10 @@ pub fn sim(py: Python<'_>, e: SimError) -> PyErr {
             ..
         } => (
             "NonFinite",
-            vec![("field", s(format!("{quantity}[{index}]"))), ("value", s(value))],
+            vec![
+                ("field", s(format!("{quantity}[{index}]"))),
+                ("value", s(value)),
+            ],
         ),
         SimError::Diverged {
             quantity,
@@ -245,7 +259,10 @@ pub fn sim(py: Python<'_>, e: SimError) -> PyErr {
             ..
         } => (
             "Diverged",
-            vec![("field", s(format!("{quantity}[{index}]"))), ("value", s(value))],
+            vec![
+                ("field", s(format!("{quantity}[{index}]"))),
+                ("value", s(value)),
+            ],
         ),
         SimError::NonFiniteOutput { path, field } => (
             "NonFiniteOutput",

@@ -26,7 +26,10 @@ fn trajectory(py: Python<'_>, json: &str) -> PyResult<Trajectory> {
 /// The names of the built-in task presets.
 #[pyfunction]
 pub fn task_presets() -> Vec<String> {
-    softplan_planner::PRESETS.iter().map(|s| s.to_string()).collect()
+    softplan_planner::PRESETS
+        .iter()
+        .map(|s| s.to_string())
+        .collect()
 }
 
 /// A built-in preset as a task-file dict.
@@ -74,7 +77,10 @@ pub fn task_resolve(py: Python<'_>, robot: &Robot, task_json: &str) -> PyResult<
         softplan_planner::Task::Goal { .. } => "goal",
         softplan_planner::Task::Waypoints(_) => "waypoints",
     };
-    to_py(py, &json!({"start": start, "targets": targets, "kind": kind}))
+    to_py(
+        py,
+        &json!({"start": start, "targets": targets, "kind": kind}),
+    )
 }
 
 /// Plan a task file (JSON) for `robot`, calling `observer(record: dict)` after each accepted
@@ -142,7 +148,10 @@ pub fn plan(
         return Err(e);
     }
     let p = result.map_err(|e| errors::plan(py, e))?;
-    to_py(py, &json!({"outcome": p.outcome, "trajectory": p.trajectory}))
+    to_py(
+        py,
+        &json!({"outcome": p.outcome, "trajectory": p.trajectory}),
+    )
 }
 
 /// The feasibility checker on a trajectory (the planner's JSON) with the checker settings

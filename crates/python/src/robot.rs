@@ -45,7 +45,8 @@ impl Robot {
     #[staticmethod]
     #[pyo3(signature = (path, tip=None))]
     fn load(py: Python<'_>, path: PathBuf, tip: Option<String>) -> PyResult<Self> {
-        let m = softplan_model::load_robot(&path, tip.as_deref()).map_err(|e| errors::model(py, e))?;
+        let m =
+            softplan_model::load_robot(&path, tip.as_deref()).map_err(|e| errors::model(py, e))?;
         Ok(Robot::new(Arc::from(m)))
     }
 
@@ -105,9 +106,9 @@ impl Robot {
     /// (name, p_min, p_max, tau_p [s] ...), allocation matrices, description TOML.
     fn info(&self, py: Python<'_>) -> PyResult<PyObject> {
         let m = self.m();
-        let passive = m.passive().map(|p| {
-            json!({"stiffness": p.stiffness, "damping": p.damping, "rest": p.rest})
-        });
+        let passive = m
+            .passive()
+            .map(|p| json!({"stiffness": p.stiffness, "damping": p.damping, "rest": p.rest}));
         let act = m.actuation().map(|a| {
             json!({
                 "chambers": a.chambers().iter().map(|c| json!({
@@ -269,7 +270,8 @@ impl Robot {
         start: Option<Vec<f64>>,
         settings_json: &str,
     ) -> PyResult<PyObject> {
-        let settings: IkSettings = from_json(py, settings_json, "IK settings", "InvalidInputError")?;
+        let settings: IkSettings =
+            from_json(py, settings_json, "IK settings", "InvalidInputError")?;
         let model = Arc::clone(&self.model);
         let sol = py
             .allow_threads(move || {

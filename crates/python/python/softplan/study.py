@@ -269,7 +269,8 @@ def write_figure(rows: Sequence[Dict[str, Any]], path: str, metric: str = "media
         ax.set_xticklabels(labels, fontsize=8)
         for i, d in enumerate(data, start=1):
             ax.plot([i] * len(d), d, "o", alpha=0.6, markersize=4)
-    ax.set_ylabel(metric.replace("_m", " [m]").replace("_", " "))
+    nice = {"median_total_m": "median tip error [m]", "mean_total_m": "mean tip error [m]", "max_total_m": "max tip error [m]", "final_error_m": "final tip error [m]"}
+    ax.set_ylabel(nice.get(metric, metric))
     ax.set_title(f"{len(rows)} runs")
     ax.grid(True, axis="y", alpha=0.3)
     fig.tight_layout()
