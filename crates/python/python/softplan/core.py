@@ -442,8 +442,24 @@ class Task:
         d["targets"] = _arr(d["targets"], 3)
         return d
 
+    def normalized(self) -> "Task":
+        """The same task with every field explicit (the library's defaults filled in)."""
+        return Task(_native.task_from_toml(self.to_toml(), self.name))
+
     def __eq__(self, other: object) -> bool:
-        return isinstance(other, Task) and self.data == other.data
+        """Equal tasks plan alike: compared with every default filled in."""
+        if not isinstance(other, Task):
+            return NotImplemented
+        if self.data == other.data:
+            return True
+        from .errors import SoftplanError
+
+        try:
+            return self.normalized().data == other.normalized().data
+        except SoftplanError:
+            return False
+
+    __hash__ = None  # type: ignore[assignment]
 
     def __repr__(self) -> str:
         return f"Task(name={self.name!r}, kind={self.data['task'].get('kind')!r})"
