@@ -169,6 +169,9 @@ def test_task_errors(arm):
     with pytest.raises(TaskError) as info:
         Task.from_toml("name = 'x'\n[start]\nq = [0,0,0,0,0,0]\n[task]\nkind = 'goal'\ngoal = [0,0]\n", "bad.toml")
     assert info.value.kind == "Parse" and info.value.file == "bad.toml"
+    with pytest.raises(TaskError, match="unknown field `no_such`") as info:
+        softplan.plan(arm, Task.preset("paper-line").with_planner(no_such=1))
+    assert info.value.kind == "Parse"
     with pytest.raises(TaskError) as info:
         Task.load("/nonexistent/task.toml")
     assert info.value.kind == "Io" and info.value.file == "/nonexistent/task.toml"
