@@ -44,11 +44,15 @@ fn model_costs(c: &mut Criterion) {
     g.finish();
 }
 
-fn presets() -> [(&'static str, &'static str); 4] {
+fn presets() -> [(&'static str, &'static str); 8] {
     [
+        ("lag", "imex"),
         ("lag", "rk4"),
+        ("lag", "rk4-fine"),
         ("lag", "fast"),
+        ("orifice", "imex"),
         ("orifice", "rk4"),
+        ("orifice", "rk4-fine"),
         ("orifice", "fast"),
     ]
 }

@@ -22,6 +22,15 @@ pub enum IntegratorMethod {
     /// implicit Euler step `p' = p + h f / (1 - h df/dp)` per chamber. First order; energy
     /// error bounded but `O(h)`.
     SemiImplicitEuler,
+    /// Implicit-explicit Euler, one bias evaluation per sub-step and the mass matrix held over
+    /// `mass_matrix_interval` sub-steps: the chamber pressures take a linearly implicit Euler step
+    /// `p' = p + h f / (1 - h min(df/dp, 0))`, then the arm a backward Euler step in the linear
+    /// spring and damper with the pressure torque at `p'` and the nonlinear effects `C qd + G`
+    /// explicit: `(M + h D + h^2 K) dv = h (K_prs p' - C qd - G - K (q - q_rest) - (D + h K) qd)`,
+    /// `qd' = qd + dv`, `q' = q + h qd'`. First order; the factor of `M + h D + h^2 K` is
+    /// computed once per mass-matrix refresh. The backward Euler step is what makes it
+    /// dissipative (an undamped, unactuated swing loses energy, never gains it).
+    ImexEuler,
 }
 
 /// Integrator settings.
@@ -41,26 +50,32 @@ pub struct IntegratorSettings {
 impl Default for IntegratorSettings {
     fn default() -> Self {
         IntegratorSettings {
-            method: IntegratorMethod::Rk4,
+            method: IntegratorMethod::ImexEuler,
             substeps: 1,
-            mass_matrix_interval: 1,
+            mass_matrix_interval: Self::IMEX_MASS_MATRIX_INTERVAL,
         }
     }
 }
 
 impl IntegratorSettings {
     /// Names accepted by [`Self::preset`].
-    pub const PRESETS: &'static [&'static str] = &["rk4", "rk4-fine", "fast"];
+    pub const PRESETS: &'static [&'static str] = &["imex", "rk4", "rk4-fine", "fast"];
 
-    /// Named presets: `rk4` (the default: RK4, one sub-step, exact mass matrix), `rk4-fine`
+    /// Mass-matrix interval of the default `imex` preset (sub-steps; 5 ms at 1 kHz, one joint
+    /// tick of the default 200 Hz joint loop).
+    pub const IMEX_MASS_MATRIX_INTERVAL: u32 = 5;
+
+    /// Named presets: `imex` (the default: implicit-explicit Euler, one sub-step, mass matrix
+    /// refreshed every 5 sub-steps), `rk4` (RK4, one sub-step, exact mass matrix), `rk4-fine`
     /// (RK4 with 4 sub-steps, the reference for accuracy checks), `fast` (semi-implicit Euler, one
     /// sub-step, mass matrix refreshed every 4 sub-steps).
     pub fn preset(name: &str) -> Result<Self, SimError> {
         match name {
-            "rk4" => Ok(Self::default()),
+            "imex" => Ok(Self::default()),
+            "rk4" => Ok(Self::rk4()),
             "rk4-fine" => Ok(IntegratorSettings {
                 substeps: 4,
-                ..Self::default()
+                ..Self::rk4()
             }),
             "fast" => Ok(Self::fast()),
             _ => Err(SimError::UnknownPreset {
@@ -68,6 +83,15 @@ impl IntegratorSettings {
                 name: name.to_string(),
                 known: Self::PRESETS.join(", "),
             }),
+        }
+    }
+
+    /// The `rk4` preset.
+    pub fn rk4() -> Self {
+        IntegratorSettings {
+            method: IntegratorMethod::Rk4,
+            substeps: 1,
+            mass_matrix_interval: 1,
         }
     }
 

@@ -71,8 +71,9 @@ pub struct PlantData {
     rhs: Vec<f64>,
     /// Passive spring and damping torques of the current stage.
     passive: Vec<f64>,
-    /// Cholesky factor (row-major lower triangle) of `M + h D` (semi-implicit Euler; RK4 uses the
-    /// factor of `M` that the model's forward dynamics keeps in its `Data`).
+    /// Cholesky factor (row-major lower triangle) of `M + h D` (semi-implicit Euler) or of
+    /// `M + h D + h^2 K` (IMEX Euler); RK4 uses the factor of `M` that the model's forward
+    /// dynamics keeps in its `Data`.
     chol: Vec<f64>,
     chol_h: f64,
     chol_valid: bool,
@@ -258,6 +259,7 @@ impl Plant {
                 IntegratorMethod::SemiImplicitEuler => {
                     self.semi_implicit_substep(d, state, h, fresh)?
                 }
+                IntegratorMethod::ImexEuler => self.imex_substep(d, state, h, fresh)?,
             }
             d.substep_count += 1;
         }
@@ -425,6 +427,67 @@ impl Plant {
             // Only damp: a positive df (unstable direction) is taken explicitly.
             let denom = 1.0 - h * df.min(0.0);
             state.p[i] += h * f / denom;
+        }
+        softplan_dense::cholesky_solve(&d.chol, nq, &mut d.rhs);
+        for i in 0..nq {
+            state.qd[i] += d.rhs[i];
+            state.q[i] += h * state.qd[i];
+        }
+        Ok(())
+    }
+    /// One IMEX Euler sub-step (see [`IntegratorMethod::ImexEuler`]).
+    fn imex_substep(
+        &self,
+        d: &mut PlantData,
+        state: &mut PlantState,
+        h: f64,
+        fresh: bool,
+    ) -> Result<(), ModelError> {
+        let (nq, nc) = (self.nq, self.nc);
+        let m = self.model.as_ref();
+        finite("p", &state.p)?;
+        finite("q", &state.q)?;
+        finite("qd", &state.qd)?;
+        // Chambers: linearly implicit Euler at the old (q, qd); only the damping direction of
+        // df/dp is taken implicitly (a positive slope would make the denominator vanish).
+        for i in 0..nc {
+            let (p, u) = (state.p[i], d.input[i]);
+            let f = self.pressure.rate(i, p, u, &state.q, &state.qd);
+            let df = self.pressure.rate_derivative(i, p, u, &state.q, &state.qd);
+            state.p[i] = p + h * f / (1.0 - h * df.min(0.0));
+        }
+        finite("p", &state.p)?;
+        self.actuation().torque(&state.p, &mut d.tau);
+        let passive = m.passive();
+        if fresh || !d.chol_valid || d.chol_h != h {
+            // One pass gives the nonlinear effects and M(q); M + h D + h^2 K is factorized once
+            // and held with M until the next refresh.
+            algorithms::forward_dynamics(m, &mut d.data, &state.q, &state.qd, &d.tau)?;
+            d.mass_matrix_evaluations += 1;
+            d.chol.copy_from_slice(d.data.mass_matrix.as_slice());
+            if let Some(pe) = passive {
+                for j in 0..nq {
+                    d.chol[j * nq + j] += h * pe.damping[j] + h * h * pe.stiffness[j];
+                }
+            }
+            d.chol_valid = false;
+            softplan_dense::cholesky_in_place(&mut d.chol, nq)?;
+            d.chol_valid = true;
+            d.chol_h = h;
+        } else {
+            algorithms::bias(m, &mut d.data, &state.q, &state.qd)?;
+            d.bias_evaluations += 1;
+        }
+        let nle = &d.data.nle;
+        for i in 0..nq {
+            let linear = match passive {
+                Some(pe) => {
+                    pe.stiffness[i] * (state.q[i] - pe.rest[i])
+                        + (pe.damping[i] + h * pe.stiffness[i]) * state.qd[i]
+                }
+                None => 0.0,
+            };
+            d.rhs[i] = h * (d.tau[i] - nle[i] - linear);
         }
         softplan_dense::cholesky_solve(&d.chol, nq, &mut d.rhs);
         for i in 0..nq {
