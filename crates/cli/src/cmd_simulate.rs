@@ -53,8 +53,9 @@ pub struct SimulateArgs {
     /// `feedforward-uncompensated`.
     #[arg(long, default_value = "default")]
     pub controller: String,
-    /// Integrator preset: `rk4`, `rk4-fine`, `fast`.
-    #[arg(long, default_value = "rk4")]
+    /// Integrator preset: `imex` (Verlet-IMEX, the default), `imex-euler`, `rk4`, `rk4-fine`,
+    /// `fast`.
+    #[arg(long, default_value = "imex")]
     pub integrator: String,
     /// Hold at the final point after the reference ends [s].
     #[arg(long, default_value_t = 2.0)]

@@ -31,6 +31,20 @@ pub enum IntegratorMethod {
     /// computed once per mass-matrix refresh. The backward Euler step is what makes it
     /// dissipative (an undamped, unactuated swing loses energy, never gains it).
     ImexEuler,
+    /// Verlet-IMEX (the default): velocity Verlet with the damping implicit, one bias evaluation
+    /// per sub-step. Chambers first, by the linearly implicit trapezoidal rule
+    /// `p' = p + h f / (1 - h/2 min(df/dp, 0))` at the old `(q, qd)`; then the kick
+    /// `v_half = qd + h/2 a`, the drift `q' = q + h v_half`, the nonlinear effects
+    /// `C qd + G` at `(q', qd + h a)` (one RNEA pass), and the second kick with the damping
+    /// implicit, `(M + h/2 D) qd' = M v_half + h/2 (K_prs p' - C qd - G - K (q' - q_rest))`, which
+    /// gives the next step's `a` (first same as last). Over a step the damping is trapezoidal
+    /// (A-stable: the damping-dominated fast mode is stable at any step), the spring and gravity
+    /// are Stoermer-Verlet (stable for `omega h < 2`; the default arm's stiffest undamped
+    /// frequency is about 110 rad/s). `M` is evaluated exactly every `mass_matrix_interval`
+    /// sub-steps and extrapolated linearly in time from the last two evaluations in between
+    /// (error `O((interval h)^2)`). Second order. Not strictly dissipative: undamped, the energy
+    /// oscillates by `O(h^2)` about its start (bounded, no drift); see `docs/simulation.md`.
+    ImexVerlet,
 }
 
 /// Integrator settings.
@@ -50,7 +64,7 @@ pub struct IntegratorSettings {
 impl Default for IntegratorSettings {
     fn default() -> Self {
         IntegratorSettings {
-            method: IntegratorMethod::ImexEuler,
+            method: IntegratorMethod::ImexVerlet,
             substeps: 1,
             mass_matrix_interval: Self::IMEX_MASS_MATRIX_INTERVAL,
         }
@@ -59,14 +73,15 @@ impl Default for IntegratorSettings {
 
 impl IntegratorSettings {
     /// Names accepted by [`Self::preset`].
-    pub const PRESETS: &'static [&'static str] = &["imex", "rk4", "rk4-fine", "fast"];
+    pub const PRESETS: &'static [&'static str] = &["imex", "imex-euler", "rk4", "rk4-fine", "fast"];
 
-    /// Mass-matrix interval of the default `imex` preset (sub-steps; 5 ms at 1 kHz, one joint
-    /// tick of the default 200 Hz joint loop).
+    /// Mass-matrix interval of the `imex` and `imex-euler` presets (sub-steps; 5 ms at 1 kHz, one
+    /// joint tick of the default 200 Hz joint loop).
     pub const IMEX_MASS_MATRIX_INTERVAL: u32 = 5;
 
-    /// Named presets: `imex` (the default: implicit-explicit Euler, one sub-step, mass matrix
-    /// refreshed every 5 sub-steps), `rk4` (RK4, one sub-step, exact mass matrix), `rk4-fine`
+    /// Named presets: `imex` (the default: Verlet-IMEX, second order, one sub-step, mass matrix
+    /// evaluated every 5 sub-steps and extrapolated in between), `imex-euler` (IMEX Euler, first
+    /// order and strictly dissipative, same mass-matrix schedule but held), `rk4` (RK4, one sub-step, exact mass matrix), `rk4-fine`
     /// (RK4 with 4 sub-steps, the reference for accuracy checks), `fast` (semi-implicit Euler, one
     /// sub-step, mass matrix refreshed every 4 sub-steps).
     pub fn preset(name: &str) -> Result<Self, SimError> {
@@ -78,6 +93,10 @@ impl IntegratorSettings {
                 ..Self::rk4()
             }),
             "fast" => Ok(Self::fast()),
+            "imex-euler" => Ok(IntegratorSettings {
+                method: IntegratorMethod::ImexEuler,
+                ..Self::default()
+            }),
             _ => Err(SimError::UnknownPreset {
                 kind: "integrator",
                 name: name.to_string(),

@@ -78,6 +78,21 @@ pub struct PlantData {
     chol_h: f64,
     chol_valid: bool,
     substep_count: u64,
+    /// Verlet-IMEX: the acceleration at the end of the last sub-step (first-same-as-last) and the
+    /// state it belongs to (a state changed between steps invalidates it).
+    acc: Vec<f64>,
+    end_q: Vec<f64>,
+    end_qd: Vec<f64>,
+    end_p: Vec<f64>,
+    acc_valid: bool,
+    /// Verlet-IMEX: the last two exact mass matrices (column-major) and the sub-step indices of
+    /// their configurations; `M` in between is extrapolated linearly in time.
+    m_old: Vec<f64>,
+    m_new: Vec<f64>,
+    m_old_at: u64,
+    m_new_at: u64,
+    m_count: u8,
+    m_work: Vec<f64>,
     /// Mass-matrix evaluations (full forward dynamics) so far.
     pub mass_matrix_evaluations: u64,
     /// Bias-only evaluations so far.
@@ -172,6 +187,17 @@ impl Plant {
             chol_h: 0.0,
             chol_valid: false,
             substep_count: 0,
+            acc: z(n),
+            end_q: z(n),
+            end_qd: z(n),
+            end_p: z(c),
+            acc_valid: false,
+            m_old: z(n * n),
+            m_new: z(n * n),
+            m_old_at: 0,
+            m_new_at: 0,
+            m_count: 0,
+            m_work: z(n * n),
             mass_matrix_evaluations: 0,
             bias_evaluations: 0,
         }
@@ -260,6 +286,7 @@ impl Plant {
                     self.semi_implicit_substep(d, state, h, fresh)?
                 }
                 IntegratorMethod::ImexEuler => self.imex_substep(d, state, h, fresh)?,
+                IntegratorMethod::ImexVerlet => self.verlet_substep(d, state, h)?,
             }
             d.substep_count += 1;
         }
@@ -494,6 +521,115 @@ impl Plant {
             state.qd[i] += d.rhs[i];
             state.q[i] += h * state.qd[i];
         }
+        Ok(())
+    }
+    /// Record the exact mass matrix of `d.data` as the one at sub-step index `at`.
+    fn push_mass_matrix(d: &mut PlantData, at: u64) {
+        std::mem::swap(&mut d.m_old, &mut d.m_new);
+        d.m_old_at = d.m_new_at;
+        d.m_new.copy_from_slice(d.data.mass_matrix.as_slice());
+        d.m_new_at = at;
+        d.m_count = (d.m_count + 1).min(2);
+        d.mass_matrix_evaluations += 1;
+    }
+
+    /// `M` at sub-step index `at` into `d.m_work`: linear extrapolation in time from the last two
+    /// exact ones (the last one alone until there are two).
+    fn mass_matrix_at(d: &mut PlantData, at: u64) {
+        if d.m_count < 2 || d.m_new_at == d.m_old_at {
+            d.m_work.copy_from_slice(&d.m_new);
+            return;
+        }
+        let s = (at as f64 - d.m_new_at as f64) / (d.m_new_at as f64 - d.m_old_at as f64);
+        for ((w, a), b) in d.m_work.iter_mut().zip(&d.m_old).zip(&d.m_new) {
+            *w = b + s * (b - a);
+        }
+    }
+
+    /// One Verlet-IMEX sub-step (see [`IntegratorMethod::ImexVerlet`]).
+    fn verlet_substep(
+        &self,
+        d: &mut PlantData,
+        state: &mut PlantState,
+        h: f64,
+    ) -> Result<(), ModelError> {
+        let (nq, nc) = (self.nq, self.nc);
+        let m = self.model.as_ref();
+        finite("p", &state.p)?;
+        finite("q", &state.q)?;
+        finite("qd", &state.qd)?;
+        let at = d.substep_count;
+        let same = d.acc_valid
+            && state.q == d.end_q
+            && state.qd == d.end_qd
+            && state.p == d.end_p;
+        if !same {
+            // A fresh start (or a state set from outside): the acceleration at the start.
+            self.actuation().torque(&state.p, &mut d.tau);
+            let a = algorithms::forward_dynamics(m, &mut d.data, &state.q, &state.qd, &d.tau)?;
+            d.acc.copy_from_slice(a.as_slice());
+            d.m_count = 0;
+            Self::push_mass_matrix(d, at);
+        }
+        // Chambers: linearly implicit trapezoidal rule at the old (q, qd).
+        for i in 0..nc {
+            let (p, u) = (state.p[i], d.input[i]);
+            let f = self.pressure.rate(i, p, u, &state.q, &state.qd);
+            let df = self.pressure.rate_derivative(i, p, u, &state.q, &state.qd);
+            state.p[i] = p + h * f / (1.0 - 0.5 * h * df.min(0.0));
+        }
+        finite("p", &state.p)?;
+        // Kick and drift; the velocity predicted to the end of the step for the nonlinear effects.
+        for i in 0..nq {
+            let v = state.qd[i];
+            d.sv[i] = v + 0.5 * h * d.acc[i];
+            d.kq[0][i] = v + h * d.acc[i];
+            state.q[i] += h * d.sv[i];
+        }
+        finite("q", &state.q)?;
+        self.actuation().torque(&state.p, &mut d.tau);
+        let fresh = (at + 1).is_multiple_of(u64::from(self.settings.mass_matrix_interval));
+        let vpred = std::mem::take(&mut d.kq[0]);
+        let res = if fresh {
+            algorithms::forward_dynamics(m, &mut d.data, &state.q, &vpred, &d.tau).map(|_| ())
+        } else {
+            d.bias_evaluations += 1;
+            algorithms::bias(m, &mut d.data, &state.q, &vpred).map(|_| ())
+        };
+        d.kq[0] = vpred;
+        res?;
+        if fresh {
+            Self::push_mass_matrix(d, at + 1);
+        }
+        Self::mass_matrix_at(d, at + 1);
+        // Second half kick, damping implicit (trapezoidal over the step):
+        // (M + h/2 D) qd' = M v_half + h/2 (tau - nle - K (q' - q_rest)).
+        let passive = m.passive();
+        for i in 0..nq {
+            let mut r = 0.0;
+            for j in 0..nq {
+                r += d.m_work[j * nq + i] * d.sv[j];
+            }
+            let spring = passive.map_or(0.0, |pe| pe.stiffness[i] * (state.q[i] - pe.rest[i]));
+            d.rhs[i] = r + 0.5 * h * (d.tau[i] - d.data.nle[i] - spring);
+        }
+        d.chol.copy_from_slice(&d.m_work);
+        if let Some(pe) = passive {
+            for j in 0..nq {
+                d.chol[j * nq + j] += 0.5 * h * pe.damping[j];
+            }
+        }
+        softplan_dense::cholesky_in_place(&mut d.chol, nq)?;
+        softplan_dense::cholesky_solve(&d.chol, nq, &mut d.rhs);
+        for i in 0..nq {
+            state.qd[i] = d.rhs[i];
+            d.acc[i] = (d.rhs[i] - d.sv[i]) * (2.0 / h);
+        }
+        finite("qd", &state.qd)?;
+        d.end_q.copy_from_slice(&state.q);
+        d.end_qd.copy_from_slice(&state.qd);
+        d.end_p.copy_from_slice(&state.p);
+        d.acc_valid = true;
         Ok(())
     }
 }

@@ -117,6 +117,8 @@ fn an_unstable_step_size_is_reported_as_divergence() {
             pressure_command_rate_hz: None,
             ..ControllerSettings::default()
         },
+        // Explicit RK4 (the default Verlet-IMEX takes the damping implicitly and is stable here).
+        integrator: IntegratorSettings::rk4(),
         ..SimulationSettings::default()
     };
     let sim = Simulation::new(

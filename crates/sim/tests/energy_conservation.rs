@@ -1,6 +1,7 @@
 //! An undamped plant with zero input conserves the arm's energy (kinetic + gravitational +
 //! spring, computed from the model's mass matrix and frame poses, independently of the
-//! integrator) over 10 s.
+//! integrator) over 10 s; over a 60 s swing, `rk4` and `imex-euler` never gain energy and the
+//! default `imex` (Verlet) keeps its bounded `O(h^2)` oscillation without drift.
 
 mod common;
 
@@ -35,7 +36,7 @@ fn drift(integrator: IntegratorSettings) -> (f64, f64) {
 
 #[test]
 fn rk4_conserves_energy_over_ten_seconds() {
-    let (worst, max_kinetic) = drift(IntegratorSettings::default());
+    let (worst, max_kinetic) = drift(IntegratorSettings::rk4());
     // The motion is substantial...
     assert!(max_kinetic > 1.0, "max kinetic energy {max_kinetic} J");
     // ... and the energy error stays below 1e-4 of it (RK4 at 1 ms).
@@ -64,4 +65,50 @@ fn semi_implicit_euler_energy_error_is_first_order() {
         (1.6..2.8).contains(&ratio),
         "error ratio {ratio} ({e2} J / {e4} J)"
     );
+}
+
+/// Energy over a 60 s undamped, unactuated swing (valves at zero command, chambers at zero gauge
+/// pressure), checked after every 1 ms step: (initial, largest value - initial, final) \[J\].
+fn swing_60s(integrator: IntegratorSettings) -> (f64, f64, f64) {
+    let arm = common::arm_with_damping(0.0);
+    let plant = common::plant(arm, &ValveSettings::Lag, integrator);
+    let mut pd = plant.create_data();
+    let zero = vec![0.0; 12];
+    let mut state = PlantState {
+        q: vec![0.4, -0.3, 0.6, 0.2, -0.5, 0.4],
+        qd: vec![0.0; 6],
+        p: zero.clone(),
+    };
+    let e0 = plant.energy(&mut pd, &state).unwrap().total();
+    let mut gain = f64::NEG_INFINITY;
+    let mut e = e0;
+    for k in 0..60_000 {
+        plant
+            .step(&mut pd, &mut state, &zero, k as f64 * 1e-3, 1e-3)
+            .unwrap();
+        e = plant.energy(&mut pd, &state).unwrap().total();
+        gain = gain.max(e - e0);
+    }
+    assert!(state.p.iter().all(|&p| p == 0.0));
+    (e0, gain, e)
+}
+
+#[test]
+fn imex_euler_and_rk4_never_gain_energy_in_a_60_s_undamped_swing() {
+    for preset in ["imex-euler", "rk4"] {
+        let (e0, gain, end) = swing_60s(IntegratorSettings::preset(preset).unwrap());
+        assert!(e0 > 10.0, "{e0}");
+        assert!(gain <= 1e-9 * e0.abs(), "{preset}: gain {gain:e} J of {e0} J");
+        assert!(end < e0, "{preset}");
+    }
+}
+
+#[test]
+fn imex_energy_error_is_bounded_over_a_60_s_undamped_swing() {
+    // Verlet-IMEX is second order but not strictly dissipative: the energy oscillates about its
+    // start (at most 3.0e-4 of it above, at 1 ms, on this chaotic swing) and does not drift
+    // upwards (it ends 8 % lower).
+    let (e0, gain, end) = swing_60s(IntegratorSettings::default());
+    assert!(gain < 5e-4 * e0, "gain {gain:e} J of {e0} J");
+    assert!(end < e0, "final {end} J, initial {e0} J");
 }

@@ -1,6 +1,8 @@
-//! The default integrator (`imex`) against the `rk4-fine` reference on the paper's planned line
-//! and circle (fixtures: the planner's output for the `paper-line` and `paper-circle` presets,
-//! `tests/data/paper_*_plan.json`), closed loop, nominal plant, default controller, 2 s settle.
+//! The default integrator (`imex`, Verlet-IMEX) against the `rk4-fine` reference on the paper's
+//! planned line and circle (fixtures: the planner's output for the `paper-line` and
+//! `paper-circle` presets, `tests/data/paper_*_plan.json`), closed loop, default controller and
+//! valves, 2 s settle, nominal and hardware-like plants: the tip stays within 1e-4 m of the
+//! reference over the whole run, and the tracking statistics agree to 1e-5 m.
 
 use std::sync::Arc;
 
@@ -11,7 +13,10 @@ use softplan_sim::{
 };
 
 fn reference(name: &str) -> Reference {
-    let path = format!("{}/tests/data/paper_{name}_plan.json", env!("CARGO_MANIFEST_DIR"));
+    let path = format!(
+        "{}/tests/data/paper_{name}_plan.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
     let text = std::fs::read_to_string(&path).unwrap();
     Reference::Trajectory(ReferenceTrajectory::from_json_str(&text, &path).unwrap())
 }
@@ -43,25 +48,50 @@ fn max_tip_deviation(a: &SimulationResult, b: &SimulationResult) -> f64 {
         .fold(0.0, f64::max)
 }
 
-#[test]
-fn explore() {
-    for name in ["line", "circle"] {
-        let r = reference(name);
-        for plant in ["nominal", "hardware-like"] {
-            let fine = run(&r, plant, "rk4-fine");
-            for integ in ["imex", "rk4", "fast"] {
-                let x = run(&r, plant, integ);
-                println!(
-                    "{name} {plant} {integ}: max tip dev {:.3e} m; stats mean {:.4} med {:.4} max {:.4} (fine {:.4} {:.4} {:.4})",
-                    max_tip_deviation(&x, &fine),
-                    x.statistics.overall.mean.total,
-                    x.statistics.overall.median.total,
-                    x.statistics.overall.max.total,
-                    fine.statistics.overall.mean.total,
-                    fine.statistics.overall.median.total,
-                    fine.statistics.overall.max.total,
-                );
-            }
+fn check(name: &str) {
+    let r = reference(name);
+    for plant in ["nominal", "hardware-like"] {
+        let fine = run(&r, plant, "rk4-fine");
+        let x = run(&r, plant, "imex");
+        assert_eq!(x.settings.integrator, IntegratorSettings::default());
+        let dev = max_tip_deviation(&x, &fine);
+        println!("{name}, {plant} plant: imex vs rk4-fine, max tip deviation {dev:.3e} m");
+        assert!(dev < 1e-4, "{name}/{plant}: {dev:e} m");
+        // One mass matrix per 5 ms, one bias pass per other millisecond.
+        let s = &x.summary;
+        assert_eq!(
+            s.mass_matrix_evaluations + s.bias_evaluations,
+            s.steps as u64 + 1,
+            "{s:?}"
+        );
+        assert!(s.mass_matrix_evaluations <= s.steps as u64 / 5 + 2, "{s:?}");
+        let (a, b) = (&x.statistics.overall, &fine.statistics.overall);
+        for (u, v) in [
+            (a.mean.total, b.mean.total),
+            (a.median.total, b.median.total),
+            (a.max.total, b.max.total),
+        ] {
+            assert!((u - v).abs() < 1e-5, "{name}/{plant}: {a:?} vs {b:?}");
         }
     }
+}
+
+#[test]
+fn imex_is_within_1e4_m_of_rk4_fine_on_the_planned_line() {
+    check("line");
+}
+
+#[test]
+fn imex_is_within_1e4_m_of_rk4_fine_on_the_planned_circle() {
+    check("circle");
+}
+
+#[test]
+fn first_order_imex_euler_is_not_accurate_enough() {
+    // The reason the default is second order: IMEX Euler misses the bound on the line by far.
+    let r = reference("line");
+    let fine = run(&r, "nominal", "rk4-fine");
+    let x = run(&r, "nominal", "imex-euler");
+    let dev = max_tip_deviation(&x, &fine);
+    assert!(dev > 1e-3, "{dev:e}");
 }

@@ -194,29 +194,7 @@ pub fn execute(
             pid_only.clone(),
         ),
     ];
-    let mut runs = Vec::new();
-    let total = configs.len() + 1;
-    let mut sim_bar = progress::Bar::new("simulating", total);
-    for (i, (key, label, plant, controller)) in configs.into_iter().enumerate() {
-        sim_bar.set(i, label);
-        let s = SimulationSettings {
-            plant,
-            controller,
-            settle_time_s: settle,
-            ..SimulationSettings::default()
-        };
-        let sim = Simulation::new(Arc::clone(model), &reference, &s).with_context(|| {
-            format!(
-                "preparing the simulation ({label}) of robot `{}` with default settings",
-                arm.name()
-            )
-        })?;
-        let result = sim.run().with_context(|| format!("simulating {label}"))?;
-        result.write_files(&out_dir.join(key))?;
-        runs.push(Run { label, result });
-    }
     // Step baseline: the same PID gains, a step (line) or a series of steps (circle).
-    sim_bar.set(total - 1, "step baseline");
     let step_ref = step_reference(arm, baseline, task, traj)?;
     let step_reference = match task {
         Task::Goal { .. } => StepShape::Single,
@@ -234,22 +212,105 @@ pub fn execute(
         },
         ..SimulationSettings::default()
     };
-    let step = Simulation::new(Arc::clone(model), &step_ref, &step_settings)
-        .with_context(|| {
-            format!(
-                "preparing the step baseline of robot `{}` with default settings",
-                arm.name()
-            )
-        })?
-        .run()
-        .context("simulating the step baseline")?;
-    step.write_files(&out_dir.join("step_baseline"))?;
-    sim_bar.finish(&format!("{} runs", total));
+    let mut jobs: Vec<Job> = configs
+        .into_iter()
+        .map(|(key, label, plant, controller)| Job {
+            key,
+            label,
+            what: "simulation",
+            reference: reference.clone(),
+            settings: SimulationSettings {
+                plant,
+                controller,
+                settle_time_s: settle,
+                ..SimulationSettings::default()
+            },
+        })
+        .collect();
+    jobs.push(Job {
+        key: "step_baseline",
+        label: "step baseline",
+        what: "step baseline",
+        reference: step_ref,
+        settings: step_settings,
+    });
+    // The five runs are independent: on every core (rayon), each deterministic on its own.
+    let total = jobs.len();
+    let sim_bar = std::sync::Mutex::new(progress::Bar::new("simulating", total));
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let mut results = simulate_all(model, &jobs, true, |label| {
+        let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        if let Ok(mut bar) = sim_bar.lock() {
+            bar.set(n, label);
+        }
+    })?;
+    for (job, result) in jobs.iter().zip(&results) {
+        result.write_files(&out_dir.join(job.key))?;
+    }
+    if let Ok(mut bar) = sim_bar.lock() {
+        bar.finish(&format!("{total} runs"));
+    }
+    let step = results.pop().context("the step baseline's result")?;
+    let runs = jobs
+        .iter()
+        .zip(results)
+        .map(|(job, result)| Run {
+            label: job.label,
+            result,
+        })
+        .collect();
     Ok(Executed {
         runs,
         step,
         step_reference,
     })
+}
+
+/// One independent simulated run of an experiment.
+pub struct Job {
+    /// Output subdirectory.
+    pub key: &'static str,
+    /// Label in the report and the progress output.
+    pub label: &'static str,
+    /// What the run is, for error messages (`simulation`, `step baseline`).
+    pub what: &'static str,
+    /// The reference.
+    pub reference: Reference,
+    /// The settings.
+    pub settings: SimulationSettings,
+}
+
+/// Run every job, on all cores (rayon) when `parallel`, else one after the other; the results
+/// (in the jobs' order) are identical either way: each run is deterministic and shares nothing
+/// mutable with the others. `finished` is called with each job's label as it completes.
+pub fn simulate_all(
+    model: &Arc<dyn RobotModel>,
+    jobs: &[Job],
+    parallel: bool,
+    finished: impl Fn(&str) + Sync,
+) -> anyhow::Result<Vec<SimulationResult>> {
+    let one = |job: &Job| -> anyhow::Result<SimulationResult> {
+        let sim = Simulation::new(Arc::clone(model), &job.reference, &job.settings)
+            .with_context(|| {
+                format!(
+                    "preparing the {} ({}) of robot `{}` with default settings",
+                    job.what,
+                    job.label,
+                    model.name()
+                )
+            })?;
+        let result = sim
+            .run()
+            .with_context(|| format!("simulating {}", job.label))?;
+        finished(job.label);
+        Ok(result)
+    };
+    if parallel {
+        use rayon::prelude::*;
+        jobs.par_iter().map(one).collect()
+    } else {
+        jobs.iter().map(one).collect()
+    }
 }
 
 /// The step-input baseline: a joint-angle step to the goal's IK configuration (a goal task), or a
@@ -325,5 +386,92 @@ fn step_reference(
                 tip: None,
             }))
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use softplan_model::SoftArm;
+    use softplan_sim::paper_line_reference;
+
+    /// The experiment's four plant/controller runs and a step, on a short line.
+    fn jobs(arm: &SoftArm) -> Vec<Job> {
+        let line = Reference::Trajectory(paper_line_reference(arm, 0.6, 0.1).unwrap());
+        let (a, b) = softplan_sim::paper_line_configurations(arm).unwrap();
+        let hardware = PlantSettings {
+            seed: 7,
+            ..PlantSettings::hardware_like()
+        };
+        let mut jobs = Vec::new();
+        for (key, plant, controller) in [
+            ("n", PlantSettings::nominal(), ControllerSettings::default()),
+            ("h", hardware.clone(), ControllerSettings::default()),
+            ("np", PlantSettings::nominal(), ControllerSettings::paper_pid()),
+            ("hp", hardware.clone(), ControllerSettings::paper_pid()),
+        ] {
+            jobs.push(Job {
+                key,
+                label: key,
+                what: "simulation",
+                reference: line.clone(),
+                settings: SimulationSettings {
+                    plant,
+                    controller,
+                    settle_time_s: 0.2,
+                    ..SimulationSettings::default()
+                },
+            });
+        }
+        jobs.push(Job {
+            key: "s",
+            label: "s",
+            what: "step baseline",
+            reference: Reference::Step { from: a, to: b },
+            settings: SimulationSettings {
+                controller: ControllerSettings::paper_pid(),
+                settle_time_s: 0.5,
+                ..SimulationSettings::default()
+            },
+        });
+        jobs
+    }
+
+    /// The result without its wall-clock timing (the only field that may differ between runs).
+    fn untimed(mut r: SimulationResult) -> SimulationResult {
+        r.summary.wall_time = 0.0;
+        r.summary.realtime_factor = 0.0;
+        r
+    }
+
+    #[test]
+    fn parallel_runs_are_bit_identical_to_serial_runs() {
+        let arm = SoftArm::default_robot();
+        let model: Arc<dyn RobotModel> = Arc::new(arm.clone());
+        let jobs = jobs(&arm);
+        let serial = simulate_all(&model, &jobs, false, |_| ()).unwrap();
+        let parallel = simulate_all(&model, &jobs, true, |_| ()).unwrap();
+        assert_eq!(serial.len(), jobs.len());
+        for (k, (a, b)) in serial.into_iter().zip(parallel).enumerate() {
+            let (a, b) = (untimed(a), untimed(b));
+            // Every number: statistics, counters, every recorded sample.
+            assert!(a == b, "job {k} differs between serial and parallel runs");
+            assert_eq!(
+                serde_json::to_string(&a).unwrap(),
+                serde_json::to_string(&b).unwrap()
+            );
+            assert!(a.series.t.len() > 10);
+        }
+    }
+
+    #[test]
+    fn a_failing_job_is_reported_with_its_label() {
+        let arm = SoftArm::default_robot();
+        let model: Arc<dyn RobotModel> = Arc::new(arm.clone());
+        let mut jobs = jobs(&arm);
+        jobs[2].settings.output_rate_hz = -1.0;
+        let err = simulate_all(&model, &jobs, true, |_| ()).unwrap_err();
+        let msg = format!("{err:#}");
+        assert!(msg.contains("(np)"), "{msg}");
     }
 }
