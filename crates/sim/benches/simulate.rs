@@ -1,7 +1,8 @@
 //! Benchmarks: the model's forward dynamics (the plant's inner cost), one 1 ms plant step, and one
 //! simulated second of the closed loop (joint PID 200 Hz, pressure loop and plant 1 kHz) for each
-//! valve model and integrator preset. Simulated seconds per wall second = 1 s / the time of a
-//! `simulated_second` iteration.
+//! valve model and integrator preset. Simulated seconds per wall second (the real-time factor) =
+//! 1 s / the time of a `simulated_second` iteration; ratios against `rk4` in the same run are in
+//! docs/benchmarks.md.
 
 use std::hint::black_box;
 use std::sync::Arc;
@@ -44,13 +45,17 @@ fn model_costs(c: &mut Criterion) {
     g.finish();
 }
 
-fn presets() -> [(&'static str, &'static str); 8] {
+/// Valve model x integrator preset: the default `imex`, its guarded variant, the former default
+/// `rk4` (the baseline of the ratios in docs/benchmarks.md), the `rk4-fine` reference and `fast`.
+fn presets() -> [(&'static str, &'static str); 10] {
     [
         ("lag", "imex"),
+        ("lag", "imex-guarded"),
         ("lag", "rk4"),
         ("lag", "rk4-fine"),
         ("lag", "fast"),
         ("orifice", "imex"),
+        ("orifice", "imex-guarded"),
         ("orifice", "rk4"),
         ("orifice", "rk4-fine"),
         ("orifice", "fast"),

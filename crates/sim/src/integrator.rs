@@ -45,6 +45,17 @@ pub enum IntegratorMethod {
     /// (error `O((interval h)^2)`). Second order. Not strictly dissipative: undamped, the energy
     /// oscillates by `O(h^2)` about its start (bounded, no drift); see `docs/simulation.md`.
     ImexVerlet,
+    /// [`Self::ImexVerlet`] with an energy guard, dissipative by construction: the mass matrix is
+    /// evaluated at every sub-step (one forward-dynamics pass instead of a bias pass, so
+    /// `mass_matrix_interval` is not used), which gives the exact energy
+    /// `E = 1/2 qd^T M qd + V_gravity + V_spring` after every sub-step; where `E` exceeds the
+    /// previous sub-step's energy plus the work of the chamber torques and the damping over the
+    /// sub-step (`dq^T K_prs (p + p')/2 - h v_mid^T D v_mid`, `v_mid = (qd + qd')/2`), the
+    /// velocities are scaled down to remove the excess. The discrete energy can therefore never
+    /// grow beyond the work put in: an undamped, unactuated arm never gains energy. The guard
+    /// removes only the scheme's own `O(h^3)` per-step energy error, so the method stays second
+    /// order.
+    ImexVerletGuarded,
 }
 
 /// Integrator settings.
@@ -73,14 +84,15 @@ impl Default for IntegratorSettings {
 
 impl IntegratorSettings {
     /// Names accepted by [`Self::preset`].
-    pub const PRESETS: &'static [&'static str] = &["imex", "imex-euler", "rk4", "rk4-fine", "fast"];
+    pub const PRESETS: &'static [&'static str] = &["imex", "imex-guarded", "imex-euler", "rk4", "rk4-fine", "fast"];
 
     /// Mass-matrix interval of the `imex` and `imex-euler` presets (sub-steps; 5 ms at 1 kHz, one
     /// joint tick of the default 200 Hz joint loop).
     pub const IMEX_MASS_MATRIX_INTERVAL: u32 = 5;
 
     /// Named presets: `imex` (the default: Verlet-IMEX, second order, one sub-step, mass matrix
-    /// evaluated every 5 sub-steps and extrapolated in between), `imex-euler` (IMEX Euler, first
+    /// evaluated every 5 sub-steps and extrapolated in between), `imex-guarded` (Verlet-IMEX with
+    /// the energy guard, `M` at every sub-step), `imex-euler` (IMEX Euler, first
     /// order and strictly dissipative, same mass-matrix schedule but held), `rk4` (RK4, one sub-step, exact mass matrix), `rk4-fine`
     /// (RK4 with 4 sub-steps, the reference for accuracy checks), `fast` (semi-implicit Euler, one
     /// sub-step, mass matrix refreshed every 4 sub-steps).
@@ -93,6 +105,11 @@ impl IntegratorSettings {
                 ..Self::rk4()
             }),
             "fast" => Ok(Self::fast()),
+            "imex-guarded" => Ok(IntegratorSettings {
+                method: IntegratorMethod::ImexVerletGuarded,
+                substeps: 1,
+                mass_matrix_interval: 1,
+            }),
             "imex-euler" => Ok(IntegratorSettings {
                 method: IntegratorMethod::ImexEuler,
                 ..Self::default()

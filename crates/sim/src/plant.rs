@@ -93,6 +93,13 @@ pub struct PlantData {
     m_new_at: u64,
     m_count: u8,
     m_work: Vec<f64>,
+    /// Energy guard: the energy after the last sub-step \[J\] and the state at its start.
+    guard_energy: f64,
+    guard_q: Vec<f64>,
+    guard_qd: Vec<f64>,
+    guard_p: Vec<f64>,
+    /// Energy guard: sub-steps at which the velocities were scaled down.
+    pub energy_guard_activations: u64,
     /// Mass-matrix evaluations (full forward dynamics) so far.
     pub mass_matrix_evaluations: u64,
     /// Bias-only evaluations so far.
@@ -198,6 +205,11 @@ impl Plant {
             m_new_at: 0,
             m_count: 0,
             m_work: z(n * n),
+            guard_energy: 0.0,
+            guard_q: z(n),
+            guard_qd: z(n),
+            guard_p: z(c),
+            energy_guard_activations: 0,
             mass_matrix_evaluations: 0,
             bias_evaluations: 0,
         }
@@ -286,7 +298,8 @@ impl Plant {
                     self.semi_implicit_substep(d, state, h, fresh)?
                 }
                 IntegratorMethod::ImexEuler => self.imex_substep(d, state, h, fresh)?,
-                IntegratorMethod::ImexVerlet => self.verlet_substep(d, state, h)?,
+                IntegratorMethod::ImexVerlet => self.verlet_substep(d, state, h, false)?,
+                IntegratorMethod::ImexVerletGuarded => self.verlet_substep(d, state, h, true)?,
             }
             d.substep_count += 1;
         }
@@ -546,12 +559,85 @@ impl Plant {
         }
     }
 
-    /// One Verlet-IMEX sub-step (see [`IntegratorMethod::ImexVerlet`]).
+    /// The energy guard of [`IntegratorMethod::ImexVerletGuarded`], after a sub-step from
+    /// `(d.guard_q, d.guard_qd, d.guard_p)` to `state` whose forward-dynamics pass (at the new
+    /// `q`) is in `d.data`: scale the new velocities down where the energy grew by more than the
+    /// work put in.
+    fn energy_guard(&self, d: &mut PlantData, state: &mut PlantState, h: f64) {
+        let nq = self.nq;
+        let passive = self.model.passive();
+        // Work of the chamber torques (trapezoidal pressures) and of the damping (midpoint
+        // velocities) over the sub-step.
+        for i in 0..self.nc {
+            d.sp[i] = 0.5 * (d.guard_p[i] + state.p[i]);
+        }
+        let sp = std::mem::take(&mut d.sp);
+        self.actuation().torque(&sp, &mut d.passive);
+        d.sp = sp;
+        let mut work = 0.0;
+        for i in 0..nq {
+            work += (state.q[i] - d.guard_q[i]) * d.passive[i];
+            if let Some(pe) = passive {
+                let v = 0.5 * (d.guard_qd[i] + state.qd[i]);
+                work -= h * pe.damping[i] * v * v;
+            }
+        }
+        let bound = d.guard_energy + work;
+        let potential = self.potential_from_pass(d, &state.q);
+        let kinetic = self.kinetic_from_pass(d, &state.qd);
+        if potential + kinetic > bound {
+            let s = if kinetic > 0.0 && bound > potential {
+                ((bound - potential) / kinetic).sqrt()
+            } else {
+                0.0
+            };
+            for v in state.qd.iter_mut() {
+                *v *= s;
+            }
+            d.energy_guard_activations += 1;
+            d.guard_energy = potential + s * s * kinetic;
+        } else {
+            d.guard_energy = potential + kinetic;
+        }
+    }
+
+    /// Potential energy (gravity + springs) at `q` from the frame poses of the last
+    /// forward-dynamics pass on `d.data` (which must have been at `q`) \[J\].
+    fn potential_from_pass(&self, d: &PlantData, q: &[f64]) -> f64 {
+        let m = self.model.as_ref();
+        let g = m.chain().gravity();
+        let mut v = 0.0;
+        for ((r, o), fr) in algorithms::frame_poses(&d.data).zip(m.chain().frames()) {
+            let b = &fr.body;
+            if b.mass == 0.0 {
+                continue;
+            }
+            let c = r * nalgebra::Vector3::from(b.com) + o;
+            v -= b.mass * (g[0] * c[0] + g[1] * c[1] + g[2] * c[2]);
+        }
+        v + m.passive().map_or(0.0, |p| p.spring_energy(q))
+    }
+
+    /// Kinetic energy `1/2 qd^T M qd` with the mass matrix of the last pass on `d.data` \[J\].
+    fn kinetic_from_pass(&self, d: &PlantData, qd: &[f64]) -> f64 {
+        let mm = &d.data.mass_matrix;
+        let mut k = 0.0;
+        for i in 0..self.nq {
+            for j in 0..self.nq {
+                k += qd[i] * mm[(i, j)] * qd[j];
+            }
+        }
+        0.5 * k
+    }
+
+    /// One Verlet-IMEX sub-step (see [`IntegratorMethod::ImexVerlet`] and
+    /// [`IntegratorMethod::ImexVerletGuarded`]).
     fn verlet_substep(
         &self,
         d: &mut PlantData,
         state: &mut PlantState,
         h: f64,
+        guard: bool,
     ) -> Result<(), ModelError> {
         let (nq, nc) = (self.nq, self.nc);
         let m = self.model.as_ref();
@@ -570,6 +656,15 @@ impl Plant {
             d.acc.copy_from_slice(a.as_slice());
             d.m_count = 0;
             Self::push_mass_matrix(d, at);
+            if guard {
+                d.guard_energy = self.kinetic_from_pass(d, &state.qd)
+                    + self.potential_from_pass(d, &state.q);
+            }
+        }
+        if guard {
+            d.guard_q.copy_from_slice(&state.q);
+            d.guard_qd.copy_from_slice(&state.qd);
+            d.guard_p.copy_from_slice(&state.p);
         }
         // Chambers: linearly implicit trapezoidal rule at the old (q, qd).
         for i in 0..nc {
@@ -588,7 +683,8 @@ impl Plant {
         }
         finite("q", &state.q)?;
         self.actuation().torque(&state.p, &mut d.tau);
-        let fresh = (at + 1).is_multiple_of(u64::from(self.settings.mass_matrix_interval));
+        let fresh =
+            guard || (at + 1).is_multiple_of(u64::from(self.settings.mass_matrix_interval));
         let vpred = std::mem::take(&mut d.kq[0]);
         let res = if fresh {
             algorithms::forward_dynamics(m, &mut d.data, &state.q, &vpred, &d.tau).map(|_| ())
@@ -626,6 +722,9 @@ impl Plant {
             d.acc[i] = (d.rhs[i] - d.sv[i]) * (2.0 / h);
         }
         finite("qd", &state.qd)?;
+        if guard {
+            self.energy_guard(d, state, h);
+        }
         d.end_q.copy_from_slice(&state.q);
         d.end_qd.copy_from_slice(&state.qd);
         d.end_p.copy_from_slice(&state.p);

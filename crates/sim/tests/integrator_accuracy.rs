@@ -52,26 +52,32 @@ fn check(name: &str) {
     let r = reference(name);
     for plant in ["nominal", "hardware-like"] {
         let fine = run(&r, plant, "rk4-fine");
-        let x = run(&r, plant, "imex");
-        assert_eq!(x.settings.integrator, IntegratorSettings::default());
-        let dev = max_tip_deviation(&x, &fine);
-        println!("{name}, {plant} plant: imex vs rk4-fine, max tip deviation {dev:.3e} m");
-        assert!(dev < 1e-4, "{name}/{plant}: {dev:e} m");
-        // One mass matrix per 5 ms, one bias pass per other millisecond.
-        let s = &x.summary;
-        assert_eq!(
-            s.mass_matrix_evaluations + s.bias_evaluations,
-            s.steps as u64 + 1,
-            "{s:?}"
-        );
-        assert!(s.mass_matrix_evaluations <= s.steps as u64 / 5 + 2, "{s:?}");
-        let (a, b) = (&x.statistics.overall, &fine.statistics.overall);
-        for (u, v) in [
-            (a.mean.total, b.mean.total),
-            (a.median.total, b.median.total),
-            (a.max.total, b.max.total),
-        ] {
-            assert!((u - v).abs() < 1e-5, "{name}/{plant}: {a:?} vs {b:?}");
+        for preset in ["imex", "imex-guarded"] {
+            let x = run(&r, plant, preset);
+            let dev = max_tip_deviation(&x, &fine);
+            println!("{name}, {plant} plant: {preset} vs rk4-fine, max tip deviation {dev:.3e} m");
+            assert!(dev < 1e-4, "{name}/{plant}/{preset}: {dev:e} m");
+            let s = &x.summary;
+            assert_eq!(
+                s.mass_matrix_evaluations + s.bias_evaluations,
+                s.steps as u64 + 1,
+                "{s:?}"
+            );
+            if preset == "imex" {
+                // One mass matrix per 5 ms, one bias pass per other millisecond.
+                assert_eq!(x.settings.integrator, IntegratorSettings::default());
+                assert!(s.mass_matrix_evaluations <= s.steps as u64 / 5 + 2, "{s:?}");
+            } else {
+                assert_eq!(s.bias_evaluations, 0, "{s:?}");
+            }
+            let (a, b) = (&x.statistics.overall, &fine.statistics.overall);
+            for (u, v) in [
+                (a.mean.total, b.mean.total),
+                (a.median.total, b.median.total),
+                (a.max.total, b.max.total),
+            ] {
+                assert!((u - v).abs() < 1e-5, "{name}/{plant}: {a:?} vs {b:?}");
+            }
         }
     }
 }
