@@ -84,7 +84,14 @@ impl Default for IntegratorSettings {
 
 impl IntegratorSettings {
     /// Names accepted by [`Self::preset`].
-    pub const PRESETS: &'static [&'static str] = &["imex", "imex-guarded", "imex-euler", "rk4", "rk4-fine", "fast"];
+    pub const PRESETS: &'static [&'static str] = &[
+        "imex",
+        "imex-guarded",
+        "imex-euler",
+        "rk4",
+        "rk4-fine",
+        "fast",
+    ];
 
     /// Mass-matrix interval of the `imex` and `imex-euler` presets (sub-steps; 5 ms at 1 kHz, one
     /// joint tick of the default 200 Hz joint loop).

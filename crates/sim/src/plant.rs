@@ -645,10 +645,7 @@ impl Plant {
         finite("q", &state.q)?;
         finite("qd", &state.qd)?;
         let at = d.substep_count;
-        let same = d.acc_valid
-            && state.q == d.end_q
-            && state.qd == d.end_qd
-            && state.p == d.end_p;
+        let same = d.acc_valid && state.q == d.end_q && state.qd == d.end_qd && state.p == d.end_p;
         if !same {
             // A fresh start (or a state set from outside): the acceleration at the start.
             self.actuation().torque(&state.p, &mut d.tau);
@@ -657,8 +654,8 @@ impl Plant {
             d.m_count = 0;
             Self::push_mass_matrix(d, at);
             if guard {
-                d.guard_energy = self.kinetic_from_pass(d, &state.qd)
-                    + self.potential_from_pass(d, &state.q);
+                d.guard_energy =
+                    self.kinetic_from_pass(d, &state.qd) + self.potential_from_pass(d, &state.q);
             }
         }
         if guard {
@@ -683,8 +680,7 @@ impl Plant {
         }
         finite("q", &state.q)?;
         self.actuation().torque(&state.p, &mut d.tau);
-        let fresh =
-            guard || (at + 1).is_multiple_of(u64::from(self.settings.mass_matrix_interval));
+        let fresh = guard || (at + 1).is_multiple_of(u64::from(self.settings.mass_matrix_interval));
         let vpred = std::mem::take(&mut d.kq[0]);
         let res = if fresh {
             algorithms::forward_dynamics(m, &mut d.data, &state.q, &vpred, &d.tau).map(|_| ())

@@ -98,7 +98,10 @@ fn imex_guarded_imex_euler_and_rk4_never_gain_energy_in_a_60_s_undamped_swing() 
     for preset in ["imex-guarded", "imex-euler", "rk4"] {
         let (e0, gain, end) = swing_60s(IntegratorSettings::preset(preset).unwrap());
         assert!(e0 > 10.0, "{e0}");
-        assert!(gain <= 1e-9 * e0.abs(), "{preset}: gain {gain:e} J of {e0} J");
+        assert!(
+            gain <= 1e-9 * e0.abs(),
+            "{preset}: gain {gain:e} J of {e0} J"
+        );
         assert!(end < e0, "{preset}");
         println!("{preset}: {e0} J -> {end} J after 60 s, largest gain {gain:e} J");
     }

@@ -290,15 +290,16 @@ pub fn simulate_all(
     finished: impl Fn(&str) + Sync,
 ) -> anyhow::Result<Vec<SimulationResult>> {
     let one = |job: &Job| -> anyhow::Result<SimulationResult> {
-        let sim = Simulation::new(Arc::clone(model), &job.reference, &job.settings)
-            .with_context(|| {
+        let sim = Simulation::new(Arc::clone(model), &job.reference, &job.settings).with_context(
+            || {
                 format!(
                     "preparing the {} ({}) of robot `{}` with default settings",
                     job.what,
                     job.label,
                     model.name()
                 )
-            })?;
+            },
+        )?;
         let result = sim
             .run()
             .with_context(|| format!("simulating {}", job.label))?;
@@ -407,7 +408,11 @@ mod tests {
         for (key, plant, controller) in [
             ("n", PlantSettings::nominal(), ControllerSettings::default()),
             ("h", hardware.clone(), ControllerSettings::default()),
-            ("np", PlantSettings::nominal(), ControllerSettings::paper_pid()),
+            (
+                "np",
+                PlantSettings::nominal(),
+                ControllerSettings::paper_pid(),
+            ),
             ("hp", hardware.clone(), ControllerSettings::paper_pid()),
         ] {
             jobs.push(Job {
