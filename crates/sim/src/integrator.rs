@@ -1,9 +1,9 @@
 //! Fixed-step integration settings of the plant.
 //!
 //! Stability at the default 1 kHz control period (model-spec §2.5: the fastest mode of the default
-//! arm is about -840 1/s): explicit Euler would need `dt < 2.4 ms`, classic RK4 `dt < 3.3 ms`, so
-//! both methods below are stable at 1 ms with one sub-step; sub-steps buy accuracy (or stability
-//! for stiffer robots and valves).
+//! arm is about -840 1/s): explicit Euler would need `dt < 2.4 ms`, classic RK4 `dt < 3.3 ms`; every
+//! method below is stable at 1 ms with one sub-step (the IMEX and semi-implicit ones take the
+//! damping implicitly); sub-steps buy accuracy (or stability for stiffer robots and valves).
 
 use serde::{Deserialize, Serialize};
 
@@ -53,8 +53,9 @@ pub enum IntegratorMethod {
     /// sub-step (`dq^T K_prs (p + p')/2 - h v_mid^T D v_mid`, `v_mid = (qd + qd')/2`), the
     /// velocities are scaled down to remove the excess. The discrete energy can therefore never
     /// grow beyond the work put in: an undamped, unactuated arm never gains energy. The guard
-    /// removes only the scheme's own `O(h^3)` per-step energy error, so the method stays second
-    /// order.
+    /// removes only the scheme's own per-step energy excess (`O(h^3)` for a second-order step);
+    /// it accumulates to a numerical dissipation (an undamped 60 s swing ends 21 % lower) whose
+    /// effect on the tracked tip of the damped arm was measured below 2.1e-5 m.
     ImexVerletGuarded,
 }
 
@@ -99,8 +100,9 @@ impl IntegratorSettings {
 
     /// Named presets: `imex` (the default: Verlet-IMEX, second order, one sub-step, mass matrix
     /// evaluated every 5 sub-steps and extrapolated in between), `imex-guarded` (Verlet-IMEX with
-    /// the energy guard, `M` at every sub-step), `imex-euler` (IMEX Euler, first
-    /// order and strictly dissipative, same mass-matrix schedule but held), `rk4` (RK4, one sub-step, exact mass matrix), `rk4-fine`
+    /// the energy guard, `M` at every sub-step), `imex-euler` (IMEX Euler, first order and
+    /// strictly dissipative, same mass-matrix schedule but held), `rk4` (RK4, one sub-step, exact
+    /// mass matrix), `rk4-fine`
     /// (RK4 with 4 sub-steps, the reference for accuracy checks), `fast` (semi-implicit Euler, one
     /// sub-step, mass matrix refreshed every 4 sub-steps).
     pub fn preset(name: &str) -> Result<Self, SimError> {

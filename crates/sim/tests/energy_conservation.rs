@@ -103,7 +103,6 @@ fn imex_guarded_imex_euler_and_rk4_never_gain_energy_in_a_60_s_undamped_swing() 
             "{preset}: gain {gain:e} J of {e0} J"
         );
         assert!(end < e0, "{preset}");
-        println!("{preset}: {e0} J -> {end} J after 60 s, largest gain {gain:e} J");
     }
 }
 

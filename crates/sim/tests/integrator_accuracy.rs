@@ -2,7 +2,9 @@
 //! planned line and circle (fixtures: the planner's output for the `paper-line` and
 //! `paper-circle` presets, `tests/data/paper_*_plan.json`), closed loop, default controller and
 //! valves, 2 s settle, nominal and hardware-like plants: the tip stays within 1e-4 m of the
-//! reference over the whole run, and the tracking statistics agree to 1e-5 m.
+//! reference over the whole run, and the tracking statistics agree to 1e-5 m. With
+//! `--nocapture` it prints each deviation (the figures quoted in docs/simulation.md).
+#![allow(clippy::print_stdout)]
 
 use std::sync::Arc;
 
