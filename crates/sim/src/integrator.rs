@@ -1,9 +1,9 @@
 //! Fixed-step integration settings of the plant.
 //!
 //! Stability at the default 1 kHz control period (model-spec §2.5: the fastest mode of the default
-//! arm is about -840 1/s): explicit Euler would need `dt < 2.4 ms`, classic RK4 `dt < 3.3 ms`, so
-//! both methods below are stable at 1 ms with one sub-step; sub-steps buy accuracy (or stability
-//! for stiffer robots and valves).
+//! arm is about -840 1/s): explicit Euler would need `dt < 2.4 ms`, classic RK4 `dt < 3.3 ms`; every
+//! method below is stable at 1 ms with one sub-step (the IMEX and semi-implicit ones take the
+//! damping implicitly); sub-steps buy accuracy (or stability for stiffer robots and valves).
 
 use serde::{Deserialize, Serialize};
 
@@ -22,6 +22,41 @@ pub enum IntegratorMethod {
     /// implicit Euler step `p' = p + h f / (1 - h df/dp)` per chamber. First order; energy
     /// error bounded but `O(h)`.
     SemiImplicitEuler,
+    /// Implicit-explicit Euler, one bias evaluation per sub-step and the mass matrix held over
+    /// `mass_matrix_interval` sub-steps: the chamber pressures take a linearly implicit Euler step
+    /// `p' = p + h f / (1 - h min(df/dp, 0))`, then the arm a backward Euler step in the linear
+    /// spring and damper with the pressure torque at `p'` and the nonlinear effects `C qd + G`
+    /// explicit: `(M + h D + h^2 K) dv = h (K_prs p' - C qd - G - K (q - q_rest) - (D + h K) qd)`,
+    /// `qd' = qd + dv`, `q' = q + h qd'`. First order; the factor of `M + h D + h^2 K` is
+    /// computed once per mass-matrix refresh. The backward Euler step is what makes it
+    /// dissipative (an undamped, unactuated swing loses energy, never gains it).
+    ImexEuler,
+    /// Verlet-IMEX (the default): velocity Verlet with the damping implicit, one bias evaluation
+    /// per sub-step. Chambers first, by the linearly implicit trapezoidal rule
+    /// `p' = p + h f / (1 - h/2 min(df/dp, 0))` at the old `(q, qd)`; then the kick
+    /// `v_half = qd + h/2 a`, the drift `q' = q + h v_half`, the nonlinear effects
+    /// `C qd + G` at `(q', qd + h a)` (one RNEA pass), and the second kick with the damping
+    /// implicit, `(M + h/2 D) qd' = M v_half + h/2 (K_prs p' - C qd - G - K (q' - q_rest))`, which
+    /// gives the next step's `a` (first same as last). Over a step the damping is trapezoidal
+    /// (A-stable: the damping-dominated fast mode is stable at any step), the spring and gravity
+    /// are Stoermer-Verlet (stable for `omega h < 2`; the default arm's stiffest undamped
+    /// frequency is about 110 rad/s). `M` is evaluated exactly every `mass_matrix_interval`
+    /// sub-steps and extrapolated linearly in time from the last two evaluations in between
+    /// (error `O((interval h)^2)`). Second order. Not strictly dissipative: undamped, the energy
+    /// oscillates by `O(h^2)` about its start (bounded, no drift); see `docs/simulation.md`.
+    ImexVerlet,
+    /// [`Self::ImexVerlet`] with an energy guard, dissipative by construction: the mass matrix is
+    /// evaluated at every sub-step (one forward-dynamics pass instead of a bias pass, so
+    /// `mass_matrix_interval` is not used), which gives the exact energy
+    /// `E = 1/2 qd^T M qd + V_gravity + V_spring` after every sub-step; where `E` exceeds the
+    /// previous sub-step's energy plus the work of the chamber torques and the damping over the
+    /// sub-step (`dq^T K_prs (p + p')/2 - h v_mid^T D v_mid`, `v_mid = (qd + qd')/2`), the
+    /// velocities are scaled down to remove the excess. The discrete energy can therefore never
+    /// grow beyond the work put in: an undamped, unactuated arm never gains energy. The guard
+    /// removes only the scheme's own per-step energy excess (`O(h^3)` for a second-order step);
+    /// it accumulates to a numerical dissipation (an undamped 60 s swing ends 21 % lower) whose
+    /// effect on the tracked tip of the damped arm was measured below 2.1e-5 m.
+    ImexVerletGuarded,
 }
 
 /// Integrator settings.
@@ -41,33 +76,67 @@ pub struct IntegratorSettings {
 impl Default for IntegratorSettings {
     fn default() -> Self {
         IntegratorSettings {
-            method: IntegratorMethod::Rk4,
+            method: IntegratorMethod::ImexVerlet,
             substeps: 1,
-            mass_matrix_interval: 1,
+            mass_matrix_interval: Self::IMEX_MASS_MATRIX_INTERVAL,
         }
     }
 }
 
 impl IntegratorSettings {
     /// Names accepted by [`Self::preset`].
-    pub const PRESETS: &'static [&'static str] = &["rk4", "rk4-fine", "fast"];
+    pub const PRESETS: &'static [&'static str] = &[
+        "imex",
+        "imex-guarded",
+        "imex-euler",
+        "rk4",
+        "rk4-fine",
+        "fast",
+    ];
 
-    /// Named presets: `rk4` (the default: RK4, one sub-step, exact mass matrix), `rk4-fine`
+    /// Mass-matrix interval of the `imex` and `imex-euler` presets (sub-steps; 5 ms at 1 kHz, one
+    /// joint tick of the default 200 Hz joint loop).
+    pub const IMEX_MASS_MATRIX_INTERVAL: u32 = 5;
+
+    /// Named presets: `imex` (the default: Verlet-IMEX, second order, one sub-step, mass matrix
+    /// evaluated every 5 sub-steps and extrapolated in between), `imex-guarded` (Verlet-IMEX with
+    /// the energy guard, `M` at every sub-step), `imex-euler` (IMEX Euler, first order and
+    /// strictly dissipative, same mass-matrix schedule but held), `rk4` (RK4, one sub-step, exact
+    /// mass matrix), `rk4-fine`
     /// (RK4 with 4 sub-steps, the reference for accuracy checks), `fast` (semi-implicit Euler, one
     /// sub-step, mass matrix refreshed every 4 sub-steps).
     pub fn preset(name: &str) -> Result<Self, SimError> {
         match name {
-            "rk4" => Ok(Self::default()),
+            "imex" => Ok(Self::default()),
+            "rk4" => Ok(Self::rk4()),
             "rk4-fine" => Ok(IntegratorSettings {
                 substeps: 4,
-                ..Self::default()
+                ..Self::rk4()
             }),
             "fast" => Ok(Self::fast()),
+            "imex-guarded" => Ok(IntegratorSettings {
+                method: IntegratorMethod::ImexVerletGuarded,
+                substeps: 1,
+                mass_matrix_interval: 1,
+            }),
+            "imex-euler" => Ok(IntegratorSettings {
+                method: IntegratorMethod::ImexEuler,
+                ..Self::default()
+            }),
             _ => Err(SimError::UnknownPreset {
                 kind: "integrator",
                 name: name.to_string(),
                 known: Self::PRESETS.join(", "),
             }),
+        }
+    }
+
+    /// The `rk4` preset.
+    pub fn rk4() -> Self {
+        IntegratorSettings {
+            method: IntegratorMethod::Rk4,
+            substeps: 1,
+            mass_matrix_interval: 1,
         }
     }
 

@@ -71,12 +71,35 @@ pub struct PlantData {
     rhs: Vec<f64>,
     /// Passive spring and damping torques of the current stage.
     passive: Vec<f64>,
-    /// Cholesky factor (row-major lower triangle) of `M + h D` (semi-implicit Euler; RK4 uses the
-    /// factor of `M` that the model's forward dynamics keeps in its `Data`).
+    /// Cholesky factor (row-major lower triangle) of `M + h D` (semi-implicit Euler) or of
+    /// `M + h D + h^2 K` (IMEX Euler); RK4 uses the factor of `M` that the model's forward
+    /// dynamics keeps in its `Data`.
     chol: Vec<f64>,
     chol_h: f64,
     chol_valid: bool,
     substep_count: u64,
+    /// Verlet-IMEX: the acceleration at the end of the last sub-step (first-same-as-last) and the
+    /// state it belongs to (a state changed between steps invalidates it).
+    acc: Vec<f64>,
+    end_q: Vec<f64>,
+    end_qd: Vec<f64>,
+    end_p: Vec<f64>,
+    acc_valid: bool,
+    /// Verlet-IMEX: the last two exact mass matrices (column-major) and the sub-step indices of
+    /// their configurations; `M` in between is extrapolated linearly in time.
+    m_old: Vec<f64>,
+    m_new: Vec<f64>,
+    m_old_at: u64,
+    m_new_at: u64,
+    m_count: u8,
+    m_work: Vec<f64>,
+    /// Energy guard: the energy after the last sub-step \[J\] and the state at its start.
+    guard_energy: f64,
+    guard_q: Vec<f64>,
+    guard_qd: Vec<f64>,
+    guard_p: Vec<f64>,
+    /// Energy guard: sub-steps at which the velocities were scaled down.
+    pub energy_guard_activations: u64,
     /// Mass-matrix evaluations (full forward dynamics) so far.
     pub mass_matrix_evaluations: u64,
     /// Bias-only evaluations so far.
@@ -171,6 +194,22 @@ impl Plant {
             chol_h: 0.0,
             chol_valid: false,
             substep_count: 0,
+            acc: z(n),
+            end_q: z(n),
+            end_qd: z(n),
+            end_p: z(c),
+            acc_valid: false,
+            m_old: z(n * n),
+            m_new: z(n * n),
+            m_old_at: 0,
+            m_new_at: 0,
+            m_count: 0,
+            m_work: z(n * n),
+            guard_energy: 0.0,
+            guard_q: z(n),
+            guard_qd: z(n),
+            guard_p: z(c),
+            energy_guard_activations: 0,
             mass_matrix_evaluations: 0,
             bias_evaluations: 0,
         }
@@ -258,6 +297,9 @@ impl Plant {
                 IntegratorMethod::SemiImplicitEuler => {
                     self.semi_implicit_substep(d, state, h, fresh)?
                 }
+                IntegratorMethod::ImexEuler => self.imex_substep(d, state, h, fresh)?,
+                IntegratorMethod::ImexVerlet => self.verlet_substep(d, state, h, false)?,
+                IntegratorMethod::ImexVerletGuarded => self.verlet_substep(d, state, h, true)?,
             }
             d.substep_count += 1;
         }
@@ -431,6 +473,258 @@ impl Plant {
             state.qd[i] += d.rhs[i];
             state.q[i] += h * state.qd[i];
         }
+        Ok(())
+    }
+    /// One IMEX Euler sub-step (see [`IntegratorMethod::ImexEuler`]).
+    fn imex_substep(
+        &self,
+        d: &mut PlantData,
+        state: &mut PlantState,
+        h: f64,
+        fresh: bool,
+    ) -> Result<(), ModelError> {
+        let (nq, nc) = (self.nq, self.nc);
+        let m = self.model.as_ref();
+        finite("p", &state.p)?;
+        finite("q", &state.q)?;
+        finite("qd", &state.qd)?;
+        // Chambers: linearly implicit Euler at the old (q, qd); only the damping direction of
+        // df/dp is taken implicitly (a positive slope would make the denominator vanish).
+        for i in 0..nc {
+            let (p, u) = (state.p[i], d.input[i]);
+            let f = self.pressure.rate(i, p, u, &state.q, &state.qd);
+            let df = self.pressure.rate_derivative(i, p, u, &state.q, &state.qd);
+            state.p[i] = p + h * f / (1.0 - h * df.min(0.0));
+        }
+        finite("p", &state.p)?;
+        self.actuation().torque(&state.p, &mut d.tau);
+        let passive = m.passive();
+        if fresh || !d.chol_valid || d.chol_h != h {
+            // One pass gives the nonlinear effects and M(q); M + h D + h^2 K is factorized once
+            // and held with M until the next refresh.
+            algorithms::forward_dynamics(m, &mut d.data, &state.q, &state.qd, &d.tau)?;
+            d.mass_matrix_evaluations += 1;
+            d.chol.copy_from_slice(d.data.mass_matrix.as_slice());
+            if let Some(pe) = passive {
+                for j in 0..nq {
+                    d.chol[j * nq + j] += h * pe.damping[j] + h * h * pe.stiffness[j];
+                }
+            }
+            d.chol_valid = false;
+            softplan_dense::cholesky_in_place(&mut d.chol, nq)?;
+            d.chol_valid = true;
+            d.chol_h = h;
+        } else {
+            algorithms::bias(m, &mut d.data, &state.q, &state.qd)?;
+            d.bias_evaluations += 1;
+        }
+        let nle = &d.data.nle;
+        for i in 0..nq {
+            let linear = match passive {
+                Some(pe) => {
+                    pe.stiffness[i] * (state.q[i] - pe.rest[i])
+                        + (pe.damping[i] + h * pe.stiffness[i]) * state.qd[i]
+                }
+                None => 0.0,
+            };
+            d.rhs[i] = h * (d.tau[i] - nle[i] - linear);
+        }
+        softplan_dense::cholesky_solve(&d.chol, nq, &mut d.rhs);
+        for i in 0..nq {
+            state.qd[i] += d.rhs[i];
+            state.q[i] += h * state.qd[i];
+        }
+        Ok(())
+    }
+    /// Record the exact mass matrix of `d.data` as the one at sub-step index `at`.
+    fn push_mass_matrix(d: &mut PlantData, at: u64) {
+        std::mem::swap(&mut d.m_old, &mut d.m_new);
+        d.m_old_at = d.m_new_at;
+        d.m_new.copy_from_slice(d.data.mass_matrix.as_slice());
+        d.m_new_at = at;
+        d.m_count = (d.m_count + 1).min(2);
+        d.mass_matrix_evaluations += 1;
+    }
+
+    /// `M` at sub-step index `at` into `d.m_work`: linear extrapolation in time from the last two
+    /// exact ones (the last one alone until there are two).
+    fn mass_matrix_at(d: &mut PlantData, at: u64) {
+        if d.m_count < 2 || d.m_new_at == d.m_old_at {
+            d.m_work.copy_from_slice(&d.m_new);
+            return;
+        }
+        let s = (at as f64 - d.m_new_at as f64) / (d.m_new_at as f64 - d.m_old_at as f64);
+        for ((w, a), b) in d.m_work.iter_mut().zip(&d.m_old).zip(&d.m_new) {
+            *w = b + s * (b - a);
+        }
+    }
+
+    /// The energy guard of [`IntegratorMethod::ImexVerletGuarded`], after a sub-step from
+    /// `(d.guard_q, d.guard_qd, d.guard_p)` to `state` whose forward-dynamics pass (at the new
+    /// `q`) is in `d.data`: scale the new velocities down where the energy grew by more than the
+    /// work put in.
+    fn energy_guard(&self, d: &mut PlantData, state: &mut PlantState, h: f64) {
+        let nq = self.nq;
+        let passive = self.model.passive();
+        // Work of the chamber torques (trapezoidal pressures) and of the damping (midpoint
+        // velocities) over the sub-step.
+        for i in 0..self.nc {
+            d.sp[i] = 0.5 * (d.guard_p[i] + state.p[i]);
+        }
+        let sp = std::mem::take(&mut d.sp);
+        self.actuation().torque(&sp, &mut d.passive);
+        d.sp = sp;
+        let mut work = 0.0;
+        for i in 0..nq {
+            work += (state.q[i] - d.guard_q[i]) * d.passive[i];
+            if let Some(pe) = passive {
+                let v = 0.5 * (d.guard_qd[i] + state.qd[i]);
+                work -= h * pe.damping[i] * v * v;
+            }
+        }
+        let bound = d.guard_energy + work;
+        let potential = self.potential_from_pass(d, &state.q);
+        let kinetic = self.kinetic_from_pass(d, &state.qd);
+        if potential + kinetic > bound {
+            let s = if kinetic > 0.0 && bound > potential {
+                ((bound - potential) / kinetic).sqrt()
+            } else {
+                0.0
+            };
+            for v in state.qd.iter_mut() {
+                *v *= s;
+            }
+            d.energy_guard_activations += 1;
+            d.guard_energy = potential + s * s * kinetic;
+        } else {
+            d.guard_energy = potential + kinetic;
+        }
+    }
+
+    /// Potential energy (gravity + springs) at `q` from the frame poses of the last
+    /// forward-dynamics pass on `d.data` (which must have been at `q`) \[J\].
+    fn potential_from_pass(&self, d: &PlantData, q: &[f64]) -> f64 {
+        let m = self.model.as_ref();
+        let g = m.chain().gravity();
+        let mut v = 0.0;
+        for ((r, o), fr) in algorithms::frame_poses(&d.data).zip(m.chain().frames()) {
+            let b = &fr.body;
+            if b.mass == 0.0 {
+                continue;
+            }
+            let c = r * nalgebra::Vector3::from(b.com) + o;
+            v -= b.mass * (g[0] * c[0] + g[1] * c[1] + g[2] * c[2]);
+        }
+        v + m.passive().map_or(0.0, |p| p.spring_energy(q))
+    }
+
+    /// Kinetic energy `1/2 qd^T M qd` with the mass matrix of the last pass on `d.data` \[J\].
+    fn kinetic_from_pass(&self, d: &PlantData, qd: &[f64]) -> f64 {
+        let mm = &d.data.mass_matrix;
+        let mut k = 0.0;
+        for i in 0..self.nq {
+            for j in 0..self.nq {
+                k += qd[i] * mm[(i, j)] * qd[j];
+            }
+        }
+        0.5 * k
+    }
+
+    /// One Verlet-IMEX sub-step (see [`IntegratorMethod::ImexVerlet`] and
+    /// [`IntegratorMethod::ImexVerletGuarded`]).
+    fn verlet_substep(
+        &self,
+        d: &mut PlantData,
+        state: &mut PlantState,
+        h: f64,
+        guard: bool,
+    ) -> Result<(), ModelError> {
+        let (nq, nc) = (self.nq, self.nc);
+        let m = self.model.as_ref();
+        finite("p", &state.p)?;
+        finite("q", &state.q)?;
+        finite("qd", &state.qd)?;
+        let at = d.substep_count;
+        let same = d.acc_valid && state.q == d.end_q && state.qd == d.end_qd && state.p == d.end_p;
+        if !same {
+            // A fresh start (or a state set from outside): the acceleration at the start.
+            self.actuation().torque(&state.p, &mut d.tau);
+            let a = algorithms::forward_dynamics(m, &mut d.data, &state.q, &state.qd, &d.tau)?;
+            d.acc.copy_from_slice(a.as_slice());
+            d.m_count = 0;
+            Self::push_mass_matrix(d, at);
+            if guard {
+                d.guard_energy =
+                    self.kinetic_from_pass(d, &state.qd) + self.potential_from_pass(d, &state.q);
+            }
+        }
+        if guard {
+            d.guard_q.copy_from_slice(&state.q);
+            d.guard_qd.copy_from_slice(&state.qd);
+            d.guard_p.copy_from_slice(&state.p);
+        }
+        // Chambers: linearly implicit trapezoidal rule at the old (q, qd).
+        for i in 0..nc {
+            let (p, u) = (state.p[i], d.input[i]);
+            let f = self.pressure.rate(i, p, u, &state.q, &state.qd);
+            let df = self.pressure.rate_derivative(i, p, u, &state.q, &state.qd);
+            state.p[i] = p + h * f / (1.0 - 0.5 * h * df.min(0.0));
+        }
+        finite("p", &state.p)?;
+        // Kick and drift; the velocity predicted to the end of the step for the nonlinear effects.
+        for i in 0..nq {
+            let v = state.qd[i];
+            d.sv[i] = v + 0.5 * h * d.acc[i];
+            d.kq[0][i] = v + h * d.acc[i];
+            state.q[i] += h * d.sv[i];
+        }
+        finite("q", &state.q)?;
+        self.actuation().torque(&state.p, &mut d.tau);
+        let fresh = guard || (at + 1).is_multiple_of(u64::from(self.settings.mass_matrix_interval));
+        let vpred = std::mem::take(&mut d.kq[0]);
+        let res = if fresh {
+            algorithms::forward_dynamics(m, &mut d.data, &state.q, &vpred, &d.tau).map(|_| ())
+        } else {
+            d.bias_evaluations += 1;
+            algorithms::bias(m, &mut d.data, &state.q, &vpred).map(|_| ())
+        };
+        d.kq[0] = vpred;
+        res?;
+        if fresh {
+            Self::push_mass_matrix(d, at + 1);
+        }
+        Self::mass_matrix_at(d, at + 1);
+        // Second half kick, damping implicit (trapezoidal over the step):
+        // (M + h/2 D) qd' = M v_half + h/2 (tau - nle - K (q' - q_rest)).
+        let passive = m.passive();
+        for i in 0..nq {
+            let mut r = 0.0;
+            for j in 0..nq {
+                r += d.m_work[j * nq + i] * d.sv[j];
+            }
+            let spring = passive.map_or(0.0, |pe| pe.stiffness[i] * (state.q[i] - pe.rest[i]));
+            d.rhs[i] = r + 0.5 * h * (d.tau[i] - d.data.nle[i] - spring);
+        }
+        d.chol.copy_from_slice(&d.m_work);
+        if let Some(pe) = passive {
+            for j in 0..nq {
+                d.chol[j * nq + j] += 0.5 * h * pe.damping[j];
+            }
+        }
+        softplan_dense::cholesky_in_place(&mut d.chol, nq)?;
+        softplan_dense::cholesky_solve(&d.chol, nq, &mut d.rhs);
+        for i in 0..nq {
+            state.qd[i] = d.rhs[i];
+            d.acc[i] = (d.rhs[i] - d.sv[i]) * (2.0 / h);
+        }
+        finite("qd", &state.qd)?;
+        if guard {
+            self.energy_guard(d, state, h);
+        }
+        d.end_q.copy_from_slice(&state.q);
+        d.end_qd.copy_from_slice(&state.qd);
+        d.end_p.copy_from_slice(&state.p);
+        d.acc_valid = true;
         Ok(())
     }
 }
