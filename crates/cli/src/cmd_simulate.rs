@@ -53,9 +53,9 @@ pub struct SimulateArgs {
     /// `feedforward-uncompensated`.
     #[arg(long, default_value = "default")]
     pub controller: String,
-    /// Integrator preset: `imex` (Verlet-IMEX, the default), `imex-euler`, `rk4`, `rk4-fine`,
-    /// `fast`.
-    #[arg(long, default_value = "imex")]
+    /// Integrator preset: `imex-guarded` (Verlet-IMEX with the energy guard, the default), `imex`
+    /// (unguarded, faster), `imex-euler`, `rk4`, `rk4-fine`, `fast`.
+    #[arg(long, default_value = "imex-guarded")]
     pub integrator: String,
     /// Hold at the final point after the reference ends [s].
     #[arg(long, default_value_t = 2.0)]

@@ -76,9 +76,9 @@ pub struct IntegratorSettings {
 impl Default for IntegratorSettings {
     fn default() -> Self {
         IntegratorSettings {
-            method: IntegratorMethod::ImexVerlet,
+            method: IntegratorMethod::ImexVerletGuarded,
             substeps: 1,
-            mass_matrix_interval: Self::IMEX_MASS_MATRIX_INTERVAL,
+            mass_matrix_interval: 1,
         }
     }
 }
@@ -98,30 +98,32 @@ impl IntegratorSettings {
     /// joint tick of the default 200 Hz joint loop).
     pub const IMEX_MASS_MATRIX_INTERVAL: u32 = 5;
 
-    /// Named presets: `imex` (the default: Verlet-IMEX, second order, one sub-step, mass matrix
-    /// evaluated every 5 sub-steps and extrapolated in between), `imex-guarded` (Verlet-IMEX with
-    /// the energy guard, `M` at every sub-step), `imex-euler` (IMEX Euler, first order and
+    /// Named presets: `imex-guarded` (the default: Verlet-IMEX, second order, with the energy
+    /// guard and `M` at every sub-step: dissipative by construction), `imex` (Verlet-IMEX without
+    /// the guard, mass matrix evaluated every 5 sub-steps and extrapolated in between: about 1.5x
+    /// faster, energy bounded but not strictly non-increasing), `imex-euler` (IMEX Euler, first order and
     /// strictly dissipative, same mass-matrix schedule but held), `rk4` (RK4, one sub-step, exact
     /// mass matrix), `rk4-fine`
     /// (RK4 with 4 sub-steps, the reference for accuracy checks), `fast` (semi-implicit Euler, one
     /// sub-step, mass matrix refreshed every 4 sub-steps).
     pub fn preset(name: &str) -> Result<Self, SimError> {
         match name {
-            "imex" => Ok(Self::default()),
+            "imex" => Ok(IntegratorSettings {
+                method: IntegratorMethod::ImexVerlet,
+                substeps: 1,
+                mass_matrix_interval: Self::IMEX_MASS_MATRIX_INTERVAL,
+            }),
             "rk4" => Ok(Self::rk4()),
             "rk4-fine" => Ok(IntegratorSettings {
                 substeps: 4,
                 ..Self::rk4()
             }),
             "fast" => Ok(Self::fast()),
-            "imex-guarded" => Ok(IntegratorSettings {
-                method: IntegratorMethod::ImexVerletGuarded,
-                substeps: 1,
-                mass_matrix_interval: 1,
-            }),
+            "imex-guarded" => Ok(Self::default()),
             "imex-euler" => Ok(IntegratorSettings {
                 method: IntegratorMethod::ImexEuler,
-                ..Self::default()
+                substeps: 1,
+                mass_matrix_interval: Self::IMEX_MASS_MATRIX_INTERVAL,
             }),
             _ => Err(SimError::UnknownPreset {
                 kind: "integrator",

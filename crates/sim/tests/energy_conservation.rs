@@ -94,6 +94,15 @@ fn swing_60s(integrator: IntegratorSettings) -> (f64, f64, f64) {
 }
 
 #[test]
+fn the_default_integrator_is_the_dissipative_one() {
+    // The 60 s swing below proves `imex-guarded` never gains energy; the default is that preset.
+    assert_eq!(
+        IntegratorSettings::default(),
+        IntegratorSettings::preset("imex-guarded").unwrap()
+    );
+}
+
+#[test]
 fn imex_guarded_imex_euler_and_rk4_never_gain_energy_in_a_60_s_undamped_swing() {
     for preset in ["imex-guarded", "imex-euler", "rk4"] {
         let (e0, gain, end) = swing_60s(IntegratorSettings::preset(preset).unwrap());
@@ -111,7 +120,7 @@ fn imex_energy_error_is_bounded_over_a_60_s_undamped_swing() {
     // Verlet-IMEX is second order but not strictly dissipative: the energy oscillates about its
     // start (at most 3.0e-4 of it above, at 1 ms, on this chaotic swing) and does not drift
     // upwards (it ends 8 % lower).
-    let (e0, gain, end) = swing_60s(IntegratorSettings::default());
+    let (e0, gain, end) = swing_60s(IntegratorSettings::preset("imex").unwrap());
     assert!(gain < 5e-4 * e0, "gain {gain:e} J of {e0} J");
     assert!(end < e0, "final {end} J, initial {e0} J");
 }

@@ -67,9 +67,13 @@ fn check(name: &str) {
             );
             if preset == "imex" {
                 // One mass matrix per 5 ms, one bias pass per other millisecond.
-                assert_eq!(x.settings.integrator, IntegratorSettings::default());
+                assert_eq!(
+                    x.settings.integrator,
+                    IntegratorSettings::preset("imex").unwrap()
+                );
                 assert!(s.mass_matrix_evaluations <= s.steps as u64 / 5 + 2, "{s:?}");
             } else {
+                assert_eq!(x.settings.integrator, IntegratorSettings::default());
                 assert_eq!(s.bias_evaluations, 0, "{s:?}");
             }
             let (a, b) = (&x.statistics.overall, &fine.statistics.overall);

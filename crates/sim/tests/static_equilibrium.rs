@@ -45,7 +45,7 @@ fn equilibrium(arm: &SoftArm, p: &[f64]) -> Vec<f64> {
     q
 }
 
-fn settle(integrator: IntegratorSettings) -> (Vec<f64>, Vec<f64>) {
+fn settle(integrator: IntegratorSettings, steps: usize) -> (Vec<f64>, Vec<f64>) {
     let arm = SoftArm::default_robot();
     // Pressures that hold a bent configuration, perturbed, so the equilibrium is not a
     // configuration the allocation produced.
@@ -68,7 +68,7 @@ fn settle(integrator: IntegratorSettings) -> (Vec<f64>, Vec<f64>) {
         p: p.clone(),
     };
     let dt = 1e-3;
-    for k in 0..25_000 {
+    for k in 0..steps {
         plant
             .step(&mut pd, &mut state, &p, k as f64 * dt, dt)
             .unwrap();
@@ -79,7 +79,7 @@ fn settle(integrator: IntegratorSettings) -> (Vec<f64>, Vec<f64>) {
 
 #[test]
 fn rk4_settles_at_the_independent_equilibrium() {
-    let (q, q_star) = settle(IntegratorSettings::default());
+    let (q, q_star) = settle(IntegratorSettings::rk4(), 25_000);
     for i in 0..6 {
         assert!(
             (q[i] - q_star[i]).abs() < 1e-7,
@@ -94,7 +94,22 @@ fn rk4_settles_at_the_independent_equilibrium() {
 
 #[test]
 fn semi_implicit_euler_settles_at_the_independent_equilibrium() {
-    let (q, q_star) = settle(IntegratorSettings::fast());
+    let (q, q_star) = settle(IntegratorSettings::fast(), 25_000);
+    for i in 0..6 {
+        assert!(
+            (q[i] - q_star[i]).abs() < 1e-7,
+            "{i}: {} vs {}",
+            q[i],
+            q_star[i]
+        );
+    }
+}
+
+#[test]
+fn the_default_energy_guarded_integrator_settles_at_the_independent_equilibrium() {
+    // The guard only ever scales velocities down, so it cannot move the fixed point, but the last
+    // approach is slower than rk4's (measured: 2e-7 rad off after 25 s, 7e-8 after 100 s).
+    let (q, q_star) = settle(IntegratorSettings::default(), 100_000);
     for i in 0..6 {
         assert!(
             (q[i] - q_star[i]).abs() < 1e-7,
