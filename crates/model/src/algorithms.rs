@@ -11,6 +11,7 @@ use num_dual::Dual64;
 use crate::actuation::PressureActuation;
 use crate::crba::crba;
 use crate::data::{Data, TipPose};
+use crate::derivatives::rnea_derivatives;
 use crate::error::ModelError;
 use crate::kinematics::{tip_pose, update_kinematics, update_kinematics_from};
 use crate::model::RobotModel;
@@ -331,10 +332,70 @@ pub fn solve_mass(data: &Data, b: &mut [f64]) -> Result<(), ModelError> {
     Ok(())
 }
 
-/// Exact derivatives of the full Eq. 1 right-hand side (see [`inverse_dynamics`]) by forward-mode
-/// dual numbers: `data.dtau_dq`, `data.dtau_dqd`, and `data.mass_matrix` (`= d tau / d qdd`); also
-/// `data.tau` itself.
+/// Exact derivatives of the full Eq. 1 right-hand side (see [`inverse_dynamics`]):
+/// `data.dtau_dq`, `data.dtau_dqd`, and `data.mass_matrix` (`= d tau / d qdd`); also `data.tau`
+/// itself.
+///
+/// Analytic: one forward and one backward sweep over the chain that differentiate the RNEA
+/// recursion for all `2 nq` directions at once, constant-curvature sub-joints included (their
+/// `S(q)`, placement and `Sdot` terms; see docs/architecture.md, "Derivatives"), then the CRBA for
+/// `M`. Allocates nothing. [`inverse_dynamics_derivatives_dual`] is the dual-number reference it is
+/// tested against.
 pub fn inverse_dynamics_derivatives(
+    model: &dyn RobotModel,
+    data: &mut Data,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> Result<(), ModelError> {
+    let chain = model.chain();
+    let n = chain.nq();
+    check_len("q", n, q.len())?;
+    check_len("qd", n, qd.len())?;
+    check_len("qdd", n, qdd.len())?;
+    // One kinematics pass (with world poses for the CRBA), one RNEA pass: the derivative sweeps
+    // read the velocities, accelerations and accumulated forces it leaves in data.ws.
+    update_kinematics(chain, &mut data.ws, q, Some(qd), true);
+    rnea_pass(
+        chain,
+        &mut data.ws,
+        Some(qd),
+        Some(qdd),
+        true,
+        data.tau.as_mut_slice(),
+    );
+    passive_torque(model, q, qd, &mut data.tau_passive);
+    data.tau += &data.tau_passive;
+    rnea_derivatives(
+        chain,
+        &data.ws,
+        &mut data.deriv,
+        q,
+        qd,
+        qdd,
+        data.dtau_dq.as_mut_slice(),
+        data.dtau_dqd.as_mut_slice(),
+    );
+    if let Some(p) = model.passive() {
+        for i in 0..n {
+            data.dtau_dq[(i, i)] += p.stiffness[i];
+            data.dtau_dqd[(i, i)] += p.damping[i];
+        }
+    }
+    crba(
+        chain,
+        &data.ws,
+        &mut data.crba,
+        data.mass_matrix.as_mut_slice(),
+    );
+    Ok(())
+}
+
+/// The reference for [`inverse_dynamics_derivatives`]: the same results (`data.dtau_dq`,
+/// `data.dtau_dqd`, `data.mass_matrix`, `data.tau`) by forward-mode dual numbers, one dual RNEA
+/// pass per direction (`2 nq` passes, each starting at the first frame its coordinate moves).
+/// Slower; kept for tests and benchmarks.
+pub fn inverse_dynamics_derivatives_dual(
     model: &dyn RobotModel,
     data: &mut Data,
     q: &[f64],

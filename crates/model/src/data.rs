@@ -7,6 +7,7 @@ use num_dual::Dual64;
 
 use crate::chain::Chain;
 use crate::crba::CrbaScratch;
+use crate::derivatives::DerivScratch;
 use crate::kinematics::Workspace;
 use crate::rnea::first_frames;
 
@@ -19,6 +20,8 @@ pub struct Data {
     pub(crate) wsd: Workspace<Dual64>,
     pub(crate) qd_buf: [Vec<Dual64>; 4],
     pub(crate) crba: CrbaScratch,
+    /// Scratch of the analytic inverse-dynamics derivatives.
+    pub(crate) deriv: DerivScratch,
     /// First frame moving each coordinate (derivative passes start there).
     pub(crate) first_frame: Vec<usize>,
     /// Derivative accumulator of one pass.
@@ -61,6 +64,7 @@ impl Data {
     /// Scratch for a model with the given chain.
     pub fn new(chain: &Chain) -> Self {
         let n = chain.nq();
+        let first_frame = first_frames(chain);
         Data {
             ws: Workspace::new(chain),
             wsd: Workspace::new(chain),
@@ -71,7 +75,8 @@ impl Data {
                 vec![Dual64::from(0.0); n],
             ],
             crba: CrbaScratch::new(chain),
-            first_frame: first_frames(chain),
+            deriv: DerivScratch::new(chain, &first_frame),
+            first_frame,
             eps: vec![0.0; n],
             mass_chol: vec![0.0; n * n],
             mass_chol_valid: false,

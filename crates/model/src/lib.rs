@@ -7,6 +7,7 @@ pub mod chain;
 mod crba;
 pub mod data;
 pub mod description;
+mod derivatives;
 pub mod error;
 pub mod ik;
 pub mod kinematics;
