@@ -1,6 +1,7 @@
 //! Criterion benchmarks of the model algorithms on the default soft arm (6 coordinates, 18 chain
 //! frames at N = 5 disks), the 7-DOF Panda-like URDF arm and the 6-DOF UR5-like URDF arm of the
-//! tests (tests/data). Figures and the machine are recorded in docs/model.md.
+//! tests (tests/data). Figures and the machine are recorded in docs/model.md; the derivative
+//! figures (analytic, dual reference, ratio to the same chain's RNEA) in docs/benchmarks.md.
 
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -8,7 +9,7 @@ use std::path::PathBuf;
 use criterion::{Criterion, criterion_group, criterion_main};
 use softplan_model::algorithms::{
     forward_dynamics, forward_kinematics, inverse_dynamics, inverse_dynamics_derivatives,
-    mass_matrix, rnea, tip_jacobian,
+    inverse_dynamics_derivatives_dual, mass_matrix, rnea, tip_jacobian,
 };
 use softplan_model::{RobotModel, SoftArm, UrdfChain};
 
@@ -74,6 +75,11 @@ fn bench_model(c: &mut Criterion, label: &str, model: &dyn RobotModel) {
     g.bench_function("inverse_dynamics_derivatives", |b| {
         b.iter(|| {
             inverse_dynamics_derivatives(model, &mut d, black_box(&q), &qd, &qdd).unwrap();
+        })
+    });
+    g.bench_function("inverse_dynamics_derivatives_dual", |b| {
+        b.iter(|| {
+            inverse_dynamics_derivatives_dual(model, &mut d, black_box(&q), &qd, &qdd).unwrap();
         })
     });
     if let Some(act) = model.actuation() {
