@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use softplan_model::algorithms::{
     forward_dynamics, forward_kinematics, inverse_dynamics, inverse_dynamics_derivatives,
-    mass_matrix, rnea, tip_jacobian,
+    inverse_dynamics_derivatives_dual, mass_matrix, rnea, tip_jacobian,
 };
 use softplan_model::{RobotModel, SoftArm, UrdfChain};
 
@@ -94,6 +94,12 @@ fn run(label: &str, m: &dyn RobotModel) {
                 inverse_dynamics_derivatives(m, &mut d, black_box(&q), &qd, &qdd).unwrap();
             }),
         ),
+        (
+            "inverse_dynamics_derivatives_dual",
+            time(n / 40, || {
+                inverse_dynamics_derivatives_dual(m, &mut d, black_box(&q), &qd, &qdd).unwrap();
+            }),
+        ),
     ];
     if let Some(act) = m.actuation() {
         let alloc = act.allocation_matrix().clone();
@@ -110,13 +116,15 @@ fn run(label: &str, m: &dyn RobotModel) {
         ));
     }
     let fk = rows[0].1[0];
+    let id = rows[2].1[0];
     for (name, [min, p10, med]) in rows {
         println!(
-            "{label}/{name:30} fastest {:9.1} ns  p10 {:9.1} ns  median {:9.1} ns  ({:5.1} x FK)",
+            "{label}/{name:34} fastest {:9.1} ns  p10 {:9.1} ns  median {:9.1} ns  ({:5.1} x FK, {:5.1} x RNEA)",
             min,
             p10,
             med,
-            min / fk
+            min / fk,
+            min / id
         );
     }
 }
