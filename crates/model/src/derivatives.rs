@@ -83,6 +83,8 @@ pub(crate) struct DerivScratch {
     first: Vec<usize>,
     /// `d tau / d(q, qd)` being assembled, column-major `n x 2n`.
     out: Vec<f64>,
+    /// Per direction: the world-frame force derivative below the coordinate's first frame.
+    wpre: Vec<V6<f64>>,
 }
 
 impl DerivScratch {
@@ -105,6 +107,7 @@ impl DerivScratch {
             active,
             first: first.to_vec(),
             out: vec![0.0; 2 * n * n],
+            wpre: vec![zero6(); 2 * n],
         }
     }
 }
@@ -120,6 +123,27 @@ fn inertia_apply(body: &Inertia, x: &V6<f64>) -> V6<f64> {
     } else {
         body.apply(x)
     }
+}
+
+/// Motion transform child -> parent for the pose `w` of the child in the parent:
+/// `[R m_w; R m_v + p x R m_w]`.
+#[inline]
+fn motion_to_parent(w: &crate::spatial::Pose<f64>, m: &V6<f64>) -> V6<f64> {
+    let r = &w.r;
+    let a = [
+        r[0][0] * m[0] + r[0][1] * m[1] + r[0][2] * m[2],
+        r[1][0] * m[0] + r[1][1] * m[1] + r[1][2] * m[2],
+        r[2][0] * m[0] + r[2][1] * m[1] + r[2][2] * m[2],
+    ];
+    let p = &w.p;
+    [
+        a[0],
+        a[1],
+        a[2],
+        r[0][0] * m[3] + r[0][1] * m[4] + r[0][2] * m[5] + (p[1] * a[2] - p[2] * a[1]),
+        r[1][0] * m[3] + r[1][1] * m[4] + r[1][2] * m[5] + (p[2] * a[0] - p[0] * a[2]),
+        r[2][0] * m[3] + r[2][1] * m[4] + r[2][2] * m[5] + (p[0] * a[1] - p[1] * a[0]),
+    ]
 }
 
 #[inline]
@@ -371,24 +395,51 @@ pub(crate) fn rnea_derivatives(
                 dsf[col][j] = al * al * dot6(&ds[col][j], &f);
             }
         }
-        for d in 0..nd {
-            let e = sc.df[base + d];
-            let k = if d < n { d } else { d - n };
-            let own_q = d < n && ndof > 0 && k >= c0 && k < c0 + ndof;
-            let col = k.wrapping_sub(c0);
-            let ocol = d * n + c0;
+        // Directions whose coordinates move frame i or a later frame only (first frame > i):
+        // their force derivative is the same world vector at every frame before their first
+        // frame (no frame there depends on them), so they are projected with the world-frame
+        // subspace instead of being carried frame by frame.
+        let act = sc.active[i];
+        if ndof > 0 && act < n {
+            let w = &ws.world[i];
             for j in 0..ndof {
-                let mut t = al * dot6(&s[j], &e);
-                if own_q {
-                    t += dsf[col][j];
+                let sw = motion_to_parent(w, &s[j]);
+                for idx in act..n {
+                    let k = sc.order[idx];
+                    for d in [k, n + k] {
+                        sc.out[d * n + c0 + j] += al * dot6(&sw, &sc.wpre[d]);
+                    }
                 }
-                sc.out[ocol + j] += t;
             }
-            if i > 0 {
-                let e2 = if own_q { add6(&e, &sf[col]) } else { e };
-                let fp = x.force_to_parent(&e2);
-                let slot = &mut sc.df[base - nd + d];
-                *slot = add6(slot, &fp);
+        }
+        for idx in 0..act {
+            let k = sc.order[idx];
+            let own_q = ndof > 0 && k >= c0 && k < c0 + ndof;
+            let col = k.wrapping_sub(c0);
+            let starts_here = i > 0 && sc.first[k] == i;
+            for d in [k, n + k] {
+                let e = sc.df[base + d];
+                let own_q = own_q && d < n;
+                let ocol = d * n + c0;
+                for j in 0..ndof {
+                    let mut t = al * dot6(&s[j], &e);
+                    if own_q {
+                        t += dsf[col][j];
+                    }
+                    sc.out[ocol + j] += t;
+                }
+                if i > 0 {
+                    let e2 = if own_q { add6(&e, &sf[col]) } else { e };
+                    let fp = x.force_to_parent(&e2);
+                    if starts_here {
+                        // Frame i - 1 is the last frame before this coordinate's first frame:
+                        // nothing there adds to the derivative, go to world coordinates.
+                        sc.wpre[d] = ws.world[i - 1].force_to_parent(&fp);
+                    } else {
+                        let slot = &mut sc.df[base - nd + d];
+                        *slot = add6(slot, &fp);
+                    }
+                }
             }
         }
     }
