@@ -39,10 +39,10 @@
 //!
 //! # The constant-curvature local terms
 //! `dS / dx` (both columns, both coordinates) and `d c_J / d(x, xd)` of one sub-joint come from
-//! two forward-mode dual evaluations of that sub-joint's own local kinematics
-//! ([`crate::cc::cc_joint_state`] at `Dual64` with a unit tangent on `u`, then on `v`): the dual
-//! part of `S` is `dS / du`, that of `c_J` is `d c_J / du` (the second derivatives of `S` that
-//! `c_J` needs come from the nested dual `cc_joint_state` already uses for `c_J`). Because
+//! two hyper-dual evaluations of that sub-joint's own motion subspace
+//! ([`crate::cc::cc_motion_subspace`] at `HyperDual64`, at `x + eps1 xd + eps2 e_k` for `k = u`,
+//! then `v`): `eps2` is `dS / dx_k`, `eps1` is `Sdot`, and `eps1eps2` is `d Sdot / dx_k`, so
+//! `d c_J / dx_k = sum_j (d Sdot_j / dx_k) xd_j` (`c_J = sum_j Sdot_j xd_j`). Because
 //! `c_J = sum_jk (dS_j / dx_k) xd_k xd_j` is bilinear in the rates, its rate derivatives follow
 //! from the first derivatives of `S` without another evaluation:
 //! `d c_J / d xd_m = sum_j dS_j/dx_m xd_j + sum_k dS_m/dx_k xd_k`. The series branch of the CC
@@ -51,9 +51,9 @@
 //! costs at most two pairs of these local evaluations (a two-entry cache, as in the kinematics).
 //! Nothing else in the chain uses dual numbers.
 
-use num_dual::Dual64;
+use num_dual::HyperDual64;
 
-use crate::cc::cc_joint_state;
+use crate::cc::cc_motion_subspace;
 use crate::chain::{Chain, JointKind};
 use crate::kinematics::Workspace;
 use crate::spatial::{Inertia, V6, add6, cross_force, cross_motion, dot6, zero6};
@@ -169,25 +169,21 @@ fn cc_local_derivatives(
 ) -> ([[V6<f64>; 2]; 2], [V6<f64>; 4]) {
     let mut ds = [[zero6(); 2]; 2];
     let mut dcj = [zero6(); 4];
+    let xd = [ud, vd];
     for (k, (eu, ev)) in [(1.0, 0.0), (0.0, 1.0)].into_iter().enumerate() {
-        let st = cc_joint_state(
-            Dual64::new(u, eu),
-            Dual64::new(v, ev),
-            Dual64::from(ud),
-            Dual64::from(vd),
-            Dual64::from(h),
-            true,
+        // S at q + eps1 xd + eps2 e_k: eps2 is dS/dx_k, eps1 is Sdot, eps1eps2 is dSdot/dx_k.
+        let st = cc_motion_subspace(
+            HyperDual64::new(u, ud, eu, 0.0),
+            HyperDual64::new(v, vd, ev, 0.0),
+            HyperDual64::from(h),
         );
         for j in 0..2 {
             for r in 0..6 {
-                ds[k][j][r] = st.s[j][r].eps;
+                ds[k][j][r] = st[j][r].eps2;
+                dcj[k][r] += st[j][r].eps1eps2 * xd[j];
             }
         }
-        for r in 0..6 {
-            dcj[k][r] = st.c_j[r].eps;
-        }
     }
-    let xd = [ud, vd];
     for m in 0..2 {
         let mut t = zero6();
         for j in 0..2 {
