@@ -334,10 +334,7 @@ pub(crate) fn rnea_derivatives(
                         dvj = scale6(&dsx, al);
                         let t = add6(&cross_motion(&vp, sc_col), &dsx);
                         axpy6(&mut dv, al, &t);
-                        let t = add6(
-                            &add6(&cross_motion(&ap, sc_col), &dsxx),
-                            &dcj[col],
-                        );
+                        let t = add6(&add6(&cross_motion(&ap, sc_col), &dsxx), &dcj[col]);
                         axpy6(&mut da, al, &t);
                     } else {
                         dvj = scale6(&s[col], al);
@@ -356,10 +353,7 @@ pub(crate) fn rnea_derivatives(
                 sc.df[base + d] = if massive {
                     let ida = inertia_apply(body, &da);
                     let idv = inertia_apply(body, &dv);
-                    add6(
-                        &add6(&ida, &cross_force(&dv, &h)),
-                        &cross_force(&v, &idv),
-                    )
+                    add6(&add6(&ida, &cross_force(&dv, &h)), &cross_force(&v, &idv))
                 } else {
                     zero6()
                 };

@@ -40,7 +40,11 @@ fn body(mass: f64, com: [f64; 3], d: [f64; 3], off: f64) -> Inertia {
     Inertia {
         mass,
         com,
-        inertia_com: [[d[0], off, 0.0], [off, d[1], -0.5 * off], [0.0, -0.5 * off, d[2]]],
+        inertia_com: [
+            [d[0], off, 0.0],
+            [off, d[1], -0.5 * off],
+            [0.0, -0.5 * off, d[2]],
+        ],
     }
 }
 
@@ -129,7 +133,10 @@ impl Mixed {
             },
         ];
         let n = 7;
-        let base = pose(softplan_model::spatial::rpy(0.1, 0.2, -0.3), [0.1, 0.0, 0.5]);
+        let base = pose(
+            softplan_model::spatial::rpy(0.1, 0.2, -0.3),
+            [0.1, 0.0, 0.5],
+        );
         let chain = Chain::new(
             frames,
             n,
@@ -185,7 +192,10 @@ fn models() -> Vec<(&'static str, Box<dyn RobotModel>)> {
             "panda_like_merged",
             Box::new(urdf("panda_like_merged.urdf", None)),
         ),
-        ("double_pendulum", Box::new(urdf("double_pendulum.urdf", None))),
+        (
+            "double_pendulum",
+            Box::new(urdf("double_pendulum.urdf", None)),
+        ),
         ("mixed_chain_urdf", Box::new(urdf("mixed_chain.urdf", None))),
         ("mixed_rigid_cc", Box::new(Mixed::new())),
     ]
@@ -276,7 +286,11 @@ fn states(model: &dyn RobotModel, seed: &mut u64) -> Vec<(Vec<f64>, Vec<f64>, Ve
         }
     }
     // Zero rates as well (the velocity-product terms vanish).
-    out.push((common::sample_q(model, seed, 0.7), vec![0.0; n], vec![0.0; n]));
+    out.push((
+        common::sample_q(model, seed, 0.7),
+        vec![0.0; n],
+        vec![0.0; n],
+    ));
     out
 }
 
@@ -284,14 +298,11 @@ fn states(model: &dyn RobotModel, seed: &mut u64) -> Vec<(Vec<f64>, Vec<f64>, Ve
 fn analytic_equals_dual_on_every_model() {
     let mut seed = 42;
     for (name, model) in models() {
-        let mut worst: f64 = 0.0;
         for (q, qd, qdd) in states(model.as_ref(), &mut seed) {
-            match compare(name, model.as_ref(), &q, &qd, &qdd, 1e-10) {
-                Ok(e) => worst = worst.max(e),
-                Err(msg) => panic!("{msg}"),
+            if let Err(msg) = compare(name, model.as_ref(), &q, &qd, &qdd, 1e-10) {
+                panic!("{msg}");
             }
         }
-        eprintln!("{name}: worst relative difference {worst:e}");
     }
 }
 
@@ -311,7 +322,15 @@ fn analytic_equals_dual_on_the_closed_form_branch() {
             .collect();
         let qd = sample(&mut seed, n, 2.0);
         let qdd = sample(&mut seed, n, 3.0);
-        compare("bellows_arm (closed-form branch)", &arm, &q, &qd, &qdd, 1e-10).unwrap();
+        compare(
+            "bellows_arm (closed-form branch)",
+            &arm,
+            &q,
+            &qd,
+            &qdd,
+            1e-10,
+        )
+        .unwrap();
     }
 }
 
@@ -341,11 +360,15 @@ fn analytic_equals_finite_differences() {
                     let mut x = if wrt == 0 { q.clone() } else { qd.clone() };
                     x[j] += h;
                     let (qp, qdp) = if wrt == 0 { (&x, &qd) } else { (&q, &x) };
-                    let tp = inverse_dynamics(model, &mut d, qp, qdp, &qdd).unwrap().clone();
+                    let tp = inverse_dynamics(model, &mut d, qp, qdp, &qdd)
+                        .unwrap()
+                        .clone();
                     let mut x = if wrt == 0 { q.clone() } else { qd.clone() };
                     x[j] -= h;
                     let (qm, qdm) = if wrt == 0 { (&x, &qd) } else { (&q, &x) };
-                    let tm = inverse_dynamics(model, &mut d, qm, qdm, &qdd).unwrap().clone();
+                    let tm = inverse_dynamics(model, &mut d, qm, qdm, &qdd)
+                        .unwrap()
+                        .clone();
                     for i in 0..n {
                         out[(i, j)] = (tp[i] - tm[i]) / (2.0 * h);
                     }
