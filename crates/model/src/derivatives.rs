@@ -34,8 +34,10 @@
 //! `S_col`, as for any joint.
 //!
 //! Sparsity: frame `i` depends only on the coordinates of the joints up to it, so the forward
-//! sweep visits only those directions (coordinates sorted by their first frame); the backward
-//! sweep carries every direction down to the root.
+//! sweep visits only those directions (coordinates sorted by their first frame). In the backward
+//! sweep a direction is carried frame by frame only down to its coordinate's first frame; below
+//! it no frame depends on the direction, so its force derivative is one world-frame vector, which
+//! the frames there project with their world-frame subspace `alpha S_i^0`.
 //!
 //! # The constant-curvature local terms
 //! `dS / dx` (both columns, both coordinates) and `d c_J / d(x, xd)` of one sub-joint come from
@@ -249,8 +251,8 @@ fn joint_info(joint: &JointKind) -> (usize, usize, f64) {
 
 /// `d tau / d q` and `d tau / d qd` of `tau = M qdd + C qd + G` (gravity included; no passive
 /// terms) into `dtau_dq` and `dtau_dqd` (column-major `nq x nq`), from a workspace that holds the
-/// kinematics at `(q, qd)` and the RNEA pass at `(q, qd, qdd)` with gravity (velocities,
-/// accelerations and the accumulated forces `F_i` in `ws.f`). Allocates nothing.
+/// kinematics at `(q, qd)` with world poses and the RNEA pass at `(q, qd, qdd)` with gravity
+/// (velocities, accelerations and the accumulated forces `F_i` in `ws.f`). Allocates nothing.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn rnea_derivatives(
     chain: &Chain,
