@@ -6,6 +6,7 @@ pub mod cc;
 pub mod chain;
 mod crba;
 pub mod data;
+mod derivatives;
 pub mod description;
 pub mod error;
 pub mod ik;
