@@ -17,11 +17,15 @@
 //! | `random_qp200` | 30 | 200 | 0 | strictly convex QP, reference from clarabel |
 //! | `planner_like` | 18 | 180 | 0 | planner-shaped: FK cost, pressure / rate limits |
 //!
+//! For QP solvers (not the NLP backends), [`KnownQp`] draws random strictly convex QPs with
+//! equalities, rows and bounds around a chosen minimizer (known exactly), regular or degenerate.
+//!
 //! The problems live in one module per family (`hock_schittkowski`, `rosenbrock`,
 //! `random_qp`, `planner_like`); all are re-exported at the crate root.
 
 mod fn_problem;
 mod hock_schittkowski;
+mod known_qp;
 mod masked;
 mod planner_like;
 mod random_qp;
@@ -29,6 +33,7 @@ mod rosenbrock;
 
 pub use fn_problem::FnProblem;
 pub use hock_schittkowski::{hs6, hs7, hs21, hs35, hs71, hs76};
+pub use known_qp::{KnownQp, Shape};
 pub use masked::Masked;
 pub use planner_like::{PLANNER_F_STAR, PLANNER_X_STAR, PlannerLike, planner_like};
 pub use random_qp::{ConvexQp, SplitMix64, random_qp200};

@@ -5,6 +5,7 @@ pub mod backends;
 mod error;
 mod eval;
 mod observer;
+pub mod qp;
 mod problem;
 mod registry;
 pub mod report;
