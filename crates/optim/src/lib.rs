@@ -22,7 +22,7 @@ pub use registry::{
 pub use report::{EvalCounts, FiniteDifferenceUse, Report, Status, WarmStart};
 pub use settings::{
     AugLagSettings, CobylaSettings, FiniteDifference, HessianMode, NloptLocal, NloptSettings,
-    SolverSettings, SqpSettings,
+    QpSolver, SolverSettings, SqpSettings,
 };
 
 /// An optimizer backend: takes a problem and a start, returns a [`Report`].

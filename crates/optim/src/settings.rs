@@ -53,6 +53,21 @@ pub enum HessianMode {
     GaussNewton,
 }
 
+/// Which QP solver the `sqp` backend uses for its regular subproblems.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum QpSolver {
+    /// The dense dual active-set solver ([`crate::qp::DenseQp`]), warm-started from the
+    /// previous subproblem's active set (and, on the first one, from the rows with positive
+    /// warm-start multipliers). Every row is in every QP (no screening). Inconsistent
+    /// linearizations go to the elastic QP on clarabel; a QP it cannot solve (iteration
+    /// limit, Hessian not numerically positive definite) is solved again by clarabel.
+    #[default]
+    ActiveSet,
+    /// The interior-point solver clarabel, with the row screening of `qp_screening`.
+    Clarabel,
+}
+
 fn check(
     backend: &'static str,
     field: &'static str,
@@ -174,7 +189,7 @@ impl CobylaSettings {
     }
 }
 
-/// Settings of the `sqp` backend (SQP with clarabel QP subproblems).
+/// Settings of the `sqp` backend (SQP with dense active-set or clarabel QP subproblems).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SqpSettings {
@@ -215,8 +230,11 @@ pub struct SqpSettings {
     pub min_step: f64,
     /// Powell damping threshold θ in (0, 1) of the BFGS update (0.2 is Powell's value).
     pub bfgs_damping: f64,
-    /// Maximum clarabel iterations per QP subproblem.
+    /// Maximum iterations per QP subproblem: clarabel's interior-point iterations, or the
+    /// active-set solver's changes of its active set (additions plus drops).
     pub qp_max_iterations: u32,
+    /// The QP solver of the regular subproblems (the elastic QP is always clarabel's).
+    pub qp_solver: QpSolver,
     /// Scale the initial BFGS matrix by `yᵀy / sᵀy` after the first step (Shanno–Phua);
     /// off by default (the initial matrix is the identity, or the warm-start Hessian).
     pub bfgs_initial_scaling: bool,
@@ -225,7 +243,8 @@ pub struct SqpSettings {
     /// could become active within a quarter of the last step; after each solve every row left
     /// out is checked against the step and added back if violated (then the QP is re-solved),
     /// so the step is that of the full QP. Cuts the QP cost when most of many constraints are
-    /// inactive; applied only when there are more than `4n` inequality and bound rows.
+    /// inactive; applied only when there are more than `4n` inequality and bound rows, and only to
+    /// clarabel QPs (the active-set solver only ever looks at violated rows).
     pub qp_screening: bool,
 }
 
@@ -249,6 +268,7 @@ impl Default for SqpSettings {
             min_step: 1e-10,
             bfgs_damping: 0.2,
             qp_max_iterations: 200,
+            qp_solver: QpSolver::ActiveSet,
             bfgs_initial_scaling: false,
             qp_screening: true,
         }

@@ -180,7 +180,7 @@ impl SqpState {
         let kkt = self.kkt_test(ev);
         self.test_convergence(&kkt, elastic, it)?;
         let merit = self.update_penalty();
-        match self.line_search(ev, &mut qps.qp, &merit, elastic, it)? {
+        match self.line_search(ev, qps, &merit, elastic, it)? {
             Some(step_norm) => self.accept_step(ev, step_norm, it),
             None => Err(self.line_search_failed(&kkt, elastic, it)),
         }

@@ -4,8 +4,8 @@
 use softplan_dense::{dot, inf_norm, mat_vec};
 
 use super::kkt::Kkt;
-use super::qp::{Qp, QpResult};
-use super::qp_set::QP_TOL;
+use super::qp::QpResult;
+use super::qp_set::{QP_TOL, Subproblems};
 use super::state::{SqpState, Stop};
 use crate::eval::Evaluator;
 use crate::{HessianMode, Status};
@@ -55,7 +55,7 @@ impl SqpState {
     pub(super) fn line_search(
         &mut self,
         ev: &mut Evaluator<'_, '_>,
-        qp: &mut Qp,
+        qps: &mut Subproblems,
         merit: &Merit,
         elastic: bool,
         it: usize,
@@ -84,7 +84,7 @@ impl SqpState {
                 && mi + me > 0
             {
                 tried_soc = true;
-                if let Some(step_norm) = self.second_order_correction(ev, qp, merit, it)? {
+                if let Some(step_norm) = self.second_order_correction(ev, qps, merit, it)? {
                     return Ok(Some(step_norm));
                 }
             }
@@ -106,7 +106,7 @@ impl SqpState {
     fn second_order_correction(
         &mut self,
         ev: &mut Evaluator<'_, '_>,
-        qp: &mut Qp,
+        qps: &mut Subproblems,
         merit: &Merit,
         it: usize,
     ) -> Result<Option<f64>, Stop> {
@@ -118,13 +118,25 @@ impl SqpState {
         for i in 0..self.me {
             self.h_trial[i] -= dot(&self.jh[i * n..(i + 1) * n], &self.step);
         }
-        qp.set_constants(&self.g_trial, &self.h_trial);
-        let soc = qp.solve(QP_TOL)?;
-        if !matches!(soc, QpResult::Solved) {
-            return Ok(None);
-        }
+        let d: &[f64] = match qps.dense.as_mut() {
+            Some(ds) if qps.last_dense => {
+                if !self.dense_correction(ds)? {
+                    return Ok(None);
+                }
+                ds.step()
+            }
+            _ => {
+                let qp = &mut qps.qp;
+                qp.set_constants(&self.g_trial, &self.h_trial);
+                if !matches!(qp.solve(QP_TOL)?, QpResult::Solved) {
+                    return Ok(None);
+                }
+                &qp.d
+            }
+        };
+        let dn = inf_norm(d);
         for j in 0..n {
-            self.x_trial[j] = (self.x[j] + qp.d[j]).clamp(self.lb[j], self.ub[j]);
+            self.x_trial[j] = (self.x[j] + d[j]).clamp(self.lb[j], self.ub[j]);
         }
         let fs = ev
             .eval(&self.x_trial, &mut self.g_trial, &mut self.h_trial)
@@ -132,7 +144,7 @@ impl SqpState {
         let phis = fs + self.penalty * l1_violation(&self.g_trial, &self.h_trial);
         if phis <= merit.phi0 + self.settings.armijo * merit.dphi {
             self.f = fs;
-            return Ok(Some(inf_norm(&qp.d)));
+            return Ok(Some(dn));
         }
         Ok(None)
     }

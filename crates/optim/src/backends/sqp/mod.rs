@@ -32,6 +32,7 @@
 //! (the optimality test), `merit.rs` (penalty and line search with second-order correction),
 //! `driver.rs` (the iteration state and the loop).
 
+mod dense_step;
 mod driver;
 mod hessian;
 mod kkt;

@@ -1,7 +1,9 @@
 //! The QP subproblems held between iterations: the (screened) regular QP and the elastic QP.
 
+use super::dense_step::DenseStep;
 use super::qp::Qp;
 use super::state::SqpState;
+use crate::QpSolver;
 
 /// QP accuracy (inexact QPs far from the solution cost more SQP iterations than they save in
 /// clarabel iterations, so it is fixed).
@@ -14,6 +16,10 @@ pub(super) struct Subproblems {
     pub(super) qp: Qp,
     /// The elastic QP over all rows.
     pub(super) elastic: Option<Qp>,
+    /// The active-set solver of the regular QP (`qp_solver = "active-set"`).
+    pub(super) dense: Option<DenseStep>,
+    /// Whether the current step came from `dense` (the second-order correction then uses it).
+    pub(super) last_dense: bool,
     /// All inequality rows, and the variables with a finite upper / lower bound.
     pub(super) all_ineq: Vec<usize>,
     pub(super) all_up: Vec<usize>,
@@ -48,9 +54,13 @@ impl Subproblems {
             rho_el,
             qp_iter,
         );
+        let dense =
+            (s.qp_solver == QpSolver::ActiveSet).then(|| DenseStep::new(n, mi, me, qp_iter));
         Self {
             qp,
             elastic: None,
+            dense,
+            last_dense: false,
             all_ineq,
             all_up,
             all_lo,

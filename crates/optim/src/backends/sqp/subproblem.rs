@@ -2,7 +2,11 @@
 //! rows added back when the step violates them), and the elastic fallback for inconsistent
 //! linearizations.
 //!
-//! Screening radius: 0 for the first QP (only rows that are violated, active or have a
+//! With `qp_solver = "active-set"` the regular QP is the dense active-set solver's over every
+//! row (`dense_step.rs`); an infeasible one goes to the elastic QP, one it cannot solve to
+//! clarabel's regular QP.
+//!
+//! Screening radius (clarabel): 0 for the first QP (only rows that are violated, active or have a
 //! positive warm-start multiplier; the check after the solve adds the rest as needed), then a
 //! quarter of the last step (SQP steps shrink; misses are caught the same way). Small QPs keep
 //! every row: rebuilding clarabel for a new row set costs more there.
@@ -15,6 +19,7 @@ use super::qp::{Qp, QpResult};
 use super::qp_set::{QP_TOL, Subproblems};
 use super::state::{SqpState, Stop};
 use crate::eval::{Abort, Evaluator};
+use crate::qp::QpStatus;
 use crate::{HessianMode, Status};
 
 impl SqpState {
@@ -27,6 +32,23 @@ impl SqpState {
         qps: &mut Subproblems,
         it: usize,
     ) -> Result<bool, Stop> {
+        qps.last_dense = false;
+        let mut dense_infeasible = false;
+        if let Some(ds) = qps.dense.as_mut() {
+            match self.solve_dense(ds)? {
+                QpStatus::Solved => {
+                    qps.last_dense = true;
+                    return Ok(false);
+                }
+                QpStatus::Infeasible => dense_infeasible = true,
+                // clarabel below
+                QpStatus::NotConvex | QpStatus::MaxIterations => {}
+            }
+        }
+        if dense_infeasible {
+            let res = self.solve_elastic(qps)?;
+            return self.finish_subproblem(qps, res, true, it);
+        }
         if qps.screening {
             let (ri, ru, rl) = self.screen(self.radius, &qps.qp);
             if ri != qps.qp.ineq || ru != qps.qp.up || rl != qps.qp.lo {
@@ -48,6 +70,18 @@ impl SqpState {
                 self.solve_elastic(qps)?
             }
         };
+        self.finish_subproblem(qps, res, elastic, it)
+    }
+
+    /// After a clarabel QP: a failure resets the Hessian (or ends the solve), a solution is
+    /// copied into the state.
+    fn finish_subproblem(
+        &mut self,
+        qps: &mut Subproblems,
+        res: QpResult,
+        elastic: bool,
+        it: usize,
+    ) -> Result<bool, Stop> {
         if !matches!(res, QpResult::Solved) {
             // a QP with a PD Hessian and consistent bounds should not fail: reset the Hessian once
             if self.resets < 2 && self.settings.hessian == HessianMode::Bfgs {
