@@ -378,6 +378,45 @@ fn sqp_hessian_modes() {
     check_converged_is_right(&case, &r, "sqp");
 }
 
+/// Both QP solvers of the SQP (`qp_solver`) solve every problem with every Hessian the problem
+/// provides, to the same point, in about the same number of iterations (the QPs have unique
+/// solutions, but BFGS paths drift apart from differences at the QP accuracy: within 25 %).
+#[test]
+fn sqp_qp_solvers_agree() {
+    for mode in [HessianMode::Bfgs, HessianMode::Exact] {
+        for name in test_problems::all().iter().map(|c| c.name) {
+            let mut out = Vec::new();
+            for qp in [QpSolver::ActiveSet, QpSolver::Clarabel] {
+                let mut case = test_problems::by_name(name).unwrap();
+                let mut s = settings();
+                s.sqp.hessian = mode;
+                s.sqp.qp_solver = qp;
+                let r = create("sqp", &s)
+                    .unwrap()
+                    .solve(&mut *case.problem, &WarmStart::new(case.x0.clone()), None)
+                    .unwrap();
+                assert_eq!(r.status, Status::Converged, "{qp:?}/{mode:?}/{name}: {r:?}");
+                check_converged_is_right(&case, &r, "sqp");
+                out.push(r);
+            }
+            let (a, c) = (&out[0], &out[1]);
+            let xs = a.x.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+            assert!(
+                inf_dist(&a.x, &c.x) <= 1e-5 * xs,
+                "{mode:?}/{name}: active-set and clarabel end apart: {:?} vs {:?}",
+                a.x,
+                c.x
+            );
+            assert!(
+                a.iterations <= c.iterations + c.iterations / 4 + 3,
+                "{mode:?}/{name}: active-set {} vs clarabel {} iterations",
+                a.iterations,
+                c.iterations
+            );
+        }
+    }
+}
+
 /// The target: 18 variables / 180 inequalities in fewer than 30 SQP iterations with
 /// exact derivatives.
 #[test]

@@ -10,27 +10,41 @@ use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use softplan_model::SoftArm;
-use softplan_optim::WarmStart;
+use softplan_optim::{QpSolver, WarmStart};
 use softplan_planner::{Planner, preset};
 
-fn backends() -> Vec<&'static str> {
+/// `(label, backend, QP solver of sqp)`: every built backend with inequalities, and `sqp` once
+/// per QP solver (`sqp` = the default active-set QP, `sqp-clarabel`); filtered by the
+/// comma-separated labels in `SOFTPLAN_BENCH_BACKENDS`.
+fn backends() -> Vec<(String, &'static str, Option<QpSolver>)> {
     let only = std::env::var("SOFTPLAN_BENCH_BACKENDS").ok();
-    softplan_optim::backends()
-        .into_iter()
-        .filter(|b| b.built && b.inequality)
-        .filter(|b| match &only {
-            Some(list) => list.split(',').any(|n| n == b.name),
-            None => true,
-        })
-        .map(|b| b.name)
-        .collect()
+    let mut out = Vec::new();
+    for b in softplan_optim::backends() {
+        if !(b.built && b.inequality) {
+            continue;
+        }
+        if b.name == "sqp" {
+            out.push(("sqp".to_string(), b.name, Some(QpSolver::ActiveSet)));
+            out.push(("sqp-clarabel".to_string(), b.name, Some(QpSolver::Clarabel)));
+        } else {
+            out.push((b.name.to_string(), b.name, None));
+        }
+    }
+    out.retain(|(label, _, _)| match &only {
+        Some(list) => list.split(',').any(|n| n == label),
+        None => true,
+    });
+    out
 }
 
 fn bench(c: &mut Criterion) {
     let robot = SoftArm::default_robot();
-    for name in backends() {
+    for (label, name, qp) in backends() {
         let mut file = preset("paper-line").unwrap();
         file.planner.solver = name.to_string();
+        if let Some(qp) = qp {
+            file.planner.solver_settings.sqp.qp_solver = qp;
+        }
         let (start, task, settings) = file.resolve(&robot).unwrap();
         let planner = Planner::new(&robot, settings.clone()).unwrap();
 
@@ -38,9 +52,15 @@ fn bench(c: &mut Criterion) {
         let mut hp = planner.horizon_problem(&start, task.final_goal()).unwrap();
         let mut opt = softplan_optim::create(name, &settings.solver_settings).unwrap();
         let warm = WarmStart::new(hp.hold_start());
-        let mut g = c.benchmark_group(format!("planner/{name}"));
+        let mut g = c.benchmark_group(format!("planner/{label}"));
         g.sample_size(if name == "sqp" { 50 } else { 10 });
         g.measurement_time(Duration::from_secs(5));
+        hp.set_target(task.final_goal(), &[]);
+        let r = opt.solve(&mut hp, &warm, None).unwrap();
+        eprintln!(
+            "planner/{label}: cold horizon solve {:?} in {} iterations, {} value / {} derivative evaluations",
+            r.status, r.iterations, r.evaluations.constraints, r.evaluations.jacobian
+        );
         g.bench_function("horizon_solve", |b| {
             b.iter(|| {
                 hp.set_target(task.final_goal(), &[]);
@@ -59,6 +79,12 @@ fn bench(c: &mut Criterion) {
             w.shift(hp2.nq(), hp2.rows_per_knot(), 0);
             hp2.clamp(&mut w.x);
         }
+        hp2.set_target(task.final_goal(), &[]);
+        let r = opt.solve(&mut hp2, &w, None).unwrap();
+        eprintln!(
+            "planner/{label}: warm horizon solve (step 21) {:?} in {} iterations, {} value / {} derivative evaluations",
+            r.status, r.iterations, r.evaluations.constraints, r.evaluations.jacobian
+        );
         g.bench_function("horizon_solve_warm_step21", |b| {
             b.iter(|| {
                 hp2.set_target(task.final_goal(), &[]);
@@ -72,7 +98,7 @@ fn bench(c: &mut Criterion) {
         let mut per: Vec<f64> = s.per_step.iter().map(|x| x.wall_time_s).collect();
         per.sort_by(|a, b| a.total_cmp(b));
         eprintln!(
-            "planner/{name}: paper-line {} in {:.2} s robot time, {} steps, wall {:.3} s, per-step solve median {:.2} ms (max {:.2} ms), {} iterations",
+            "planner/{label}: paper-line {} in {:.2} s robot time, {} steps, wall {:.3} s, per-step solve median {:.2} ms (max {:.2} ms), {} iterations",
             s.outcome,
             s.duration_s,
             s.steps,

@@ -20,6 +20,8 @@ pub(super) struct Subproblems {
     pub(super) dense: Option<DenseStep>,
     /// Whether the current step came from `dense` (the second-order correction then uses it).
     pub(super) last_dense: bool,
+    /// Whether `qp` is a real clarabel QP (not the placeholder of the active-set mode).
+    clarabel_ready: bool,
     /// All inequality rows, and the variables with a finite upper / lower bound.
     pub(super) all_ineq: Vec<usize>,
     pub(super) all_up: Vec<usize>,
@@ -43,22 +45,26 @@ impl Subproblems {
         let s = &state.settings;
         let screening = s.qp_screening && mi + all_up.len() + all_lo.len() > 4 * n;
         let (rho_el, qp_iter) = (s.elastic_penalty, s.qp_max_iterations);
+        let dense =
+            (s.qp_solver == QpSolver::ActiveSet).then(|| DenseStep::new(n, mi, me, qp_iter));
+        // with the active-set solver, clarabel's regular QP is a rowless placeholder until a
+        // fallback needs it (`ensure_clarabel`)
+        let rows = |v: &Vec<usize>| if dense.is_some() { Vec::new() } else { v.clone() };
         let qp = Qp::new(
             n,
             mi,
             me,
-            all_ineq.clone(),
-            all_up.clone(),
-            all_lo.clone(),
+            rows(&all_ineq),
+            rows(&all_up),
+            rows(&all_lo),
             false,
             rho_el,
             qp_iter,
         );
-        let dense =
-            (s.qp_solver == QpSolver::ActiveSet).then(|| DenseStep::new(n, mi, me, qp_iter));
         Self {
             qp,
             elastic: None,
+            clarabel_ready: dense.is_none(),
             dense,
             last_dense: false,
             all_ineq,
@@ -70,6 +76,14 @@ impl Subproblems {
             me,
             rho_el,
             qp_iter,
+        }
+    }
+
+    /// Makes `qp` the clarabel QP over all rows if it is still the placeholder.
+    pub(super) fn ensure_clarabel(&mut self) {
+        if !self.clarabel_ready {
+            self.qp = self.full(false);
+            self.clarabel_ready = true;
         }
     }
 

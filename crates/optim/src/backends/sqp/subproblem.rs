@@ -49,6 +49,7 @@ impl SqpState {
             let res = self.solve_elastic(qps)?;
             return self.finish_subproblem(qps, res, true, it);
         }
+        qps.ensure_clarabel();
         if qps.screening {
             let (ri, ru, rl) = self.screen(self.radius, &qps.qp);
             if ri != qps.qp.ineq || ru != qps.qp.up || rl != qps.qp.lo {
