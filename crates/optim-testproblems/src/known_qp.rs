@@ -71,7 +71,9 @@ impl KnownQp {
         let x_star: Vec<f64> = (0..n).map(|_| r.normal()).collect();
         let sc = 1.0 / (n as f64).sqrt();
         let e: Vec<f64> = (0..me * n).map(|_| sc * r.normal()).collect();
-        let e_rhs: Vec<f64> = (0..me).map(|k| dot(&e[k * n..(k + 1) * n], &x_star)).collect();
+        let e_rhs: Vec<f64> = (0..me)
+            .map(|k| dot(&e[k * n..(k + 1) * n], &x_star))
+            .collect();
         let mu_star: Vec<f64> = (0..me).map(|_| r.normal()).collect();
         let mut lower = vec![f64::NEG_INFINITY; n];
         let mut upper = vec![f64::INFINITY; n];

@@ -3,7 +3,8 @@
 //!
 //! Before measuring, each pair is solved once and a summary line (status, iterations,
 //! evaluations) is printed; pairs that do not converge with the bench settings (3 s time
-//! limit) are reported but not timed. `sqp-exact` is `sqp` with `HessianMode::Exact`.
+//! limit) are reported but not timed. `sqp-exact` is `sqp` with `HessianMode::Exact`;
+//! `sqp-clarabel` and `sqp-exact-clarabel` the same with `qp_solver = "clarabel"`.
 
 #![allow(missing_docs, clippy::print_stdout)]
 
@@ -29,7 +30,13 @@ fn variants() -> Vec<(String, SolverSettings, &'static str)> {
         if b.name == "sqp" {
             let mut s = settings();
             s.sqp.hessian = HessianMode::Exact;
-            v.push(("sqp-exact".to_string(), s, b.name));
+            v.push(("sqp-exact".to_string(), s.clone(), b.name));
+            // the same two with clarabel instead of the active-set QP
+            s.sqp.qp_solver = QpSolver::Clarabel;
+            v.push(("sqp-exact-clarabel".to_string(), s, b.name));
+            let mut s = settings();
+            s.sqp.qp_solver = QpSolver::Clarabel;
+            v.push(("sqp-clarabel".to_string(), s, b.name));
         }
     }
     v

@@ -284,7 +284,11 @@ impl DenseQp {
     fn normal(&mut self, data: &QpData<'_>, c: usize) -> f64 {
         let (n, mi) = (self.n, self.mi);
         if c < mi {
-            for (o, a) in self.np.iter_mut().zip(&data.ineq_matrix[c * n..(c + 1) * n]) {
+            for (o, a) in self
+                .np
+                .iter_mut()
+                .zip(&data.ineq_matrix[c * n..(c + 1) * n])
+            {
                 *o = -a;
             }
             -data.ineq_rhs[c]

@@ -125,7 +125,7 @@ macro_rules! nlopt_make {
 #[rustfmt::skip]
 pub static REGISTRY: &[Entry] = &[
     Entry { info: info("cobyla", "COBYLA in pure Rust (cobyla crate, translated from NLopt); derivative-free", false, true, true, None, "cobyla"), make: make_cobyla },
-    Entry { info: info("sqp", "SQP, clarabel QP subproblems, damped BFGS or exact/Gauss-Newton Hessian, l1 merit + SOC", true, true, true, None, "sqp"), make: make_sqp },
+    Entry { info: info("sqp", "SQP, dense active-set (or clarabel) QP subproblems, damped BFGS or exact/Gauss-Newton Hessian, l1 merit + SOC", true, true, true, None, "sqp"), make: make_sqp },
     Entry { info: info("argmin-auglag-lbfgs", "augmented Lagrangian (PHR) around argmin's L-BFGS + More-Thuente line search", true, true, true, None, "auglag"), make: make_auglag },
     Entry { info: info("nlopt-cobyla", "NLopt 2.9.1 LN_COBYLA (C library); derivative-free, same settings as cobyla", false, true, NLOPT_BUILT, Some("nlopt"), "cobyla"), make: nlopt_make!(Cobyla) },
     Entry { info: info("nlopt-slsqp", "NLopt 2.9.1 LD_SLSQP: sequential least-squares QP (Kraft)", true, true, NLOPT_BUILT, Some("nlopt"), "nlopt"), make: nlopt_make!(Slsqp) },

@@ -49,7 +49,11 @@ fn check_known(p: &KnownQp, warm: &[usize]) -> DenseQp {
 #[test]
 fn regular_random_qps_reach_the_known_optimum_and_multipliers() {
     for seed in 0..40 {
-        let (n, me, mi) = (4 + (seed as usize % 20), seed as usize % 3, 10 + 7 * seed as usize);
+        let (n, me, mi) = (
+            4 + (seed as usize % 20),
+            seed as usize % 3,
+            10 + 7 * seed as usize,
+        );
         let p = KnownQp::random(n, me, mi, seed, Shape::Regular);
         let s = check_known(&p, &[]);
         // regular: the multipliers are unique
@@ -68,7 +72,11 @@ fn regular_random_qps_reach_the_known_optimum_and_multipliers() {
 #[test]
 fn degenerate_random_qps_reach_the_known_optimum() {
     for seed in 100..140 {
-        let (n, me, mi) = (3 + (seed as usize % 15), seed as usize % 2, 5 + 3 * (seed as usize % 30));
+        let (n, me, mi) = (
+            3 + (seed as usize % 15),
+            seed as usize % 2,
+            5 + 3 * (seed as usize % 30),
+        );
         let p = KnownQp::random(n, me, mi, seed, Shape::Degenerate);
         check_known(&p, &[]);
     }
@@ -101,7 +109,10 @@ fn planner_sized_qps_match_clarabel() {
             let gx: f64 = (0..18).map(|j| q.q_mat[i * 18 + j] * s.x()[j]).sum();
             f += s.x()[i] * (0.5 * gx + q.q[i]);
         }
-        assert!(f <= f_ref + 1e-8 * (1.0 + f_ref.abs()), "{f} vs clarabel {f_ref}");
+        assert!(
+            f <= f_ref + 1e-8 * (1.0 + f_ref.abs()),
+            "{f} vs clarabel {f_ref}"
+        );
     }
 }
 
@@ -172,7 +183,12 @@ fn inconsistent_inequalities_are_infeasible() {
     let (st, _) = two_d(&[-1.0, 0.0, 1.0, 0.0], &[-1.0, -1.0], &[], &[]);
     assert_eq!(st, QpStatus::Infeasible);
     // a triangle with no interior: x0 >= 1, x1 >= 1, x0 + x1 <= 1
-    let (st, _) = two_d(&[-1.0, 0.0, 0.0, -1.0, 1.0, 1.0], &[-1.0, -1.0, 1.0], &[], &[]);
+    let (st, _) = two_d(
+        &[-1.0, 0.0, 0.0, -1.0, 1.0, 1.0],
+        &[-1.0, -1.0, 1.0],
+        &[],
+        &[],
+    );
     assert_eq!(st, QpStatus::Infeasible);
 }
 

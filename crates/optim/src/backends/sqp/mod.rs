@@ -1,4 +1,6 @@
-//! `sqp`: a line-search SQP method whose QP subproblems are solved by clarabel.
+//! `sqp`: a line-search SQP method whose QP subproblems are solved by the dense dual
+//! active-set solver [`crate::qp::DenseQp`] (default, warm-started from the previous
+//! subproblem's active set) or by clarabel (`SqpSettings::qp_solver`).
 //!
 //! At iterate `x` with multipliers `(λ, μ)` and Hessian model `B ≻ 0`, the subproblem is
 //!
@@ -9,6 +11,8 @@
 //!        l − x <= d <= u − x          (NonnegativeCone rows, finite bounds only)
 //! ```
 //!
+//! * **QP solver**: the active-set solver takes every row (`dense_step.rs`); an infeasible QP
+//!   goes to the elastic QP (clarabel), a QP it cannot solve to clarabel's regular QP.
 //! * **Inconsistent linearizations** are handled by an elastic QP (as in SNOPT / Sℓ1QP): the
 //!   constraints are relaxed by nonnegative slacks penalized by `elastic_penalty · Σ slacks`.
 //!   If the elastic QP's step vanishes while the point is still infeasible, the solve ends
@@ -24,10 +28,11 @@
 //!   is tried before backtracking.
 //! * **Convergence**: KKT residuals at `x` with the QP multipliers — stationarity
 //!   `‖∇f + ∂gᵀλ + ∂hᵀμ + z_bounds‖∞`, worst violation, and complementarity `max λᵢ|gᵢ|`.
-//! * **Reuse**: the clarabel solver is created once per solve; every later subproblem updates
+//! * **Reuse**: the clarabel solver (when used) is created once per solve; every later subproblem updates
 //!   `P`, `q`, `A`, `b` in place (dense fixed sparsity pattern, presolve off).
 //!
-//! Source layout (`backends/sqp/`): `qp.rs` (the clarabel subproblem), `subproblem.rs` (which
+//! Source layout (`backends/sqp/`): `dense_step.rs` (the active-set subproblem), `qp.rs` (the
+//! clarabel subproblem), `qp_set.rs` (the subproblems of one solve), `subproblem.rs` (which
 //! rows each QP gets, the elastic fallback), `hessian.rs` (BFGS, convexification), `kkt.rs`
 //! (the optimality test), `merit.rs` (penalty and line search with second-order correction),
 //! `driver.rs` (the iteration state and the loop).

@@ -49,7 +49,13 @@ impl Subproblems {
             (s.qp_solver == QpSolver::ActiveSet).then(|| DenseStep::new(n, mi, me, qp_iter));
         // with the active-set solver, clarabel's regular QP is a rowless placeholder until a
         // fallback needs it (`ensure_clarabel`)
-        let rows = |v: &Vec<usize>| if dense.is_some() { Vec::new() } else { v.clone() };
+        let rows = |v: &Vec<usize>| {
+            if dense.is_some() {
+                Vec::new()
+            } else {
+                v.clone()
+            }
+        };
         let qp = Qp::new(
             n,
             mi,
