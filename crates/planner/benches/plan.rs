@@ -2,7 +2,9 @@
 //! `paper-line`, cold from the held start; and step 21, warm-started from the shifted step-20
 //! solution) and the whole `paper-line` plan. The plan's robot-time
 //! duration, its number of receding-horizon steps and the median per-step solve time are printed
-//! beside criterion's wall times. Figures and the machine are recorded in docs/planner.md.
+//! beside criterion's wall times, and the SQP iterations and evaluations of the two horizon
+//! solves. `sqp` runs twice: with the active-set QP (`sqp`) and with clarabel (`sqp-clarabel`).
+//! Figures and the machine are recorded in docs/planner.md and docs/benchmarks.md.
 #![allow(clippy::print_stderr)]
 
 use std::hint::black_box;
