@@ -6,6 +6,7 @@ mod error;
 mod eval;
 mod observer;
 mod problem;
+pub mod qp;
 mod registry;
 pub mod report;
 mod settings;
@@ -21,7 +22,7 @@ pub use registry::{
 pub use report::{EvalCounts, FiniteDifferenceUse, Report, Status, WarmStart};
 pub use settings::{
     AugLagSettings, CobylaSettings, FiniteDifference, HessianMode, NloptLocal, NloptSettings,
-    SolverSettings, SqpSettings,
+    QpSolver, SolverSettings, SqpSettings,
 };
 
 /// An optimizer backend: takes a problem and a start, returns a [`Report`].
