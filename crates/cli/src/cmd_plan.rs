@@ -49,14 +49,20 @@ pub struct CheckArgs {
     #[arg(long)]
     pub robot: Option<PathBuf>,
     /// Joint trajectory: the planner's JSON, a plain JSON `{"t": [..], "q": [[..], ..]}` (optional
-    /// `qd`, `qdd`, `robot`, `dof`) or CSV (`t,<coordinates..>` or `t,q0,q1,..`, optional
-    /// `qd_*`, `qdd_*`). Pressures are always computed from the model, never read.
+    /// `qd`, `qdd`, `robot`, `dof`), CSV (`t,<coordinates..>` or `t,q0,q1,..`, optional
+    /// `qd_*`, `qdd_*`) or a rosbag2 bag (directory or `.mcap`; a JointTrajectory or JointState
+    /// topic). Pressures are always computed from the model, never read.
     #[arg(long)]
     pub trajectory: PathBuf,
-    /// File format: `json` (plain, or the planner's when it has `schema_version`), `csv` or
-    /// `plan`; default from the extension (`.csv`, else JSON).
+    /// File format: `json` (plain, or the planner's when it has `schema_version`), `csv`,
+    /// `plan` or `rosbag`; default from the path (a directory or `.mcap` is a bag, `.csv` CSV,
+    /// else JSON).
     #[arg(long)]
     pub format: Option<TrajectoryFormat>,
+    /// The bag topic to read (default: its only JointTrajectory topic, else its only JointState
+    /// topic).
+    #[arg(long)]
+    pub topic: Option<String>,
     /// Check the constant rate box |p_dot| <= RATE [Pa/s] instead of the bound the trajectory was
     /// planned with (lag bound when it has no summary); 0 for each chamber's (p_max - p_min)/tau_p.
     #[arg(long)]
@@ -286,7 +292,8 @@ fn source(s: softplan_planner::DerivativeSource) -> &'static str {
 pub fn run_check(a: CheckArgs) -> anyhow::Result<()> {
     let robot = robot::load(a.robot.as_deref(), None)?;
     let model = robot.as_ref();
-    let imported = softplan_planner::read_trajectory(&a.trajectory, a.format, model)?;
+    let (imported, bag_rate_limit) =
+        crate::trajectory_input::read(&a.trajectory, a.format, a.topic.as_deref(), model)?;
     let traj = &imported.trajectory;
     let rate_limit = match a.constant_box {
         Some(r) if r > 0.0 => RateLimit::ConstantBox { rate_pa_s: Some(r) },
@@ -295,6 +302,7 @@ pub fn run_check(a: CheckArgs) -> anyhow::Result<()> {
             .summary
             .as_ref()
             .map(|s| s.rate_limit)
+            .or(bag_rate_limit)
             .unwrap_or(RateLimit::Lag),
     };
     let cs = CheckSettings {

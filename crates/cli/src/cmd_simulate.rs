@@ -20,14 +20,18 @@ pub struct SimulateArgs {
     /// Robot description (`.toml`); default: the shipped robots/bellows_arm.toml.
     #[arg(long)]
     pub robot: Option<PathBuf>,
-    /// Reference joint trajectory: the planner's JSON, a plain JSON `{"t": [..], "q": [[..], ..]}`
-    /// or CSV (as `softplan check` reads them). The reference pressures and rates are computed
-    /// from the model, never read from the file.
+    /// Reference joint trajectory: the planner's JSON, a plain JSON `{"t": [..], "q": [[..], ..]}`,
+    /// CSV or a rosbag2 bag (as `softplan check` reads them). The reference pressures and rates
+    /// are computed from the model, never read from the file.
     #[arg(long, conflicts_with = "step_to", required_unless_present = "step_to")]
     pub trajectory: Option<PathBuf>,
-    /// File format of `--trajectory`: `json`, `csv` or `plan`; default from the extension.
+    /// File format of `--trajectory`: `json`, `csv`, `plan` or `rosbag`; default from the path.
     #[arg(long, requires = "trajectory")]
     pub format: Option<softplan_planner::TrajectoryFormat>,
+    /// The bag topic of `--trajectory` (default: its only JointTrajectory topic, else its only
+    /// JointState topic).
+    #[arg(long, requires = "trajectory")]
+    pub topic: Option<String>,
     /// A step of joint angles instead [rad], comma separated (the paper's baseline).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub step_to: Option<Vec<f64>>,
@@ -105,8 +109,13 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     let nq = arm.nq();
     let reference = match (&args.trajectory, &args.step_to) {
         (Some(path), _) => {
-            let imported = softplan_planner::read_trajectory(path, args.format, arm.as_ref())
-                .with_context(|| format!("reading trajectory {}", path.display()))?;
+            let (imported, _) = crate::trajectory_input::read(
+                path,
+                args.format,
+                args.topic.as_deref(),
+                arm.as_ref(),
+            )
+            .with_context(|| format!("reading trajectory {}", path.display()))?;
             Reference::Trajectory(crate::reference::reference_of(&imported.trajectory))
         }
         (None, Some(to)) => {

@@ -4,6 +4,7 @@
 use clap::{Parser, Subcommand};
 
 mod cmd_compare;
+mod cmd_export;
 mod cmd_model;
 mod cmd_plan;
 mod cmd_plot;
@@ -17,6 +18,7 @@ mod plot;
 mod progress;
 mod reference;
 mod robot;
+mod trajectory_input;
 
 /// softplan: dynamically feasible trajectories for soft robots, proven in simulation.
 #[derive(Debug, Parser)]
@@ -46,6 +48,9 @@ enum Command {
     Compare(cmd_compare::CompareArgs),
     /// Execute a trajectory (or a joint step) through the control cascade on a simulated plant.
     Simulate(cmd_simulate::SimulateArgs),
+    /// Export a plan or a simulation for ROS 2 (rosbag2 MCAP bag, JointTrajectory YAML) or
+    /// numpy (NPZ).
+    Export(cmd_export::ExportArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -59,6 +64,7 @@ fn main() -> std::process::ExitCode {
         Command::Plot(a) => cmd_plot::run(a),
         Command::Compare(a) => cmd_compare::run(a),
         Command::Simulate(a) => cmd_simulate::run(a),
+        Command::Export(a) => cmd_export::run(a),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

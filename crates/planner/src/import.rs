@@ -49,6 +49,9 @@ pub enum TrajectoryFormat {
     Csv,
     /// The planner's trajectory JSON (`schema_version` 1).
     Plan,
+    /// A rosbag2 bag (MCAP): binary, so not parsed here; `softplan-interop` reads its joint
+    /// samples and [`import_samples`] builds the trajectory.
+    Rosbag,
 }
 
 impl std::str::FromStr for TrajectoryFormat {
@@ -58,10 +61,11 @@ impl std::str::FromStr for TrajectoryFormat {
             "json" => Ok(TrajectoryFormat::Json),
             "csv" => Ok(TrajectoryFormat::Csv),
             "plan" => Ok(TrajectoryFormat::Plan),
+            "rosbag" => Ok(TrajectoryFormat::Rosbag),
             _ => Err(PlanError::setting(
                 "format",
                 s,
-                "must be `json`, `csv` or `plan`",
+                "must be `json`, `csv`, `plan` or `rosbag`",
             )),
         }
     }
@@ -73,6 +77,7 @@ impl std::fmt::Display for TrajectoryFormat {
             TrajectoryFormat::Json => "json",
             TrajectoryFormat::Csv => "csv",
             TrajectoryFormat::Plan => "plan",
+            TrajectoryFormat::Rosbag => "rosbag",
         })
     }
 }
@@ -153,6 +158,52 @@ pub fn parse_trajectory(
         TrajectoryFormat::Plan => parse_plan(text, source_name)?,
         TrajectoryFormat::Json => parse_plain_json(text, source_name)?,
         TrajectoryFormat::Csv => parse_csv(text, source_name, model)?,
+        TrajectoryFormat::Rosbag => {
+            return Err(PlanError::setting(
+                "format",
+                "rosbag",
+                "is a binary bag, not text: read its samples with softplan-interop and build the trajectory with `import_samples`",
+            ));
+        }
+    };
+    build(raw, source_name, format, model)
+}
+
+/// Joint samples read elsewhere (a ROS 2 bag, ...), columns in the model's coordinate order.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RawSamples {
+    /// The robot they were recorded for, if the source names it.
+    pub robot: Option<String>,
+    /// Sample times [s], strictly increasing.
+    pub t: Vec<f64>,
+    /// Joint angles [rad].
+    pub q: Vec<Vec<f64>>,
+    /// Velocities [rad/s], if the source has them.
+    pub qd: Option<Vec<Vec<f64>>>,
+    /// Accelerations [rad/s^2], if the source has them.
+    pub qdd: Option<Vec<Vec<f64>>>,
+    /// What the source held that was not used.
+    pub ignored: Vec<String>,
+}
+
+/// Build the trajectory of `samples` for `model` exactly as a file is imported: the same
+/// checks, spline derivatives where missing, pressures, rates and tips from the model.
+pub fn import_samples(
+    samples: RawSamples,
+    source_name: &str,
+    format: TrajectoryFormat,
+    model: &dyn RobotModel,
+) -> Result<ImportedTrajectory, PlanError> {
+    let raw = Raw {
+        robot: samples.robot,
+        dof: samples.q.first().map(Vec::len),
+        t: samples.t,
+        q: samples.q,
+        qd: samples.qd,
+        qdd: samples.qdd,
+        summary: None,
+        sampling: None,
+        ignored: samples.ignored,
     };
     build(raw, source_name, format, model)
 }

@@ -20,7 +20,8 @@ pub use check::{CheckReport, CheckSettings, JointTrajectory, check_trajectory};
 pub use error::PlanError;
 pub use horizon::HorizonProblem;
 pub use import::{
-    DerivativeSource, ImportedTrajectory, TrajectoryFormat, parse_trajectory, read_trajectory,
+    DerivativeSource, ImportedTrajectory, RawSamples, TrajectoryFormat, import_samples,
+    parse_trajectory, read_trajectory,
 };
 pub use receding::{Plan, PlanObserver, PlanOutcome, Planner, StepRecord};
 pub use settings::{PlannerSettings, RateLimit, Scheme, Weights, default_solver};
