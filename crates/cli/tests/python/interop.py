@@ -1,9 +1,11 @@
 #!/usr/bin/env python3
 """Read what `softplan export` wrote with tools softplan did not write, print it as JSON.
 
-    read_export.py bag  BAG_DIR     rosbags (AnyReader) + the standard ROS 2 Humble types
-    read_export.py yaml FILE [goal] PyYAML, built into rosbags' JointTrajectory type
-    read_export.py npz  FILE        numpy.load
+    interop.py bag  BAG_DIR     rosbags (AnyReader) + the standard ROS 2 Humble types
+    interop.py yaml FILE [goal] PyYAML, built into rosbags' JointTrajectory type
+    interop.py npz  FILE        numpy.load
+    interop.py record BAG_DIR JSON  write a sensor_msgs/JointState bag with rosbags (as a
+                                    robot's recording would be), from {"t", "names", "q", "qd"}
 
 Exit 3 with a note on stderr when a package is missing (the Rust test decides what that
 means). Any other failure is a non-zero exit with Python's traceback.
@@ -160,6 +162,38 @@ def read_npz(path):
     return out
 
 
+def record(path, spec_path):
+    """A JointState bag written by rosbags: one message per sample, stamped at t."""
+    need(["rosbags", "numpy"])
+    import numpy as np
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    ts = get_typestore(Stores.ROS2_HUMBLE)
+    T = ts.types
+    with open(spec_path) as f:
+        spec = json.load(f)
+    msgtype = "sensor_msgs/msg/JointState"
+    with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as w:
+        conn = w.add_connection("/joint_states", msgtype, typestore=ts)
+        other = w.add_connection("/chatter", "std_msgs/msg/String", typestore=ts)
+        for k, t in enumerate(spec["t"]):
+            ns = spec["start_ns"] + round(t * 1e9)
+            stamp = T["builtin_interfaces/msg/Time"](sec=ns // 10**9, nanosec=ns % 10**9)
+            m = T[msgtype](
+                header=T["std_msgs/msg/Header"](stamp=stamp, frame_id="base"),
+                name=spec["names"],
+                position=np.array(spec["q"][k], dtype=np.float64),
+                velocity=np.array(spec["qd"][k], dtype=np.float64),
+                effort=np.array([], dtype=np.float64),
+            )
+            w.write(conn, ns + 12345, ts.serialize_cdr(m, msgtype))
+            if k == 0:
+                s = T["std_msgs/msg/String"](data="hello")
+                w.write(other, ns, ts.serialize_cdr(s, "std_msgs/msg/String"))
+    return {"written": len(spec["t"])}
+
+
 def main():
     kind, path = sys.argv[1], sys.argv[2]
     if kind == "bag":
@@ -168,6 +202,8 @@ def main():
         res = read_yaml(path, len(sys.argv) > 3 and sys.argv[3] == "goal")
     elif kind == "npz":
         res = read_npz(path)
+    elif kind == "record":
+        res = record(path, sys.argv[3])
     else:
         raise SystemExit(f"unknown kind {kind}")
     # repr-exact floats: json writes the shortest round-trip form.
