@@ -64,6 +64,7 @@ fn plan_dir() -> &'static Path {
 
 /// Run the Python reader; `None` (after a notice) when python3 or a package is missing and
 /// `SOFTPLAN_REQUIRE_PYTHON` is not `1`.
+#[allow(clippy::print_stderr)] // the skip notice is the point: a skipped check must be visible
 fn python(args: &[&str]) -> Option<Value> {
     let require = std::env::var("SOFTPLAN_REQUIRE_PYTHON").is_ok_and(|v| v == "1");
     let out = match Command::new("python3").arg(SCRIPT).args(args).output() {

@@ -557,14 +557,14 @@ impl JointSamples {
                 self.ignored.push(format!("joint {n}"));
             }
         }
-        let pick = |rows: &[Vec<f64>]| -> Vec<Vec<f64>> {
+        fn pick(rows: &[Vec<f64>], order: &[usize]) -> Vec<Vec<f64>> {
             rows.iter()
                 .map(|r| order.iter().map(|&i| r[i]).collect())
                 .collect()
-        };
-        self.q = pick(&self.q);
-        self.qd = self.qd.as_deref().map(pick);
-        self.qdd = self.qdd.as_deref().map(pick);
+        }
+        self.q = pick(&self.q, &order);
+        self.qd = self.qd.as_deref().map(|r| pick(r, &order));
+        self.qdd = self.qdd.as_deref().map(|r| pick(r, &order));
         self.names = names.to_vec();
         Ok(self)
     }
