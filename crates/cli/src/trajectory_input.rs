@@ -56,15 +56,13 @@ pub fn read(
         })?),
         None => None,
     };
-    let mut ignored = samples.ignored;
-    ignored.insert(0, format!("topic {} used", samples.topic));
     let raw = RawSamples {
         robot: meta.and_then(|m| m.get("robot")).cloned(),
         t: samples.t,
         q: samples.q,
         qd: samples.qd,
         qdd: samples.qdd,
-        ignored,
+        ignored: samples.ignored,
     };
     let name = format!("{} ({})", path.display(), samples.topic);
     let imported = softplan_planner::import_samples(raw, &name, TrajectoryFormat::Rosbag, model)?;

@@ -15,6 +15,8 @@
 //!   a velocity (`qd.<name>`, `qd_<name>`, `qd<i>`, `qd_q<i>`) or an acceleration (`qdd.` /
 //!   `qdd_` likewise). The planner's own CSV columns `p.*`, `p_dot.*` and `tip.*` are accepted and
 //!   ignored. Either all or none of the velocities (accelerations) must be present.
+//! - **rosbag**: a rosbag2 bag, binary: `softplan-interop` reads its joint samples (the CLI
+//!   joins the two) and [`import_samples`] builds the trajectory exactly as from a file.
 //!
 //! A `.csv` file is read as CSV; a `.json` file as `plan` when it has a `schema_version` key,
 //! else as plain JSON; [`TrajectoryFormat`] overrides the choice.
