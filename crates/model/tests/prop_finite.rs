@@ -10,7 +10,7 @@ use std::path::PathBuf;
 
 use nalgebra::DMatrix;
 use proptest::prelude::*;
-use proptest::test_runner::{Config, TestRunner};
+use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use softplan_model::{RobotModel, SoftArm, algorithms};
 
 /// Every robot description shipped in `robots/`, and the URDF fixtures.
@@ -27,7 +27,10 @@ fn models() -> Vec<(String, Box<dyn RobotModel>)> {
         .iter()
         .map(|p| {
             let arm = SoftArm::from_path(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
-            (p.display().to_string(), Box::new(arm) as Box<dyn RobotModel>)
+            (
+                p.display().to_string(),
+                Box::new(arm) as Box<dyn RobotModel>,
+            )
         })
         .collect();
     for (name, m) in common::all_models() {
@@ -57,7 +60,11 @@ fn state(nq: usize, nc: usize) -> impl Strategy<Value = (Vec<f64>, Vec<f64>, Vec
     )
 }
 
-fn check_model(robot: &str, model: &dyn RobotModel, s: &[Vec<f64>; 4]) -> Result<(), TestCaseError> {
+fn check_model(
+    robot: &str,
+    model: &dyn RobotModel,
+    s: &[Vec<f64>; 4],
+) -> Result<(), TestCaseError> {
     let [u, qd, qdd, pf] = s;
     let nq = model.nq();
     let limits = model.limits();
@@ -75,7 +82,9 @@ fn check_model(robot: &str, model: &dyn RobotModel, s: &[Vec<f64>; 4]) -> Result
     algorithms::tip_jacobian(model, &mut data, &q).unwrap();
     all_finite("tip Jacobian", robot, data.tip_jacobian.as_slice())?;
 
-    let tau = algorithms::rnea(model, &mut data, &q, qd, qdd).unwrap().clone();
+    let tau = algorithms::rnea(model, &mut data, &q, qd, qdd)
+        .unwrap()
+        .clone();
     all_finite("rnea", robot, tau.as_slice())?;
     let g = algorithms::gravity(model, &mut data, &q).unwrap().clone();
     all_finite("gravity", robot, g.as_slice())?;
@@ -83,7 +92,9 @@ fn check_model(robot: &str, model: &dyn RobotModel, s: &[Vec<f64>; 4]) -> Result
     all_finite("bias", robot, b.as_slice())?;
 
     // M symmetric positive definite, and M qdd + bias = rnea.
-    let m: DMatrix<f64> = algorithms::mass_matrix(model, &mut data, &q).unwrap().clone();
+    let m: DMatrix<f64> = algorithms::mass_matrix(model, &mut data, &q)
+        .unwrap()
+        .clone();
     all_finite("mass matrix", robot, m.as_slice())?;
     let scale = m.amax().max(1e-12);
     for i in 0..nq {
@@ -135,7 +146,8 @@ fn check_model(robot: &str, model: &dyn RobotModel, s: &[Vec<f64>; 4]) -> Result
     all_finite("inverse dynamics", robot, id.as_slice())?;
     for i in 0..nq {
         prop_assert!(
-            (id[i] - tau_act[i]).abs() <= 1e-7 * (1.0 + id.amax() + tau_act.iter().fold(0.0f64, |a, x| a.max(x.abs()))),
+            (id[i] - tau_act[i]).abs()
+                <= 1e-7 * (1.0 + id.amax() + tau_act.iter().fold(0.0f64, |a, x| a.max(x.abs()))),
             "{robot}: ID(FD(tau)) != tau at {i}: {} vs {}",
             id[i],
             tau_act[i]
@@ -147,7 +159,9 @@ fn check_model(robot: &str, model: &dyn RobotModel, s: &[Vec<f64>; 4]) -> Result
     all_finite("dtau/dqd", robot, data.dtau_dqd.as_slice())?;
 
     if model.actuation().is_some() {
-        let p = algorithms::pressures(model, &mut data, &q, qd, qdd).unwrap().clone();
+        let p = algorithms::pressures(model, &mut data, &q, qd, qdd)
+            .unwrap()
+            .clone();
         all_finite("pressures", robot, p.as_slice())?;
         let ps = algorithms::static_pressures(model, &mut data, &q)
             .unwrap()
@@ -161,11 +175,14 @@ fn check_model(robot: &str, model: &dyn RobotModel, s: &[Vec<f64>; 4]) -> Result
 fn every_computed_value_is_finite_and_m_is_spd_within_the_limits() {
     for (robot, model) in models() {
         let nc = model.actuation().map_or(0, |a| a.num_chambers());
-        let mut runner = TestRunner::new(Config {
-            cases: 256,
-            failure_persistence: None,
-            ..Config::default()
-        });
+        let mut runner = TestRunner::new_with_rng(
+            Config {
+                cases: 256,
+                failure_persistence: None,
+                ..Config::default()
+            },
+            TestRng::deterministic_rng(RngAlgorithm::ChaCha),
+        );
         let result = runner.run(&state(model.nq(), nc), |(u, qd, qdd, pf)| {
             check_model(&robot, model.as_ref(), &[u, qd, qdd, pf])
         });
