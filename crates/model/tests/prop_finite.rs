@@ -6,6 +6,7 @@
 
 mod common;
 
+use std::f64::consts::PI;
 use std::path::PathBuf;
 
 use nalgebra::DMatrix;
@@ -70,7 +71,7 @@ fn check_model(
     let limits = model.limits();
     let q: Vec<f64> = (0..nq)
         .map(|i| {
-            let (lo, hi) = (limits.lower[i].max(-3.14), limits.upper[i].min(3.14));
+            let (lo, hi) = (limits.lower[i].max(-PI), limits.upper[i].min(PI));
             lo + u[i] * (hi - lo)
         })
         .collect();
