@@ -1,7 +1,7 @@
 //! Replays every committed fuzz corpus file (`fuzz/corpus/<target>/*`) and every shipped input
 //! through the fuzz target bodies (`fuzz/src/lib.rs`), on stable: `cargo test --workspace` catches
-//! a regression of a reader without nightly or cargo-fuzz. The `fuzz_<target>_<what>` tests are
-//! the regression tests of crashes the fuzzer found.
+//! a regression of a reader without nightly or cargo-fuzz. A crash the fuzzer finds gets a
+//! regression test here named `fuzz_<target>_<what>` (none so far).
 
 #[path = "../../fuzz/src/lib.rs"]
 #[allow(dead_code)]
