@@ -122,6 +122,18 @@ pub enum SimError {
         /// The underlying error.
         source: std::io::Error,
     },
+    /// An outer controller plugged in with [`crate::Simulation::run_with`] failed at a tick.
+    #[error("controller `{controller}` failed at joint tick {tick} (t = {time:.6} s): {source}")]
+    Controller {
+        /// The controller's name.
+        controller: String,
+        /// The joint tick.
+        tick: usize,
+        /// Time since the reference's start \[s\].
+        time: f64,
+        /// The controller's own error.
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
     /// A file could not be parsed or serialized.
     #[error("{source_name}: {message}")]
     Parse {

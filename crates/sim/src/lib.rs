@@ -16,8 +16,9 @@ pub mod stats;
 pub mod valve;
 
 pub use control::{
-    ControllerSettings, FeedforwardSettings, JointPid, JointPidSettings, PressurePid,
-    PressurePidSettings, derive_joint_gains,
+    ControllerSettings, ControllerSummary, FeedforwardSettings, JointPid, JointPidController,
+    JointPidSettings, OuterController, PressurePid, PressurePidSettings, TickInput,
+    derive_joint_gains,
 };
 pub use error::SimError;
 pub use integrator::{IntegratorMethod, IntegratorSettings};

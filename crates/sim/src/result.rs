@@ -56,6 +56,10 @@ pub struct SimulationResult {
     pub summary: RunSummary,
     /// The recorded time series.
     pub series: TimeSeries,
+    /// Real-time figures of the outer controller, when it solves something at every tick (the
+    /// closed-loop replanner); absent for the joint PID.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub controller: Option<crate::control::ControllerSummary>,
 }
 
 impl SimulationResult {

@@ -14,7 +14,7 @@ use std::time::Instant;
 
 use softplan_model::{ModelError, PressureActuation, RobotModel, algorithms};
 
-use crate::control::{JointPid, PressurePid};
+use crate::control::{JointPidController, OuterController, PressurePid, TickInput};
 use crate::error::SimError;
 use crate::output::TimeSeries;
 use crate::perturb::Perturbation;
@@ -184,7 +184,38 @@ impl Simulation {
     }
 
     /// Run from an explicit initial plant state.
-    pub fn run_from(&self, mut state: PlantState) -> Result<SimulationResult, SimError> {
+    pub fn run_from(&self, state: PlantState) -> Result<SimulationResult, SimError> {
+        let act = actuation_of(self.model.as_ref())?;
+        let mut joint = self.default_controller(act);
+        self.run_from_with(state, &mut joint)
+    }
+
+    /// The default outer loop of these settings: the joint PID (gains resolved) with the
+    /// planned-pressure feedforward when enabled, integrators preset for a bumpless start.
+    pub fn default_controller<'a>(&self, act: &'a PressureActuation) -> JointPidController<'a> {
+        let c = &self.settings.controller;
+        JointPidController::new(&c.joint, act, 1.0 / c.joint_rate_hz, &self.integral0)
+    }
+
+    /// The controller's robot model.
+    pub fn model(&self) -> &Arc<dyn RobotModel> {
+        &self.model
+    }
+
+    /// Run from the initial state with another outer controller (see [`OuterController`]).
+    pub fn run_with(
+        &self,
+        controller: &mut dyn OuterController,
+    ) -> Result<SimulationResult, SimError> {
+        self.run_from_with(self.initial_state.clone(), controller)
+    }
+
+    /// Run from an explicit initial plant state with `controller` as the outer loop.
+    pub fn run_from_with(
+        &self,
+        mut state: PlantState,
+        controller: &mut dyn OuterController,
+    ) -> Result<SimulationResult, SimError> {
         let s = &self.settings;
         let c = &s.controller;
         let model = self.model.as_ref();
@@ -205,9 +236,11 @@ impl Simulation {
         let plant_model = self.plant.model().clone();
 
         let mut pd = self.plant.create_data();
-        let mut joint = JointPid::new(&c.joint, act, nq, dt_j, &self.integral0);
         let mut ppid = PressurePid::new(&c.pressure, act, dt_p);
         let mut noise = Rng::new(s.plant.seed, 0x0015_e000_0002);
+        // The outer controller's pressure readings: a stream of their own.
+        let mut p_noise = Rng::new(s.plant.seed, 0x0015_e000_0003);
+        let mut p_meas_joint = vec![0.0; nc];
         let n_j = self.reference.n;
         let n_out = n_j / out_every + 2;
         let mut series = TimeSeries::with_capacity(nq, nc, n_out);
@@ -233,14 +266,27 @@ impl Simulation {
                 }
                 let r = &self.reference;
                 let p_ff = r.p_ff.as_ref().map(|v| &v[j * nc..(j + 1) * nc]);
-                joint.update(
-                    act,
-                    &q_meas,
-                    &r.q[j * nq..(j + 1) * nq],
-                    &r.qd[j * nq..(j + 1) * nq],
+                let sig_p = s.plant.pressure_noise;
+                for i in 0..nc {
+                    p_meas_joint[i] = state.p[i]
+                        + if sig_p > 0.0 {
+                            sig_p * p_noise.normal()
+                        } else {
+                            0.0
+                        };
+                }
+                let input = TickInput {
+                    tick: j,
+                    t,
+                    dt: dt_j,
+                    q_meas: &q_meas,
+                    p_meas: &p_meas_joint,
+                    q_ref: &r.q[j * nq..(j + 1) * nq],
+                    qd_ref: &r.qd[j * nq..(j + 1) * nq],
                     p_ff,
-                    &mut p_ref_joint,
-                );
+                    tip_ref: r.tip[j],
+                };
+                controller.tick(&input, &mut p_ref_joint)?;
                 if act
                     .chambers()
                     .iter()
@@ -366,6 +412,7 @@ impl Simulation {
                 saturated_fraction: saturated_ticks as f64 / tips.len().max(1) as f64,
             },
             series,
+            controller: controller.summary(),
         })
     }
 }

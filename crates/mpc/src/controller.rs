@@ -1,0 +1,436 @@
+//! The closed-loop replanner as the simulator's outer loop ([`OuterController`]).
+//!
+//! Each joint tick `j` (time `t_j`), in this order:
+//! 1. the velocity filter takes the measured angles; the internal chamber-lag model takes the
+//!    command applied over the last tick and is corrected by the measured pressures; the
+//!    momentum observer updates the disturbance estimate `d`;
+//! 2. the state is predicted `latency_ticks` ahead (the commands already committed are known),
+//!    to `now = t_j + L dt`, when the command computed now will act;
+//! 3. the horizon is solved from `now` (warm started from the previous solution) within the
+//!    iteration budget; a solve that fails or runs over falls back to the previous solution,
+//!    which still covers `now`;
+//! 4. the command for `[now, now + dt]`: the solution's pressure at `now + dt`, lag-compensated
+//!    (the exact inverse of the chamber's first-order lag over one tick), clamped to the limits;
+//!    it is queued and leaves the queue `L` ticks later.
+
+use std::collections::VecDeque;
+use std::time::Instant;
+
+use softplan_model::{Data, PressureActuation, RobotModel, algorithms};
+use softplan_optim::{Optimizer, Status, WarmStart};
+use softplan_planner::{Scheme, Stencil};
+use softplan_sim::{ControllerSummary, OuterController, SimError, TickInput};
+
+use crate::error::MpcError;
+use crate::horizon::Horizon;
+use crate::observer::{MomentumObserver, VelocityFilter};
+use crate::settings::MpcSettings;
+use crate::target::Target;
+
+/// The accepted solution the commands come from.
+#[derive(Clone, Debug)]
+struct Solution {
+    /// Its `now` \[s\].
+    origin: f64,
+    x: Vec<f64>,
+    carried: [Vec<f64>; 3],
+    ad: Vec<f64>,
+}
+
+/// The closed-loop replanner (see the module docs). Build one per run.
+pub struct MpcController<'m> {
+    model: &'m dyn RobotModel,
+    act: &'m PressureActuation,
+    settings: MpcSettings,
+    target: Target,
+    waypoint: usize,
+    lag_t: Vec<f64>,
+    horizon: Horizon<'m>,
+    optimizer: Box<dyn Optimizer>,
+    warm: Option<WarmStart>,
+    solution: Option<Solution>,
+    filter: Option<VelocityFilter>,
+    observer: MomentumObserver,
+    data: Data,
+    p_hat: Vec<f64>,
+    queue: VecDeque<Vec<f64>>,
+    applied: Vec<f64>,
+    qdd: Vec<f64>,
+    buf_q: Vec<f64>,
+    buf_v: Vec<f64>,
+    buf_a: Vec<f64>,
+    buf_tau: Vec<f64>,
+    buf_p: Vec<f64>,
+    buf_p0: Vec<f64>,
+    times: Vec<f64>,
+    iterations: Vec<usize>,
+    fallbacks: usize,
+    holds: usize,
+    ticks: usize,
+}
+
+impl std::fmt::Debug for MpcController<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("MpcController")
+            .field("settings", &self.settings)
+            .field("ticks", &self.ticks)
+            .field("fallbacks", &self.fallbacks)
+            .finish_non_exhaustive()
+    }
+}
+
+/// The `p`-quantile of sorted values (nearest rank).
+fn quantile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return 0.0;
+    }
+    let i = ((p * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len()) - 1;
+    sorted[i]
+}
+
+impl<'m> MpcController<'m> {
+    /// A replanner for `model` (the controller's model) aiming at `target`. `lag_scale`
+    /// multiplies each chamber's `tau_p` to give the pressure loop's time constant as the
+    /// controller knows it (see `softplan_sim::FeedforwardSettings::effective_lag_scale`).
+    pub fn new(
+        model: &'m dyn RobotModel,
+        settings: &MpcSettings,
+        target: Target,
+        lag_scale: f64,
+    ) -> Result<Self, MpcError> {
+        settings.validate()?;
+        if !(lag_scale.is_finite() && lag_scale >= 0.0) {
+            return Err(MpcError::invalid("lag_scale", lag_scale, "must be finite and >= 0"));
+        }
+        let act = model
+            .pressure_actuation()
+            .map_err(MpcError::model("building the replanner"))?;
+        if !act.unactuated_directions().is_empty() {
+            return Err(MpcError::UnsupportedModel {
+                robot: model.name().to_string(),
+                reason: "the closed-loop replanner needs chambers that can produce every joint \
+                         torque (this robot has unactuated directions)"
+                    .into(),
+            });
+        }
+        if let Target::Goal { points } = &target
+            && points.is_empty()
+        {
+            return Err(MpcError::invalid("target.points", "[]", "needs at least one point"));
+        }
+        let (nq, nc) = (model.nq(), act.num_chambers());
+        let optimizer = softplan_optim::create("sqp", &settings.solver_settings())?;
+        Ok(MpcController {
+            model,
+            act,
+            settings: settings.clone(),
+            target,
+            waypoint: 0,
+            lag_t: act.chambers().iter().map(|c| lag_scale * c.tau_p).collect(),
+            horizon: Horizon::new(model, act, settings),
+            optimizer,
+            warm: None,
+            solution: None,
+            filter: None,
+            observer: MomentumObserver::new(nq, settings.observer.bandwidth_hz),
+            data: model.create_data(),
+            p_hat: vec![0.0; nc],
+            queue: VecDeque::with_capacity(settings.latency_ticks + 1),
+            applied: vec![0.0; nc],
+            qdd: vec![0.0; nq],
+            buf_q: vec![0.0; nq],
+            buf_v: vec![0.0; nq],
+            buf_a: vec![0.0; nq],
+            buf_tau: vec![0.0; nq],
+            buf_p: vec![0.0; nc],
+            buf_p0: vec![0.0; nc],
+            times: Vec::new(),
+            iterations: Vec::new(),
+            fallbacks: 0,
+            holds: 0,
+            ticks: 0,
+        })
+    }
+
+    /// The disturbance estimate \[N m\].
+    pub fn disturbance(&self) -> &[f64] {
+        self.observer.disturbance()
+    }
+
+    /// Solves that fell back to the previous solution so far.
+    pub fn fallbacks(&self) -> usize {
+        self.fallbacks
+    }
+
+    /// Ticks with no solution covering them at all (the last command was held).
+    pub fn holds(&self) -> usize {
+        self.holds
+    }
+
+    /// The wall-clock time of every solve so far \[s\].
+    pub fn solve_times(&self) -> &[f64] {
+        &self.times
+    }
+
+    /// The current way point (goal mode).
+    pub fn waypoint(&self) -> usize {
+        self.waypoint
+    }
+
+    /// `qdd = FD(q, qd, K_prs p + d)` of the controller's model into `self.qdd`.
+    fn model_acceleration(&mut self, q: &[f64], qd: &[f64], p: &[f64]) -> Result<(), MpcError> {
+        self.act.torque(p, &mut self.buf_tau);
+        if self.settings.observer.enabled {
+            for (t, d) in self.buf_tau.iter_mut().zip(self.observer.disturbance()) {
+                *t += d;
+            }
+        }
+        let a = algorithms::forward_dynamics(self.model, &mut self.data, q, qd, &self.buf_tau)
+            .map_err(MpcError::model("predicting the state"))?;
+        self.qdd.copy_from_slice(a.as_slice());
+        Ok(())
+    }
+
+    /// The chamber lag over `dt` from `p` under command `u`, in place.
+    fn lag_step(lag_t: &[f64], p: &mut [f64], u: &[f64], dt: f64) {
+        for c in 0..p.len() {
+            let e = if lag_t[c] > 0.0 {
+                (-dt / lag_t[c]).exp()
+            } else {
+                0.0
+            };
+            p[c] = u[c] + (p[c] - u[c]) * e;
+        }
+    }
+
+    fn step(&mut self, input: &TickInput<'_>, p_ref: &mut [f64]) -> Result<(), MpcError> {
+        let dt = input.dt;
+        let (nq, nc) = (self.horizon.nq, self.act.num_chambers());
+        self.ticks += 1;
+        // 1. Estimation.
+        let first = self.filter.is_none();
+        if first {
+            self.filter = Some(VelocityFilter::new(nq, self.settings.filter.bandwidth_hz, dt));
+            self.p_hat.copy_from_slice(input.p_meas);
+            self.applied.copy_from_slice(input.p_meas);
+            for _ in 0..self.settings.latency_ticks {
+                self.queue.push_back(input.p_meas.to_vec());
+            }
+        } else {
+            Self::lag_step(&self.lag_t, &mut self.p_hat, &self.applied, dt);
+            let kp = 1.0 - (-std::f64::consts::TAU * self.settings.filter.pressure_bandwidth_hz * dt).exp();
+            for c in 0..nc {
+                self.p_hat[c] += kp * (input.p_meas[c] - self.p_hat[c]);
+            }
+        }
+        let qdd = self.qdd.clone();
+        let filter = self.filter.as_mut().unwrap_or_else(|| unreachable!("set above"));
+        filter.update(input.q_meas, &qdd, dt);
+        let (q_hat, v_hat) = (filter.angles().to_vec(), filter.velocities().to_vec());
+        self.observer
+            .update(self.model, self.act, &mut self.data, &q_hat, &v_hat, input.p_meas, dt)
+            .map_err(MpcError::model("updating the disturbance observer"))?;
+        self.model_acceleration(&q_hat, &v_hat, &self.p_hat.clone())?;
+
+        // 2. Prediction to `now` through the committed commands.
+        let (mut q0, mut v0) = (q_hat, v_hat);
+        let mut p0 = self.p_hat.clone();
+        let committed: Vec<Vec<f64>> = self.queue.iter().cloned().collect();
+        for u in &committed {
+            for i in 0..nq {
+                q0[i] += v0[i] * dt + 0.5 * self.qdd[i] * dt * dt;
+                v0[i] += self.qdd[i] * dt;
+            }
+            Self::lag_step(&self.lag_t, &mut p0, u, dt);
+            self.model_acceleration(&q0.clone(), &v0.clone(), &p0)?;
+        }
+        let now = input.t + committed.len() as f64 * dt;
+        let (qdd_next, a0) = (self.qdd.clone(), self.qdd.clone());
+        let _ = qdd_next;
+
+        // 3. The horizon from `now`.
+        let h = self.horizon.h;
+        let carried = Stencil::carried_from_state(Scheme::Bspline, h, &q0, &v0, &a0);
+        let a_mat = self.act.allocation_matrix();
+        for c in 0..nc {
+            self.horizon.ad[c] = if self.settings.observer.enabled {
+                (0..nq)
+                    .map(|i| a_mat[(c, i)] * self.observer.disturbance()[i])
+                    .sum()
+            } else {
+                0.0
+            };
+        }
+        self.horizon.carried = carried;
+        {
+            let (mut pn, q, v, a) = (vec![0.0; nc], q0.clone(), v0.clone(), a0.clone());
+            self.horizon
+                .pressures_of(&q, &v, &a, &mut pn)
+                .map_err(MpcError::model("pressures at the predicted state"))?;
+            self.horizon.p_now = pn;
+        }
+        self.aim(now, &q0)?;
+        self.horizon.invalidate();
+        let mut warm = match self.warm.take() {
+            Some(w) => w,
+            None => {
+                let mut x = Vec::with_capacity(self.horizon.nk * nq);
+                for r in &self.horizon.refs {
+                    x.extend_from_slice(&r.q);
+                }
+                WarmStart::new(x)
+            }
+        };
+        self.horizon.clamp(&mut warm.x);
+        let t_solve = Instant::now();
+        let report = self.optimizer.solve(&mut self.horizon, &warm, None);
+        self.times.push(t_solve.elapsed().as_secs_f64());
+        let accepted = match report {
+            Ok(r) => {
+                self.iterations.push(r.iterations);
+                if r.status == Status::Converged {
+                    self.solution = Some(Solution {
+                        origin: now,
+                        x: r.x.clone(),
+                        carried: self.horizon.carried.clone(),
+                        ad: self.horizon.ad.clone(),
+                    });
+                    self.warm = Some(WarmStart::from_report(&r));
+                    true
+                } else {
+                    self.warm = Some(warm);
+                    false
+                }
+            }
+            Err(e) => return Err(MpcError::Optim(e)),
+        };
+        if !accepted {
+            self.fallbacks += 1;
+        }
+
+        // 4. The command for [now, now + dt].
+        let command = match self.solution.clone() {
+            Some(sol) if now + dt <= sol.origin + self.horizon.nk as f64 * h + 1e-12 => {
+                // Evaluate the solution (with its own carried state and disturbance).
+                let saved = (
+                    std::mem::replace(&mut self.horizon.carried, sol.carried.clone()),
+                    std::mem::replace(&mut self.horizon.ad, sol.ad.clone()),
+                );
+                let mut p_at = |me: &mut Self, t: f64, out: &mut [f64]| -> Result<(), MpcError> {
+                    let s = (t - sol.origin) / h;
+                    let (k, u) = if s <= 1e-12 {
+                        (0usize, 0.0)
+                    } else {
+                        let k = (s - 1e-12).floor() as usize;
+                        (k, s - k as f64)
+                    };
+                    let (mut q, mut v, mut a) = (vec![0.0; nq], vec![0.0; nq], vec![0.0; nq]);
+                    if u == 0.0 {
+                        // `now` of the solution: the carried state (knot -1).
+                        me.horizon.state_at(&sol.x, 0, 1e-9, &mut q, &mut v, &mut a);
+                    } else {
+                        me.horizon.state_at(&sol.x, k, u, &mut q, &mut v, &mut a);
+                    }
+                    me.horizon
+                        .pressures_of(&q, &v, &a, out)
+                        .map_err(MpcError::model("pressures of the solution"))
+                };
+                let (mut pa, mut pb) = (vec![0.0; nc], vec![0.0; nc]);
+                let r = p_at(self, now, &mut pa).and_then(|_| p_at(self, now + dt, &mut pb));
+                self.horizon.carried = saved.0;
+                self.horizon.ad = saved.1;
+                r?;
+                let mut u = vec![0.0; nc];
+                for (c, ch) in self.act.chambers().iter().enumerate() {
+                    let t = self.lag_t[c];
+                    let x = if self.settings.lag_compensation && t > 0.0 {
+                        pa[c] + (pb[c] - pa[c]) / (1.0 - (-dt / t).exp())
+                    } else {
+                        pb[c]
+                    };
+                    u[c] = x.clamp(ch.p_min, ch.p_max);
+                }
+                u
+            }
+            _ => {
+                self.holds += 1;
+                self.queue
+                    .back()
+                    .cloned()
+                    .unwrap_or_else(|| self.applied.clone())
+            }
+        };
+        self.buf_p0.copy_from_slice(&command);
+        self.queue.push_back(command);
+        let out = self.queue.pop_front().unwrap_or_else(|| unreachable!("pushed above"));
+        p_ref.copy_from_slice(&out);
+        self.applied.copy_from_slice(&out);
+        Ok(())
+    }
+
+    /// Set the knots' targets for a horizon starting at `now`.
+    fn aim(&mut self, now: f64, q0: &[f64]) -> Result<(), MpcError> {
+        let h = self.horizon.h;
+        match &self.target {
+            Target::Track(r) => {
+                for (k, kr) in self.horizon.refs.iter_mut().enumerate() {
+                    r.sample(now + (k + 1) as f64 * h, kr);
+                }
+            }
+            Target::Goal { points } => {
+                // Advance past the way points the (filtered) tip has reached.
+                let tip = algorithms::forward_kinematics(self.model, &mut self.data, q0)
+                    .map_err(MpcError::model("the tip of the predicted state"))?;
+                let tip = [tip.position[0], tip.position[1], tip.position[2]];
+                while self.waypoint + 1 < points.len() {
+                    let p = points[self.waypoint];
+                    let d = ((tip[0] - p[0]).powi(2) + (tip[1] - p[1]).powi(2)
+                        + (tip[2] - p[2]).powi(2))
+                    .sqrt();
+                    if d > self.settings.goal_epsilon_m {
+                        break;
+                    }
+                    self.waypoint += 1;
+                }
+                let p = points[self.waypoint];
+                for kr in self.horizon.refs.iter_mut() {
+                    kr.tip = p;
+                    kr.q.copy_from_slice(q0);
+                    kr.qd.iter_mut().for_each(|v| *v = 0.0);
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+impl OuterController for MpcController<'_> {
+    fn tick(&mut self, input: &TickInput<'_>, p_ref: &mut [f64]) -> Result<(), SimError> {
+        self.step(input, p_ref).map_err(|e| SimError::Controller {
+            controller: "mpc".into(),
+            tick: input.tick,
+            time: input.t,
+            source: Box::new(e),
+        })
+    }
+
+    fn summary(&self) -> Option<ControllerSummary> {
+        let mut t = self.times.clone();
+        t.sort_by(f64::total_cmp);
+        let mut it: Vec<f64> = self.iterations.iter().map(|&i| i as f64).collect();
+        it.sort_by(f64::total_cmp);
+        let solves = self.times.len();
+        Some(ControllerSummary {
+            name: "mpc".into(),
+            ticks: self.ticks,
+            solves,
+            fallbacks: self.fallbacks,
+            fallback_fraction: self.fallbacks as f64 / solves.max(1) as f64,
+            solve_time_median_s: quantile(&t, 0.5),
+            solve_time_p99_s: quantile(&t, 0.99),
+            solve_time_max_s: t.last().copied().unwrap_or(0.0),
+            iterations_median: quantile(&it, 0.5),
+            iterations_max: self.iterations.iter().copied().max().unwrap_or(0),
+        })
+    }
+}
