@@ -1,16 +1,17 @@
 //! The closed-loop replanner as the simulator's outer loop ([`OuterController`]).
 //!
 //! Each joint tick `j` (time `t_j`), in this order:
-//! 1. the velocity filter takes the measured angles; the internal chamber-lag model takes the
-//!    command applied over the last tick and is corrected by the measured pressures; the
-//!    momentum observer updates the disturbance estimate `d`;
-//! 2. the state is predicted `latency_ticks` ahead (the commands already committed are known),
-//!    to `now = t_j + L dt`, when the command computed now will act;
+//! 1. the velocity filter takes the measured angles; the momentum observer takes the filtered
+//!    state and the measured pressures and updates the disturbance estimate `d`;
+//! 2. the state is predicted `latency_ticks` ahead, to `now = t_j + L dt`, when the command
+//!    computed now will act, with the accepted solution's acceleration (the motion the commands
+//!    already committed were computed for);
 //! 3. the horizon is solved from `now` (warm started from the previous solution) within the
 //!    iteration budget; a solve that fails or runs over falls back to the previous solution,
 //!    which still covers `now`;
-//! 4. the command for `[now, now + dt]`: the solution's pressure at `now + dt`, lag-compensated
-//!    (the exact inverse of the chamber's first-order lag over one tick), clamped to the limits;
+//! 4. the command for `[now, now + dt]`: the one that takes the chambers from the solution's
+//!    pressures at `now` to its pressures at `now + dt` (the exact inverse of the first-order
+//!    lag over one tick), clamped to the limits;
 //!    it is queued and leaves the queue `L` ticks later.
 
 use std::collections::VecDeque;
@@ -52,16 +53,12 @@ pub struct MpcController<'m> {
     filter: Option<VelocityFilter>,
     observer: MomentumObserver,
     data: Data,
-    p_hat: Vec<f64>,
     queue: VecDeque<Vec<f64>>,
     applied: Vec<f64>,
-    qdd: Vec<f64>,
+    p_hat: Vec<f64>,
     buf_q: Vec<f64>,
     buf_v: Vec<f64>,
     buf_a: Vec<f64>,
-    buf_tau: Vec<f64>,
-    buf_p: Vec<f64>,
-    buf_p0: Vec<f64>,
     times: Vec<f64>,
     iterations: Vec<usize>,
     fallbacks: usize,
@@ -134,16 +131,12 @@ impl<'m> MpcController<'m> {
             filter: None,
             observer: MomentumObserver::new(nq, settings.observer.bandwidth_hz),
             data: model.create_data(),
-            p_hat: vec![0.0; nc],
             queue: VecDeque::with_capacity(settings.latency_ticks + 1),
             applied: vec![0.0; nc],
-            qdd: vec![0.0; nq],
+            p_hat: vec![0.0; nc],
             buf_q: vec![0.0; nq],
             buf_v: vec![0.0; nq],
             buf_a: vec![0.0; nq],
-            buf_tau: vec![0.0; nq],
-            buf_p: vec![0.0; nc],
-            buf_p0: vec![0.0; nc],
             times: Vec::new(),
             iterations: Vec::new(),
             fallbacks: 0,
@@ -177,20 +170,6 @@ impl<'m> MpcController<'m> {
         self.waypoint
     }
 
-    /// `qdd = FD(q, qd, K_prs p + d)` of the controller's model into `self.qdd`.
-    fn model_acceleration(&mut self, q: &[f64], qd: &[f64], p: &[f64]) -> Result<(), MpcError> {
-        self.act.torque(p, &mut self.buf_tau);
-        if self.settings.observer.enabled {
-            for (t, d) in self.buf_tau.iter_mut().zip(self.observer.disturbance()) {
-                *t += d;
-            }
-        }
-        let a = algorithms::forward_dynamics(self.model, &mut self.data, q, qd, &self.buf_tau)
-            .map_err(MpcError::model("predicting the state"))?;
-        self.qdd.copy_from_slice(a.as_slice());
-        Ok(())
-    }
-
     /// The chamber lag over `dt` from `p` under command `u`, in place.
     fn lag_step(lag_t: &[f64], p: &mut [f64], u: &[f64], dt: f64) {
         for c in 0..p.len() {
@@ -203,54 +182,103 @@ impl<'m> MpcController<'m> {
         }
     }
 
+    /// The state of the accepted solution at time `t` into the buffers; `false` when there is no
+    /// solution or `t` is past its horizon.
+    fn solution_state(&mut self, t: f64) -> bool {
+        let Some(sol) = self.solution.as_ref() else {
+            return false;
+        };
+        let h = self.horizon.h;
+        let s = (t - sol.origin) / h;
+        if s > self.horizon.nk as f64 + 1e-9 {
+            return false;
+        }
+        // Knot -1 (the solution's `now`) is the limit `u -> 0` of interval 0.
+        let (k, u) = if s <= 1e-12 {
+            (0usize, 1e-12)
+        } else {
+            let k = ((s - 1e-12).floor() as usize).min(self.horizon.nk - 1);
+            (k, s - k as f64)
+        };
+        self.horizon.state_at_with(
+            &sol.carried,
+            &sol.x,
+            k,
+            u,
+            &mut self.buf_q,
+            &mut self.buf_v,
+            &mut self.buf_a,
+        );
+        true
+    }
+
+    /// The pressures of the accepted solution at time `t` into `out` (`false`: not covered).
+    fn solution_pressures(&mut self, t: f64, out: &mut [f64]) -> Result<bool, MpcError> {
+        if !self.solution_state(t) {
+            return Ok(false);
+        }
+        let ad = self.solution.as_ref().map(|s| s.ad.clone()).unwrap_or_default();
+        self.horizon
+            .pressures_with(&self.buf_q, &self.buf_v, &self.buf_a, &ad, out)
+            .map_err(MpcError::model("pressures of the solution"))?;
+        Ok(true)
+    }
+
     fn step(&mut self, input: &TickInput<'_>, p_ref: &mut [f64]) -> Result<(), MpcError> {
         let dt = input.dt;
         let (nq, nc) = (self.horizon.nq, self.act.num_chambers());
         self.ticks += 1;
-        // 1. Estimation.
-        let first = self.filter.is_none();
-        if first {
+        // 1. Estimation: filtered angles and velocities, the disturbance.
+        if self.filter.is_none() {
             self.filter = Some(VelocityFilter::new(nq, self.settings.filter.bandwidth_hz, dt));
-            self.p_hat.copy_from_slice(input.p_meas);
             self.applied.copy_from_slice(input.p_meas);
             for _ in 0..self.settings.latency_ticks {
                 self.queue.push_back(input.p_meas.to_vec());
             }
+        }
+        // The chambers: the internal lag model under the applied command, corrected by the
+        // measured pressures at `pressure_bandwidth_hz`.
+        if self.ticks == 1 {
+            self.p_hat.copy_from_slice(input.p_meas);
         } else {
             Self::lag_step(&self.lag_t, &mut self.p_hat, &self.applied, dt);
-            let kp = 1.0 - (-std::f64::consts::TAU * self.settings.filter.pressure_bandwidth_hz * dt).exp();
+            let kp = 1.0
+                - (-std::f64::consts::TAU * self.settings.filter.pressure_bandwidth_hz * dt).exp();
             for c in 0..nc {
                 self.p_hat[c] += kp * (input.p_meas[c] - self.p_hat[c]);
             }
         }
-        let qdd = self.qdd.clone();
         let filter = self.filter.as_mut().unwrap_or_else(|| unreachable!("set above"));
-        filter.update(input.q_meas, &qdd, dt);
-        let (q_hat, v_hat) = (filter.angles().to_vec(), filter.velocities().to_vec());
+        filter.update(input.q_meas, dt);
+        let mut q0 = filter.angles().to_vec();
+        let mut v0 = filter.velocities().to_vec();
         self.observer
-            .update(self.model, self.act, &mut self.data, &q_hat, &v_hat, input.p_meas, dt)
+            .update(self.model, self.act, &mut self.data, &q0, &v0, input.p_meas, dt)
             .map_err(MpcError::model("updating the disturbance observer"))?;
-        self.model_acceleration(&q_hat, &v_hat, &self.p_hat.clone())?;
 
-        // 2. Prediction to `now` through the committed commands.
-        let (mut q0, mut v0) = (q_hat, v_hat);
+        // 2. Prediction to `now`, when the command computed now starts to act, with the
+        // accepted solution's acceleration (the motion the committed commands were made for).
+        let lat = self.queue.len() as f64 * dt;
         let mut p0 = self.p_hat.clone();
-        let committed: Vec<Vec<f64>> = self.queue.iter().cloned().collect();
-        for u in &committed {
-            for i in 0..nq {
-                q0[i] += v0[i] * dt + 0.5 * self.qdd[i] * dt * dt;
-                v0[i] += self.qdd[i] * dt;
-            }
+        for u in &self.queue {
             Self::lag_step(&self.lag_t, &mut p0, u, dt);
-            self.model_acceleration(&q0.clone(), &v0.clone(), &p0)?;
         }
-        let now = input.t + committed.len() as f64 * dt;
-        let (qdd_next, a0) = (self.qdd.clone(), self.qdd.clone());
-        let _ = qdd_next;
+        let now = input.t + lat;
+        let mut a0 = vec![0.0; nq];
+        if self.solution_state(input.t) {
+            a0.copy_from_slice(&self.buf_a);
+        }
+        for i in 0..nq {
+            q0[i] += v0[i] * lat + 0.5 * a0[i] * lat * lat;
+            v0[i] += a0[i] * lat;
+        }
+        if self.solution_state(now) {
+            a0.copy_from_slice(&self.buf_a);
+        }
 
         // 3. The horizon from `now`.
         let h = self.horizon.h;
-        let carried = Stencil::carried_from_state(Scheme::Bspline, h, &q0, &v0, &a0);
+        self.horizon.carried = Stencil::carried_from_state(Scheme::Bspline, h, &q0, &v0, &a0);
         let a_mat = self.act.allocation_matrix();
         for c in 0..nc {
             self.horizon.ad[c] = if self.settings.observer.enabled {
@@ -261,14 +289,14 @@ impl<'m> MpcController<'m> {
                 0.0
             };
         }
-        self.horizon.carried = carried;
-        {
-            let (mut pn, q, v, a) = (vec![0.0; nc], q0.clone(), v0.clone(), a0.clone());
-            self.horizon
-                .pressures_of(&q, &v, &a, &mut pn)
-                .map_err(MpcError::model("pressures at the predicted state"))?;
-            self.horizon.p_now = pn;
-        }
+        // The rows' pressure at `now`: the inverse dynamics of the predicted state (the
+        // pressures the committed commands were computed to produce).
+        let ad = self.horizon.ad.clone();
+        let mut pn = vec![0.0; nc];
+        self.horizon
+            .pressures_with(&q0, &v0, &a0, &ad, &mut pn)
+            .map_err(MpcError::model("pressures at the predicted state"))?;
+        self.horizon.p_now = pn;
         self.aim(now, &q0)?;
         self.horizon.invalidate();
         let mut warm = match self.warm.take() {
@@ -283,86 +311,53 @@ impl<'m> MpcController<'m> {
         };
         self.horizon.clamp(&mut warm.x);
         let t_solve = Instant::now();
-        let report = self.optimizer.solve(&mut self.horizon, &warm, None);
+        let report = self.optimizer.solve(&mut self.horizon, &warm, None)?;
         self.times.push(t_solve.elapsed().as_secs_f64());
-        let accepted = match report {
-            Ok(r) => {
-                self.iterations.push(r.iterations);
-                if r.status == Status::Converged {
-                    self.solution = Some(Solution {
-                        origin: now,
-                        x: r.x.clone(),
-                        carried: self.horizon.carried.clone(),
-                        ad: self.horizon.ad.clone(),
-                    });
-                    self.warm = Some(WarmStart::from_report(&r));
-                    true
-                } else {
-                    self.warm = Some(warm);
-                    false
-                }
-            }
-            Err(e) => return Err(MpcError::Optim(e)),
-        };
-        if !accepted {
+        self.iterations.push(report.iterations);
+        if report.status == Status::Converged {
+            self.solution = Some(Solution {
+                origin: now,
+                x: report.x.clone(),
+                carried: self.horizon.carried.clone(),
+                ad: self.horizon.ad.clone(),
+            });
+            self.warm = Some(WarmStart::from_report(&report));
+        } else {
+            // Fallback: the previous solution stays in force (it still covers `now` unless
+            // the fallbacks outlast its horizon).
             self.fallbacks += 1;
+            self.warm = Some(warm);
         }
 
-        // 4. The command for [now, now + dt].
-        let command = match self.solution.clone() {
-            Some(sol) if now + dt <= sol.origin + self.horizon.nk as f64 * h + 1e-12 => {
-                // Evaluate the solution (with its own carried state and disturbance).
-                let saved = (
-                    std::mem::replace(&mut self.horizon.carried, sol.carried.clone()),
-                    std::mem::replace(&mut self.horizon.ad, sol.ad.clone()),
-                );
-                let mut p_at = |me: &mut Self, t: f64, out: &mut [f64]| -> Result<(), MpcError> {
-                    let s = (t - sol.origin) / h;
-                    let (k, u) = if s <= 1e-12 {
-                        (0usize, 0.0)
-                    } else {
-                        let k = (s - 1e-12).floor() as usize;
-                        (k, s - k as f64)
-                    };
-                    let (mut q, mut v, mut a) = (vec![0.0; nq], vec![0.0; nq], vec![0.0; nq]);
-                    if u == 0.0 {
-                        // `now` of the solution: the carried state (knot -1).
-                        me.horizon.state_at(&sol.x, 0, 1e-9, &mut q, &mut v, &mut a);
-                    } else {
-                        me.horizon.state_at(&sol.x, k, u, &mut q, &mut v, &mut a);
-                    }
-                    me.horizon
-                        .pressures_of(&q, &v, &a, out)
-                        .map_err(MpcError::model("pressures of the solution"))
+        // 4. The command for [now, now + dt]: the lag's exact inverse over one tick.
+        let _ = p0;
+        let (mut pa, mut pb) = (vec![0.0; nc], vec![0.0; nc]);
+        let covered =
+            self.solution_pressures(now, &mut pa)? && self.solution_pressures(now + dt, &mut pb)?;
+        let command = if covered {
+            let mut u = vec![0.0; nc];
+            for (c, ch) in self.act.chambers().iter().enumerate() {
+                let t = self.lag_t[c];
+                let x = if self.settings.lag_compensation && t > 0.0 {
+                    pa[c] + (pb[c] - pa[c]) / (1.0 - (-dt / t).exp())
+                } else {
+                    pb[c]
                 };
-                let (mut pa, mut pb) = (vec![0.0; nc], vec![0.0; nc]);
-                let r = p_at(self, now, &mut pa).and_then(|_| p_at(self, now + dt, &mut pb));
-                self.horizon.carried = saved.0;
-                self.horizon.ad = saved.1;
-                r?;
-                let mut u = vec![0.0; nc];
-                for (c, ch) in self.act.chambers().iter().enumerate() {
-                    let t = self.lag_t[c];
-                    let x = if self.settings.lag_compensation && t > 0.0 {
-                        pa[c] + (pb[c] - pa[c]) / (1.0 - (-dt / t).exp())
-                    } else {
-                        pb[c]
-                    };
-                    u[c] = x.clamp(ch.p_min, ch.p_max);
-                }
-                u
+                u[c] = x.clamp(ch.p_min, ch.p_max);
             }
-            _ => {
-                self.holds += 1;
-                self.queue
-                    .back()
-                    .cloned()
-                    .unwrap_or_else(|| self.applied.clone())
-            }
+            u
+        } else {
+            self.holds += 1;
+            self.queue
+                .back()
+                .cloned()
+                .unwrap_or_else(|| self.applied.clone())
         };
-        self.buf_p0.copy_from_slice(&command);
         self.queue.push_back(command);
-        let out = self.queue.pop_front().unwrap_or_else(|| unreachable!("pushed above"));
+        let out = self
+            .queue
+            .pop_front()
+            .unwrap_or_else(|| unreachable!("pushed above"));
         p_ref.copy_from_slice(&out);
         self.applied.copy_from_slice(&out);
         Ok(())

@@ -175,9 +175,12 @@ impl<'m> Horizon<'m> {
         }
     }
 
-    /// `(q, qd, qdd)` of the spline `x` at fraction `u` of interval `k` into the buffers.
-    pub(crate) fn state_at(
+    /// `(q, qd, qdd)` of the spline `x` with carried blocks `carried` at fraction `u` of
+    /// interval `k` into the buffers.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn state_at_with(
         &self,
+        carried: &[Vec<f64>; 3],
         x: &[f64],
         k: usize,
         u: f64,
@@ -189,7 +192,7 @@ impl<'m> Horizon<'m> {
         for i in 0..self.nq {
             let (mut qq, mut vv, mut aa) = (0.0, 0.0, 0.0);
             for s in 0..4 {
-                let xv = Self::block(&self.carried, x, self.nq, k as isize - s as isize)[i];
+                let xv = Self::block(carried, x, self.nq, k as isize - s as isize)[i];
                 qq += st.cq[s] * xv;
                 vv += st.cv[s] * xv;
                 aa += st.ca[s] * xv;
@@ -200,17 +203,18 @@ impl<'m> Horizon<'m> {
         }
     }
 
-    /// Pressures `alloc(tau_ID) - A d` of a state into `p`.
-    pub(crate) fn pressures_of(
+    /// Pressures `alloc(tau_ID) - ad` of a state into `p` (`ad = A d` per chamber).
+    pub(crate) fn pressures_with(
         &mut self,
         q: &[f64],
         v: &[f64],
         a: &[f64],
+        ad: &[f64],
         p: &mut [f64],
     ) -> Result<(), softplan_model::ModelError> {
         let pr = algorithms::pressures(self.model, &mut self.data, q, v, a)?;
         for c in 0..self.nc {
-            p[c] = pr[c] - self.ad[c];
+            p[c] = pr[c] - ad[c];
         }
         Ok(())
     }

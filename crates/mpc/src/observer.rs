@@ -3,10 +3,11 @@
 
 use softplan_model::{Data, ModelError, PressureActuation, RobotModel, algorithms};
 
-/// A model-driven alpha-beta observer per coordinate. With the model's acceleration `a` as input:
-/// predict `q- = q + qd dt + a dt^2 / 2`, `qd- = qd + a dt`, then correct with the innovation
-/// `e = q_meas - q-`: `q = q- + alpha e`, `qd = qd- + (beta / dt) e`. The gains put both poles of
-/// the estimation error at `r = exp(-2 pi f dt)`: `alpha = 1 - r^2`, `beta = (1 - r)^2`.
+/// An alpha-beta observer per coordinate (a constant-velocity model: the arm's stiff,
+/// quasi-static joints make a model-driven prediction over a 5 ms tick unstable): predict
+/// `q- = q + qd dt`, then correct with the innovation `e = q_meas - q-`: `q = q- + alpha e`,
+/// `qd = qd + (beta / dt) e`. The gains put both poles of the estimation error at
+/// `r = exp(-2 pi f dt)`: `alpha = 1 - r^2`, `beta = (1 - r)^2`.
 #[derive(Clone, Debug)]
 pub struct VelocityFilter {
     alpha: f64,
@@ -29,8 +30,8 @@ impl VelocityFilter {
         }
     }
 
-    /// One tick: the measured angles and the model's acceleration over the last period.
-    pub fn update(&mut self, q_meas: &[f64], qdd: &[f64], dt: f64) {
+    /// One tick: the measured angles.
+    pub fn update(&mut self, q_meas: &[f64], dt: f64) {
         if !self.started {
             self.q.copy_from_slice(q_meas);
             self.qd.iter_mut().for_each(|v| *v = 0.0);
@@ -38,11 +39,10 @@ impl VelocityFilter {
             return;
         }
         for i in 0..self.q.len() {
-            let qp = self.q[i] + self.qd[i] * dt + 0.5 * qdd[i] * dt * dt;
-            let vp = self.qd[i] + qdd[i] * dt;
+            let qp = self.q[i] + self.qd[i] * dt;
             let e = q_meas[i] - qp;
             self.q[i] = qp + self.alpha * e;
-            self.qd[i] = vp + self.beta / dt * e;
+            self.qd[i] += self.beta / dt * e;
         }
     }
 

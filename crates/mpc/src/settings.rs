@@ -191,9 +191,10 @@ impl MpcSettings {
         s.sqp.max_iterations = self.max_iterations;
         s.sqp.max_time_s = self.max_time_s;
         s.sqp.hessian = HessianMode::GaussNewton;
-        s.sqp.stationarity_tol = 1e-5;
-        s.sqp.complementarity_tol = 1e-6;
+        s.sqp.stationarity_tol = 1e-3;
+        s.sqp.complementarity_tol = 1e-3;
         s.sqp.feasibility_tol = 1e-6;
+        s.sqp.step_tol = 1e-7;
         s
     }
 }

@@ -1,0 +1,71 @@
+//! Shared by the closed-loop tests: the paper's line planned once, and runs of it.
+#![allow(dead_code)]
+
+use std::sync::{Arc, OnceLock};
+
+use softplan_model::{RobotModel, SoftArm};
+use softplan_mpc::{MpcController, MpcSettings, Target, TrackReference};
+use softplan_planner::{Planner, Trajectory};
+use softplan_sim::{
+    ControllerSettings, PlantSettings, Reference, ReferenceTrajectory, Simulation,
+    SimulationResult, SimulationSettings,
+};
+
+pub fn arm() -> Arc<dyn RobotModel> {
+    Arc::new(SoftArm::default_robot())
+}
+
+pub fn plan(preset: &str) -> Trajectory {
+    let arm = SoftArm::default_robot();
+    let tf = softplan_planner::preset(preset).unwrap();
+    let (start, task, settings) = tf.resolve(&arm).unwrap();
+    let planner = Planner::new(&arm, settings).unwrap();
+    planner.plan(&start, &task, None).unwrap().trajectory
+}
+
+pub fn line() -> &'static Trajectory {
+    static LINE: OnceLock<Trajectory> = OnceLock::new();
+    LINE.get_or_init(|| plan("paper-line"))
+}
+
+pub fn reference_of(traj: &Trajectory) -> Reference {
+    Reference::Trajectory(ReferenceTrajectory {
+        t: traj.t.clone(),
+        q: traj.q.clone(),
+        qd: traj.qd.clone(),
+        qdd: Some(traj.qdd.clone()),
+        pressures: Some(traj.pressures.clone()),
+        p_dot: Some(traj.p_dot.clone()),
+        tip: Some(traj.tip.clone()),
+    })
+}
+
+pub fn settings(plant: PlantSettings, settle: f64) -> SimulationSettings {
+    SimulationSettings {
+        plant,
+        controller: ControllerSettings::default(),
+        settle_time_s: settle,
+        ..SimulationSettings::default()
+    }
+}
+
+pub fn run_mpc_on(
+    sim: &Simulation,
+    traj: &Trajectory,
+    mpc: &MpcSettings,
+) -> SimulationResult {
+    let model = sim.model().clone();
+    let lag = sim
+        .settings()
+        .controller
+        .feedforward
+        .effective_lag_scale(sim.plant().pressure_dynamics().command_kind(), 12.0);
+    let target = Target::Track(TrackReference::new(model.as_ref(), traj).unwrap());
+    let mut c = MpcController::new(model.as_ref(), mpc, target, lag).unwrap();
+    sim.run_with(&mut c).unwrap()
+}
+
+pub fn run_mpc(traj: &Trajectory, plant: PlantSettings, mpc: &MpcSettings, settle: f64) -> SimulationResult {
+    let sim = Simulation::new(arm(), &reference_of(traj), &settings(plant, settle)).unwrap();
+    run_mpc_on(&sim, traj, mpc)
+}
