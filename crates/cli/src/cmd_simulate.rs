@@ -50,7 +50,8 @@ pub struct SimulateArgs {
     #[arg(long, default_value = "lag")]
     pub valve: String,
     /// Controller preset: `default` (PID + lag-compensated feedforward), `paper-pid`,
-    /// `feedforward-uncompensated`.
+    /// `feedforward-uncompensated`, or `mpc` (the closed-loop replanner of docs/closed-loop.md,
+    /// tracking `--trajectory`).
     #[arg(long, default_value = "default")]
     pub controller: String,
     /// Integrator preset: `rk4`, `rk4-fine`, `fast`.
@@ -103,11 +104,18 @@ fn plant_settings(name: &str, seed: Option<u64>) -> anyhow::Result<PlantSettings
 pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     let arm = robot::load(args.robot.as_deref(), None)?;
     let nq = arm.nq();
+    let mpc = args.controller == "mpc";
+    if mpc && args.trajectory.is_none() {
+        bail!("--controller mpc tracks a planned trajectory: give --trajectory FILE");
+    }
+    let mut planned = None;
     let reference = match (&args.trajectory, &args.step_to) {
         (Some(path), _) => {
             let imported = softplan_planner::read_trajectory(path, args.format, arm.as_ref())
                 .with_context(|| format!("reading trajectory {}", path.display()))?;
-            Reference::Trajectory(crate::reference::reference_of(&imported.trajectory))
+            let r = Reference::Trajectory(crate::reference::reference_of(&imported.trajectory));
+            planned = Some(imported.trajectory);
+            r
         }
         (None, Some(to)) => {
             let from = args.step_from.clone().unwrap_or_else(|| vec![0.0; nq]);
@@ -144,7 +152,11 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
             integrator: IntegratorSettings::preset(&args.integrator)?,
             valve: ValveSettings::preset(&args.valve)?,
             plant: plant_settings(&args.plant, args.seed)?,
-            controller: ControllerSettings::preset(&args.controller)?,
+            controller: if mpc {
+                ControllerSettings::default()
+            } else {
+                ControllerSettings::preset(&args.controller)?
+            },
             settle_time_s: args.settle,
             output_rate_hz: args.output_rate_hz,
             ..SimulationSettings::default()
@@ -152,7 +164,27 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     };
     let sim = Simulation::new(std::sync::Arc::clone(&arm), &reference, &settings)
         .context("preparing the simulation")?;
-    let result = sim.run().context("simulating")?;
+    let result = match &planned {
+        Some(traj) if mpc => {
+            let c = &sim.settings().controller;
+            let lag = c.feedforward.effective_lag_scale(
+                sim.plant().pressure_dynamics().command_kind(),
+                c.pressure.kp,
+            );
+            let target = softplan_mpc::Target::Track(softplan_mpc::TrackReference::new(
+                arm.as_ref(),
+                traj,
+            )?);
+            let mut controller = softplan_mpc::MpcController::new(
+                arm.as_ref(),
+                &softplan_mpc::MpcSettings::default(),
+                target,
+                lag,
+            )?;
+            sim.run_with(&mut controller).context("simulating")?
+        }
+        _ => sim.run().context("simulating")?,
+    };
     let out = args.out.unwrap_or_else(|| PathBuf::from("out/simulate"));
     let files = result
         .write_files(&out)
@@ -204,6 +236,17 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
         100.0 * s.saturated_fraction,
         result.perturbations.len()
     ))?;
+    if let Some(c) = &result.controller {
+        output::line(format!(
+            "{}: {} solves, median {:.2} ms, p99 {:.2} ms, max {:.2} ms; {} fell back to the previous solution",
+            c.name,
+            c.solves,
+            c.solve_time_median_s * 1e3,
+            c.solve_time_p99_s * 1e3,
+            c.solve_time_max_s * 1e3,
+            c.fallbacks
+        ))?;
+    }
     output::line(format!("wrote {}", files.join(", ")))?;
     Ok(())
 }

@@ -165,6 +165,12 @@ impl<'m> MpcController<'m> {
         &self.times
     }
 
+    /// The command computed at the last tick \[Pa\] (it reaches the pressure loop
+    /// `latency_ticks` later).
+    pub fn last_command(&self) -> Option<&[f64]> {
+        self.queue.back().map(|v| v.as_slice())
+    }
+
     /// The current way point (goal mode).
     pub fn waypoint(&self) -> usize {
         self.waypoint

@@ -6,6 +6,7 @@
 //! [`run`] reads top to bottom; the planning and the simulated runs are in [`runs`], the
 //! statistics, report and JSON in [`report`], the figures in [`plots`].
 
+pub mod mpc;
 pub mod plots;
 mod report;
 mod runs;
@@ -62,6 +63,10 @@ pub struct ExperimentArgs {
     /// Print the statistics as JSON on stdout.
     #[arg(long)]
     json: bool,
+    /// Outer controller rows: `default` (joint PID with and without feedforward), `mpc` (also
+    /// the closed-loop replanner, nominal and hardware-like).
+    #[arg(long, default_value = "default", value_parser = ["default", "mpc"])]
+    controller: String,
 }
 
 /// What an experiment runs: its name, the task file, the paper's numbers (the paper's two
@@ -159,8 +164,14 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<()> {
         &out_dir,
     )?;
 
+    let closed_loop = if a.controller == "mpc" {
+        mpc::execute(&arm, traj, a.seed, settle, &out_dir)?
+    } else {
+        Vec::new()
+    };
+
     // 4. Statistics.
-    let stats = report::statistics(
+    let mut stats = report::statistics(
         name,
         a.quick,
         &planned.plan,
@@ -168,6 +179,7 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<()> {
         &executed,
         setup.paper.as_ref(),
     );
+    report::add_closed_loop(&mut stats, &closed_loop);
     write_text(
         &out_dir.join("statistics.json"),
         &serde_json::to_string_pretty(&stats)?,

@@ -53,6 +53,41 @@ pub struct ExperimentStatistics {
     plan: softplan_planner::Summary,
     feasibility: Feasibility,
     commanded_pressure_range_pa: [f64; 2],
+    /// The closed-loop replanner's rows (`--controller mpc` only).
+    #[serde(skip_serializing_if = "Option::is_none", serialize_with = "opt_rows")]
+    mpc_nominal: Option<ErrorTable>,
+    /// The closed-loop replanner on the hardware-like plant.
+    #[serde(skip_serializing_if = "Option::is_none", serialize_with = "opt_rows")]
+    mpc_hardware_like: Option<ErrorTable>,
+    /// Its solve-time figures, per run.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    mpc_realtime: Vec<super::mpc::RealTime>,
+}
+
+fn opt_rows<S: Serializer>(t: &Option<ErrorTable>, s: S) -> Result<S::Ok, S::Error> {
+    match t {
+        Some(t) => table_rows(t, s),
+        None => s.serialize_none(),
+    }
+}
+
+/// Add the closed-loop replanner's rows (no-op without them).
+pub fn add_closed_loop(stats: &mut ExperimentStatistics, runs: &[super::mpc::MpcRun]) {
+    for r in runs {
+        let s = &r.result.statistics;
+        let t = s.reference_span.as_ref().unwrap_or(&s.overall).clone();
+        match r.key {
+            "mpc_nominal" => stats.mpc_nominal = Some(t),
+            _ => stats.mpc_hardware_like = Some(t),
+        }
+        if let Some(c) = &r.result.controller {
+            stats.mpc_realtime.push(super::mpc::RealTime {
+                run: r.key,
+                realtime_factor: r.result.summary.realtime_factor,
+                controller: c.clone(),
+            });
+        }
+    }
 }
 
 /// The statistics of one experiment.
@@ -85,6 +120,9 @@ pub fn statistics(
         plan: plan.summary().clone(),
         feasibility,
         commanded_pressure_range_pa: commanded_range(runs),
+        mpc_nominal: None,
+        mpc_hardware_like: None,
+        mpc_realtime: Vec::new(),
     }
 }
 
@@ -144,6 +182,24 @@ pub fn table(s: &ExperimentStatistics) -> String {
     let mut t = String::from(paper::TABLE_HEADER);
     t.push_str(&fmt_rows("Simulation (nominal)", &s.nominal));
     t.push_str(&fmt_rows("Hardware-like", &s.hardware_like));
+    if let Some(m) = &s.mpc_nominal {
+        t.push_str(&fmt_rows("MPC nominal", m));
+    }
+    if let Some(m) = &s.mpc_hardware_like {
+        t.push_str(&fmt_rows("MPC hardware-like", m));
+    }
+    for rt in &s.mpc_realtime {
+        t.push_str(&format!(
+            "\n{}: solve time median {:.2} ms, p99 {:.2} ms, max {:.2} ms; {} of {} solves fell back; {:.2}x real time",
+            rt.run,
+            rt.controller.solve_time_median_s * 1e3,
+            rt.controller.solve_time_p99_s * 1e3,
+            rt.controller.solve_time_max_s * 1e3,
+            rt.controller.fallbacks,
+            rt.controller.solves,
+            rt.realtime_factor
+        ));
+    }
     if let Some(p) = &s.paper {
         t.push_str(&fmt_rows("Paper simulation", &p.simulation));
         t.push_str(&fmt_rows("Paper hardware", &p.hardware));
@@ -239,6 +295,31 @@ pub fn markdown(
             r.push_str(&format!(
                 "| {} | {:.5} | {:.5} | {:.3} |\n",
                 q.parameter, q.nominal, q.actual, q.factor
+            ));
+        }
+    }
+    if s.mpc_nominal.is_some() || s.mpc_hardware_like.is_some() {
+        r.push_str("\n## Closed-loop replanner (`--controller mpc`)\n\nThe horizon of Eq. 2 solved at every 200 Hz tick from the measured state (docs/closed-loop.md), tracking the plan above.\n\n");
+        r.push_str(paper::TABLE_HEADER);
+        if let Some(m) = &s.mpc_nominal {
+            r.push_str(&fmt_rows("MPC nominal", m));
+        }
+        if let Some(m) = &s.mpc_hardware_like {
+            r.push_str(&fmt_rows("MPC hardware-like", m));
+        }
+        r.push('\n');
+        for rt in &s.mpc_realtime {
+            r.push_str(&format!(
+                "- {}: solve time median {:.2} ms, p99 {:.2} ms, max {:.2} ms; iterations median {:.0}, max {}; {} of {} solves fell back to the previous solution; closed-loop simulation {:.2}x real time.\n",
+                rt.run,
+                rt.controller.solve_time_median_s * 1e3,
+                rt.controller.solve_time_p99_s * 1e3,
+                rt.controller.solve_time_max_s * 1e3,
+                rt.controller.iterations_median,
+                rt.controller.iterations_max,
+                rt.controller.fallbacks,
+                rt.controller.solves,
+                rt.realtime_factor
             ));
         }
     }

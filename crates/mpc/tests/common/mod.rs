@@ -1,5 +1,5 @@
 //! Shared by the closed-loop tests: the paper's line planned once, and runs of it.
-#![allow(dead_code)]
+#![allow(dead_code, missing_docs)]
 
 use std::sync::{Arc, OnceLock};
 
@@ -11,10 +11,12 @@ use softplan_sim::{
     SimulationResult, SimulationSettings,
 };
 
+/// The default arm.
 pub fn arm() -> Arc<dyn RobotModel> {
     Arc::new(SoftArm::default_robot())
 }
 
+/// Plan a task preset.
 pub fn plan(preset: &str) -> Trajectory {
     let arm = SoftArm::default_robot();
     let tf = softplan_planner::preset(preset).unwrap();
@@ -23,11 +25,13 @@ pub fn plan(preset: &str) -> Trajectory {
     planner.plan(&start, &task, None).unwrap().trajectory
 }
 
+/// The paper's line, planned once.
 pub fn line() -> &'static Trajectory {
     static LINE: OnceLock<Trajectory> = OnceLock::new();
     LINE.get_or_init(|| plan("paper-line"))
 }
 
+/// The simulator's reference of a plan.
 pub fn reference_of(traj: &Trajectory) -> Reference {
     Reference::Trajectory(ReferenceTrajectory {
         t: traj.t.clone(),
@@ -40,6 +44,7 @@ pub fn reference_of(traj: &Trajectory) -> Reference {
     })
 }
 
+/// Default simulation settings on `plant`.
 pub fn settings(plant: PlantSettings, settle: f64) -> SimulationSettings {
     SimulationSettings {
         plant,
@@ -49,6 +54,7 @@ pub fn settings(plant: PlantSettings, settle: f64) -> SimulationSettings {
     }
 }
 
+/// Run the replanner as the outer loop of `sim`.
 pub fn run_mpc_on(
     sim: &Simulation,
     traj: &Trajectory,
@@ -65,6 +71,7 @@ pub fn run_mpc_on(
     sim.run_with(&mut c).unwrap()
 }
 
+/// Run the replanner on a fresh simulation of `traj`.
 pub fn run_mpc(traj: &Trajectory, plant: PlantSettings, mpc: &MpcSettings, settle: f64) -> SimulationResult {
     let sim = Simulation::new(arm(), &reference_of(traj), &settings(plant, settle)).unwrap();
     run_mpc_on(&sim, traj, mpc)

@@ -1,0 +1,97 @@
+//! The closed-loop replanner's rows of the experiment (`--controller mpc`): the planned
+//! trajectory tracked by `softplan-mpc` on the nominal and the hardware-like plant.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use anyhow::Context;
+use serde::Serialize;
+use softplan_model::RobotModel;
+use softplan_mpc::{MpcController, MpcSettings, Target, TrackReference};
+use softplan_planner::Trajectory;
+use softplan_sim::{
+    ControllerSummary, PlantSettings, Reference, Simulation, SimulationResult, SimulationSettings,
+};
+
+use crate::reference::reference_of;
+
+/// One closed-loop run.
+pub struct MpcRun {
+    /// `mpc_nominal` or `mpc_hardware_like`.
+    pub key: &'static str,
+    /// The report's label.
+    pub label: &'static str,
+    /// What the simulator recorded.
+    pub result: SimulationResult,
+}
+
+/// The real-time figures of one run, for the JSON.
+#[derive(Serialize)]
+pub struct RealTime {
+    /// Which run.
+    pub run: &'static str,
+    /// Realtime factor of the whole closed-loop simulation.
+    pub realtime_factor: f64,
+    /// The replanner's figures.
+    #[serde(flatten)]
+    pub controller: ControllerSummary,
+}
+
+/// Run `traj` through a simulation on `plant` with the replanner of `mpc` as the outer loop.
+pub fn run_one(
+    model: &Arc<dyn RobotModel>,
+    traj: &Trajectory,
+    plant: PlantSettings,
+    settle: f64,
+    mpc: &MpcSettings,
+) -> anyhow::Result<SimulationResult> {
+    let reference = Reference::Trajectory(reference_of(traj));
+    let s = SimulationSettings {
+        plant,
+        settle_time_s: settle,
+        ..SimulationSettings::default()
+    };
+    let sim = Simulation::new(Arc::clone(model), &reference, &s)
+        .context("preparing the closed-loop simulation")?;
+    let c = &sim.settings().controller;
+    let lag = c
+        .feedforward
+        .effective_lag_scale(sim.plant().pressure_dynamics().command_kind(), c.pressure.kp);
+    let target = Target::Track(TrackReference::new(model.as_ref(), traj)?);
+    let mut controller = MpcController::new(model.as_ref(), mpc, target, lag)?;
+    Ok(sim.run_with(&mut controller)?)
+}
+
+/// The nominal and hardware-like closed-loop runs, their files under `out_dir/<key>`.
+pub fn execute(
+    model: &Arc<dyn RobotModel>,
+    traj: &Trajectory,
+    seed: u64,
+    settle: f64,
+    out_dir: &Path,
+) -> anyhow::Result<Vec<MpcRun>> {
+    let mpc = MpcSettings::default();
+    let hardware = PlantSettings {
+        seed,
+        ..PlantSettings::hardware_like()
+    };
+    let mut runs = Vec::new();
+    for (key, label, plant) in [
+        (
+            "mpc_nominal",
+            "nominal plant, closed-loop replanner (mpc)",
+            PlantSettings::nominal(),
+        ),
+        (
+            "mpc_hardware_like",
+            "hardware-like plant, closed-loop replanner (mpc)",
+            hardware,
+        ),
+    ] {
+        let result = run_one(model, traj, plant, settle, &mpc)
+            .with_context(|| format!("simulating {label}"))?;
+        result.write_files(&out_dir.join(key))?;
+        runs.push(MpcRun { key, label, result });
+    }
+    Ok(runs)
+}
