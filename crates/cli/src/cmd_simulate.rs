@@ -171,10 +171,8 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
                 sim.plant().pressure_dynamics().command_kind(),
                 c.pressure.kp,
             );
-            let target = softplan_mpc::Target::Track(softplan_mpc::TrackReference::new(
-                arm.as_ref(),
-                traj,
-            )?);
+            let target =
+                softplan_mpc::Target::Track(softplan_mpc::TrackReference::new(arm.as_ref(), traj)?);
             let mut controller = softplan_mpc::MpcController::new(
                 arm.as_ref(),
                 &softplan_mpc::MpcSettings::default(),

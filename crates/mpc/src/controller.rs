@@ -55,7 +55,6 @@ pub struct MpcController<'m> {
     data: Data,
     queue: VecDeque<Vec<f64>>,
     applied: Vec<f64>,
-    p_hat: Vec<f64>,
     buf_q: Vec<f64>,
     buf_v: Vec<f64>,
     buf_a: Vec<f64>,
@@ -97,7 +96,11 @@ impl<'m> MpcController<'m> {
     ) -> Result<Self, MpcError> {
         settings.validate()?;
         if !(lag_scale.is_finite() && lag_scale >= 0.0) {
-            return Err(MpcError::invalid("lag_scale", lag_scale, "must be finite and >= 0"));
+            return Err(MpcError::invalid(
+                "lag_scale",
+                lag_scale,
+                "must be finite and >= 0",
+            ));
         }
         let act = model
             .pressure_actuation()
@@ -113,7 +116,11 @@ impl<'m> MpcController<'m> {
         if let Target::Goal { points } = &target
             && points.is_empty()
         {
-            return Err(MpcError::invalid("target.points", "[]", "needs at least one point"));
+            return Err(MpcError::invalid(
+                "target.points",
+                "[]",
+                "needs at least one point",
+            ));
         }
         let (nq, nc) = (model.nq(), act.num_chambers());
         let optimizer = softplan_optim::create("sqp", &settings.solver_settings())?;
@@ -133,7 +140,6 @@ impl<'m> MpcController<'m> {
             data: model.create_data(),
             queue: VecDeque::with_capacity(settings.latency_ticks + 1),
             applied: vec![0.0; nc],
-            p_hat: vec![0.0; nc],
             buf_q: vec![0.0; nq],
             buf_v: vec![0.0; nq],
             buf_a: vec![0.0; nq],
@@ -176,18 +182,6 @@ impl<'m> MpcController<'m> {
         self.waypoint
     }
 
-    /// The chamber lag over `dt` from `p` under command `u`, in place.
-    fn lag_step(lag_t: &[f64], p: &mut [f64], u: &[f64], dt: f64) {
-        for c in 0..p.len() {
-            let e = if lag_t[c] > 0.0 {
-                (-dt / lag_t[c]).exp()
-            } else {
-                0.0
-            };
-            p[c] = u[c] + (p[c] - u[c]) * e;
-        }
-    }
-
     /// The state of the accepted solution at time `t` into the buffers; `false` when there is no
     /// solution or `t` is past its horizon.
     fn solution_state(&mut self, t: f64) -> bool {
@@ -223,7 +217,11 @@ impl<'m> MpcController<'m> {
         if !self.solution_state(t) {
             return Ok(false);
         }
-        let ad = self.solution.as_ref().map(|s| s.ad.clone()).unwrap_or_default();
+        let ad = self
+            .solution
+            .as_ref()
+            .map(|s| s.ad.clone())
+            .unwrap_or_default();
         self.horizon
             .pressures_with(&self.buf_q, &self.buf_v, &self.buf_a, &ad, out)
             .map_err(MpcError::model("pressures of the solution"))?;
@@ -236,39 +234,38 @@ impl<'m> MpcController<'m> {
         self.ticks += 1;
         // 1. Estimation: filtered angles and velocities, the disturbance.
         if self.filter.is_none() {
-            self.filter = Some(VelocityFilter::new(nq, self.settings.filter.bandwidth_hz, dt));
+            self.filter = Some(VelocityFilter::new(
+                nq,
+                self.settings.filter.bandwidth_hz,
+                dt,
+            ));
             self.applied.copy_from_slice(input.p_meas);
             for _ in 0..self.settings.latency_ticks {
                 self.queue.push_back(input.p_meas.to_vec());
             }
         }
-        // The chambers: the internal lag model under the applied command, corrected by the
-        // measured pressures at `pressure_bandwidth_hz`.
-        if self.ticks == 1 {
-            self.p_hat.copy_from_slice(input.p_meas);
-        } else {
-            Self::lag_step(&self.lag_t, &mut self.p_hat, &self.applied, dt);
-            let kp = 1.0
-                - (-std::f64::consts::TAU * self.settings.filter.pressure_bandwidth_hz * dt).exp();
-            for c in 0..nc {
-                self.p_hat[c] += kp * (input.p_meas[c] - self.p_hat[c]);
-            }
-        }
-        let filter = self.filter.as_mut().unwrap_or_else(|| unreachable!("set above"));
+        let filter = self
+            .filter
+            .as_mut()
+            .unwrap_or_else(|| unreachable!("set above"));
         filter.update(input.q_meas, dt);
         let mut q0 = filter.angles().to_vec();
         let mut v0 = filter.velocities().to_vec();
         self.observer
-            .update(self.model, self.act, &mut self.data, &q0, &v0, input.p_meas, dt)
+            .update(
+                self.model,
+                self.act,
+                &mut self.data,
+                &q0,
+                &v0,
+                input.p_meas,
+                dt,
+            )
             .map_err(MpcError::model("updating the disturbance observer"))?;
 
         // 2. Prediction to `now`, when the command computed now starts to act, with the
         // accepted solution's acceleration (the motion the committed commands were made for).
         let lat = self.queue.len() as f64 * dt;
-        let mut p0 = self.p_hat.clone();
-        for u in &self.queue {
-            Self::lag_step(&self.lag_t, &mut p0, u, dt);
-        }
         let now = input.t + lat;
         let mut a0 = vec![0.0; nq];
         if self.solution_state(input.t) {
@@ -336,7 +333,6 @@ impl<'m> MpcController<'m> {
         }
 
         // 4. The command for [now, now + dt]: the lag's exact inverse over one tick.
-        let _ = p0;
         let (mut pa, mut pb) = (vec![0.0; nc], vec![0.0; nc]);
         let covered =
             self.solution_pressures(now, &mut pa)? && self.solution_pressures(now + dt, &mut pb)?;
@@ -385,7 +381,8 @@ impl<'m> MpcController<'m> {
                 let tip = [tip.position[0], tip.position[1], tip.position[2]];
                 while self.waypoint + 1 < points.len() {
                     let p = points[self.waypoint];
-                    let d = ((tip[0] - p[0]).powi(2) + (tip[1] - p[1]).powi(2)
+                    let d = ((tip[0] - p[0]).powi(2)
+                        + (tip[1] - p[1]).powi(2)
                         + (tip[2] - p[2]).powi(2))
                     .sqrt();
                     if d > self.settings.goal_epsilon_m {

@@ -116,8 +116,16 @@ impl<'m> Horizon<'m> {
             ],
             lower,
             upper,
-            p_lo: ch.iter().zip(&range).map(|(c, r)| c.p_min + mg * r).collect(),
-            p_hi: ch.iter().zip(&range).map(|(c, r)| c.p_max - mg * r).collect(),
+            p_lo: ch
+                .iter()
+                .zip(&range)
+                .map(|(c, r)| c.p_min + mg * r)
+                .collect(),
+            p_hi: ch
+                .iter()
+                .zip(&range)
+                .map(|(c, r)| c.p_max - mg * r)
+                .collect(),
             range,
             tau_p: ch.iter().map(|c| c.tau_p).collect(),
             sw: [
@@ -267,8 +275,9 @@ impl<'m> Horizon<'m> {
             let r = smp * nq..(smp + 1) * nq;
             if j == RATE - 1 {
                 let tip = if derivs {
-                    let t = algorithms::tip_jacobian(self.model, &mut self.data, &self.sq[r.clone()])
-                        .map_err(m)?;
+                    let t =
+                        algorithms::tip_jacobian(self.model, &mut self.data, &self.sq[r.clone()])
+                            .map_err(m)?;
                     let t = [t.position[0], t.position[1], t.position[2]];
                     for row in 0..3 {
                         for col in 0..nq {

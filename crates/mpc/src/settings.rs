@@ -36,17 +36,11 @@ impl Default for MpcWeights {
 pub struct FilterSettings {
     /// Bandwidth of the angle/velocity observer \[Hz\].
     pub bandwidth_hz: f64,
-    /// Bandwidth of the correction of the internal chamber-lag model by the measured pressures
-    /// \[Hz\].
-    pub pressure_bandwidth_hz: f64,
 }
 
 impl Default for FilterSettings {
     fn default() -> Self {
-        FilterSettings {
-            bandwidth_hz: 8.0,
-            pressure_bandwidth_hz: 2.0,
-        }
+        FilterSettings { bandwidth_hz: 8.0 }
     }
 }
 
@@ -175,10 +169,6 @@ impl MpcSettings {
             ));
         }
         positive("mpc.filter.bandwidth_hz", self.filter.bandwidth_hz)?;
-        positive(
-            "mpc.filter.pressure_bandwidth_hz",
-            self.filter.pressure_bandwidth_hz,
-        )?;
         positive("mpc.observer.bandwidth_hz", self.observer.bandwidth_hz)?;
         positive("mpc.goal_epsilon_m", self.goal_epsilon_m)?;
         Ok(())

@@ -39,7 +39,11 @@ impl TrackReference {
     /// [`Trajectory::resample`]).
     pub fn new(model: &dyn RobotModel, traj: &Trajectory) -> Result<Self, MpcError> {
         if traj.t.is_empty() {
-            return Err(MpcError::invalid("reference", "empty", "the plan has no knots"));
+            return Err(MpcError::invalid(
+                "reference",
+                "empty",
+                "the plan has no knots",
+            ));
         }
         let r = traj.resample(model, TRACK_RATE_HZ)?;
         Ok(TrackReference {

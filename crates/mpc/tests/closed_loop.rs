@@ -18,8 +18,12 @@ struct Recorder<'a> {
 impl OuterController for Recorder<'_> {
     fn tick(&mut self, input: &TickInput<'_>, p_ref: &mut [f64]) -> Result<(), SimError> {
         self.inner.tick(input, p_ref)?;
-        self.computed
-            .push(self.inner.last_command().map(<[f64]>::to_vec).unwrap_or_default());
+        self.computed.push(
+            self.inner
+                .last_command()
+                .map(<[f64]>::to_vec)
+                .unwrap_or_default(),
+        );
         self.sent.push(p_ref.to_vec());
         self.measured_p.push(input.p_meas.to_vec());
         Ok(())
@@ -58,7 +62,10 @@ fn the_command_of_tick_k_is_applied_at_tick_k_plus_latency() {
         assert!(r.summary.joint_ticks > 40);
         for k in 0..latency {
             // Before anything computed arrives, the start's measured pressures are held.
-            assert_eq!(rec.sent[k], rec.measured_p[0], "latency {latency}, tick {k}");
+            assert_eq!(
+                rec.sent[k], rec.measured_p[0],
+                "latency {latency}, tick {k}"
+            );
         }
         for k in 0..200 {
             assert_eq!(
@@ -86,7 +93,10 @@ fn a_solve_over_budget_falls_back_and_is_counted() {
     let r = common::run_mpc_on(&sim, traj, &tight);
     let c = r.controller.unwrap();
     assert_eq!(c.solves, r.summary.joint_ticks);
-    assert!(c.fallbacks > 0, "a one-iteration budget must run over: {c:?}");
+    assert!(
+        c.fallbacks > 0,
+        "a one-iteration budget must run over: {c:?}"
+    );
     assert!(c.iterations_max <= 1);
     assert!((c.fallback_fraction - c.fallbacks as f64 / c.solves as f64).abs() < 1e-15);
     // Reproducible: the fallback decision is the iteration budget, not the clock.
@@ -117,7 +127,9 @@ fn the_momentum_observer_finds_a_constant_torque_offset() {
         .to_vec();
     let mut tau = vec![0.0; nq];
     act.torque(&p, &mut tau);
-    let d_true: Vec<f64> = (0..nq).map(|i| 0.05 * (i as f64 + 1.0) * (-1f64).powi(i as i32)).collect();
+    let d_true: Vec<f64> = (0..nq)
+        .map(|i| 0.05 * (i as f64 + 1.0) * (-1f64).powi(i as i32))
+        .collect();
     let mut obs = MomentumObserver::new(nq, 3.0);
     let (mut q, mut v) = (q_start.clone(), vec![0.0; nq]);
     let (dt, sub) = (0.005, 100);
@@ -125,7 +137,10 @@ fn the_momentum_observer_finds_a_constant_torque_offset() {
     let total: Vec<f64> = (0..nq).map(|i| tau[i] + d_true[i]).collect();
     obs.update(&arm, act, &mut data, &q, &v, &p, dt).unwrap();
     for i in 0..nq {
-        assert!(obs.disturbance()[i].abs() < 1e-6, "at rest the residual is zero");
+        assert!(
+            obs.disturbance()[i].abs() < 1e-6,
+            "at rest the residual is zero"
+        );
     }
     for _ in 0..400 {
         for _ in 0..sub {
@@ -142,7 +157,11 @@ fn the_momentum_observer_finds_a_constant_torque_offset() {
     }
     for i in 0..nq {
         let e = (obs.disturbance()[i] - d_true[i]).abs();
-        assert!(e < 0.02 * d_true[i].abs() + 1e-3, "coordinate {i}: {:?} vs {d_true:?}", obs.disturbance());
+        assert!(
+            e < 0.02 * d_true[i].abs() + 1e-3,
+            "coordinate {i}: {:?} vs {d_true:?}",
+            obs.disturbance()
+        );
     }
 }
 
@@ -153,12 +172,24 @@ fn bad_settings_are_named() {
         knot_dt_s: -0.1,
         ..MpcSettings::default()
     };
-    let err = MpcController::new(&arm, &bad, Target::Goal { points: vec![[0.0; 3]] }, 1.0)
-        .unwrap_err()
-        .to_string();
+    let err = MpcController::new(
+        &arm,
+        &bad,
+        Target::Goal {
+            points: vec![[0.0; 3]],
+        },
+        1.0,
+    )
+    .unwrap_err()
+    .to_string();
     assert!(err.contains("mpc.knot_dt_s"), "{err}");
-    let err = MpcController::new(&arm, &MpcSettings::default(), Target::Goal { points: vec![] }, 1.0)
-        .unwrap_err()
-        .to_string();
+    let err = MpcController::new(
+        &arm,
+        &MpcSettings::default(),
+        Target::Goal { points: vec![] },
+        1.0,
+    )
+    .unwrap_err()
+    .to_string();
     assert!(err.contains("target.points"), "{err}");
 }

@@ -19,8 +19,6 @@ use crate::reference::reference_of;
 pub struct MpcRun {
     /// `mpc_nominal` or `mpc_hardware_like`.
     pub key: &'static str,
-    /// The report's label.
-    pub label: &'static str,
     /// What the simulator recorded.
     pub result: SimulationResult,
 }
@@ -54,9 +52,10 @@ pub fn run_one(
     let sim = Simulation::new(Arc::clone(model), &reference, &s)
         .context("preparing the closed-loop simulation")?;
     let c = &sim.settings().controller;
-    let lag = c
-        .feedforward
-        .effective_lag_scale(sim.plant().pressure_dynamics().command_kind(), c.pressure.kp);
+    let lag = c.feedforward.effective_lag_scale(
+        sim.plant().pressure_dynamics().command_kind(),
+        c.pressure.kp,
+    );
     let target = Target::Track(TrackReference::new(model.as_ref(), traj)?);
     let mut controller = MpcController::new(model.as_ref(), mpc, target, lag)?;
     Ok(sim.run_with(&mut controller)?)
@@ -91,7 +90,7 @@ pub fn execute(
         let result = run_one(model, traj, plant, settle, &mpc)
             .with_context(|| format!("simulating {label}"))?;
         result.write_files(&out_dir.join(key))?;
-        runs.push(MpcRun { key, label, result });
+        runs.push(MpcRun { key, result });
     }
     Ok(runs)
 }

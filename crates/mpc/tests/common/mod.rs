@@ -55,11 +55,7 @@ pub fn settings(plant: PlantSettings, settle: f64) -> SimulationSettings {
 }
 
 /// Run the replanner as the outer loop of `sim`.
-pub fn run_mpc_on(
-    sim: &Simulation,
-    traj: &Trajectory,
-    mpc: &MpcSettings,
-) -> SimulationResult {
+pub fn run_mpc_on(sim: &Simulation, traj: &Trajectory, mpc: &MpcSettings) -> SimulationResult {
     let model = sim.model().clone();
     let lag = sim
         .settings()
@@ -72,7 +68,12 @@ pub fn run_mpc_on(
 }
 
 /// Run the replanner on a fresh simulation of `traj`.
-pub fn run_mpc(traj: &Trajectory, plant: PlantSettings, mpc: &MpcSettings, settle: f64) -> SimulationResult {
+pub fn run_mpc(
+    traj: &Trajectory,
+    plant: PlantSettings,
+    mpc: &MpcSettings,
+    settle: f64,
+) -> SimulationResult {
     let sim = Simulation::new(arm(), &reference_of(traj), &settings(plant, settle)).unwrap();
     run_mpc_on(&sim, traj, mpc)
 }
