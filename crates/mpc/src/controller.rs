@@ -55,6 +55,7 @@ pub struct MpcController<'m> {
     data: Data,
     queue: VecDeque<Vec<f64>>,
     applied: Vec<f64>,
+    last: Vec<f64>,
     buf_q: Vec<f64>,
     buf_v: Vec<f64>,
     buf_a: Vec<f64>,
@@ -140,6 +141,7 @@ impl<'m> MpcController<'m> {
             data: model.create_data(),
             queue: VecDeque::with_capacity(settings.latency_ticks + 1),
             applied: vec![0.0; nc],
+            last: vec![0.0; nc],
             buf_q: vec![0.0; nq],
             buf_v: vec![0.0; nq],
             buf_a: vec![0.0; nq],
@@ -174,7 +176,7 @@ impl<'m> MpcController<'m> {
     /// The command computed at the last tick \[Pa\] (it reaches the pressure loop
     /// `latency_ticks` later).
     pub fn last_command(&self) -> Option<&[f64]> {
-        self.queue.back().map(|v| v.as_slice())
+        (self.ticks > 0).then_some(self.last.as_slice())
     }
 
     /// The current way point (goal mode).
@@ -355,6 +357,7 @@ impl<'m> MpcController<'m> {
                 .cloned()
                 .unwrap_or_else(|| self.applied.clone())
         };
+        self.last.copy_from_slice(&command);
         self.queue.push_back(command);
         let out = self
             .queue

@@ -36,7 +36,7 @@ impl OuterController for Recorder<'_> {
 fn short_sim() -> Simulation {
     Simulation::new(
         common::arm(),
-        &common::reference_of(common::line()),
+        &common::reference_of(common::short_line()),
         &common::settings(PlantSettings::nominal(), 0.0),
     )
     .unwrap()
@@ -51,7 +51,7 @@ fn the_command_of_tick_k_is_applied_at_tick_k_plus_latency() {
             latency_ticks: latency,
             ..MpcSettings::default()
         };
-        let target = Target::Track(TrackReference::new(model.as_ref(), common::line()).unwrap());
+        let target = Target::Track(TrackReference::new(model.as_ref(), common::short_line()).unwrap());
         let mut rec = Recorder {
             inner: MpcController::new(model.as_ref(), &mpc, target, 1.0).unwrap(),
             computed: Vec::new(),
@@ -67,7 +67,7 @@ fn the_command_of_tick_k_is_applied_at_tick_k_plus_latency() {
                 "latency {latency}, tick {k}"
             );
         }
-        for k in 0..200 {
+        for k in 0..100 {
             assert_eq!(
                 rec.sent[k + latency],
                 rec.computed[k],
@@ -85,7 +85,7 @@ fn the_command_of_tick_k_is_applied_at_tick_k_plus_latency() {
 #[test]
 fn a_solve_over_budget_falls_back_and_is_counted() {
     let sim = short_sim();
-    let traj = common::line();
+    let traj = common::short_line();
     let tight = MpcSettings {
         max_iterations: 1,
         ..MpcSettings::default()

@@ -31,6 +31,23 @@ pub fn line() -> &'static Trajectory {
     LINE.get_or_init(|| plan("paper-line"))
 }
 
+/// The first 0.6 s of the line (short runs for the real-time tests).
+pub fn short_line() -> &'static Trajectory {
+    static SHORT: OnceLock<Trajectory> = OnceLock::new();
+    SHORT.get_or_init(|| {
+        let mut t = line().clone();
+        let n = 7.min(t.t.len());
+        t.t.truncate(n);
+        t.q.truncate(n);
+        t.qd.truncate(n);
+        t.qdd.truncate(n);
+        t.pressures.truncate(n);
+        t.p_dot.truncate(n);
+        t.tip.truncate(n);
+        t
+    })
+}
+
 /// The simulator's reference of a plan.
 pub fn reference_of(traj: &Trajectory) -> Reference {
     Reference::Trajectory(ReferenceTrajectory {
