@@ -94,6 +94,7 @@ impl MomentumObserver {
     }
 
     /// One tick at the filtered state `(q, qd)` with the measured pressures `p_meas`.
+    #[allow(clippy::too_many_arguments)]
     pub fn update(
         &mut self,
         model: &dyn RobotModel,
