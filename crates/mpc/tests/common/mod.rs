@@ -1,0 +1,96 @@
+//! Shared by the closed-loop tests: the paper's line planned once, and runs of it.
+#![allow(dead_code, missing_docs)]
+
+use std::sync::{Arc, OnceLock};
+
+use softplan_model::{RobotModel, SoftArm};
+use softplan_mpc::{MpcController, MpcSettings, Target, TrackReference};
+use softplan_planner::{Planner, Trajectory};
+use softplan_sim::{
+    ControllerSettings, PlantSettings, Reference, ReferenceTrajectory, Simulation,
+    SimulationResult, SimulationSettings,
+};
+
+/// The default arm.
+pub fn arm() -> Arc<dyn RobotModel> {
+    Arc::new(SoftArm::default_robot())
+}
+
+/// Plan a task preset.
+pub fn plan(preset: &str) -> Trajectory {
+    let arm = SoftArm::default_robot();
+    let tf = softplan_planner::preset(preset).unwrap();
+    let (start, task, settings) = tf.resolve(&arm).unwrap();
+    let planner = Planner::new(&arm, settings).unwrap();
+    planner.plan(&start, &task, None).unwrap().trajectory
+}
+
+/// The paper's line, planned once.
+pub fn line() -> &'static Trajectory {
+    static LINE: OnceLock<Trajectory> = OnceLock::new();
+    LINE.get_or_init(|| plan("paper-line"))
+}
+
+/// The first 0.6 s of the line (short runs for the real-time tests).
+pub fn short_line() -> &'static Trajectory {
+    static SHORT: OnceLock<Trajectory> = OnceLock::new();
+    SHORT.get_or_init(|| {
+        let mut t = line().clone();
+        let n = 7.min(t.t.len());
+        t.t.truncate(n);
+        t.q.truncate(n);
+        t.qd.truncate(n);
+        t.qdd.truncate(n);
+        t.pressures.truncate(n);
+        t.p_dot.truncate(n);
+        t.tip.truncate(n);
+        t
+    })
+}
+
+/// The simulator's reference of a plan.
+pub fn reference_of(traj: &Trajectory) -> Reference {
+    Reference::Trajectory(ReferenceTrajectory {
+        t: traj.t.clone(),
+        q: traj.q.clone(),
+        qd: traj.qd.clone(),
+        qdd: Some(traj.qdd.clone()),
+        pressures: Some(traj.pressures.clone()),
+        p_dot: Some(traj.p_dot.clone()),
+        tip: Some(traj.tip.clone()),
+    })
+}
+
+/// Default simulation settings on `plant`.
+pub fn settings(plant: PlantSettings, settle: f64) -> SimulationSettings {
+    SimulationSettings {
+        plant,
+        controller: ControllerSettings::default(),
+        settle_time_s: settle,
+        ..SimulationSettings::default()
+    }
+}
+
+/// Run the replanner as the outer loop of `sim`.
+pub fn run_mpc_on(sim: &Simulation, traj: &Trajectory, mpc: &MpcSettings) -> SimulationResult {
+    let model = sim.model().clone();
+    let lag = sim
+        .settings()
+        .controller
+        .feedforward
+        .effective_lag_scale(sim.plant().pressure_dynamics().command_kind(), 12.0);
+    let target = Target::Track(TrackReference::new(model.as_ref(), traj).unwrap());
+    let mut c = MpcController::new(model.as_ref(), mpc, target, lag).unwrap();
+    sim.run_with(&mut c).unwrap()
+}
+
+/// Run the replanner on a fresh simulation of `traj`.
+pub fn run_mpc(
+    traj: &Trajectory,
+    plant: PlantSettings,
+    mpc: &MpcSettings,
+    settle: f64,
+) -> SimulationResult {
+    let sim = Simulation::new(arm(), &reference_of(traj), &settings(plant, settle)).unwrap();
+    run_mpc_on(&sim, traj, mpc)
+}
