@@ -3,6 +3,9 @@
 
 use super::{HorizonProblem, Rate};
 
+/// Points of the sub-step rate stencil (the derivative of the quartic through them).
+pub(super) const RATE_POINTS: usize = 5;
+
 impl HorizonProblem<'_> {
     /// Inequality rows per knot: `4 nc`, plus `2 nc (substeps + 1)` when `substeps > 1`; half of
     /// that when the two sides of each bound are merged into one row.
@@ -35,18 +38,37 @@ impl HorizonProblem<'_> {
     }
 
     /// The sub-step rate stencil of point `j` (0..=m) of a segment: `(point, coefficient)` pairs
-    /// of the second-order one-sided (ends) or central (inside) difference, over the segment's
-    /// points `0..=m` (point 0 is the previous knot).
-    #[inline]
-    pub(super) fn rate_stencil(m: usize, j: usize, h: f64) -> [(usize, f64); 3] {
-        let c = 0.5 / h;
-        if j == 0 {
-            [(0, -3.0 * c), (1, 4.0 * c), (2, -c)]
-        } else if j == m {
-            [(m, 3.0 * c), (m - 1, -4.0 * c), (m - 2, c)]
-        } else {
-            [(j + 1, c), (j - 1, -c), (j, 0.0)]
+    /// over the segment's points `0..=m` (point 0 is the previous knot), the derivative at point
+    /// `j` of the polynomial through the (up to) five points nearest `j` inside the segment:
+    /// fourth order for `m >= 4` (error `O(h^4)`), the polynomial through all `m + 1` points for
+    /// smaller `m`. Never across a knot, where the pressure rate jumps. Unused entries have
+    /// coefficient 0.
+    pub(super) fn rate_stencil(m: usize, j: usize, h: f64) -> [(usize, f64); RATE_POINTS] {
+        let width = (m + 1).min(RATE_POINTS);
+        let first = j.saturating_sub(width / 2).min(m + 1 - width);
+        let mut st = [(first, 0.0); RATE_POINTS];
+        for (t, e) in st.iter_mut().enumerate().take(width) {
+            let i = first + t;
+            let xj = j as f64;
+            let w = if i == j {
+                (first..first + width)
+                    .filter(|&l| l != j)
+                    .map(|l| 1.0 / (xj - l as f64))
+                    .sum()
+            } else {
+                let num: f64 = (first..first + width)
+                    .filter(|&l| l != i && l != j)
+                    .map(|l| xj - l as f64)
+                    .product();
+                let den: f64 = (first..first + width)
+                    .filter(|&l| l != i)
+                    .map(|l| i as f64 - l as f64)
+                    .product();
+                num / den
+            };
+            *e = (i, w / h);
         }
+        st
     }
 
     /// Sample index of point `j` of segment `k` (`None`: the carried pressure).

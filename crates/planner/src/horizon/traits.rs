@@ -110,7 +110,7 @@ impl HorizonProblem<'_> {
                         let r = base + 4 * nc + 2 * nc * j;
                         let st = Self::rate_stencil(m, j, h);
                         // Row = wp * P_j + wd * sum_i w_i P_i: accumulate the sample rows.
-                        let mut terms = [(usize::MAX, 0.0); 4];
+                        let mut terms = [(usize::MAX, 0.0); super::rows::RATE_POINTS + 1];
                         terms[0] = (j, wp);
                         for (t, &(i, w)) in st.iter().enumerate() {
                             terms[t + 1] = (i, wd * w);
