@@ -466,7 +466,7 @@ fn ik(a: IkArgs) -> anyhow::Result<()> {
     let out = if m.pressure_actuation().is_ok() {
         let settings = StaticIkSettings {
             pressure_margin: a.pressure_margin,
-            ik_seeds: a.seeds.max(1),
+            ik_seeds: a.seeds,
             ..StaticIkSettings::default()
         };
         let sol = static_ik(m, target, None, &settings)
@@ -490,7 +490,7 @@ fn ik(a: IkArgs) -> anyhow::Result<()> {
         }
     } else {
         let settings = IkSettings {
-            seeds: a.seeds.max(1),
+            seeds: a.seeds,
             ..IkSettings::default()
         };
         let sol =
@@ -514,8 +514,20 @@ fn ik(a: IkArgs) -> anyhow::Result<()> {
         }
     };
     if a.json {
-        return output::json(&out);
+        output::json(&out)?;
+    } else {
+        print_ik(&out)?;
     }
+    if !out.converged {
+        bail!(
+            "inverse kinematics did not converge: the closest configuration found is {:.3e} m from the target",
+            out.residual_m
+        );
+    }
+    Ok(())
+}
+
+fn print_ik(out: &IkOut) -> anyhow::Result<()> {
     output::line(format!(
         "q          {}",
         out.q

@@ -115,6 +115,20 @@ pub fn run_plan(a: PlanArgs) -> anyhow::Result<()> {
     }
     let (start, task, settings) = file.resolve(model)?;
     let planner = Planner::new(model, settings.clone())?;
+    // The resampled trajectory's size, bounded before planning (the plan lasts at most
+    // `max_duration_s` plus one knot).
+    let samples = (settings.max_duration_s + settings.dt_s) * a.rate_hz;
+    if !(a.rate_hz.is_finite() && a.rate_hz > 0.0) {
+        bail!("--rate-hz {:e} must be finite and > 0", a.rate_hz);
+    }
+    if samples >= softplan_planner::MAX_RESAMPLED_SAMPLES as f64 {
+        bail!(
+            "--rate-hz {:e} would resample a plan of up to {:e} s (planner.max_duration_s) into {samples:e} samples; at most {} (the size limit)",
+            a.rate_hz,
+            settings.max_duration_s,
+            softplan_planner::MAX_RESAMPLED_SAMPLES
+        );
+    }
     let out = a
         .out
         .clone()

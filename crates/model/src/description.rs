@@ -62,6 +62,20 @@ use crate::spatial::{Pose, axis_angle, rpy};
 /// The only format version this build reads.
 pub const FORMAT_VERSION: u32 = 1;
 
+/// Size limit: coordinates of a robot (soft joints give two each, URDF moving joints one); its
+/// matrices grow with the square.
+pub const MAX_DOF: usize = 256;
+/// Size limit: disks `N` of one soft joint.
+pub const MAX_DISKS: u32 = 1000;
+/// Size limit: chain frames of a soft arm (disks plus tops and rigid links of every segment).
+pub const MAX_FRAMES: usize = 10_000;
+/// Lowest chamber pressure a gauge-pressure description can ask for: vacuum, -101.325 kPa
+/// \[Pa\].
+pub const VACUUM_GAUGE_PA: f64 = -101_325.0;
+/// Largest magnitude of a fixed allocation bias \[Pa\] (100 MPa, far beyond any pneumatic
+/// chamber; a larger one is a unit error).
+pub const MAX_BIAS_PA: f64 = 1e8;
+
 fn default_gravity() -> [f64; 3] {
     [0.0, 0.0, -9.81]
 }

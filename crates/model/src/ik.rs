@@ -40,6 +40,11 @@ impl Default for IkSettings {
     }
 }
 
+/// Size limit: IK seeds (`IkSettings::seeds`, `StaticIkSettings::ik_seeds`, `model ik --seeds`).
+pub const MAX_IK_SEEDS: usize = 1000;
+/// Size limit: iterations per IK seed.
+pub const MAX_IK_ITERATIONS: usize = 100_000;
+
 /// Result of [`inverse_kinematics`].
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct IkSolution {
@@ -84,6 +89,22 @@ pub fn inverse_kinematics(
             got: s.len(),
         });
     }
+    if settings.seeds == 0 || settings.seeds > MAX_IK_SEEDS {
+        return Err(ModelError::InvalidParameter {
+            source_name: "IkSettings".into(),
+            field: "seeds".into(),
+            value: settings.seeds.to_string(),
+            reason: format!("must be in 1..={MAX_IK_SEEDS} (the size limit)"),
+        });
+    }
+    if settings.max_iterations > MAX_IK_ITERATIONS {
+        return Err(ModelError::InvalidParameter {
+            source_name: "IkSettings".into(),
+            field: "max_iterations".into(),
+            value: settings.max_iterations.to_string(),
+            reason: format!("must be at most {MAX_IK_ITERATIONS} (the size limit)"),
+        });
+    }
     let lim = model.limits();
     let clamp = |q: &mut [f64]| {
         for i in 0..n {
@@ -95,7 +116,7 @@ pub fn inverse_kinematics(
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(settings.seed);
     let mut next = || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
     let mut best: Option<IkSolution> = None;
-    for seed_index in 0..settings.seeds.max(1) {
+    for seed_index in 0..settings.seeds {
         let mut q: Vec<f64> = if seed_index == 0 {
             start.map(|s| s.to_vec()).unwrap_or_else(|| vec![0.0; n])
         } else {

@@ -20,9 +20,11 @@ pub mod urdf;
 pub use actuation::{Bias, Chamber, PressureActuation, TorqueFeasibility};
 pub use chain::{Chain, Frame, JointKind};
 pub use data::{Data, TipPose};
-pub use description::RobotDescription;
+pub use description::{
+    MAX_BIAS_PA, MAX_DISKS, MAX_DOF, MAX_FRAMES, RobotDescription, VACUUM_GAUGE_PA,
+};
 pub use error::ModelError;
-pub use ik::{IkSettings, IkSolution, inverse_kinematics};
+pub use ik::{IkSettings, IkSolution, MAX_IK_ITERATIONS, MAX_IK_SEEDS, inverse_kinematics};
 pub use model::{JointLimits, PassiveElements, RobotModel};
 pub use scalar::Scalar;
 pub use soft_arm::SoftArm;

@@ -4,7 +4,10 @@ use std::path::Path;
 
 use crate::actuation::{Chamber, PressureActuation};
 use crate::chain::{Chain, Frame, JointKind};
-use crate::description::{Ctx, FORMAT_VERSION, RobotDescription, Segment};
+use crate::description::{
+    Ctx, FORMAT_VERSION, MAX_BIAS_PA, MAX_DISKS, MAX_DOF, MAX_FRAMES, RobotDescription, Segment,
+    VACUUM_GAUGE_PA,
+};
 use crate::error::ModelError;
 use crate::model::{JointLimits, PassiveElements, RobotModel};
 use crate::spatial::{Inertia, Pose};
@@ -85,7 +88,15 @@ impl SoftArm {
         }
         if let crate::actuation::Bias::Fixed { pressure } = d.allocation {
             ctx.finite("allocation.pressure", pressure)?;
+            if pressure.abs() > MAX_BIAS_PA {
+                return Err(ctx.invalid(
+                    "allocation.pressure",
+                    format!("{pressure:e}"),
+                    format!("a bias beyond {MAX_BIAS_PA:e} Pa in magnitude is not a chamber pressure (units are Pa)"),
+                ));
+            }
         }
+        let mut segment_names = std::collections::HashSet::new();
 
         let mut frames: Vec<Frame> = Vec::new();
         let mut pending = Pose::identity();
@@ -102,6 +113,34 @@ impl SoftArm {
                     let r = ctx.positive(&f("radius"), j.radius)?;
                     if j.disks == 0 {
                         return Err(ctx.invalid(f("disks"), j.disks, "must be at least 1"));
+                    }
+                    if j.disks > MAX_DISKS {
+                        return Err(ctx.invalid(
+                            f("disks"),
+                            j.disks,
+                            format!("must be at most {MAX_DISKS} (the size limit)"),
+                        ));
+                    }
+                    if !segment_names.insert(j.name.as_str()) {
+                        return Err(ctx.invalid(
+                            f("name"),
+                            &j.name,
+                            "is used by another segment (coordinate and chamber names would be ambiguous)",
+                        ));
+                    }
+                    if nq + 2 > MAX_DOF {
+                        return Err(ctx.invalid(
+                            "segment",
+                            format!("{} segments", d.segments.len()),
+                            format!("more than {MAX_DOF} coordinates (the size limit)"),
+                        ));
+                    }
+                    if frames.len() + j.disks as usize + 1 > MAX_FRAMES {
+                        return Err(ctx.invalid(
+                            f("disks"),
+                            j.disks,
+                            format!("the arm would have more than {MAX_FRAMES} chain frames (the size limit)"),
+                        ));
                     }
                     for a in 0..2 {
                         ctx.non_negative(&format!("{}[{a}]", f("stiffness")), j.stiffness[a])?;
@@ -165,8 +204,16 @@ impl SoftArm {
                         });
                     }
                     pending = Pose::identity();
+                    let mut chamber_names = std::collections::HashSet::new();
                     for (ci, c) in j.chambers.iter().enumerate() {
                         let g = |k: &str| format!("segment[{si}].chamber[{ci}].{k}");
+                        if !chamber_names.insert(c.name.as_str()) {
+                            return Err(ctx.invalid(
+                                g("name"),
+                                &c.name,
+                                format!("is used by another chamber of `{}` (ambiguous CSV columns)", j.name),
+                            ));
+                        }
                         ctx.finite(&g("angle"), c.angle)?;
                         ctx.positive(&g("moment_arm"), c.moment_arm)?;
                         ctx.positive(&g("area"), c.area)?;
@@ -175,6 +222,20 @@ impl SoftArm {
                         ctx.finite(&g("p_max"), c.p_max)?;
                         if c.count == 0 {
                             return Err(ctx.invalid(g("count"), 0, "must be at least 1"));
+                        }
+                        if c.p_min < VACUUM_GAUGE_PA {
+                            return Err(ctx.invalid(
+                                g("p_min"),
+                                c.p_min,
+                                format!("is below vacuum ({VACUUM_GAUGE_PA} Pa gauge)"),
+                            ));
+                        }
+                        if c.p_max.abs() > MAX_BIAS_PA {
+                            return Err(ctx.invalid(
+                                g("p_max"),
+                                format!("{:e}", c.p_max),
+                                format!("is beyond {MAX_BIAS_PA:e} Pa (units are Pa)"),
+                            ));
                         }
                         if c.p_min >= c.p_max {
                             return Err(ctx.invalid(
@@ -198,6 +259,20 @@ impl SoftArm {
                 }
                 Segment::RigidLink(l) => {
                     let f = |k: &str| format!("segment[{si}].{k}");
+                    if !segment_names.insert(l.name.as_str()) {
+                        return Err(ctx.invalid(
+                            f("name"),
+                            &l.name,
+                            "is used by another segment (frame names would be ambiguous)",
+                        ));
+                    }
+                    if frames.len() + 1 > MAX_FRAMES {
+                        return Err(ctx.invalid(
+                            "segment",
+                            format!("{} segments", d.segments.len()),
+                            format!("the arm would have more than {MAX_FRAMES} chain frames (the size limit)"),
+                        ));
+                    }
                     let m = ctx.non_negative(&f("mass"), l.mass)?;
                     ctx.finite_vec(&f("com"), &l.com)?;
                     ctx.finite_vec(&f("inertia"), &l.inertia)?;

@@ -218,8 +218,16 @@ impl UrdfChain {
         let mut children: Vec<Vec<usize>> = vec![Vec::new(); nl];
         let mut origins = Vec::with_capacity(robot.joints.len());
         let mut joint_parent = Vec::with_capacity(robot.joints.len());
+        let mut joint_names = std::collections::HashSet::new();
         for (ji, j) in robot.joints.iter().enumerate() {
             let f = |k: &str| format!("joint[{}].{k}", j.name);
+            if !joint_names.insert(j.name.as_str()) {
+                return Err(src.invalid(
+                    format!("joint[{}]", j.name),
+                    &j.name,
+                    "joint name is used twice (ambiguous coordinate names and CSV columns)",
+                ));
+            }
             if !is_moving(&j.joint_type) && j.joint_type != JointType::Fixed {
                 return Err(src.unsupported(format!(
                     "joint `{}` has type `{}`, which is not supported: only revolute, \
@@ -367,6 +375,20 @@ impl UrdfChain {
             l = joint_parent[ji];
         }
         path.reverse();
+        let dof = path
+            .iter()
+            .filter(|&&ji| is_moving(&robot.joints[ji].joint_type))
+            .count();
+        if dof > crate::description::MAX_DOF {
+            return Err(src.invalid(
+                "robot",
+                format!("{dof} moving joints"),
+                format!(
+                    "more than {} coordinates (the size limit)",
+                    crate::description::MAX_DOF
+                ),
+            ));
+        }
         let mut frame_of_joint: Vec<Option<usize>> = vec![None; robot.joints.len()];
         let mut names = Vec::new();
         let (mut lower, mut upper) = (Vec::new(), Vec::new());

@@ -199,6 +199,16 @@ pub fn default_solver_settings() -> SolverSettings {
     s
 }
 
+/// Size limit: knots per horizon (`horizon_s / dt_s`); the horizon's caches grow with its
+/// square.
+pub const MAX_KNOTS: usize = 100;
+/// Size limit: the knot spacing `dt_s` [s].
+pub const MAX_DT_S: f64 = 10.0;
+/// Size limit: the planned duration `max_duration_s` [s] (one hour).
+pub const MAX_DURATION_S: f64 = 3600.0;
+/// Size limit: receding-horizon steps `max_steps`.
+pub const MAX_STEPS: usize = 1_000_000;
+
 impl Default for PlannerSettings {
     fn default() -> Self {
         PlannerSettings {
@@ -249,7 +259,24 @@ impl PlannerSettings {
         };
         pos("dt_s", self.dt_s)?;
         pos("horizon_s", self.horizon_s)?;
+        if self.dt_s > MAX_DT_S {
+            return Err(PlanError::setting(
+                "dt_s",
+                self.dt_s,
+                &format!("must be at most {MAX_DT_S} s (the size limit)"),
+            ));
+        }
         let n = self.horizon_s / self.dt_s;
+        if n.round() > MAX_KNOTS as f64 {
+            return Err(PlanError::setting(
+                "horizon_s",
+                self.horizon_s,
+                &format!(
+                    "gives {n:e} knots of dt_s = {} s; at most {MAX_KNOTS} knots per horizon (the size limit)",
+                    self.dt_s
+                ),
+            ));
+        }
         if n.round() < 1.0 || (n - n.round()).abs() > 1e-6 {
             return Err(PlanError::setting(
                 "horizon_s",
@@ -323,8 +350,22 @@ impl PlannerSettings {
             ));
         }
         pos("max_duration_s", self.max_duration_s)?;
+        if self.max_duration_s > MAX_DURATION_S {
+            return Err(PlanError::setting(
+                "max_duration_s",
+                self.max_duration_s,
+                &format!("must be at most {MAX_DURATION_S} s (the size limit)"),
+            ));
+        }
         if self.max_steps == 0 {
             return Err(PlanError::setting("max_steps", 0, "must be >= 1"));
+        }
+        if self.max_steps > MAX_STEPS {
+            return Err(PlanError::setting(
+                "max_steps",
+                self.max_steps,
+                &format!("must be at most {MAX_STEPS} (the size limit)"),
+            ));
         }
         if self.stall_window == 0 {
             return Err(PlanError::setting("stall_window", 0, "must be >= 1"));

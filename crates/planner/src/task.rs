@@ -90,6 +90,13 @@ impl Task {
                         "needs at least one way point",
                     ));
                 }
+                if w.points.len() > MAX_WAYPOINTS {
+                    return Err(PlanError::task(
+                        "task.points",
+                        w.points.len(),
+                        &format!("has more than {MAX_WAYPOINTS} way points (the size limit)"),
+                    ));
+                }
                 if !(w.switch_tolerance_m.is_finite() && w.switch_tolerance_m > 0.0) {
                     return Err(PlanError::task(
                         "task.switch_tolerance_m",
@@ -158,6 +165,9 @@ pub(crate) fn dist(a: &[f64; 3], b: &[f64; 3]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
 
+/// Size limit: way points of a task (a circle's `count`, a list of `points`).
+pub const MAX_WAYPOINTS: usize = 10_000;
+
 /// A circle of way points: `count` points evenly spaced on the circle through `start`, going
 /// counter-clockwise about `normal`, the last one back at `start`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -191,6 +201,13 @@ impl Circle {
                 "task.count",
                 self.count,
                 "a circle needs at least 3 way points",
+            ));
+        }
+        if self.count > MAX_WAYPOINTS {
+            return Err(PlanError::task(
+                "task.count",
+                self.count,
+                &format!("must be at most {MAX_WAYPOINTS} way points (the size limit)"),
             ));
         }
         let nn = self.normal.iter().map(|x| x * x).sum::<f64>().sqrt();

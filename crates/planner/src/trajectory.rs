@@ -16,6 +16,9 @@ use crate::error::PlanError;
 use crate::settings::{RateLimit, Scheme};
 use crate::violation::Margins;
 
+/// Size limit: samples of a resampled trajectory (duration times rate; 5000 s at 200 Hz).
+pub const MAX_RESAMPLED_SAMPLES: usize = 1_000_000;
+
 /// Version of the trajectory JSON schema written and read by this build.
 pub const SCHEMA_VERSION: u32 = 1;
 
@@ -281,6 +284,17 @@ impl Trajectory {
         let t0 = self.t[0];
         let t_end = *self.t.last().unwrap_or(&t0);
         let h = 1.0 / rate_hz;
+        let count = (t_end - t0) * rate_hz;
+        if !(count < MAX_RESAMPLED_SAMPLES as f64) {
+            return Err(PlanError::setting(
+                "rate_hz",
+                rate_hz,
+                &format!(
+                    "gives {count:e} samples over the {:e} s trajectory; at most {MAX_RESAMPLED_SAMPLES} (the size limit)",
+                    t_end - t0
+                ),
+            ));
+        }
         let mut times: Vec<f64> = Vec::new();
         let mut j = 0usize;
         loop {

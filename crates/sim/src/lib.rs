@@ -30,7 +30,8 @@ pub use reference::{
 };
 pub use rng::Rng;
 pub use simulation::{
-    DivergenceSettings, RunSummary, Simulation, SimulationResult, SimulationSettings,
+    DivergenceSettings, MAX_JOINT_TICKS, MAX_SIMULATED_S, RunSummary, Simulation, SimulationResult,
+    SimulationSettings,
 };
 pub use stats::{Axes, ErrorTable, TrackingStatistics};
 pub use valve::{

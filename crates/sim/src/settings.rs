@@ -79,6 +79,16 @@ impl SimulationSettings {
         self.plant.validate()?;
         self.controller.validate(nq)?;
         check::non_negative("settle_time_s", self.settle_time_s)?;
+        if self.settle_time_s > crate::simulation::MAX_SIMULATED_S {
+            return Err(SimError::invalid(
+                "settle_time_s",
+                format!("{:e}", self.settle_time_s),
+                format!(
+                    "must be at most {} s (the size limit of the simulated time)",
+                    crate::simulation::MAX_SIMULATED_S
+                ),
+            ));
+        }
         check::positive("output_rate_hz", self.output_rate_hz)?;
         check::positive("divergence.max_angle_rad", self.divergence.max_angle_rad)?;
         check::positive(

@@ -27,6 +27,12 @@ pub use crate::settings::{DivergenceSettings, SimulationSettings};
 use crate::stats::{ErrorTable, TrackingStatistics};
 use crate::valve::CommandKind;
 
+/// Size limit: simulated time, the reference's duration plus `settle_time_s` \[s\] (one hour).
+pub const MAX_SIMULATED_S: f64 = 3600.0;
+/// Size limit: joint-controller ticks of a run (simulated time times `joint_rate_hz`; one hour at
+/// 1 kHz).
+pub const MAX_JOINT_TICKS: usize = 3_600_000;
+
 /// A prepared run: the controller's model, the plant, and the resampled reference. [`Self::run`]
 /// can be called any number of times and gives bit-identical results.
 #[derive(Debug)]
@@ -104,6 +110,24 @@ impl Simulation {
         let div = c.joint_divider();
         let duration = reference.duration();
         let total = duration + settings.settle_time_s;
+        // Bounded before anything is allocated per tick.
+        if !(total <= MAX_SIMULATED_S) {
+            return Err(SimError::invalid(
+                "reference duration + settle_time_s",
+                format!("{duration:e} s + {:e} s", settings.settle_time_s),
+                format!("the simulated time must be at most {MAX_SIMULATED_S} s (the size limit)"),
+            ));
+        }
+        if !(total * c.joint_rate_hz <= MAX_JOINT_TICKS as f64) {
+            return Err(SimError::invalid(
+                "controller.joint_rate_hz",
+                format!("{:e}", c.joint_rate_hz),
+                format!(
+                    "gives {:e} joint ticks over {total:e} s; at most {MAX_JOINT_TICKS} (the size limit)",
+                    total * c.joint_rate_hz
+                ),
+            ));
+        }
         let joint_steps = ((total / dt_j) - 1e-9).ceil().max(0.0) as usize;
         let steps = joint_steps * div;
         let lag_scale = c
