@@ -106,6 +106,8 @@ pub struct ImportedTrajectory {
 struct Raw {
     robot: Option<String>,
     dof: Option<usize>,
+    /// The coordinate and chamber names the file was recorded with (the planner's format).
+    names: Option<(Vec<String>, Vec<String>)>,
     t: Vec<f64>,
     q: Vec<Vec<f64>>,
     qd: Option<Vec<Vec<f64>>>,
@@ -174,9 +176,33 @@ fn parse_error(source_name: &str, e: impl std::fmt::Display) -> PlanError {
 
 fn parse_plan(text: &str, source_name: &str) -> Result<Raw, PlanError> {
     let tr = Trajectory::from_json_str(text, source_name)?;
+    // The recomputed fields are not used, but a file whose arrays disagree with its own `t`,
+    // `coordinates` and `chambers` is malformed.
+    let n = tr.t.len();
+    let nc = tr.chambers.len();
+    let nq = tr.coordinates.len();
+    for (what, rows, width, per) in [
+        ("pressures", &tr.pressures, nc, "chamber in `chambers`"),
+        ("p_dot", &tr.p_dot, nc, "chamber in `chambers`"),
+    ] {
+        shape(source_name, what, rows.len(), n, rows.iter().map(Vec::len), width, per)?;
+    }
+    shape(source_name, "tip", tr.tip.len(), n, std::iter::empty(), 3, "")?;
+    for (what, rows) in [("q", &tr.q), ("qd", &tr.qd), ("qdd", &tr.qdd)] {
+        shape(
+            source_name,
+            what,
+            rows.len(),
+            n,
+            rows.iter().map(Vec::len),
+            nq,
+            "coordinate in `coordinates`",
+        )?;
+    }
     Ok(Raw {
         robot: Some(tr.robot),
         dof: Some(tr.coordinates.len()),
+        names: Some((tr.coordinates, tr.chambers)),
         t: tr.t,
         q: tr.q,
         qd: Some(tr.qd),
@@ -185,6 +211,40 @@ fn parse_plan(text: &str, source_name: &str) -> Result<Raw, PlanError> {
         sampling: Some(tr.sampling),
         ignored: vec!["pressures".into(), "p_dot".into(), "tip".into()],
     })
+}
+
+/// `rows` rows (one per sample of `t`, `n`) of `width` values each (`widths`), or the error
+/// naming the file, the field and the expected shape.
+fn shape(
+    source_name: &str,
+    what: &str,
+    rows: usize,
+    n: usize,
+    widths: impl Iterator<Item = usize>,
+    width: usize,
+    per: &str,
+) -> Result<(), PlanError> {
+    if rows != n {
+        return Err(bad(
+            source_name,
+            what,
+            None,
+            format!("{rows} rows"),
+            &format!("needs {n} rows (one per sample of `t`)"),
+        ));
+    }
+    for (j, w) in widths.enumerate() {
+        if w != width {
+            return Err(bad(
+                source_name,
+                what,
+                Some(j),
+                format!("{w} values"),
+                &format!("needs {width} (one per {per})"),
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn parse_plain_json(text: &str, source_name: &str) -> Result<Raw, PlanError> {
@@ -238,6 +298,7 @@ fn parse_plain_json(text: &str, source_name: &str) -> Result<Raw, PlanError> {
     Ok(Raw {
         robot: p.robot,
         dof,
+        names: None,
         t: p.t,
         q: p.q,
         qd: p.qd,
@@ -445,6 +506,7 @@ fn parse_csv(text: &str, source_name: &str, model: &dyn RobotModel) -> Result<Ra
     }
     Ok(Raw {
         robot: None,
+        names: None,
         dof: Some(dof),
         t,
         q,
@@ -541,6 +603,26 @@ fn build(
             robot: model.name().into(),
             robot_value: nq.to_string(),
         });
+    }
+    if let Some((coords, chambers)) = &raw.names {
+        let want_chambers: Vec<String> = model
+            .actuation()
+            .map(|a| a.chambers().iter().map(|c| c.name.clone()).collect())
+            .unwrap_or_default();
+        for (what, in_file, want) in [
+            ("coordinates", coords, model.coordinate_names().to_vec()),
+            ("chambers", chambers, want_chambers),
+        ] {
+            if *in_file != want {
+                return Err(PlanError::RobotMismatch {
+                    source_name: source_name.into(),
+                    what: what.into(),
+                    in_file: format!("{in_file:?}"),
+                    robot: model.name().into(),
+                    robot_value: format!("{want:?}"),
+                });
+            }
+        }
     }
     let n = raw.t.len();
     if n == 0 {
