@@ -124,11 +124,13 @@ pub fn run(a: CompareArgs) -> anyhow::Result<()> {
             softplan_optim::create(name, &Default::default())?;
         }
     }
-    let out_dir = a
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("out/compare-{problem}")));
-    std::fs::create_dir_all(&out_dir).with_context(|| format!("creating {}", out_dir.display()))?;
+    let out_dir = a.out.clone().unwrap_or_else(|| {
+        PathBuf::from(format!(
+            "out/compare-{}",
+            crate::files::safe_component(&problem)
+        ))
+    });
+    let _lock = crate::files::OutputLock::acquire(&out_dir)?;
     let mut entries = Vec::new();
     for name in &names {
         let info = softplan_optim::backends()

@@ -370,6 +370,26 @@ fn eval(a: EvalArgs) -> anyhow::Result<()> {
         pressures,
         pressures_feasible: feasible,
     };
+    let bad = [
+        ("tip_position", out.tip_position.to_vec()),
+        ("tau", out.tau.clone()),
+        ("gravity", out.gravity.clone()),
+        ("bias", out.bias.clone()),
+        ("mass_matrix", out.mass_matrix.concat()),
+        ("pressures", out.pressures.clone().unwrap_or_default()),
+    ]
+    .into_iter()
+    .find_map(|(name, v)| {
+        v.iter()
+            .position(|x| !x.is_finite())
+            .map(|i| (name, i, v[i]))
+    });
+    if let Some((name, i, v)) = bad {
+        bail!(
+            "model eval produced a non-finite value: {name}[{i}] = {v} (at q = {:?})",
+            a.q
+        );
+    }
     if a.json {
         return output::json(&out);
     }

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, bail};
+use anyhow::bail;
 use clap::Args;
 use softplan_optim::Control;
 use softplan_planner::{
@@ -129,11 +129,10 @@ pub fn run_plan(a: PlanArgs) -> anyhow::Result<()> {
             softplan_planner::MAX_RESAMPLED_SAMPLES
         );
     }
-    let out = a
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("out/plan-{}", file.name)));
-    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let out = a.out.clone().unwrap_or_else(|| {
+        PathBuf::from(format!("out/plan-{}", files::safe_component(&file.name)))
+    });
+    let _lock = files::OutputLock::acquire(&out)?;
 
     // How many steps a plan takes is not known before it ends (the step limit is only a bound):
     // a spinner with the step, the target and the distance left.
@@ -201,6 +200,15 @@ pub fn run_plan(a: PlanArgs) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+/// The smaller of two margins; NaN when either is (f64::min would drop it and hide a NaN margin).
+fn nan_min(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.min(b)
+    }
 }
 
 fn print_summary(r: &PlanReport<'_>) -> anyhow::Result<()> {
@@ -273,10 +281,10 @@ fn print_summary(r: &PlanReport<'_>) -> anyhow::Result<()> {
                 "INFEASIBLE"
             },
             r.check_resampled.violations,
-            r.check_resampled
-                .margins
-                .rate_lower
-                .min(r.check_resampled.margins.rate_upper)
+            nan_min(
+                r.check_resampled.margins.rate_lower,
+                r.check_resampled.margins.rate_upper
+            )
         ),
         format!("files           {}", r.files.join(", ")),
     ];
@@ -303,8 +311,11 @@ pub fn run_check(a: CheckArgs) -> anyhow::Result<()> {
     let imported = softplan_planner::read_trajectory(&a.trajectory, a.format, model)?;
     let traj = &imported.trajectory;
     let rate_limit = match a.constant_box {
-        Some(r) if r > 0.0 => RateLimit::ConstantBox { rate_pa_s: Some(r) },
-        Some(_) => RateLimit::ConstantBox { rate_pa_s: None },
+        Some(r) if r.is_finite() && r > 0.0 => RateLimit::ConstantBox { rate_pa_s: Some(r) },
+        Some(r) if r == 0.0 => RateLimit::ConstantBox { rate_pa_s: None },
+        Some(r) => bail!(
+            "--constant-box {r:e} must be a finite rate > 0 [Pa/s], or 0 for each chamber's (p_max - p_min)/tau_p"
+        ),
         None => traj
             .summary
             .as_ref()

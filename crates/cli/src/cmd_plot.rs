@@ -191,7 +191,7 @@ pub fn run(a: PlotArgs) -> anyhow::Result<()> {
     }
     let targets = read_targets(&a.dir, plan.as_ref())?;
     let out = a.out.clone().unwrap_or_else(|| a.dir.clone());
-    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let _lock = crate::files::OutputLock::acquire(&out)?;
     let data = FigureData {
         plan: plan.as_ref(),
         runs: results

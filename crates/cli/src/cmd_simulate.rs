@@ -154,6 +154,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
         .context("preparing the simulation")?;
     let result = sim.run().context("simulating")?;
     let out = args.out.unwrap_or_else(|| PathBuf::from("out/simulate"));
+    let _lock = crate::files::OutputLock::acquire(&out)?;
     let files = result
         .write_files(&out)
         .with_context(|| format!("writing results to {}", out.display()))?;

@@ -13,6 +13,20 @@ use softplan_model::{RobotModel, SoftArm};
 /// experiment, compare) get the model's `NotPressureActuated` error from the library for a
 /// robot without them.
 pub fn load(path: Option<&Path>, tip: Option<&str>) -> anyhow::Result<Arc<dyn RobotModel>> {
+    let is_urdf = path.is_some_and(|p| {
+        p.extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("urdf"))
+    });
+    if let Some(t) = tip
+        && !is_urdf
+    {
+        anyhow::bail!(
+            "--tip {t} names a URDF link, but robot {} is a TOML soft arm (its tip is the end of its last segment)",
+            path.map_or("robots/bellows_arm.toml (the default)".into(), |p| p
+                .display()
+                .to_string())
+        );
+    }
     let Some(p) = path else {
         return Ok(Arc::new(SoftArm::default_robot()));
     };

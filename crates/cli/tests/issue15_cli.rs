@@ -162,7 +162,11 @@ fn issue15_disks_and_ik_seeds_are_bounded() {
     let d = scratch("hangs");
     let arm = std::fs::read_to_string(root().join("robots/bellows_arm.toml")).unwrap();
     assert!(arm.contains("disks = 5"));
-    let robot = write(&d, "disks.toml", &arm.replacen("disks = 5", "disks = 1000000", 1));
+    let robot = write(
+        &d,
+        "disks.toml",
+        &arm.replacen("disks = 5", "disks = 1000000", 1),
+    );
     assert_refused(
         "disks",
         run(&["model", "info", "--robot", &robot]),
@@ -179,5 +183,356 @@ fn issue15_disks_and_ik_seeds_are_bounded() {
         ]),
         &["seeds", "100000000", "size limit"],
     );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+fn run_in(dir: &Path, args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_softplan"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run softplan");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// Files whose name marks them as temporary, anywhere under `dir`.
+fn litter(dir: &Path) -> Vec<PathBuf> {
+    let mut found = Vec::new();
+    for e in std::fs::read_dir(dir).unwrap().flatten() {
+        let p = e.path();
+        let name = e.file_name().to_string_lossy().into_owned();
+        if p.is_dir() {
+            found.extend(litter(&p));
+        } else if name.contains(".tmp") || name == ".softplan.lock" {
+            found.push(p);
+        }
+    }
+    found
+}
+
+/// A plan directory of the paper's line (a few seconds).
+fn plan_dir(d: &Path) -> PathBuf {
+    let pl = d.join("plan");
+    let (ok, _, err) = run(&["plan", "--preset", "paper-line", "--out", &s(&pl)]);
+    assert!(ok, "{err}");
+    pl
+}
+
+#[test]
+fn issue15_plot_writes_atomically_with_unique_temp_names() {
+    let d = scratch("atomic");
+    let pl = plan_dir(&d);
+    assert!(litter(&pl).is_empty(), "{:?}", litter(&pl));
+    // What a killed run of the old code left behind: its fixed temporary name, here in the way
+    // as a directory. A later run must not trip on it.
+    std::fs::create_dir_all(pl.join("tip_vs_time.tmp.png")).unwrap();
+    let (ok, _, err) = run(&["plot", &s(&pl)]);
+    assert!(ok, "{err}");
+    assert!(pl.join("tip_vs_time.png").is_file());
+    std::fs::remove_dir_all(pl.join("tip_vs_time.tmp.png")).unwrap();
+    assert!(litter(&pl).is_empty(), "{:?}", litter(&pl));
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn issue15_output_directory_is_locked() {
+    let d = scratch("lock");
+    let pl = plan_dir(&d);
+    let figs = d.join("figs");
+    std::fs::create_dir_all(&figs).unwrap();
+    // Held by a live process (pid 1 always exists): refused, naming the directory and holder.
+    std::fs::write(figs.join(".softplan.lock"), "1\n").unwrap();
+    let (ok, _, err) = run(&["plot", &s(&pl), "--out", &s(&figs)]);
+    assert!(!ok);
+    assert!(
+        err.contains("in use by another softplan run") && err.contains("process 1"),
+        "{err}"
+    );
+    assert!(!figs.join("tip_vs_time.png").exists(), "nothing written");
+    // A lock left by a killed run (its process is gone) is stale and replaced.
+    std::fs::write(figs.join(".softplan.lock"), "4000000000\n").unwrap();
+    let (ok, _, err) = run(&["plot", &s(&pl), "--out", &s(&figs)]);
+    assert!(ok, "{err}");
+    assert!(figs.join("tip_vs_time.png").is_file());
+    assert!(
+        !figs.join(".softplan.lock").exists(),
+        "the lock is released"
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn issue15_task_name_is_a_safe_path_component() {
+    let d = scratch("name");
+    let work = d.join("a").join("b");
+    std::fs::create_dir_all(&work).unwrap();
+    let task = write(
+        &d,
+        "escape.toml",
+        &format!("{GOAL_TASK}max_steps = 1\n")
+            .replace("name = \"big\"", "name = \"x/../../../escaped_by_name\""),
+    );
+    let (_, _, err) = run_in(&work, &["plan", "--task", &task]);
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(!d.join("escaped_by_name").exists(), "escaped: {err}");
+    assert!(
+        !d.join("a").join("escaped_by_name").exists(),
+        "escaped: {err}"
+    );
+    let out = work.join("out").join("plan-x_________escaped_by_name");
+    assert!(out.join("trajectory.json").is_file(), "{err}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn issue15_nonsense_robot_and_task_values_are_refused() {
+    let d = scratch("nonsense");
+    let arm = std::fs::read_to_string(root().join("robots/bellows_arm.toml")).unwrap();
+    let cases = [
+        (
+            "p_min below vacuum",
+            arm.replacen("p_min = 0.0", "p_min = -200000.0", 1),
+            vec!["segment[0].chamber[0].p_min", "vacuum"],
+        ),
+        (
+            "bias of 1e9 Pa",
+            arm.replacen(
+                "mode = \"mid-range\"",
+                "mode = \"fixed\"\npressure = 1e9",
+                1,
+            ),
+            vec!["allocation.pressure", "1e9"],
+        ),
+        (
+            "duplicate chamber",
+            arm.replacen("name = \"-u\"", "name = \"+u\"", 1),
+            vec!["segment[0].chamber[1].name", "+u"],
+        ),
+        (
+            "duplicate segment",
+            arm.replacen("name = \"joint1\"", "name = \"joint0\"", 1),
+            vec!["name", "joint0", "another segment"],
+        ),
+    ];
+    for (what, text, needles) in cases {
+        assert_ne!(text, arm, "{what}: the edit applied");
+        let robot = write(&d, "robot.toml", &text);
+        assert_refused(what, run(&["model", "info", "--robot", &robot]), &needles);
+    }
+    let urdf = std::fs::read_to_string(root().join("crates/model/tests/data/double_pendulum.urdf"))
+        .unwrap();
+    let first = urdf
+        .split("<joint name=\"")
+        .nth(1)
+        .and_then(|r| r.split('"').next())
+        .unwrap()
+        .to_string();
+    let second = urdf
+        .split("<joint name=\"")
+        .nth(2)
+        .and_then(|r| r.split('"').next())
+        .unwrap()
+        .to_string();
+    let dup = urdf.replacen(
+        &format!("<joint name=\"{second}\""),
+        &format!("<joint name=\"{first}\""),
+        1,
+    );
+    let robot = write(&d, "dup.urdf", &dup);
+    assert_refused(
+        "duplicate URDF joint",
+        run(&["model", "info", "--robot", &robot]),
+        &[&first, "used twice"],
+    );
+    let task = write(&d, "eps.toml", &format!("{GOAL_TASK}epsilon_m = 100\n"));
+    assert_refused(
+        "epsilon_m = 100",
+        run(&["plan", "--task", &task, "--out", &s(&d.join("out"))]),
+        &["epsilon_m", "100"],
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn issue15_exit_status_and_messages() {
+    let d = scratch("exit");
+    assert_refused(
+        "ik not converged",
+        run(&[
+            "model",
+            "ik",
+            "--robot",
+            "crates/model/tests/data/double_pendulum.urdf",
+            "--target=5,5,5",
+        ]),
+        &["did not converge"],
+    );
+    assert_refused(
+        "eval NaN",
+        run(&["model", "eval", "--q", "1e300,0,0,0,0,0"]),
+        &["non-finite", "NaN"],
+    );
+    assert_refused(
+        "--tip on TOML",
+        run(&["model", "eval", "--q", "0,0,0,0,0,0", "--tip", "foo"]),
+        &["--tip foo", "TOML"],
+    );
+    for b in [
+        "--constant-box=NaN",
+        "--constant-box=inf",
+        "--constant-box=-5",
+    ] {
+        assert_refused(
+            b,
+            run(&[
+                "check",
+                "--trajectory",
+                "examples/trajectories/reach.csv",
+                b,
+            ]),
+            &["--constant-box"],
+        );
+    }
+    // A partial [planner.weights] keeps the omitted fields' defaults.
+    let task = write(
+        &d,
+        "weights.toml",
+        &format!("{GOAL_TASK}max_steps = 1\n[planner.weights]\nq = [1.0, 1.0, 1.0]\n"),
+    );
+    let (_, _, err) = run(&["plan", "--task", &task, "--out", &s(&d.join("out"))]);
+    assert!(
+        err.contains("step-limit") && !err.contains("weights"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn issue15_check_refuses_malformed_plan_arrays() {
+    let d = scratch("arrays");
+    let pl = plan_dir(&d);
+    let text = std::fs::read_to_string(pl.join("trajectory.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    type Edit = fn(&mut serde_json::Value);
+    let cases: [(&str, Edit, &[&str]); 5] = [
+        (
+            "short pressures",
+            |v| {
+                v["pressures"].as_array_mut().unwrap().pop();
+            },
+            &["`pressures`", "one per sample of `t`"],
+        ),
+        (
+            "short tips",
+            |v| {
+                v["tip"].as_array_mut().unwrap().pop();
+            },
+            &["`tip`", "one per sample of `t`"],
+        ),
+        (
+            "11 pressure columns",
+            |v| {
+                for r in v["pressures"].as_array_mut().unwrap() {
+                    r.as_array_mut().unwrap().pop();
+                }
+            },
+            &["`pressures`", "needs 12"],
+        ),
+        (
+            "5 coordinate names",
+            |v| {
+                v["coordinates"].as_array_mut().unwrap().pop();
+            },
+            &["`q`", "needs 5"],
+        ),
+        (
+            "another robot",
+            |v| v["robot"] = serde_json::json!("other_arm"),
+            &["`other_arm`", "bellows_arm"],
+        ),
+    ];
+    for (what, edit, needles) in cases {
+        let mut e = v.clone();
+        edit(&mut e);
+        let f = write(&d, "bad.json", &e.to_string());
+        let mut n = needles.to_vec();
+        n.push(&f);
+        assert_refused(what, run(&["check", "--trajectory", &f]), &n);
+        assert_refused(
+            what,
+            run(&["simulate", "--trajectory", &f, "--out", &s(&d.join("sim"))]),
+            needles,
+        );
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn issue15_simulate_reads_trajectories_like_check() {
+    let d = scratch("reader");
+    let pl = plan_dir(&d);
+    let text = std::fs::read_to_string(pl.join("trajectory.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    type Edit = fn(&mut serde_json::Value);
+    let cases: [(&str, Edit, &str); 4] = [
+        (
+            "no schema_version",
+            |v| {
+                v.as_object_mut().unwrap().remove("schema_version");
+            },
+            "unknown field",
+        ),
+        (
+            "a future schema_version",
+            |v| v["schema_version"] = serde_json::json!(99),
+            "schema_version 99",
+        ),
+        (
+            "an unknown key",
+            |v| v["bogus"] = serde_json::json!(1),
+            "bogus",
+        ),
+        (
+            "a bad enum value",
+            |v| v["sampling"] = serde_json::json!("nope"),
+            "nope",
+        ),
+    ];
+    for (what, edit, needle) in cases {
+        let mut e = v.clone();
+        edit(&mut e);
+        let f = write(&d, "bad.json", &e.to_string());
+        for cmd in ["check", "simulate"] {
+            assert_refused(
+                &format!("{cmd}: {what}"),
+                run(&[cmd, "--trajectory", &f, "--out", &s(&d.join("sim"))]
+                    [..if cmd == "check" { 3 } else { 5 }]),
+                &[needle],
+            );
+        }
+    }
+    // Fake stored pressures are not the feedforward: the run tracks as well as the real file.
+    let mut e = v.clone();
+    let n = e["t"].as_array().unwrap().len();
+    e["pressures"] = serde_json::json!(vec![vec![1e12; 12]; n]);
+    let f = write(&d, "fake.json", &e.to_string());
+    let stats = |file: &str| {
+        let (ok, out, err) = run(&[
+            "simulate",
+            "--trajectory",
+            file,
+            "--out",
+            &s(&d.join("sim")),
+            "--json",
+        ]);
+        assert!(ok, "{err}");
+        let r: serde_json::Value = serde_json::from_str(&out).unwrap();
+        r["statistics"].clone()
+    };
+    assert_eq!(stats(&f), stats(&s(&pl.join("trajectory.json"))));
     let _ = std::fs::remove_dir_all(&d);
 }

@@ -211,7 +211,10 @@ impl SoftArm {
                             return Err(ctx.invalid(
                                 g("name"),
                                 &c.name,
-                                format!("is used by another chamber of `{}` (ambiguous CSV columns)", j.name),
+                                format!(
+                                    "is used by another chamber of `{}` (ambiguous CSV columns)",
+                                    j.name
+                                ),
                             ));
                         }
                         ctx.finite(&g("angle"), c.angle)?;

@@ -185,9 +185,25 @@ fn parse_plan(text: &str, source_name: &str) -> Result<Raw, PlanError> {
         ("pressures", &tr.pressures, nc, "chamber in `chambers`"),
         ("p_dot", &tr.p_dot, nc, "chamber in `chambers`"),
     ] {
-        shape(source_name, what, rows.len(), n, rows.iter().map(Vec::len), width, per)?;
+        shape(
+            source_name,
+            what,
+            rows.len(),
+            n,
+            rows.iter().map(Vec::len),
+            width,
+            per,
+        )?;
     }
-    shape(source_name, "tip", tr.tip.len(), n, std::iter::empty(), 3, "")?;
+    shape(
+        source_name,
+        "tip",
+        tr.tip.len(),
+        n,
+        std::iter::empty(),
+        3,
+        "",
+    )?;
     for (what, rows) in [("q", &tr.q), ("qd", &tr.qd), ("qdd", &tr.qdd)] {
         shape(
             source_name,

@@ -24,17 +24,19 @@ pub use import::{
 };
 pub use receding::{Plan, PlanObserver, PlanOutcome, Planner, StepRecord};
 pub use settings::{
-    MAX_DT_S, MAX_DURATION_S, MAX_KNOTS, MAX_STEPS, PlannerSettings, RateLimit, Scheme, Weights,
-    default_solver,
+    MAX_DT_S, MAX_DURATION_S, MAX_EPSILON_M, MAX_KNOTS, MAX_STEPS, PlannerSettings, RateLimit,
+    Scheme, Weights, default_solver,
 };
 pub use statics::{
     StaticIkSettings, StaticMargin, StaticProblem, StaticSolution, StaticSource, static_ik,
 };
 pub use stencil::{CarriedState, KnotState, Stencil};
 pub use task::{
-    Circle, MAX_WAYPOINTS, PRESETS, StartSpec, StartState, Task, TaskFile, TaskSpec, Waypoints, preset,
+    Circle, MAX_WAYPOINTS, PRESETS, StartSpec, StartState, Task, TaskFile, TaskSpec, Waypoints,
+    preset,
 };
 pub use trajectory::{
-    MAX_RESAMPLED_SAMPLES, OutcomeKind, SCHEMA_VERSION, Sampling, StepStats, Summary, Trajectory};
+    MAX_RESAMPLED_SAMPLES, OutcomeKind, SCHEMA_VERSION, Sampling, StepStats, Summary, Trajectory,
+};
 pub use violation::{BoundKind, Margins, Quantity, Violation};
 pub use warning::{PlanWarning, plan_warnings};

@@ -48,7 +48,7 @@ pub enum RateLimit {
 
 /// The weights of Eq. 2 (diagonals of Q, R, H).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct Weights {
     /// `diag(Q)`: tip distance to the target [1/m^2]; in a file, three values or one for all
     /// axes (`q = 5.0`).
@@ -206,6 +206,8 @@ pub const MAX_KNOTS: usize = 100;
 pub const MAX_DT_S: f64 = 10.0;
 /// Size limit: the planned duration `max_duration_s` [s] (one hour).
 pub const MAX_DURATION_S: f64 = 3600.0;
+/// Largest goal tolerance `epsilon_m` [m].
+pub const MAX_EPSILON_M: f64 = 0.1;
 /// Size limit: receding-horizon steps `max_steps`.
 pub const MAX_STEPS: usize = 1_000_000;
 
@@ -342,6 +344,15 @@ impl PlannerSettings {
             ));
         }
         pos("epsilon_m", self.epsilon_m)?;
+        if self.epsilon_m > MAX_EPSILON_M {
+            return Err(PlanError::setting(
+                "epsilon_m",
+                self.epsilon_m,
+                &format!(
+                    "must be at most {MAX_EPSILON_M} m (a larger goal tolerance would call a plan reached far from its goal)"
+                ),
+            ));
+        }
         if !(self.accept_violation.is_finite() && self.accept_violation >= 0.0) {
             return Err(PlanError::setting(
                 "accept_violation",

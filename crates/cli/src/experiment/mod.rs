@@ -117,12 +117,13 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<()> {
     let setup = Setup::of(&a)?;
     let name = setup.name.as_str();
     let arm = robot::load(a.robot.as_deref(), None)?;
-    let out_dir = a
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("out/experiment-{name}")));
-    std::fs::create_dir_all(&out_dir)
-        .with_context(|| format!("creating output directory {}", out_dir.display()))?;
+    let out_dir = a.out.clone().unwrap_or_else(|| {
+        PathBuf::from(format!(
+            "out/experiment-{}",
+            crate::files::safe_component(name)
+        ))
+    });
+    let _lock = crate::files::OutputLock::acquire(&out_dir)?;
 
     // 1. Plan.
     let planned = runs::plan(

@@ -2,7 +2,6 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::Context;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -83,17 +82,16 @@ pub fn write_bar_chart(
         value_label,
         bars,
     )?;
-    let tmp_png = stem.with_extension("tmp.png");
+    let tmp_png = crate::files::TempBeside::new(&png);
     if let Err(e) = draw(
-        BitMapBackend::new(&tmp_png, (900, h)).into_drawing_area(),
+        BitMapBackend::new(tmp_png.path(), (900, h)).into_drawing_area(),
         title,
         value_label,
         bars,
     ) {
-        let _ = std::fs::remove_file(&tmp_png);
         return Err(e);
     }
     write_bytes(&svg, text.as_bytes())?;
-    std::fs::rename(&tmp_png, &png).with_context(|| format!("writing {}", png.display()))?;
+    tmp_png.persist(&png)?;
     Ok([svg, png])
 }

@@ -39,18 +39,17 @@ pub fn write_figure(stem: &Path, fig: &Figure) -> anyhow::Result<[PathBuf; 2]> {
         let root = SVGBackend::with_string(&mut text, (w, h)).into_drawing_area();
         draw_figure(root, fig, false).with_context(|| format!("drawing {}", svg.display()))?;
     }
-    let tmp_png = stem.with_extension("tmp.png");
+    let tmp_png = crate::files::TempBeside::new(&png);
     let drawn = draw_figure(
-        BitMapBackend::new(&tmp_png, (w, h)).into_drawing_area(),
+        BitMapBackend::new(tmp_png.path(), (w, h)).into_drawing_area(),
         fig,
         true,
     );
     if let Err(e) = drawn {
-        let _ = std::fs::remove_file(&tmp_png);
         return Err(e.context(format!("drawing {}", png.display())));
     }
     write_bytes(&svg, text.as_bytes())?;
-    std::fs::rename(&tmp_png, &png).with_context(|| format!("writing {}", png.display()))?;
+    tmp_png.persist(&png)?;
     Ok([svg, png])
 }
 
@@ -135,7 +134,12 @@ mod tests {
         assert!(s.contains("<svg") && s.contains("planned") && s.contains("end of plan"));
         let p = std::fs::read(&png).unwrap();
         assert_eq!(&p[1..4], b"PNG");
-        assert!(!dir.join("fig.tmp.png").exists());
+        let litter: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_string_lossy().contains(".tmp."))
+            .collect();
+        assert!(litter.is_empty(), "{litter:?}");
         let [bs, _] = write_bar_chart(
             &dir.join("bars"),
             "t",
