@@ -182,7 +182,20 @@ pub fn run_plan(a: PlanArgs) -> anyhow::Result<()> {
     };
     let summary_path = out.join("summary.json");
     report.files.push(summary_path.display().to_string());
-    write(&summary_path, &serde_json::to_string_pretty(&report)?)?;
+    // In the file, paths are relative to the output directory (so two identical runs into two
+    // directories write the same summary but for its wall-clock fields); stdout names them as
+    // the user gave `--out`.
+    let mut stored = serde_json::to_value(&report)?;
+    stored["files"] = serde_json::json!(
+        report
+            .files
+            .iter()
+            .map(|f| Path::new(f)
+                .file_name()
+                .map_or(f.clone(), |n| n.to_string_lossy().into_owned()))
+            .collect::<Vec<_>>()
+    );
+    write(&summary_path, &serde_json::to_string_pretty(&stored)?)?;
     if a.json {
         output::json(&report)?;
     } else {

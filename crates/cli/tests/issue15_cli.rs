@@ -283,7 +283,7 @@ fn issue15_task_name_is_a_safe_path_component() {
         !d.join("a").join("escaped_by_name").exists(),
         "escaped: {err}"
     );
-    let out = work.join("out").join("plan-x_________escaped_by_name");
+    let out = work.join("out").join("plan-x__________escaped_by_name");
     assert!(out.join("trajectory.json").is_file(), "{err}");
     let _ = std::fs::remove_dir_all(&d);
 }
@@ -534,5 +534,59 @@ fn issue15_simulate_reads_trajectories_like_check() {
         r["statistics"].clone()
     };
     assert_eq!(stats(&f), stats(&s(&pl.join("trajectory.json"))));
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// `v` without its wall-clock fields (`wall_time_s`, `solver_time_s`, at any depth).
+fn without_timings(v: &mut serde_json::Value) {
+    match v {
+        serde_json::Value::Object(m) => {
+            m.remove("wall_time_s");
+            m.remove("solver_time_s");
+            m.values_mut().for_each(without_timings);
+        }
+        serde_json::Value::Array(a) => a.iter_mut().for_each(without_timings),
+        _ => {}
+    }
+}
+
+#[test]
+fn issue15_identical_runs_differ_only_in_timings() {
+    let d = scratch("determinism");
+    let dirs = [d.join("one"), d.join("two")];
+    for dir in &dirs {
+        let (ok, _, err) = run(&["plan", "--preset", "paper-line", "--out", &s(dir)]);
+        assert!(ok, "{err}");
+    }
+    for f in [
+        "trajectory.json",
+        "trajectory.csv",
+        "trajectory_resampled.json",
+        "trajectory_resampled.csv",
+        "summary.json",
+    ] {
+        let [a, b] = dirs.clone().map(|dir| std::fs::read_to_string(dir.join(f)).unwrap());
+        if f.ends_with(".csv") {
+            assert!(a == b, "{f} differs");
+        } else {
+            let [mut a, mut b]: [serde_json::Value; 2] =
+                [a, b].map(|t| serde_json::from_str(&t).unwrap());
+            without_timings(&mut a);
+            without_timings(&mut b);
+            assert!(a == b, "{f} differs beyond its wall-clock fields");
+        }
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dirs[0].join("summary.json")).unwrap())
+            .unwrap();
+    assert!(
+        summary["files"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|f| !f.as_str().unwrap().contains('/')),
+        "paths relative to the output directory: {}",
+        summary["files"]
+    );
     let _ = std::fs::remove_dir_all(&d);
 }
