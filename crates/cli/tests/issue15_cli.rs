@@ -565,7 +565,9 @@ fn issue15_identical_runs_differ_only_in_timings() {
         "trajectory_resampled.csv",
         "summary.json",
     ] {
-        let [a, b] = dirs.clone().map(|dir| std::fs::read_to_string(dir.join(f)).unwrap());
+        let [a, b] = dirs
+            .clone()
+            .map(|dir| std::fs::read_to_string(dir.join(f)).unwrap());
         if f.ends_with(".csv") {
             assert!(a == b, "{f} differs");
         } else {
@@ -588,5 +590,53 @@ fn issue15_identical_runs_differ_only_in_timings() {
         "paths relative to the output directory: {}",
         summary["files"]
     );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn issue15_messages_blame_the_robot_and_print_huge_numbers_compactly() {
+    let d = scratch("messages");
+    // A task written for the 6-coordinate arm, run on the 8-coordinate one.
+    let task = write(
+        &d,
+        "six.toml",
+        &format!("{GOAL_TASK}[planner.weights]\nr = [10.0, 10.0, 10.0, 10.0, 10.0, 10.0]\n")
+            .replace(
+                "position = [-0.769, 0.075, 0.541]",
+                "q = [0, 0, 0, 0, 0, 0, 0, 0]",
+            ),
+    );
+    assert_refused(
+        "another robot's weights.r",
+        run(&[
+            "plan",
+            "--task",
+            &task,
+            "--robot",
+            "robots/four_joint_arm.toml",
+            "--out",
+            &s(&d.join("out")),
+        ]),
+        &["weights.r", "the robot has 8 coordinates", "another robot"],
+    );
+    let (ok, _, err) = run(&[
+        "simulate",
+        "--trajectory",
+        "examples/trajectories/reach.csv",
+        "--settle=-1e300",
+        "--out",
+        &s(&d.join("out")),
+    ]);
+    assert!(!ok);
+    assert!(err.contains("-1e300") && err.len() < 400, "{err}");
+    let arm = std::fs::read_to_string(root().join("robots/bellows_arm.toml")).unwrap();
+    let robot = write(
+        &d,
+        "r.toml",
+        &arm.replacen("mass = 2.653", "mass = -1e300", 1),
+    );
+    let (ok, _, err) = run(&["model", "info", "--robot", &robot]);
+    assert!(!ok);
+    assert!(err.contains("-1e300") && err.len() < 400, "{err}");
     let _ = std::fs::remove_dir_all(&d);
 }

@@ -236,7 +236,7 @@ impl Ctx<'_> {
         if x > 0.0 {
             Ok(x)
         } else {
-            Err(self.invalid(field, x, "must be positive"))
+            Err(self.invalid(field, format!("{x:?}"), "must be positive"))
         }
     }
     pub(crate) fn non_negative(&self, field: &str, x: f64) -> Result<f64, ModelError> {
@@ -244,7 +244,7 @@ impl Ctx<'_> {
         if x >= 0.0 {
             Ok(x)
         } else {
-            Err(self.invalid(field, x, "must not be negative"))
+            Err(self.invalid(field, format!("{x:?}"), "must not be negative"))
         }
     }
     pub(crate) fn finite_vec(&self, field: &str, v: &[f64]) -> Result<(), ModelError> {

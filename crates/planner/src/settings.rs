@@ -296,7 +296,10 @@ impl PlannerSettings {
             return Err(PlanError::setting(
                 "weights.r",
                 &w.r,
-                &format!("needs 1 or {nq} (the robot's coordinates) entries"),
+                &format!(
+                    "has {} entries, but the robot has {nq} coordinates: the task was written for another robot; give one value, or {nq} (one per coordinate of this robot)",
+                    w.r.len()
+                ),
             ));
         }
         if w.r.iter().any(|x| !x.is_finite() || *x < 0.0) {

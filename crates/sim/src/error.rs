@@ -158,7 +158,11 @@ pub(crate) mod check {
         if x.is_finite() && x > 0.0 {
             Ok(x)
         } else {
-            Err(SimError::invalid(field, x, "must be finite and positive"))
+            Err(SimError::invalid(
+                field,
+                format!("{x:?}"),
+                "must be finite and positive",
+            ))
         }
     }
     pub(crate) fn non_negative(field: &str, x: f64) -> Result<f64, SimError> {
@@ -167,7 +171,7 @@ pub(crate) mod check {
         } else {
             Err(SimError::invalid(
                 field,
-                x,
+                format!("{x:?}"),
                 "must be finite and non-negative",
             ))
         }
@@ -178,7 +182,7 @@ pub(crate) mod check {
         } else {
             Err(SimError::invalid(
                 field,
-                x,
+                format!("{x:?}"),
                 format!("must lie in [{lo}, {hi}]"),
             ))
         }
