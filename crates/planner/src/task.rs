@@ -445,7 +445,8 @@ impl StartState {
         Self::at_rest(model, &sol.q)
     }
 
-    /// Every joint or pressure limit the start violates (pressures to 1 Pa).
+    /// Every joint or pressure limit the start violates (pressures to 1 Pa), and every coordinate
+    /// whose torque no chamber can make (the checker's torque residual, with its tolerances).
     pub fn violations(&self, model: &dyn RobotModel) -> Vec<Violation> {
         let mut v = Vec::new();
         let lim = model.limits();
@@ -504,6 +505,25 @@ impl StartState {
                         amount: p - ch.p_max,
                     });
                 }
+            }
+            // Torque no chamber can make (the checker's residual, the same tolerances).
+            let t = [0.0];
+            let q = [self.q.clone()];
+            let qd = [self.qd.clone()];
+            let qdd = [vec![0.0; self.q.len()]];
+            let jt = crate::check::JointTrajectory {
+                t: &t,
+                q: &q,
+                qd: Some(&qd),
+                qdd: Some(&qdd),
+                p_initial: None,
+            };
+            if let Ok(r) = crate::check::check_trajectory(model, &jt, &Default::default()) {
+                v.extend(
+                    r.violations
+                        .into_iter()
+                        .filter(|x| x.kind == BoundKind::TorqueResidual),
+                );
             }
         }
         v

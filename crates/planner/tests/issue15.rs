@@ -41,3 +41,37 @@ fn issue15_moving_start_lag_bound() {
         );
     }
 }
+
+/// A start whose torque no chamber can make (joint 0 of this arm has no chambers, and the start
+/// holds it bent) is infeasible: `StartState::violations` names the torque residual, and the
+/// planner refuses the start.
+#[test]
+fn issue15_start_violations_include_the_torque_residual() {
+    use softplan_model::description::Segment;
+    use softplan_planner::{BoundKind, PlanError};
+    let mut d = SoftArm::default_robot().description().clone();
+    match &mut d.segments[0] {
+        Segment::SoftJoint(j) => j.chambers.clear(),
+        Segment::RigidLink(_) => panic!("the default arm starts with a soft joint"),
+    }
+    let robot = SoftArm::from_description(d, "<passive base>").unwrap();
+    let start = StartState::new(&robot, &[0.3, 0.0, 0.2, 0.0, 0.1, 0.0], &[0.0; 6]).unwrap();
+    let v = start.violations(&robot);
+    assert!(
+        v.iter()
+            .any(|x| x.kind == BoundKind::TorqueResidual && x.name == "joint0.u"),
+        "{v:?}"
+    );
+    let mut file = preset("paper-line").unwrap();
+    file.planner.max_steps = 1;
+    let (_, _, settings) = file.resolve(&SoftArm::default_robot()).unwrap();
+    let planner = Planner::new(&robot, settings).unwrap();
+    let e = planner
+        .plan(&start, &Task::Goal { goal: start.tip }, None)
+        .unwrap_err();
+    assert!(matches!(e, PlanError::InfeasibleStart { .. }), "{e}");
+    // The same configuration on the fully actuated arm is a feasible start.
+    let full = SoftArm::default_robot();
+    let ok = StartState::new(&full, &[0.3, 0.0, 0.2, 0.0, 0.1, 0.0], &[0.0; 6]).unwrap();
+    assert!(ok.violations(&full).is_empty());
+}
