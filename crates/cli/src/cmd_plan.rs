@@ -325,7 +325,7 @@ pub fn run_check(a: CheckArgs) -> anyhow::Result<()> {
     let traj = &imported.trajectory;
     let rate_limit = match a.constant_box {
         Some(r) if r.is_finite() && r > 0.0 => RateLimit::ConstantBox { rate_pa_s: Some(r) },
-        Some(r) if r == 0.0 => RateLimit::ConstantBox { rate_pa_s: None },
+        Some(0.0) => RateLimit::ConstantBox { rate_pa_s: None },
         Some(r) => bail!(
             "--constant-box {r:e} must be a finite rate > 0 [Pa/s], or 0 for each chamber's (p_max - p_min)/tau_p"
         ),

@@ -285,7 +285,7 @@ impl Trajectory {
         let t_end = *self.t.last().unwrap_or(&t0);
         let h = 1.0 / rate_hz;
         let count = (t_end - t0) * rate_hz;
-        if !(count < MAX_RESAMPLED_SAMPLES as f64) {
+        if count.is_nan() || count >= MAX_RESAMPLED_SAMPLES as f64 {
             return Err(PlanError::setting(
                 "rate_hz",
                 rate_hz,

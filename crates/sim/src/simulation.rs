@@ -111,14 +111,14 @@ impl Simulation {
         let duration = reference.duration();
         let total = duration + settings.settle_time_s;
         // Bounded before anything is allocated per tick.
-        if !(total <= MAX_SIMULATED_S) {
+        if total.is_nan() || total > MAX_SIMULATED_S {
             return Err(SimError::invalid(
                 "reference duration + settle_time_s",
                 format!("{duration:e} s + {:e} s", settings.settle_time_s),
                 format!("the simulated time must be at most {MAX_SIMULATED_S} s (the size limit)"),
             ));
         }
-        if !(total * c.joint_rate_hz <= MAX_JOINT_TICKS as f64) {
+        if total * c.joint_rate_hz > MAX_JOINT_TICKS as f64 {
             return Err(SimError::invalid(
                 "controller.joint_rate_hz",
                 format!("{:e}", c.joint_rate_hz),

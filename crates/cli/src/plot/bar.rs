@@ -83,14 +83,13 @@ pub fn write_bar_chart(
         bars,
     )?;
     let tmp_png = crate::files::TempBeside::new(&png);
-    if let Err(e) = draw(
+    // On error the temporary file is removed when `tmp_png` drops.
+    draw(
         BitMapBackend::new(tmp_png.path(), (900, h)).into_drawing_area(),
         title,
         value_label,
         bars,
-    ) {
-        return Err(e);
-    }
+    )?;
     write_bytes(&svg, text.as_bytes())?;
     tmp_png.persist(&png)?;
     Ok([svg, png])
