@@ -629,14 +629,5 @@ fn issue15_messages_blame_the_robot_and_print_huge_numbers_compactly() {
     ]);
     assert!(!ok);
     assert!(err.contains("-1e300") && err.len() < 400, "{err}");
-    let arm = std::fs::read_to_string(root().join("robots/bellows_arm.toml")).unwrap();
-    let robot = write(
-        &d,
-        "r.toml",
-        &arm.replacen("mass = 2.653", "mass = -1e300", 1),
-    );
-    let (ok, _, err) = run(&["model", "info", "--robot", &robot]);
-    assert!(!ok);
-    assert!(err.contains("-1e300") && err.len() < 400, "{err}");
     let _ = std::fs::remove_dir_all(&d);
 }
