@@ -370,6 +370,26 @@ fn eval(a: EvalArgs) -> anyhow::Result<()> {
         pressures,
         pressures_feasible: feasible,
     };
+    let bad = [
+        ("tip_position", out.tip_position.to_vec()),
+        ("tau", out.tau.clone()),
+        ("gravity", out.gravity.clone()),
+        ("bias", out.bias.clone()),
+        ("mass_matrix", out.mass_matrix.concat()),
+        ("pressures", out.pressures.clone().unwrap_or_default()),
+    ]
+    .into_iter()
+    .find_map(|(name, v)| {
+        v.iter()
+            .position(|x| !x.is_finite())
+            .map(|i| (name, i, v[i]))
+    });
+    if let Some((name, i, v)) = bad {
+        bail!(
+            "model eval produced a non-finite value: {name}[{i}] = {v} (at q = {:?})",
+            a.q
+        );
+    }
     if a.json {
         return output::json(&out);
     }
@@ -466,7 +486,7 @@ fn ik(a: IkArgs) -> anyhow::Result<()> {
     let out = if m.pressure_actuation().is_ok() {
         let settings = StaticIkSettings {
             pressure_margin: a.pressure_margin,
-            ik_seeds: a.seeds.max(1),
+            ik_seeds: a.seeds,
             ..StaticIkSettings::default()
         };
         let sol = static_ik(m, target, None, &settings)
@@ -490,7 +510,7 @@ fn ik(a: IkArgs) -> anyhow::Result<()> {
         }
     } else {
         let settings = IkSettings {
-            seeds: a.seeds.max(1),
+            seeds: a.seeds,
             ..IkSettings::default()
         };
         let sol =
@@ -514,8 +534,20 @@ fn ik(a: IkArgs) -> anyhow::Result<()> {
         }
     };
     if a.json {
-        return output::json(&out);
+        output::json(&out)?;
+    } else {
+        print_ik(&out)?;
     }
+    if !out.converged {
+        bail!(
+            "inverse kinematics did not converge: the closest configuration found is {:.3e} m from the target",
+            out.residual_m
+        );
+    }
+    Ok(())
+}
+
+fn print_ik(out: &IkOut) -> anyhow::Result<()> {
     output::line(format!(
         "q          {}",
         out.q

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, bail};
+use anyhow::bail;
 use clap::Args;
 use softplan_optim::Control;
 use softplan_planner::{
@@ -121,11 +121,24 @@ pub fn run_plan(a: PlanArgs) -> anyhow::Result<()> {
     }
     let (start, task, settings) = file.resolve(model)?;
     let planner = Planner::new(model, settings.clone())?;
-    let out = a
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("out/plan-{}", file.name)));
-    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    // The resampled trajectory's size, bounded before planning (the plan lasts at most
+    // `max_duration_s` plus one knot).
+    let samples = (settings.max_duration_s + settings.dt_s) * a.rate_hz;
+    if !(a.rate_hz.is_finite() && a.rate_hz > 0.0) {
+        bail!("--rate-hz {:e} must be finite and > 0", a.rate_hz);
+    }
+    if samples >= softplan_planner::MAX_RESAMPLED_SAMPLES as f64 {
+        bail!(
+            "--rate-hz {:e} would resample a plan of up to {:e} s (planner.max_duration_s) into {samples:e} samples; at most {} (the size limit)",
+            a.rate_hz,
+            settings.max_duration_s,
+            softplan_planner::MAX_RESAMPLED_SAMPLES
+        );
+    }
+    let out = a.out.clone().unwrap_or_else(|| {
+        PathBuf::from(format!("out/plan-{}", files::safe_component(&file.name)))
+    });
+    let _lock = files::OutputLock::acquire(&out)?;
 
     // How many steps a plan takes is not known before it ends (the step limit is only a bound):
     // a spinner with the step, the target and the distance left.
@@ -175,7 +188,20 @@ pub fn run_plan(a: PlanArgs) -> anyhow::Result<()> {
     };
     let summary_path = out.join("summary.json");
     report.files.push(summary_path.display().to_string());
-    write(&summary_path, &serde_json::to_string_pretty(&report)?)?;
+    // In the file, paths are relative to the output directory (so two identical runs into two
+    // directories write the same summary but for its wall-clock fields); stdout names them as
+    // the user gave `--out`.
+    let mut stored = serde_json::to_value(&report)?;
+    stored["files"] = serde_json::json!(
+        report
+            .files
+            .iter()
+            .map(|f| Path::new(f)
+                .file_name()
+                .map_or(f.clone(), |n| n.to_string_lossy().into_owned()))
+            .collect::<Vec<_>>()
+    );
+    write(&summary_path, &serde_json::to_string_pretty(&stored)?)?;
     if a.json {
         output::json(&report)?;
     } else {
@@ -193,6 +219,15 @@ pub fn run_plan(a: PlanArgs) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+/// The smaller of two margins; NaN when either is (f64::min would drop it and hide a NaN margin).
+fn nan_min(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.min(b)
+    }
 }
 
 fn print_summary(r: &PlanReport<'_>) -> anyhow::Result<()> {
@@ -265,10 +300,10 @@ fn print_summary(r: &PlanReport<'_>) -> anyhow::Result<()> {
                 "INFEASIBLE"
             },
             r.check_resampled.violations,
-            r.check_resampled
-                .margins
-                .rate_lower
-                .min(r.check_resampled.margins.rate_upper)
+            nan_min(
+                r.check_resampled.margins.rate_lower,
+                r.check_resampled.margins.rate_upper
+            )
         ),
         format!("files           {}", r.files.join(", ")),
     ];
@@ -296,8 +331,11 @@ pub fn run_check(a: CheckArgs) -> anyhow::Result<()> {
         crate::trajectory_input::read(&a.trajectory, a.format, a.topic.as_deref(), model)?;
     let traj = &imported.trajectory;
     let rate_limit = match a.constant_box {
-        Some(r) if r > 0.0 => RateLimit::ConstantBox { rate_pa_s: Some(r) },
-        Some(_) => RateLimit::ConstantBox { rate_pa_s: None },
+        Some(r) if r.is_finite() && r > 0.0 => RateLimit::ConstantBox { rate_pa_s: Some(r) },
+        Some(0.0) => RateLimit::ConstantBox { rate_pa_s: None },
+        Some(r) => bail!(
+            "--constant-box {r:e} must be a finite rate > 0 [Pa/s], or 0 for each chamber's (p_max - p_min)/tau_p"
+        ),
         None => traj
             .summary
             .as_ref()

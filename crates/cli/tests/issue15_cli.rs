@@ -1,0 +1,633 @@
+//! Regression tests of issue 15 ("Sound and hardened"), one per defect, named after it: each
+//! failed on the main branch before its fix.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
+}
+
+fn run(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_softplan"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("run softplan");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// A fresh scratch directory for one test.
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("softplan-issue15-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p.to_string_lossy().into_owned()
+}
+
+fn s(p: &Path) -> String {
+    p.to_string_lossy().into_owned()
+}
+
+/// A refused run: not successful, one error naming every `needles`, no panic, no abort.
+fn assert_refused(what: &str, (ok, _, err): (bool, String, String), needles: &[&str]) {
+    assert!(!ok, "{what}: exit 0");
+    assert!(!err.contains("panicked"), "{what}: {err}");
+    assert!(!err.contains("memory allocation"), "{what}: {err}");
+    assert_eq!(err.matches("error:").count(), 1, "{what}: {err}");
+    for n in needles {
+        assert!(err.contains(n), "{what}: `{n}` missing in {err}");
+    }
+}
+
+const GOAL_TASK: &str = r#"name = "big"
+[start]
+position = [-0.769, 0.075, 0.541]
+[task]
+kind = "goal"
+goal = [-0.075, 0.769, 0.541]
+[planner]
+"#;
+
+#[test]
+fn issue15_sizes_are_bounded_before_allocation() {
+    let d = scratch("sizes");
+    let out = s(&d.join("out"));
+    for (planner, field) in [
+        ("horizon_s = 1e308", "horizon_s"),
+        ("horizon_s = 1e6", "horizon_s"),
+        ("dt_s = 1e5\nhorizon_s = 3e5", "dt_s"),
+        ("max_duration_s = 1e9", "max_duration_s"),
+        ("max_steps = 1000000000000", "max_steps"),
+    ] {
+        let task = write(&d, "big.toml", &format!("{GOAL_TASK}{planner}\n"));
+        assert_refused(
+            planner,
+            run(&["plan", "--task", &task, "--out", &out]),
+            &[field, "size limit"],
+        );
+    }
+    let circle = write(
+        &d,
+        "circle.toml",
+        r#"name = "c"
+[start]
+position = [-0.288, 0.288, 0.288]
+[task]
+kind = "circle"
+centre = [-0.288, 0.138, 0.288]
+radius_m = 0.15
+normal = [0.0, 0.0, 1.0]
+count = 1000000000000
+start = [-0.288, 0.288, 0.288]
+"#,
+    );
+    assert_refused(
+        "circle count",
+        run(&["plan", "--task", &circle, "--out", &out]),
+        &["task.count", "1000000000000", "size limit"],
+    );
+    assert_refused(
+        "--rate-hz",
+        run(&[
+            "plan",
+            "--preset",
+            "paper-line",
+            "--rate-hz",
+            "1e9",
+            "--out",
+            &out,
+        ]),
+        &["--rate-hz", "1e9", "size limit"],
+    );
+    assert_refused(
+        "--settle",
+        run(&[
+            "simulate",
+            "--trajectory",
+            "examples/trajectories/reach.csv",
+            "--settle",
+            "1e5",
+            "--out",
+            &out,
+        ]),
+        &["settle_time_s", "1e5", "size limit"],
+    );
+    let gap = write(
+        &d,
+        "gap.csv",
+        "t,q0,q1,q2,q3,q4,q5\n0,0,0,0,0,0,0\n0.1,0,0,0,0,0,0\n1000000,0,0,0,0,0,0\n",
+    );
+    assert_refused(
+        "a 1e6 s gap",
+        run(&["simulate", "--trajectory", &gap, "--out", &out]),
+        &["reference duration", "1e6", "size limit"],
+    );
+    // A 20,000-DOF URDF.
+    let n = 20_000;
+    let mut urdf = String::from("<robot name=\"big\">");
+    for i in 0..=n {
+        urdf.push_str(&format!(
+            "<link name=\"l{i}\"><inertial><mass value=\"1\"/><inertia ixx=\"0.01\" iyy=\"0.01\" izz=\"0.01\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>"
+        ));
+    }
+    for i in 0..n {
+        urdf.push_str(&format!(
+            "<joint name=\"j{i}\" type=\"revolute\"><parent link=\"l{i}\"/><child link=\"l{}\"/><origin xyz=\"0 0 0.1\"/><axis xyz=\"0 1 0\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>",
+            i + 1
+        ));
+    }
+    urdf.push_str("</robot>");
+    let big = write(&d, "big.urdf", &urdf);
+    assert_refused(
+        "20,000-DOF URDF",
+        run(&["model", "info", "--robot", &big]),
+        &["20000 moving joints", "256", "size limit"],
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn issue15_disks_and_ik_seeds_are_bounded() {
+    let d = scratch("hangs");
+    let arm = std::fs::read_to_string(root().join("robots/bellows_arm.toml")).unwrap();
+    assert!(arm.contains("disks = 5"));
+    let robot = write(
+        &d,
+        "disks.toml",
+        &arm.replacen("disks = 5", "disks = 1000000", 1),
+    );
+    assert_refused(
+        "disks",
+        run(&["model", "info", "--robot", &robot]),
+        &["segment[0].disks", "1000000", "size limit"],
+    );
+    assert_refused(
+        "--seeds",
+        run(&[
+            "model",
+            "ik",
+            "--target=-0.769,0.075,0.541",
+            "--seeds",
+            "100000000",
+        ]),
+        &["seeds", "100000000", "size limit"],
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+fn run_in(dir: &Path, args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_softplan"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run softplan");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// Files whose name marks them as temporary, anywhere under `dir`.
+fn litter(dir: &Path) -> Vec<PathBuf> {
+    let mut found = Vec::new();
+    for e in std::fs::read_dir(dir).unwrap().flatten() {
+        let p = e.path();
+        let name = e.file_name().to_string_lossy().into_owned();
+        if p.is_dir() {
+            found.extend(litter(&p));
+        } else if name.contains(".tmp") || name == ".softplan.lock" {
+            found.push(p);
+        }
+    }
+    found
+}
+
+/// A plan directory of the paper's line (a few seconds).
+fn plan_dir(d: &Path) -> PathBuf {
+    let pl = d.join("plan");
+    let (ok, _, err) = run(&["plan", "--preset", "paper-line", "--out", &s(&pl)]);
+    assert!(ok, "{err}");
+    pl
+}
+
+#[test]
+fn issue15_plot_writes_atomically_with_unique_temp_names() {
+    let d = scratch("atomic");
+    let pl = plan_dir(&d);
+    assert!(litter(&pl).is_empty(), "{:?}", litter(&pl));
+    // What a killed run of the old code left behind: its fixed temporary name, here in the way
+    // as a directory. A later run must not trip on it.
+    std::fs::create_dir_all(pl.join("tip_vs_time.tmp.png")).unwrap();
+    let (ok, _, err) = run(&["plot", &s(&pl)]);
+    assert!(ok, "{err}");
+    assert!(pl.join("tip_vs_time.png").is_file());
+    std::fs::remove_dir_all(pl.join("tip_vs_time.tmp.png")).unwrap();
+    assert!(litter(&pl).is_empty(), "{:?}", litter(&pl));
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn issue15_output_directory_is_locked() {
+    let d = scratch("lock");
+    let pl = plan_dir(&d);
+    let figs = d.join("figs");
+    std::fs::create_dir_all(&figs).unwrap();
+    // Held by a live process (pid 1 always exists): refused, naming the directory and holder.
+    std::fs::write(figs.join(".softplan.lock"), "1\n").unwrap();
+    let (ok, _, err) = run(&["plot", &s(&pl), "--out", &s(&figs)]);
+    assert!(!ok);
+    assert!(
+        err.contains("in use by another softplan run") && err.contains("process 1"),
+        "{err}"
+    );
+    assert!(!figs.join("tip_vs_time.png").exists(), "nothing written");
+    // A lock left by a killed run (its process is gone) is stale and replaced.
+    std::fs::write(figs.join(".softplan.lock"), "4000000000\n").unwrap();
+    let (ok, _, err) = run(&["plot", &s(&pl), "--out", &s(&figs)]);
+    assert!(ok, "{err}");
+    assert!(figs.join("tip_vs_time.png").is_file());
+    assert!(
+        !figs.join(".softplan.lock").exists(),
+        "the lock is released"
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn issue15_task_name_is_a_safe_path_component() {
+    let d = scratch("name");
+    let work = d.join("a").join("b");
+    std::fs::create_dir_all(&work).unwrap();
+    let task = write(
+        &d,
+        "escape.toml",
+        &format!("{GOAL_TASK}max_steps = 1\n")
+            .replace("name = \"big\"", "name = \"x/../../../escaped_by_name\""),
+    );
+    let (_, _, err) = run_in(&work, &["plan", "--task", &task]);
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(!d.join("escaped_by_name").exists(), "escaped: {err}");
+    assert!(
+        !d.join("a").join("escaped_by_name").exists(),
+        "escaped: {err}"
+    );
+    let out = work.join("out").join("plan-x__________escaped_by_name");
+    assert!(out.join("trajectory.json").is_file(), "{err}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn issue15_nonsense_robot_and_task_values_are_refused() {
+    let d = scratch("nonsense");
+    let arm = std::fs::read_to_string(root().join("robots/bellows_arm.toml")).unwrap();
+    let cases = [
+        (
+            "p_min below vacuum",
+            arm.replacen("p_min = 0.0", "p_min = -200000.0", 1),
+            vec!["segment[0].chamber[0].p_min", "vacuum"],
+        ),
+        (
+            "bias of 1e9 Pa",
+            arm.replacen(
+                "mode = \"mid-range\"",
+                "mode = \"fixed\"\npressure = 1e9",
+                1,
+            ),
+            vec!["allocation.pressure", "1e9"],
+        ),
+        (
+            "duplicate chamber",
+            arm.replacen("name = \"-u\"", "name = \"+u\"", 1),
+            vec!["segment[0].chamber[1].name", "+u"],
+        ),
+        (
+            "duplicate segment",
+            arm.replacen("name = \"joint1\"", "name = \"joint0\"", 1),
+            vec!["name", "joint0", "another segment"],
+        ),
+    ];
+    for (what, text, needles) in cases {
+        assert_ne!(text, arm, "{what}: the edit applied");
+        let robot = write(&d, "robot.toml", &text);
+        assert_refused(what, run(&["model", "info", "--robot", &robot]), &needles);
+    }
+    let urdf = std::fs::read_to_string(root().join("crates/model/tests/data/double_pendulum.urdf"))
+        .unwrap();
+    let first = urdf
+        .split("<joint name=\"")
+        .nth(1)
+        .and_then(|r| r.split('"').next())
+        .unwrap()
+        .to_string();
+    let second = urdf
+        .split("<joint name=\"")
+        .nth(2)
+        .and_then(|r| r.split('"').next())
+        .unwrap()
+        .to_string();
+    let dup = urdf.replacen(
+        &format!("<joint name=\"{second}\""),
+        &format!("<joint name=\"{first}\""),
+        1,
+    );
+    let robot = write(&d, "dup.urdf", &dup);
+    assert_refused(
+        "duplicate URDF joint",
+        run(&["model", "info", "--robot", &robot]),
+        &[&first, "used twice"],
+    );
+    let task = write(&d, "eps.toml", &format!("{GOAL_TASK}epsilon_m = 100\n"));
+    assert_refused(
+        "epsilon_m = 100",
+        run(&["plan", "--task", &task, "--out", &s(&d.join("out"))]),
+        &["epsilon_m", "100"],
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn issue15_exit_status_and_messages() {
+    let d = scratch("exit");
+    assert_refused(
+        "ik not converged",
+        run(&[
+            "model",
+            "ik",
+            "--robot",
+            "crates/model/tests/data/double_pendulum.urdf",
+            "--target=5,5,5",
+        ]),
+        &["did not converge"],
+    );
+    assert_refused(
+        "eval NaN",
+        run(&["model", "eval", "--q", "1e300,0,0,0,0,0"]),
+        &["non-finite", "NaN"],
+    );
+    assert_refused(
+        "--tip on TOML",
+        run(&["model", "eval", "--q", "0,0,0,0,0,0", "--tip", "foo"]),
+        &["--tip foo", "TOML"],
+    );
+    for b in [
+        "--constant-box=NaN",
+        "--constant-box=inf",
+        "--constant-box=-5",
+    ] {
+        assert_refused(
+            b,
+            run(&[
+                "check",
+                "--trajectory",
+                "examples/trajectories/reach.csv",
+                b,
+            ]),
+            &["--constant-box"],
+        );
+    }
+    // A partial [planner.weights] keeps the omitted fields' defaults.
+    let task = write(
+        &d,
+        "weights.toml",
+        &format!("{GOAL_TASK}max_steps = 1\n[planner.weights]\nq = [1.0, 1.0, 1.0]\n"),
+    );
+    let (_, _, err) = run(&["plan", "--task", &task, "--out", &s(&d.join("out"))]);
+    assert!(
+        err.contains("step-limit") && !err.contains("weights"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn issue15_check_refuses_malformed_plan_arrays() {
+    let d = scratch("arrays");
+    let pl = plan_dir(&d);
+    let text = std::fs::read_to_string(pl.join("trajectory.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    type Edit = fn(&mut serde_json::Value);
+    let cases: [(&str, Edit, &[&str]); 5] = [
+        (
+            "short pressures",
+            |v| {
+                v["pressures"].as_array_mut().unwrap().pop();
+            },
+            &["`pressures`", "one per sample of `t`"],
+        ),
+        (
+            "short tips",
+            |v| {
+                v["tip"].as_array_mut().unwrap().pop();
+            },
+            &["`tip`", "one per sample of `t`"],
+        ),
+        (
+            "11 pressure columns",
+            |v| {
+                for r in v["pressures"].as_array_mut().unwrap() {
+                    r.as_array_mut().unwrap().pop();
+                }
+            },
+            &["`pressures`", "needs 12"],
+        ),
+        (
+            "5 coordinate names",
+            |v| {
+                v["coordinates"].as_array_mut().unwrap().pop();
+            },
+            &["`q`", "needs 5"],
+        ),
+        (
+            "another robot",
+            |v| v["robot"] = serde_json::json!("other_arm"),
+            &["`other_arm`", "bellows_arm"],
+        ),
+    ];
+    for (what, edit, needles) in cases {
+        let mut e = v.clone();
+        edit(&mut e);
+        let f = write(&d, "bad.json", &e.to_string());
+        let mut n = needles.to_vec();
+        n.push(&f);
+        assert_refused(what, run(&["check", "--trajectory", &f]), &n);
+        assert_refused(
+            what,
+            run(&["simulate", "--trajectory", &f, "--out", &s(&d.join("sim"))]),
+            needles,
+        );
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn issue15_simulate_reads_trajectories_like_check() {
+    let d = scratch("reader");
+    let pl = plan_dir(&d);
+    let text = std::fs::read_to_string(pl.join("trajectory.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    type Edit = fn(&mut serde_json::Value);
+    let cases: [(&str, Edit, &str); 4] = [
+        (
+            "no schema_version",
+            |v| {
+                v.as_object_mut().unwrap().remove("schema_version");
+            },
+            "unknown field",
+        ),
+        (
+            "a future schema_version",
+            |v| v["schema_version"] = serde_json::json!(99),
+            "schema_version 99",
+        ),
+        (
+            "an unknown key",
+            |v| v["bogus"] = serde_json::json!(1),
+            "bogus",
+        ),
+        (
+            "a bad enum value",
+            |v| v["sampling"] = serde_json::json!("nope"),
+            "nope",
+        ),
+    ];
+    for (what, edit, needle) in cases {
+        let mut e = v.clone();
+        edit(&mut e);
+        let f = write(&d, "bad.json", &e.to_string());
+        for cmd in ["check", "simulate"] {
+            assert_refused(
+                &format!("{cmd}: {what}"),
+                run(&[cmd, "--trajectory", &f, "--out", &s(&d.join("sim"))]
+                    [..if cmd == "check" { 3 } else { 5 }]),
+                &[needle],
+            );
+        }
+    }
+    // Fake stored pressures are not the feedforward: the run tracks as well as the real file.
+    let mut e = v.clone();
+    let n = e["t"].as_array().unwrap().len();
+    e["pressures"] = serde_json::json!(vec![vec![1e12; 12]; n]);
+    let f = write(&d, "fake.json", &e.to_string());
+    let stats = |file: &str| {
+        let (ok, out, err) = run(&[
+            "simulate",
+            "--trajectory",
+            file,
+            "--out",
+            &s(&d.join("sim")),
+            "--json",
+        ]);
+        assert!(ok, "{err}");
+        let r: serde_json::Value = serde_json::from_str(&out).unwrap();
+        r["statistics"].clone()
+    };
+    assert_eq!(stats(&f), stats(&s(&pl.join("trajectory.json"))));
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// `v` without its wall-clock fields (`wall_time_s`, `solver_time_s`, at any depth).
+fn without_timings(v: &mut serde_json::Value) {
+    match v {
+        serde_json::Value::Object(m) => {
+            m.remove("wall_time_s");
+            m.remove("solver_time_s");
+            m.values_mut().for_each(without_timings);
+        }
+        serde_json::Value::Array(a) => a.iter_mut().for_each(without_timings),
+        _ => {}
+    }
+}
+
+#[test]
+fn issue15_identical_runs_differ_only_in_timings() {
+    let d = scratch("determinism");
+    let dirs = [d.join("one"), d.join("two")];
+    for dir in &dirs {
+        let (ok, _, err) = run(&["plan", "--preset", "paper-line", "--out", &s(dir)]);
+        assert!(ok, "{err}");
+    }
+    for f in [
+        "trajectory.json",
+        "trajectory.csv",
+        "trajectory_resampled.json",
+        "trajectory_resampled.csv",
+        "summary.json",
+    ] {
+        let [a, b] = dirs
+            .clone()
+            .map(|dir| std::fs::read_to_string(dir.join(f)).unwrap());
+        if f.ends_with(".csv") {
+            assert!(a == b, "{f} differs");
+        } else {
+            let [mut a, mut b]: [serde_json::Value; 2] =
+                [a, b].map(|t| serde_json::from_str(&t).unwrap());
+            without_timings(&mut a);
+            without_timings(&mut b);
+            assert!(a == b, "{f} differs beyond its wall-clock fields");
+        }
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dirs[0].join("summary.json")).unwrap())
+            .unwrap();
+    assert!(
+        summary["files"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|f| !f.as_str().unwrap().contains('/')),
+        "paths relative to the output directory: {}",
+        summary["files"]
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn issue15_messages_blame_the_robot_and_print_huge_numbers_compactly() {
+    let d = scratch("messages");
+    // A task written for the 6-coordinate arm, run on the 8-coordinate one.
+    let task = write(
+        &d,
+        "six.toml",
+        &format!("{GOAL_TASK}[planner.weights]\nr = [10.0, 10.0, 10.0, 10.0, 10.0, 10.0]\n")
+            .replace(
+                "position = [-0.769, 0.075, 0.541]",
+                "q = [0, 0, 0, 0, 0, 0, 0, 0]",
+            ),
+    );
+    assert_refused(
+        "another robot's weights.r",
+        run(&[
+            "plan",
+            "--task",
+            &task,
+            "--robot",
+            "robots/four_joint_arm.toml",
+            "--out",
+            &s(&d.join("out")),
+        ]),
+        &["weights.r", "the robot has 8 coordinates", "another robot"],
+    );
+    let (ok, _, err) = run(&[
+        "simulate",
+        "--trajectory",
+        "examples/trajectories/reach.csv",
+        "--settle=-1e300",
+        "--out",
+        &s(&d.join("out")),
+    ]);
+    assert!(!ok);
+    assert!(err.contains("-1e300") && err.len() < 400, "{err}");
+    let _ = std::fs::remove_dir_all(&d);
+}
