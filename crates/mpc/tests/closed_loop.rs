@@ -51,7 +51,8 @@ fn the_command_of_tick_k_is_applied_at_tick_k_plus_latency() {
             latency_ticks: latency,
             ..MpcSettings::default()
         };
-        let target = Target::Track(TrackReference::new(model.as_ref(), common::short_line()).unwrap());
+        let target =
+            Target::Track(TrackReference::new(model.as_ref(), common::short_line()).unwrap());
         let mut rec = Recorder {
             inner: MpcController::new(model.as_ref(), &mpc, target, 1.0).unwrap(),
             computed: Vec::new(),

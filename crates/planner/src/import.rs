@@ -201,6 +201,8 @@ pub fn import_samples(
     let raw = Raw {
         robot: samples.robot,
         dof: samples.q.first().map(Vec::len),
+        // Already in the model's coordinate order (the caller matched the names).
+        names: None,
         t: samples.t,
         q: samples.q,
         qd: samples.qd,
