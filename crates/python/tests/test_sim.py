@@ -66,7 +66,7 @@ def test_simulation_errors(arm, line_plan):
     assert info.value.kind == "UnknownPreset" and info.value.field == "plant" and info.value.value == "nope"
     with pytest.raises(SimulationError) as info:
         softplan.simulate(arm, line_plan, output_rate_hz=-5.0)
-    assert info.value.kind == "InvalidSetting" and info.value.field == "output_rate_hz" and info.value.value == "-5"
+    assert info.value.kind == "InvalidSetting" and info.value.field == "output_rate_hz" and info.value.value == "-5.0"
     with pytest.raises(SimulationError) as info:
         softplan.simulate(arm, softplan.step_reference(np.zeros(5), np.zeros(5)))
     assert "5" in str(info.value)
