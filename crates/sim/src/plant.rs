@@ -416,6 +416,19 @@ impl Plant {
         Ok(())
     }
 
+    /// The chambers' linearly implicit step at the old `(q, qd)`:
+    /// `p' = p + h f / (1 - theta h min(df/dp, 0))` (`theta` 1: Euler, 0.5: trapezoidal). Only
+    /// the damping direction of `df/dp` is implicit (a positive slope would make the denominator
+    /// vanish).
+    fn implicit_pressure_step(&self, input: &[f64], state: &mut PlantState, h: f64, theta: f64) {
+        for i in 0..self.nc {
+            let (p, u) = (state.p[i], input[i]);
+            let f = self.pressure.rate(i, p, u, &state.q, &state.qd);
+            let df = self.pressure.rate_derivative(i, p, u, &state.q, &state.qd);
+            state.p[i] = p + h * f / (1.0 - theta * h * df.min(0.0));
+        }
+    }
+
     fn semi_implicit_substep(
         &self,
         d: &mut PlantData,
@@ -423,7 +436,7 @@ impl Plant {
         h: f64,
         fresh: bool,
     ) -> Result<(), ModelError> {
-        let (nq, nc) = (self.nq, self.nc);
+        let nq = self.nq;
         let m = self.model.as_ref();
         finite("p", &state.p)?;
         finite("q", &state.q)?;
@@ -457,17 +470,7 @@ impl Plant {
             res?;
         }
         // Pressures first, at the old (q, qd).
-        for i in 0..nc {
-            let f = self
-                .pressure
-                .rate(i, state.p[i], d.input[i], &state.q, &state.qd);
-            let df = self
-                .pressure
-                .rate_derivative(i, state.p[i], d.input[i], &state.q, &state.qd);
-            // Only damp: a positive df (unstable direction) is taken explicitly.
-            let denom = 1.0 - h * df.min(0.0);
-            state.p[i] += h * f / denom;
-        }
+        self.implicit_pressure_step(&d.input, state, h, 1.0);
         softplan_dense::cholesky_solve(&d.chol, nq, &mut d.rhs);
         for i in 0..nq {
             state.qd[i] += d.rhs[i];
@@ -483,19 +486,13 @@ impl Plant {
         h: f64,
         fresh: bool,
     ) -> Result<(), ModelError> {
-        let (nq, nc) = (self.nq, self.nc);
+        let nq = self.nq;
         let m = self.model.as_ref();
         finite("p", &state.p)?;
         finite("q", &state.q)?;
         finite("qd", &state.qd)?;
-        // Chambers: linearly implicit Euler at the old (q, qd); only the damping direction of
-        // df/dp is taken implicitly (a positive slope would make the denominator vanish).
-        for i in 0..nc {
-            let (p, u) = (state.p[i], d.input[i]);
-            let f = self.pressure.rate(i, p, u, &state.q, &state.qd);
-            let df = self.pressure.rate_derivative(i, p, u, &state.q, &state.qd);
-            state.p[i] = p + h * f / (1.0 - h * df.min(0.0));
-        }
+        // Chambers: linearly implicit Euler at the old (q, qd).
+        self.implicit_pressure_step(&d.input, state, h, 1.0);
         finite("p", &state.p)?;
         self.actuation().torque(&state.p, &mut d.tau);
         let passive = m.passive();
@@ -639,7 +636,7 @@ impl Plant {
         h: f64,
         guard: bool,
     ) -> Result<(), ModelError> {
-        let (nq, nc) = (self.nq, self.nc);
+        let nq = self.nq;
         let m = self.model.as_ref();
         finite("p", &state.p)?;
         finite("q", &state.q)?;
@@ -664,12 +661,7 @@ impl Plant {
             d.guard_p.copy_from_slice(&state.p);
         }
         // Chambers: linearly implicit trapezoidal rule at the old (q, qd).
-        for i in 0..nc {
-            let (p, u) = (state.p[i], d.input[i]);
-            let f = self.pressure.rate(i, p, u, &state.q, &state.qd);
-            let df = self.pressure.rate_derivative(i, p, u, &state.q, &state.qd);
-            state.p[i] = p + h * f / (1.0 - 0.5 * h * df.min(0.0));
-        }
+        self.implicit_pressure_step(&d.input, state, h, 0.5);
         finite("p", &state.p)?;
         // Kick and drift; the velocity predicted to the end of the step for the nonlinear effects.
         for i in 0..nq {
