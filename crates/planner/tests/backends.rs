@@ -1,19 +1,11 @@
 //! Every optimizer backend of the registry that is built into this build plans `paper-line`
 //! to the goal with a feasible trajectory (the conformance run over the registry).
-//!
-//! Known exception: NLopt's CCSAQ (`nlopt-ccsaq`) stopped reaching the goal after the analytic
-//! derivatives (values equal to 1e-14), the active-set QP and the fourth-order rate stencil landed
-//! together: it reports convergence with a constraint violation above tolerance at an early
-//! step (5e-4 without the stencil change, 0.77 with it), so the planner stops with a typed
-//! `SolverFailure`. Its conservative approximations are that sensitive; until it is retuned it
-//! must still stop with that typed outcome, never an error or an infeasible "reached" plan.
+//! (NLopt's CCSAQ relies on the optimizer layer's rule that a "converged" point violating the
+//! constraints gives way to the best feasible point seen: see `softplan_optim::Report`.)
 #![allow(clippy::print_stderr)]
 
 use softplan_model::SoftArm;
 use softplan_planner::{CheckSettings, PlanOutcome, Planner, preset};
-
-/// Backends that may stop with a typed solver failure on paper-line (module documentation).
-const KNOWN_NOT_REACHING: &[&str] = &["nlopt-ccsaq"];
 
 #[test]
 fn every_built_backend_plans_paper_line() {
@@ -31,19 +23,6 @@ fn every_built_backend_plans_paper_line() {
             .plan(&start, &task, None)
             .unwrap();
         let s = plan.summary();
-        if KNOWN_NOT_REACHING.contains(&info.name) {
-            match &plan.outcome {
-                PlanOutcome::SolverFailure { .. } => {
-                    tried.push(format!(
-                        "{}: stopped with a typed solver failure (known)",
-                        info.name
-                    ));
-                    continue;
-                }
-                PlanOutcome::Reached => {}
-                other => panic!("{}: unexpected outcome {other:?}", info.name),
-            }
-        }
         assert_eq!(
             plan.outcome,
             PlanOutcome::Reached,

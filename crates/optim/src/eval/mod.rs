@@ -443,8 +443,10 @@ impl<'p, 'o> Evaluator<'p, 'o> {
     }
 
     /// Builds the report. Applies the crate-wide rules: an aborted solve reports the abort
-    /// status and the best point seen; a backend's "converged" at an infeasible point becomes
-    /// [`Status::Infeasible`]; a non-converged solve reports the best point seen.
+    /// status and the best point seen; a backend's "converged" at an infeasible point gives way to
+    /// the best feasible point seen (the status stays converged, the message says so), or, when
+    /// no feasible point was seen, becomes [`Status::Infeasible`]; a non-converged solve reports
+    /// the best point seen.
     pub(crate) fn finish(mut self, backend: &str, mut out: BackendResult) -> Report {
         let mut status = out.status;
         let mut message = std::mem::take(&mut out.message);
@@ -486,7 +488,10 @@ impl<'p, 'o> Evaluator<'p, 'o> {
             (None, _) => true,
             (Some((f, viol)), false) => {
                 if status == Status::Converged {
-                    false
+                    // A "converged" point that violates the constraints (a conservative method
+                    // that stepped out after its convergence tests kept failing by rounding)
+                    // gives way to the best feasible point seen, when there is one.
+                    viol > self.feas_tol && self.best_feasible.is_some()
                 } else {
                     match &self.best_feasible {
                         Some(b) => viol > self.feas_tol || b.f < f,
@@ -498,6 +503,18 @@ impl<'p, 'o> Evaluator<'p, 'o> {
                 }
             }
         };
+        if use_best
+            && status == Status::Converged
+            && let (Some((_, viol)), Some(b)) = (values, self.best_feasible.as_ref())
+        {
+            if !message.is_empty() {
+                message.push_str("; ");
+            }
+            message.push_str(&format!(
+                "the backend's final point violated the constraints by {viol:e}: the best feasible point seen (violation {:e}) is returned",
+                b.viol
+            ));
+        }
         let (x, cost, max_violation) = if use_best {
             match self.best() {
                 Some(p) => (p.x.clone(), p.f, p.viol),
@@ -538,5 +555,105 @@ impl<'p, 'o> Evaluator<'p, 'o> {
             multipliers_eq: out.multipliers_eq,
             hessian: out.hessian,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Constraints, Cost, Domain, EvalError, Problem};
+
+    /// min x0 + x1 subject to 1 - x0 <= 0 (optimum (1, 0) on the box [0, 2]^2).
+    struct HalfPlane;
+    impl Domain for HalfPlane {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn bounds(&self) -> (&[f64], &[f64]) {
+            (&[0.0, 0.0], &[2.0, 2.0])
+        }
+    }
+    impl Cost for HalfPlane {
+        fn cost(&mut self, x: &[f64]) -> Result<f64, EvalError> {
+            Ok(x[0] + x[1])
+        }
+    }
+    impl Constraints for HalfPlane {
+        fn num_ineq(&self) -> usize {
+            1
+        }
+        fn num_eq(&self) -> usize {
+            0
+        }
+        fn ineq(&mut self, x: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
+            g[0] = 1.0 - x[0];
+            Ok(())
+        }
+        fn eq(&mut self, _: &[f64], _: &mut [f64]) -> Result<(), EvalError> {
+            Ok(())
+        }
+    }
+    impl Problem for HalfPlane {}
+
+    fn evaluator<'p>(p: &'p mut HalfPlane) -> Evaluator<'p, 'static> {
+        Evaluator::new(
+            p,
+            &WarmStart::new(vec![1.5, 0.5]),
+            None,
+            EvalOptions {
+                max_evaluations: None,
+                max_time_s: None,
+                feasibility_tol: 1e-6,
+                finite_difference: FiniteDifference::Forward,
+                fd_step: None,
+            },
+        )
+        .unwrap()
+    }
+
+    /// A backend that reports convergence at an infeasible point after it saw feasible ones
+    /// (NLopt's CCSAQ stepping out once its convergence tests fail by rounding) gets the best
+    /// feasible point it saw, still converged, with the reason in the message.
+    #[test]
+    fn converged_at_an_infeasible_point_gives_the_best_feasible_one() {
+        let mut p = HalfPlane;
+        let mut ev = evaluator(&mut p);
+        let (mut g, mut h) = (vec![0.0], vec![]);
+        for x in [[1.5, 0.5], [1.1, 0.2], [1.3, 0.0]] {
+            ev.eval(&x, &mut g, &mut h).unwrap();
+        }
+        // The final point: cheaper, but it violates 1 - x0 <= 0 by 0.5.
+        ev.eval(&[0.5, 0.0], &mut g, &mut h).unwrap();
+        let r = ev.finish(
+            "test",
+            BackendResult::new(Status::Converged, vec![0.5, 0.0], 4, "XtolReached".into()),
+        );
+        assert_eq!(r.status, Status::Converged, "{r:?}");
+        assert_eq!(r.x, vec![1.1, 0.2]);
+        assert!(
+            (r.cost - 1.3).abs() < 1e-15 && r.max_violation == 0.0,
+            "{r:?}"
+        );
+        assert!(
+            r.message.contains("best feasible point seen"),
+            "{}",
+            r.message
+        );
+    }
+
+    /// With no feasible point seen, a converged-but-infeasible point is reported infeasible.
+    #[test]
+    fn converged_at_an_infeasible_point_with_none_feasible_is_infeasible() {
+        let mut p = HalfPlane;
+        let mut ev = evaluator(&mut p);
+        let (mut g, mut h) = (vec![0.0], vec![]);
+        ev.eval(&[0.5, 0.0], &mut g, &mut h).unwrap();
+        let r = ev.finish(
+            "test",
+            BackendResult::new(Status::Converged, vec![0.5, 0.0], 1, "XtolReached".into()),
+        );
+        assert_eq!(r.status, Status::Infeasible, "{r:?}");
+        assert_eq!(r.x, vec![0.5, 0.0]);
+        assert!((r.max_violation - 0.5).abs() < 1e-15);
     }
 }
