@@ -8,6 +8,7 @@ mod crba;
 pub mod data;
 mod derivatives;
 pub mod description;
+pub mod energy;
 pub mod error;
 pub mod ik;
 pub mod kinematics;
@@ -24,6 +25,7 @@ pub use data::{Data, TipPose};
 pub use description::{
     MAX_BIAS_PA, MAX_DISKS, MAX_DOF, MAX_FRAMES, RobotDescription, VACUUM_GAUGE_PA,
 };
+pub use energy::ChainEnergy;
 pub use error::ModelError;
 pub use ik::{IkSettings, IkSolution, MAX_IK_ITERATIONS, MAX_IK_SEEDS, inverse_kinematics};
 pub use model::{JointLimits, PassiveElements, RobotModel};

@@ -45,17 +45,18 @@ pub enum IntegratorMethod {
     /// (error `O((interval h)^2)`). Second order. Not strictly dissipative: undamped, the energy
     /// oscillates by `O(h^2)` about its start (bounded, no drift); see `docs/simulation.md`.
     ImexVerlet,
-    /// [`Self::ImexVerlet`] with an energy guard, dissipative by construction: the mass matrix is
-    /// evaluated at every sub-step (one forward-dynamics pass instead of a bias pass, so
-    /// `mass_matrix_interval` is not used), which gives the exact energy
-    /// `E = 1/2 qd^T M qd + V_gravity + V_spring` after every sub-step; where `E` exceeds the
-    /// previous sub-step's energy plus the work of the chamber torques and the damping over the
-    /// sub-step (`dq^T K_prs (p + p')/2 - h v_mid^T D v_mid`, `v_mid = (qd + qd')/2`), the
-    /// velocities are scaled down to remove the excess. The discrete energy can therefore never
-    /// grow beyond the work put in: an undamped, unactuated arm never gains energy. The guard
-    /// removes only the scheme's own per-step energy excess (`O(h^3)` for a second-order step);
-    /// it accumulates to a numerical dissipation (an undamped 60 s swing ends 21 % lower) whose
-    /// effect on the tracked tip of the damped arm was measured below 2.1e-5 m.
+    /// [`Self::ImexVerlet`] (same mass-matrix schedule) with an energy guard, dissipative by
+    /// construction: after every sub-step the exact energy
+    /// `E = 1/2 qd^T M(q) qd + V_gravity + V_spring` of the new state is computed by one O(n)
+    /// sweep over the bodies (`softplan_model::algorithms::energy_at_last_configuration`, on the
+    /// kinematics of the step's own bias pass; the exact `M(q)`, not the extrapolated one the
+    /// kick used); where `E` exceeds the previous sub-step's energy plus the work of the chamber
+    /// torques and the damping over the sub-step (`dq^T K_prs (p + p')/2 - h v_mid^T D v_mid`,
+    /// `v_mid = (qd + qd')/2`), the velocities are scaled down to remove the excess. The discrete
+    /// energy can therefore never grow beyond the work put in: an undamped, unactuated arm never
+    /// gains energy. The guard removes only the scheme's own per-step energy excess; it
+    /// accumulates to a numerical dissipation (see `docs/simulation.md` for the measured figures
+    /// and the effect on the tracked tip).
     ImexVerletGuarded,
 }
 
@@ -78,7 +79,7 @@ impl Default for IntegratorSettings {
         IntegratorSettings {
             method: IntegratorMethod::ImexVerletGuarded,
             substeps: 1,
-            mass_matrix_interval: 1,
+            mass_matrix_interval: Self::IMEX_MASS_MATRIX_INTERVAL,
         }
     }
 }
@@ -94,14 +95,14 @@ impl IntegratorSettings {
         "fast",
     ];
 
-    /// Mass-matrix interval of the `imex` and `imex-euler` presets (sub-steps; 5 ms at 1 kHz, one
-    /// joint tick of the default 200 Hz joint loop).
+    /// Mass-matrix interval of the `imex-guarded` (default), `imex` and `imex-euler` presets
+    /// (sub-steps; 5 ms at 1 kHz, one joint tick of the default 200 Hz joint loop).
     pub const IMEX_MASS_MATRIX_INTERVAL: u32 = 5;
 
-    /// Named presets: `imex-guarded` (the default: Verlet-IMEX, second order, with the energy
-    /// guard and `M` at every sub-step: dissipative by construction), `imex` (Verlet-IMEX without
-    /// the guard, mass matrix evaluated every 5 sub-steps and extrapolated in between: about 1.5x
-    /// faster, energy bounded but not strictly non-increasing), `imex-euler` (IMEX Euler, first order and
+    /// Named presets: `imex-guarded` (the default: Verlet-IMEX, second order, mass matrix
+    /// evaluated every 5 sub-steps and extrapolated in between, with the exact-energy guard:
+    /// dissipative by construction), `imex` (the same without the guard: slightly faster, energy
+    /// bounded but not strictly non-increasing), `imex-euler` (IMEX Euler, first order and
     /// strictly dissipative, same mass-matrix schedule but held), `rk4` (RK4, one sub-step, exact
     /// mass matrix), `rk4-fine`
     /// (RK4 with 4 sub-steps, the reference for accuracy checks), `fast` (semi-implicit Euler, one

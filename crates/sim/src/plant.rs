@@ -557,10 +557,16 @@ impl Plant {
     }
 
     /// The energy guard of [`IntegratorMethod::ImexVerletGuarded`], after a sub-step from
-    /// `(d.guard_q, d.guard_qd, d.guard_p)` to `state` whose forward-dynamics pass (at the new
-    /// `q`) is in `d.data`: scale the new velocities down where the energy grew by more than the
-    /// work put in.
-    fn energy_guard(&self, d: &mut PlantData, state: &mut PlantState, h: f64) {
+    /// `(d.guard_q, d.guard_qd, d.guard_p)` to `state` whose last model pass (bias or forward
+    /// dynamics, at the new `q`) is in `d.data`: the exact energy at the new state from one O(n)
+    /// sweep over that pass's kinematics, and the new velocities scaled down where it grew by more
+    /// than the work put in.
+    fn energy_guard(
+        &self,
+        d: &mut PlantData,
+        state: &mut PlantState,
+        h: f64,
+    ) -> Result<(), ModelError> {
         let nq = self.nq;
         let passive = self.model.passive();
         // Work of the chamber torques (trapezoidal pressures) and of the damping (midpoint
@@ -580,8 +586,7 @@ impl Plant {
             }
         }
         let bound = d.guard_energy + work;
-        let potential = self.potential_from_pass(d, &state.q);
-        let kinetic = self.kinetic_from_pass(d, &state.qd);
+        let (kinetic, potential) = self.energy_from_pass(d, state)?;
         if potential + kinetic > bound {
             let s = if kinetic > 0.0 && bound > potential {
                 ((bound - potential) / kinetic).sqrt()
@@ -596,35 +601,21 @@ impl Plant {
         } else {
             d.guard_energy = potential + kinetic;
         }
+        Ok(())
     }
 
-    /// Potential energy (gravity + springs) at `q` from the frame poses of the last
-    /// forward-dynamics pass on `d.data` (which must have been at `q`) \[J\].
-    fn potential_from_pass(&self, d: &PlantData, q: &[f64]) -> f64 {
+    /// Kinetic and potential (gravity + springs) energy at `state` \[J\], from the configuration of
+    /// the last model pass on `d.data` (which must have been at `state.q`): one O(n) sweep, no
+    /// mass matrix.
+    fn energy_from_pass(
+        &self,
+        d: &mut PlantData,
+        state: &PlantState,
+    ) -> Result<(f64, f64), ModelError> {
         let m = self.model.as_ref();
-        let g = m.chain().gravity();
-        let mut v = 0.0;
-        for ((r, o), fr) in algorithms::frame_poses(&d.data).zip(m.chain().frames()) {
-            let b = &fr.body;
-            if b.mass == 0.0 {
-                continue;
-            }
-            let c = r * nalgebra::Vector3::from(b.com) + o;
-            v -= b.mass * (g[0] * c[0] + g[1] * c[1] + g[2] * c[2]);
-        }
-        v + m.passive().map_or(0.0, |p| p.spring_energy(q))
-    }
-
-    /// Kinetic energy `1/2 qd^T M qd` with the mass matrix of the last pass on `d.data` \[J\].
-    fn kinetic_from_pass(&self, d: &PlantData, qd: &[f64]) -> f64 {
-        let mm = &d.data.mass_matrix;
-        let mut k = 0.0;
-        for i in 0..self.nq {
-            for j in 0..self.nq {
-                k += qd[i] * mm[(i, j)] * qd[j];
-            }
-        }
-        0.5 * k
+        let e = algorithms::energy_at_last_configuration(m, &mut d.data, &state.qd)?;
+        let spring = m.passive().map_or(0.0, |p| p.spring_energy(&state.q));
+        Ok((e.kinetic, e.gravity + spring))
     }
 
     /// One Verlet-IMEX sub-step (see [`IntegratorMethod::ImexVerlet`] and
@@ -651,8 +642,8 @@ impl Plant {
             d.m_count = 0;
             Self::push_mass_matrix(d, at);
             if guard {
-                d.guard_energy =
-                    self.kinetic_from_pass(d, &state.qd) + self.potential_from_pass(d, &state.q);
+                let (kinetic, potential) = self.energy_from_pass(d, state)?;
+                d.guard_energy = kinetic + potential;
             }
         }
         if guard {
@@ -672,7 +663,7 @@ impl Plant {
         }
         finite("q", &state.q)?;
         self.actuation().torque(&state.p, &mut d.tau);
-        let fresh = guard || (at + 1).is_multiple_of(u64::from(self.settings.mass_matrix_interval));
+        let fresh = (at + 1).is_multiple_of(u64::from(self.settings.mass_matrix_interval));
         let vpred = std::mem::take(&mut d.kq[0]);
         let res = if fresh {
             algorithms::forward_dynamics(m, &mut d.data, &state.q, &vpred, &d.tau).map(|_| ())
@@ -711,7 +702,7 @@ impl Plant {
         }
         finite("qd", &state.qd)?;
         if guard {
-            self.energy_guard(d, state, h);
+            self.energy_guard(d, state, h)?;
         }
         d.end_q.copy_from_slice(&state.q);
         d.end_qd.copy_from_slice(&state.qd);

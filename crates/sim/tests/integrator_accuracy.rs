@@ -1,4 +1,4 @@
-//! The default integrator (`imex`, Verlet-IMEX) against the `rk4-fine` reference on the paper's
+//! The default integrator (`imex-guarded`, energy-guarded Verlet-IMEX) and the unguarded `imex` against the `rk4-fine` reference on the paper's
 //! planned line and circle (fixtures: the planner's output for the `paper-line` and
 //! `paper-circle` presets, `tests/data/paper_*_plan.json`), closed loop, default controller and
 //! valves, 2 s settle, nominal and hardware-like plants: the tip stays within 1e-4 m of the
@@ -65,16 +65,15 @@ fn check(name: &str) {
                 s.steps as u64 + 1,
                 "{s:?}"
             );
-            if preset == "imex" {
-                // One mass matrix per 5 ms, one bias pass per other millisecond.
-                assert_eq!(
-                    x.settings.integrator,
-                    IntegratorSettings::preset("imex").unwrap()
-                );
-                assert!(s.mass_matrix_evaluations <= s.steps as u64 / 5 + 2, "{s:?}");
-            } else {
+            // One mass matrix (a forward-dynamics pass) per 5 ms, one bias pass per other
+            // millisecond, for both.
+            assert!(s.mass_matrix_evaluations <= s.steps as u64 / 5 + 2, "{s:?}");
+            assert_eq!(
+                x.settings.integrator,
+                IntegratorSettings::preset(preset).unwrap()
+            );
+            if preset == "imex-guarded" {
                 assert_eq!(x.settings.integrator, IntegratorSettings::default());
-                assert_eq!(s.bias_evaluations, 0, "{s:?}");
             }
             let (a, b) = (&x.statistics.overall, &fine.statistics.overall);
             for (u, v) in [
