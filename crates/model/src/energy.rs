@@ -13,7 +13,7 @@ use crate::data::Data;
 use crate::error::ModelError;
 use crate::kinematics::{joint_motion, update_kinematics};
 use crate::model::RobotModel;
-use crate::spatial::{V6, add6, dot3, dot6, mtv};
+use crate::spatial::{V6, add6, cross, dot3, mtv, mv};
 
 /// Kinetic and gravitational potential energy of a chain \[J\] (no spring energy: see
 /// [`crate::PassiveElements::spring_energy`]).
@@ -53,17 +53,17 @@ pub fn energy(
 /// [`energy`] at the configuration of the last kinematics update on `data` (the last call of any
 /// algorithm that takes `q`: [`crate::algorithms::bias`], [`crate::algorithms::rnea`],
 /// [`crate::algorithms::forward_dynamics`], [`crate::algorithms::forward_kinematics`], ...),
-/// with velocities `qd`: the sweep alone, no trigonometry. For an integrator that has just
-/// evaluated the dynamics at the new `q` and wants the energy at the new velocities. Overwrites
-/// the body velocities of that pass in `data`'s scratch (the results of named fields are kept).
+/// with velocities `qd`: the sweep alone, no trigonometry, nothing written. For an integrator
+/// that has just evaluated the dynamics at the new `q` and wants the energy at the new
+/// velocities.
 pub fn energy_at_last_configuration(
     model: &dyn RobotModel,
-    data: &mut Data,
+    data: &Data,
     qd: &[f64],
 ) -> Result<ChainEnergy, ModelError> {
     let chain = model.chain();
     check_len("qd", chain.nq(), qd.len())?;
-    let ws = &mut data.ws;
+    let ws = &data.ws;
     let g = chain.gravity();
     let base = chain.base();
     // Gravity in the parent frame's axes and g . (parent origin).
@@ -82,10 +82,18 @@ pub fn energy_at_last_configuration(
         let gi = mtv(&x.r, &g_parent);
         let b = &fr.body;
         if b.mass != 0.0 {
-            kinetic += 0.5 * dot6(&v, &b.apply(&v));
+            // v^T I v = w^T Ic w + m |v_c|^2 with v_c = v + w x c the velocity of the centre of
+            // mass (I [w; v] = [Ic w + c x l; l], l = m v_c).
+            let w = [v[0], v[1], v[2]];
+            let mut vc = [v[3], v[4], v[5]];
+            if b.com != [0.0; 3] {
+                let wc = cross(&w, &b.com);
+                vc = [vc[0] + wc[0], vc[1] + wc[1], vc[2] + wc[2]];
+            }
+            let icw = mv(&b.inertia_com, &w);
+            kinetic += 0.5 * (dot3(&w, &icw) + b.mass * dot3(&vc, &vc));
             gravity -= b.mass * (gp + dot3(&gi, &b.com));
         }
-        ws.v[i] = v;
         v_parent = v;
         g_parent = gi;
         gp_parent = gp;
@@ -159,7 +167,7 @@ mod tests {
             // The sweep alone after a dynamics pass at q (other velocities) gives the same.
             let other: Vec<f64> = qd.iter().map(|x| -0.5 * x).collect();
             algorithms::bias(model, &mut data, &q, &other).unwrap();
-            let e2 = energy_at_last_configuration(model, &mut data, &qd).unwrap();
+            let e2 = energy_at_last_configuration(model, &data, &qd).unwrap();
             assert!((e2.kinetic - k_ref).abs() <= tol);
             assert!((e2.gravity - g_ref).abs() <= tol);
             scale = scale.max(k_ref);
@@ -194,7 +202,7 @@ mod tests {
             e,
             Err(ModelError::DimensionMismatch { what: "q", .. })
         ));
-        let e = energy_at_last_configuration(&arm, &mut data, &[0.0; 7]);
+        let e = energy_at_last_configuration(&arm, &data, &[0.0; 7]);
         assert!(matches!(
             e,
             Err(ModelError::DimensionMismatch { what: "qd", .. })

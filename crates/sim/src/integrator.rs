@@ -79,7 +79,7 @@ impl Default for IntegratorSettings {
         IntegratorSettings {
             method: IntegratorMethod::ImexVerletGuarded,
             substeps: 1,
-            mass_matrix_interval: Self::IMEX_MASS_MATRIX_INTERVAL,
+            mass_matrix_interval: Self::GUARDED_MASS_MATRIX_INTERVAL,
         }
     }
 }
@@ -95,14 +95,19 @@ impl IntegratorSettings {
         "fast",
     ];
 
-    /// Mass-matrix interval of the `imex-guarded` (default), `imex` and `imex-euler` presets
-    /// (sub-steps; 5 ms at 1 kHz, one joint tick of the default 200 Hz joint loop).
+    /// Mass-matrix interval of the `imex` and `imex-euler` presets (sub-steps; 5 ms at 1 kHz, one
+    /// joint tick of the default 200 Hz joint loop).
     pub const IMEX_MASS_MATRIX_INTERVAL: u32 = 5;
 
+    /// Mass-matrix interval of the `imex-guarded` preset, the default (sub-steps; 10 ms at 1 kHz):
+    /// the guard's energy is exact whatever the interval (it does not use the extrapolated `M`),
+    /// so the interval only trades accuracy (measured in docs/simulation.md) for speed.
+    pub const GUARDED_MASS_MATRIX_INTERVAL: u32 = 10;
+
     /// Named presets: `imex-guarded` (the default: Verlet-IMEX, second order, mass matrix
-    /// evaluated every 5 sub-steps and extrapolated in between, with the exact-energy guard:
-    /// dissipative by construction), `imex` (the same without the guard: slightly faster, energy
-    /// bounded but not strictly non-increasing), `imex-euler` (IMEX Euler, first order and
+    /// evaluated every 10 sub-steps and extrapolated in between, with the exact-energy guard:
+    /// dissipative by construction), `imex` (Verlet-IMEX without the guard, mass matrix every 5
+    /// sub-steps: more accurate, energy bounded but not strictly non-increasing), `imex-euler` (IMEX Euler, first order and
     /// strictly dissipative, same mass-matrix schedule but held), `rk4` (RK4, one sub-step, exact
     /// mass matrix), `rk4-fine`
     /// (RK4 with 4 sub-steps, the reference for accuracy checks), `fast` (semi-implicit Euler, one

@@ -613,7 +613,7 @@ impl Plant {
         state: &PlantState,
     ) -> Result<(f64, f64), ModelError> {
         let m = self.model.as_ref();
-        let e = algorithms::energy_at_last_configuration(m, &mut d.data, &state.qd)?;
+        let e = algorithms::energy_at_last_configuration(m, &d.data, &state.qd)?;
         let spring = m.passive().map_or(0.0, |p| p.spring_energy(&state.q));
         Ok((e.kinetic, e.gravity + spring))
     }

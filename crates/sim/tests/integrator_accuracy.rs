@@ -65,8 +65,8 @@ fn check(name: &str) {
                 s.steps as u64 + 1,
                 "{s:?}"
             );
-            // One mass matrix (a forward-dynamics pass) per 5 ms, one bias pass per other
-            // millisecond, for both.
+            // One mass matrix (a forward-dynamics pass) per 5 ms (imex) or 10 ms (imex-guarded),
+            // one bias pass per other millisecond.
             assert!(s.mass_matrix_evaluations <= s.steps as u64 / 5 + 2, "{s:?}");
             assert_eq!(
                 x.settings.integrator,
