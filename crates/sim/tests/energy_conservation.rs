@@ -1,7 +1,9 @@
 //! An undamped plant with zero input conserves the arm's energy (kinetic + gravitational +
 //! spring, computed from the model's mass matrix and frame poses, independently of the
-//! integrator) over 10 s; over a 60 s swing, `rk4` and `imex-euler` never gain energy and the
-//! default `imex` (Verlet) keeps its bounded `O(h^2)` oscillation without drift.
+//! integrator) over 10 s; over a 60 s swing, the default `imex-guarded`, `rk4` and `imex-euler` never gain energy and the
+//! unguarded `imex` (Verlet) keeps its bounded `O(h^2)` oscillation without drift. With
+//! `--nocapture` it prints each swing's figures (quoted in docs/simulation.md).
+#![allow(clippy::print_stdout)]
 
 mod common;
 
@@ -106,6 +108,7 @@ fn the_default_integrator_is_the_dissipative_one() {
 fn imex_guarded_imex_euler_and_rk4_never_gain_energy_in_a_60_s_undamped_swing() {
     for preset in ["imex-guarded", "imex-euler", "rk4"] {
         let (e0, gain, end) = swing_60s(IntegratorSettings::preset(preset).unwrap());
+        println!("{preset}: 60 s swing from {e0:.4} J, largest gain {gain:.3e} J, end {end:.4} J");
         assert!(e0 > 10.0, "{e0}");
         assert!(
             gain <= 1e-9 * e0.abs(),
@@ -121,6 +124,7 @@ fn imex_energy_error_is_bounded_over_a_60_s_undamped_swing() {
     // start (at most 3.0e-4 of it above, at 1 ms, on this chaotic swing) and does not drift
     // upwards (it ends 8 % lower).
     let (e0, gain, end) = swing_60s(IntegratorSettings::preset("imex").unwrap());
+    println!("imex: 60 s swing from {e0:.4} J, largest gain {gain:.3e} J, end {end:.4} J");
     assert!(gain < 5e-4 * e0, "gain {gain:e} J of {e0} J");
     assert!(end < e0, "final {end} J, initial {e0} J");
 }
