@@ -35,6 +35,15 @@ fn model_costs(c: &mut Criterion) {
                 .unwrap_or(0.0)
         })
     });
+    g.bench_function("energy_at_last_configuration", |b| {
+        // The energy guard's sweep after the step's bias pass (kinematics already at q).
+        let _ = algorithms::bias(&arm, &mut d, &q, &qd);
+        b.iter(|| {
+            algorithms::energy_at_last_configuration(&arm, &d, black_box(&qd))
+                .map(|e| e.total())
+                .unwrap_or(0.0)
+        })
+    });
     g.bench_function("mass_matrix", |b| {
         b.iter(|| {
             algorithms::mass_matrix(&arm, &mut d, black_box(&q))
@@ -45,8 +54,9 @@ fn model_costs(c: &mut Criterion) {
     g.finish();
 }
 
-/// Valve model x integrator preset: the default `imex`, its guarded variant, the former default
-/// `rk4` (the baseline of the ratios in docs/benchmarks.md), the `rk4-fine` reference and `fast`.
+/// Valve model x integrator preset: the unguarded `imex`, the default `imex-guarded`, the former
+/// default `rk4` (the baseline of the ratios in docs/benchmarks.md), the `rk4-fine` reference and
+/// `fast`.
 fn presets() -> [(&'static str, &'static str); 10] {
     [
         ("lag", "imex"),

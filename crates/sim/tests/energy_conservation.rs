@@ -106,15 +106,26 @@ fn the_default_integrator_is_the_dissipative_one() {
 
 #[test]
 fn imex_guarded_imex_euler_and_rk4_never_gain_energy_in_a_60_s_undamped_swing() {
-    for preset in ["imex-guarded", "imex-euler", "rk4"] {
-        let (e0, gain, end) = swing_60s(IntegratorSettings::preset(preset).unwrap());
-        println!("{preset}: 60 s swing from {e0:.4} J, largest gain {gain:.3e} J, end {end:.4} J");
+    let mut cases: Vec<(String, IntegratorSettings)> = ["imex-guarded", "imex-euler", "rk4"]
+        .iter()
+        .map(|p| (p.to_string(), IntegratorSettings::preset(p).unwrap()))
+        .collect();
+    // The guard's energy is exact whatever the mass-matrix schedule of the kick.
+    for interval in [1, 3] {
+        cases.push((
+            format!("imex-guarded, mass matrix every {interval} steps"),
+            IntegratorSettings {
+                mass_matrix_interval: interval,
+                ..IntegratorSettings::default()
+            },
+        ));
+    }
+    for (name, settings) in cases {
+        let (e0, gain, end) = swing_60s(settings);
+        println!("{name}: 60 s swing from {e0:.4} J, largest gain {gain:.3e} J, end {end:.4} J");
         assert!(e0 > 10.0, "{e0}");
-        assert!(
-            gain <= 1e-9 * e0.abs(),
-            "{preset}: gain {gain:e} J of {e0} J"
-        );
-        assert!(end < e0, "{preset}");
+        assert!(gain <= 1e-9 * e0.abs(), "{name}: gain {gain:e} J of {e0} J");
+        assert!(end < e0, "{name}");
     }
 }
 

@@ -74,6 +74,10 @@ fn check(name: &str) {
             );
             if preset == "imex-guarded" {
                 assert_eq!(x.settings.integrator, IntegratorSettings::default());
+                assert!(
+                    s.mass_matrix_evaluations <= s.steps as u64 / 10 + 2,
+                    "{s:?}"
+                );
             }
             let (a, b) = (&x.statistics.overall, &fine.statistics.overall);
             for (u, v) in [
