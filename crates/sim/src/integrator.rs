@@ -31,7 +31,7 @@ pub enum IntegratorMethod {
     /// computed once per mass-matrix refresh. The backward Euler step is what makes it
     /// dissipative (an undamped, unactuated swing loses energy, never gains it).
     ImexEuler,
-    /// Verlet-IMEX (the default): velocity Verlet with the damping implicit, one bias evaluation
+    /// Verlet-IMEX (the default's scheme, without its guard): velocity Verlet with the damping implicit, one bias evaluation
     /// per sub-step. Chambers first, by the linearly implicit trapezoidal rule
     /// `p' = p + h f / (1 - h/2 min(df/dp, 0))` at the old `(q, qd)`; then the kick
     /// `v_half = qd + h/2 a`, the drift `q' = q + h v_half`, the nonlinear effects
@@ -107,11 +107,11 @@ impl IntegratorSettings {
     /// Named presets: `imex-guarded` (the default: Verlet-IMEX, second order, mass matrix
     /// evaluated every 10 sub-steps and extrapolated in between, with the exact-energy guard:
     /// dissipative by construction), `imex` (Verlet-IMEX without the guard, mass matrix every 5
-    /// sub-steps: more accurate, energy bounded but not strictly non-increasing), `imex-euler` (IMEX Euler, first order and
-    /// strictly dissipative, same mass-matrix schedule but held), `rk4` (RK4, one sub-step, exact
-    /// mass matrix), `rk4-fine`
-    /// (RK4 with 4 sub-steps, the reference for accuracy checks), `fast` (semi-implicit Euler, one
-    /// sub-step, mass matrix refreshed every 4 sub-steps).
+    /// sub-steps: closer to `rk4-fine`, energy bounded but not strictly non-increasing),
+    /// `imex-euler` (IMEX Euler, first order and strictly dissipative, mass matrix every 5
+    /// sub-steps, held), `rk4` (RK4, one sub-step, exact mass matrix), `rk4-fine` (RK4 with 4
+    /// sub-steps, the reference for accuracy checks), `fast` (semi-implicit Euler, one sub-step,
+    /// mass matrix refreshed every 4 sub-steps).
     pub fn preset(name: &str) -> Result<Self, SimError> {
         match name {
             "imex" => Ok(IntegratorSettings {

@@ -609,7 +609,7 @@ impl Plant {
     /// mass matrix.
     fn energy_from_pass(
         &self,
-        d: &mut PlantData,
+        d: &PlantData,
         state: &PlantState,
     ) -> Result<(f64, f64), ModelError> {
         let m = self.model.as_ref();
