@@ -31,8 +31,8 @@ pub enum IntegratorMethod {
     /// computed once per mass-matrix refresh. The backward Euler step is what makes it
     /// dissipative (an undamped, unactuated swing loses energy, never gains it).
     ImexEuler,
-    /// Verlet-IMEX (the default's scheme, without its guard): velocity Verlet with the damping implicit, one bias evaluation
-    /// per sub-step. Chambers first, by the linearly implicit trapezoidal rule
+    /// Verlet-IMEX (the default's scheme, without its guard): velocity Verlet with the damping
+    /// implicit, one bias evaluation per sub-step. Chambers first, by the linearly implicit trapezoidal rule
     /// `p' = p + h f / (1 - h/2 min(df/dp, 0))` at the old `(q, qd)`; then the kick
     /// `v_half = qd + h/2 a`, the drift `q' = q + h v_half`, the nonlinear effects
     /// `C qd + G` at `(q', qd + h a)` (one RNEA pass), and the second kick with the damping
