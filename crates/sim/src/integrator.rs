@@ -32,8 +32,8 @@ pub enum IntegratorMethod {
     /// dissipative (an undamped, unactuated swing loses energy, never gains it).
     ImexEuler,
     /// Verlet-IMEX (the default's scheme, without its guard): velocity Verlet with the damping
-    /// implicit, one bias evaluation per sub-step. Chambers first, by the linearly implicit trapezoidal rule
-    /// `p' = p + h f / (1 - h/2 min(df/dp, 0))` at the old `(q, qd)`; then the kick
+    /// implicit, one bias evaluation per sub-step. Chambers first, by the linearly implicit
+    /// trapezoidal rule `p' = p + h f / (1 - h/2 min(df/dp, 0))` at the old `(q, qd)`; then the kick
     /// `v_half = qd + h/2 a`, the drift `q' = q + h v_half`, the nonlinear effects
     /// `C qd + G` at `(q', qd + h a)` (one RNEA pass), and the second kick with the damping
     /// implicit, `(M + h/2 D) qd' = M v_half + h/2 (K_prs p' - C qd - G - K (q' - q_rest))`, which
