@@ -31,9 +31,9 @@ pub enum IntegratorMethod {
     /// computed once per mass-matrix refresh. The backward Euler step is what makes it
     /// dissipative (an undamped, unactuated swing loses energy, never gains it).
     ImexEuler,
-    /// Verlet-IMEX (the default): velocity Verlet with the damping implicit, one bias evaluation
-    /// per sub-step. Chambers first, by the linearly implicit trapezoidal rule
-    /// `p' = p + h f / (1 - h/2 min(df/dp, 0))` at the old `(q, qd)`; then the kick
+    /// Verlet-IMEX (the default's scheme, without its guard): velocity Verlet with the damping
+    /// implicit, one bias evaluation per sub-step. Chambers first, by the linearly implicit
+    /// trapezoidal rule `p' = p + h f / (1 - h/2 min(df/dp, 0))` at the old `(q, qd)`; then the kick
     /// `v_half = qd + h/2 a`, the drift `q' = q + h v_half`, the nonlinear effects
     /// `C qd + G` at `(q', qd + h a)` (one RNEA pass), and the second kick with the damping
     /// implicit, `(M + h/2 D) qd' = M v_half + h/2 (K_prs p' - C qd - G - K (q' - q_rest))`, which
@@ -45,17 +45,18 @@ pub enum IntegratorMethod {
     /// (error `O((interval h)^2)`). Second order. Not strictly dissipative: undamped, the energy
     /// oscillates by `O(h^2)` about its start (bounded, no drift); see `docs/simulation.md`.
     ImexVerlet,
-    /// [`Self::ImexVerlet`] with an energy guard, dissipative by construction: the mass matrix is
-    /// evaluated at every sub-step (one forward-dynamics pass instead of a bias pass, so
-    /// `mass_matrix_interval` is not used), which gives the exact energy
-    /// `E = 1/2 qd^T M qd + V_gravity + V_spring` after every sub-step; where `E` exceeds the
-    /// previous sub-step's energy plus the work of the chamber torques and the damping over the
-    /// sub-step (`dq^T K_prs (p + p')/2 - h v_mid^T D v_mid`, `v_mid = (qd + qd')/2`), the
-    /// velocities are scaled down to remove the excess. The discrete energy can therefore never
-    /// grow beyond the work put in: an undamped, unactuated arm never gains energy. The guard
-    /// removes only the scheme's own per-step energy excess (`O(h^3)` for a second-order step);
-    /// it accumulates to a numerical dissipation (an undamped 60 s swing ends 21 % lower) whose
-    /// effect on the tracked tip of the damped arm was measured below 2.1e-5 m.
+    /// [`Self::ImexVerlet`] (same mass-matrix schedule) with an energy guard, dissipative by
+    /// construction: after every sub-step the exact energy
+    /// `E = 1/2 qd^T M(q) qd + V_gravity + V_spring` of the new state is computed by one O(n)
+    /// sweep over the bodies (`softplan_model::algorithms::energy_at_last_configuration`, on the
+    /// kinematics of the step's own bias pass; the exact `M(q)`, not the extrapolated one the
+    /// kick used); where `E` exceeds the previous sub-step's energy plus the work of the chamber
+    /// torques and the damping over the sub-step (`dq^T K_prs (p + p')/2 - h v_mid^T D v_mid`,
+    /// `v_mid = (qd + qd')/2`), the velocities are scaled down to remove the excess. The discrete
+    /// energy can therefore never grow beyond the work put in: an undamped, unactuated arm never
+    /// gains energy. The guard removes only the scheme's own per-step energy excess; it
+    /// accumulates to a numerical dissipation (see `docs/simulation.md` for the measured figures
+    /// and the effect on the tracked tip).
     ImexVerletGuarded,
 }
 
@@ -78,7 +79,7 @@ impl Default for IntegratorSettings {
         IntegratorSettings {
             method: IntegratorMethod::ImexVerletGuarded,
             substeps: 1,
-            mass_matrix_interval: 1,
+            mass_matrix_interval: Self::GUARDED_MASS_MATRIX_INTERVAL,
         }
     }
 }
@@ -98,14 +99,19 @@ impl IntegratorSettings {
     /// joint tick of the default 200 Hz joint loop).
     pub const IMEX_MASS_MATRIX_INTERVAL: u32 = 5;
 
-    /// Named presets: `imex-guarded` (the default: Verlet-IMEX, second order, with the energy
-    /// guard and `M` at every sub-step: dissipative by construction), `imex` (Verlet-IMEX without
-    /// the guard, mass matrix evaluated every 5 sub-steps and extrapolated in between: about 1.5x
-    /// faster, energy bounded but not strictly non-increasing), `imex-euler` (IMEX Euler, first order and
-    /// strictly dissipative, same mass-matrix schedule but held), `rk4` (RK4, one sub-step, exact
-    /// mass matrix), `rk4-fine`
-    /// (RK4 with 4 sub-steps, the reference for accuracy checks), `fast` (semi-implicit Euler, one
-    /// sub-step, mass matrix refreshed every 4 sub-steps).
+    /// Mass-matrix interval of the `imex-guarded` preset, the default (sub-steps; 10 ms at 1 kHz):
+    /// the guard's energy is exact whatever the interval (it does not use the extrapolated `M`),
+    /// so the interval only trades accuracy (measured in docs/simulation.md) for speed.
+    pub const GUARDED_MASS_MATRIX_INTERVAL: u32 = 10;
+
+    /// Named presets: `imex-guarded` (the default: Verlet-IMEX, second order, mass matrix
+    /// evaluated every 10 sub-steps and extrapolated in between, with the exact-energy guard:
+    /// dissipative by construction), `imex` (Verlet-IMEX without the guard, mass matrix every 5
+    /// sub-steps: closer to `rk4-fine`, energy bounded but not strictly non-increasing),
+    /// `imex-euler` (IMEX Euler, first order and strictly dissipative, mass matrix every 5
+    /// sub-steps, held), `rk4` (RK4, one sub-step, exact mass matrix), `rk4-fine` (RK4 with 4
+    /// sub-steps, the reference for accuracy checks), `fast` (semi-implicit Euler, one sub-step,
+    /// mass matrix refreshed every 4 sub-steps).
     pub fn preset(name: &str) -> Result<Self, SimError> {
         match name {
             "imex" => Ok(IntegratorSettings {
