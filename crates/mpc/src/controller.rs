@@ -246,11 +246,15 @@ impl<'m> MpcController<'m> {
                 self.queue.push_back(input.p_meas.to_vec());
             }
         }
+        // The acceleration the accepted solution commanded over the last tick (its middle).
+        let planned = self.settings.filter.planned_acceleration
+            && self.ticks > 1
+            && self.solution_state(input.t - 0.5 * dt);
         let filter = self
             .filter
             .as_mut()
             .unwrap_or_else(|| unreachable!("set above"));
-        filter.update(input.q_meas, dt);
+        filter.update(input.q_meas, planned.then_some(self.buf_a.as_slice()), dt);
         let mut q0 = filter.angles().to_vec();
         let mut v0 = filter.velocities().to_vec();
         self.observer

@@ -3,11 +3,16 @@
 
 use softplan_model::{Data, ModelError, PressureActuation, RobotModel, algorithms};
 
-/// An alpha-beta observer per coordinate (a constant-velocity model: the arm's stiff,
-/// quasi-static joints make a model-driven prediction over a 5 ms tick unstable): predict
-/// `q- = q + qd dt`, then correct with the innovation `e = q_meas - q-`: `q = q- + alpha e`,
-/// `qd = qd + (beta / dt) e`. The gains put both poles of the estimation error at
-/// `r = exp(-2 pi f dt)`: `alpha = 1 - r^2`, `beta = (1 - r)^2`.
+/// An alpha-beta observer per coordinate, driven by a known acceleration: predict
+/// `q- = q + qd dt + a dt^2 / 2`, `qd- = qd + a dt` with `a` the acceleration the controller
+/// commanded (the accepted horizon solution's, zero when there is none), then correct with the
+/// innovation `e = q_meas - q-`: `q = q- + alpha e`, `qd = qd- + (beta / dt) e`. The gains put
+/// both poles of the estimation error at `r = exp(-2 pi f dt)`: `alpha = 1 - r^2`,
+/// `beta = (1 - r)^2`. Without the acceleration input (a constant-velocity model) a constant
+/// acceleration `a` leaves a lag of `a dt^2 / beta` in the angle estimate (and a velocity bias),
+/// 5 mrad at 10 rad/s^2 and 8 Hz; with it only the acceleration the arm did not follow is left
+/// to the correction. (The arm's stiff, quasi-static joints make a prediction with the full
+/// dynamics over a 5 ms tick unstable, so the kinematic model is used.)
 #[derive(Clone, Debug)]
 pub struct VelocityFilter {
     alpha: f64,
@@ -30,8 +35,9 @@ impl VelocityFilter {
         }
     }
 
-    /// One tick: the measured angles.
-    pub fn update(&mut self, q_meas: &[f64], dt: f64) {
+    /// One tick: the measured angles and the commanded acceleration over the tick (`None`:
+    /// zero).
+    pub fn update(&mut self, q_meas: &[f64], accel: Option<&[f64]>, dt: f64) {
         if !self.started {
             self.q.copy_from_slice(q_meas);
             self.qd.iter_mut().for_each(|v| *v = 0.0);
@@ -39,10 +45,11 @@ impl VelocityFilter {
             return;
         }
         for i in 0..self.q.len() {
-            let qp = self.q[i] + self.qd[i] * dt;
+            let a = accel.map_or(0.0, |a| a[i]);
+            let qp = self.q[i] + self.qd[i] * dt + 0.5 * a * dt * dt;
             let e = q_meas[i] - qp;
             self.q[i] = qp + self.alpha * e;
-            self.qd[i] += self.beta / dt * e;
+            self.qd[i] += a * dt + self.beta / dt * e;
         }
     }
 

@@ -29,18 +29,25 @@ impl Default for MpcWeights {
     }
 }
 
-/// The velocity filter on the measured angles: a model-driven alpha-beta observer per coordinate
-/// whose error dynamics have a double pole at `bandwidth_hz` (see docs/closed-loop.md).
+/// The velocity filter on the measured angles: an alpha-beta observer per coordinate, driven by
+/// the commanded acceleration, whose error dynamics have a double pole at `bandwidth_hz` (see
+/// docs/closed-loop.md).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct FilterSettings {
     /// Bandwidth of the angle/velocity observer \[Hz\].
     pub bandwidth_hz: f64,
+    /// Drive the prediction with the accepted solution's acceleration (off: a constant-velocity
+    /// model, which lags an accelerating arm).
+    pub planned_acceleration: bool,
 }
 
 impl Default for FilterSettings {
     fn default() -> Self {
-        FilterSettings { bandwidth_hz: 8.0 }
+        FilterSettings {
+            bandwidth_hz: 8.0,
+            planned_acceleration: true,
+        }
     }
 }
 

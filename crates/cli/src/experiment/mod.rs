@@ -67,6 +67,10 @@ pub struct ExperimentArgs {
     /// the closed-loop replanner, nominal and hardware-like).
     #[arg(long, default_value = "default", value_parser = ["default", "mpc"])]
     controller: String,
+    /// The replanner's settings block as JSON (`MpcSettings`, docs/closed-loop.md; absent
+    /// fields keep their defaults); only with `--controller mpc`.
+    #[arg(long)]
+    mpc_settings: Option<PathBuf>,
 }
 
 /// What an experiment runs: its name, the task file, the paper's numbers (the paper's two
@@ -119,6 +123,9 @@ impl Setup {
 /// Run `softplan experiment`.
 pub fn run(a: ExperimentArgs) -> anyhow::Result<()> {
     let wall = Instant::now();
+    if a.mpc_settings.is_some() && a.controller != "mpc" {
+        bail!("--mpc-settings configures the closed-loop replanner: add --controller mpc");
+    }
     let setup = Setup::of(&a)?;
     let name = setup.name.as_str();
     let arm = robot::load(a.robot.as_deref(), None)?;
@@ -166,7 +173,8 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<()> {
     )?;
 
     let closed_loop = if a.controller == "mpc" {
-        mpc::execute(&arm, traj, a.seed, settle, &out_dir)?
+        let mpc_settings = mpc::load_settings(a.mpc_settings.as_deref())?;
+        mpc::execute(&arm, traj, a.seed, settle, &mpc_settings, &out_dir)?
     } else {
         Vec::new()
     };

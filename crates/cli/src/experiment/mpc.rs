@@ -35,6 +35,26 @@ pub struct RealTime {
     pub controller: ControllerSummary,
 }
 
+/// The replanner's settings: the JSON file `path` (absent fields keep their defaults), or the
+/// defaults; validated.
+pub fn load_settings(path: Option<&Path>) -> anyhow::Result<MpcSettings> {
+    let s: MpcSettings = match path {
+        None => MpcSettings::default(),
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .with_context(|| format!("reading the mpc settings {}", p.display()))?;
+            serde_json::from_str(&text)
+                .with_context(|| format!("parsing the mpc settings {}", p.display()))?
+        }
+    };
+    s.validate()
+        .with_context(|| match path {
+            Some(p) => format!("checking the mpc settings {}", p.display()),
+            None => "checking the default mpc settings".to_string(),
+        })?;
+    Ok(s)
+}
+
 /// Run `traj` through a simulation on `plant` with the replanner of `mpc` as the outer loop.
 pub fn run_one(
     model: &Arc<dyn RobotModel>,
@@ -67,9 +87,9 @@ pub fn execute(
     traj: &Trajectory,
     seed: u64,
     settle: f64,
+    mpc: &MpcSettings,
     out_dir: &Path,
 ) -> anyhow::Result<Vec<MpcRun>> {
-    let mpc = MpcSettings::default();
     let hardware = PlantSettings {
         seed,
         ..PlantSettings::hardware_like()
@@ -87,7 +107,7 @@ pub fn execute(
             hardware,
         ),
     ] {
-        let result = run_one(model, traj, plant, settle, &mpc)
+        let result = run_one(model, traj, plant, settle, mpc)
             .with_context(|| format!("simulating {label}"))?;
         result.write_files(&out_dir.join(key))?;
         runs.push(MpcRun { key, result });
