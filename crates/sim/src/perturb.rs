@@ -11,7 +11,10 @@
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
-use softplan_model::{RobotDescription, RobotModel, SoftArm, description::Segment};
+use softplan_model::{
+    Chain, JointLimits, PassiveElements, PressureActuation, RobotDescription, RobotModel, SoftArm,
+    description::Segment,
+};
 
 use crate::error::{SimError, check};
 use crate::rng::Rng;
@@ -42,6 +45,14 @@ pub struct PlantSettings {
     /// Valve deadband, a fraction: PWM duties below it do not open a valve (orifice model);
     /// pressure errors below it times the chamber's range do not move the chamber (lag model).
     pub valve_deadband: f64,
+    /// A constant generalized-force offset on the plant \[N m per coordinate\], the model error
+    /// no parameter draw gives (an unmodelled load, a spring preload): the plant's dynamics are
+    /// `M qdd + C qd + G + K q + D qd = K_prs p + torque_offset`. Empty (the default) or one
+    /// value per coordinate; realised by moving the rest angles of the plant's springs,
+    /// `q_rest = torque_offset / K`, so every coordinate with a nonzero offset needs a positive
+    /// stiffness. Not drawn: applied as given.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub torque_offset: Vec<f64>,
 }
 
 impl Default for PlantSettings {
@@ -80,6 +91,7 @@ impl PlantSettings {
             joint_noise: 0.0,
             pressure_noise: 0.0,
             valve_deadband: 0.0,
+            torque_offset: Vec::new(),
         }
     }
 
@@ -97,6 +109,7 @@ impl PlantSettings {
             joint_noise: 0.002,
             pressure_noise: 500.0,
             valve_deadband: 0.02,
+            torque_offset: Vec::new(),
         }
     }
 
@@ -113,6 +126,7 @@ impl PlantSettings {
             joint_noise: 0.004,
             pressure_noise: 1000.0,
             valve_deadband: 0.04,
+            torque_offset: Vec::new(),
         }
     }
 
@@ -144,6 +158,15 @@ impl PlantSettings {
         check::non_negative("plant.joint_noise", self.joint_noise)?;
         check::non_negative("plant.pressure_noise", self.pressure_noise)?;
         check::in_range("plant.valve_deadband", self.valve_deadband, 0.0, 0.5)?;
+        for (i, &d) in self.torque_offset.iter().enumerate() {
+            if !d.is_finite() {
+                return Err(SimError::invalid(
+                    format!("plant.torque_offset[{i}]"),
+                    d,
+                    "must be finite",
+                ));
+            }
+        }
         Ok(())
     }
 
@@ -156,13 +179,26 @@ impl PlantSettings {
             && self.tau_p == 0.0
     }
 
+    /// The plant's robot: `model` with its parameters perturbed and the torque offset applied,
+    /// and the record of every draw.
+    pub fn perturb(
+        &self,
+        model: &Arc<dyn RobotModel>,
+    ) -> Result<(Arc<dyn RobotModel>, Vec<Perturbation>), SimError> {
+        let (plant, record) = self.perturb_parameters(model)?;
+        if self.torque_offset.iter().all(|&d| d == 0.0) {
+            return Ok((plant, record));
+        }
+        Ok((Arc::new(OffsetPlant::new(plant, &self.torque_offset)?), record))
+    }
+
     /// The plant's robot: `model` with its parameters perturbed, and the record of every draw.
     ///
     /// A model built from a soft-arm description ([`RobotModel::robot_description`]) is rebuilt
     /// from its perturbed description (named `<name> (plant, seed <seed>)`). Any other
     /// pressure-actuated model is used as it is when no parameter is perturbed, and refused with
     /// [`SimError::UnsupportedModel`] otherwise.
-    pub fn perturb(
+    fn perturb_parameters(
         &self,
         model: &Arc<dyn RobotModel>,
     ) -> Result<(Arc<dyn RobotModel>, Vec<Perturbation>), SimError> {
@@ -263,6 +299,82 @@ impl PlantSettings {
     }
 }
 
+/// A plant with a constant generalized-force offset `d` (see [`PlantSettings::torque_offset`]):
+/// the robot `inner` with its springs' rest angles at `d / K`, so that
+/// `K (q - q_rest) = K q - d`. Everything else is `inner`'s.
+#[derive(Debug)]
+struct OffsetPlant {
+    inner: Arc<dyn RobotModel>,
+    passive: PassiveElements,
+    name: String,
+}
+
+impl OffsetPlant {
+    fn new(inner: Arc<dyn RobotModel>, offset: &[f64]) -> Result<Self, SimError> {
+        let nq = inner.nq();
+        if offset.len() != nq {
+            return Err(SimError::DimensionMismatch {
+                what: "plant.torque_offset".into(),
+                expected: nq,
+                got: offset.len(),
+            });
+        }
+        let mut passive = inner.passive().cloned().unwrap_or(PassiveElements {
+            stiffness: vec![0.0; nq],
+            damping: vec![0.0; nq],
+            rest: vec![0.0; nq],
+        });
+        for (i, &d) in offset.iter().enumerate() {
+            if d == 0.0 {
+                continue;
+            }
+            let k = passive.stiffness[i];
+            if !(k > 0.0) {
+                return Err(SimError::invalid(
+                    format!("plant.torque_offset[{i}]"),
+                    d,
+                    format!(
+                        "coordinate {i} of robot `{}` has no stiffness (K = {k}) to carry an offset",
+                        inner.name()
+                    ),
+                ));
+            }
+            passive.rest[i] += d / k;
+        }
+        let name = format!("{} (torque offset)", inner.name());
+        Ok(OffsetPlant {
+            inner,
+            passive,
+            name,
+        })
+    }
+}
+
+impl RobotModel for OffsetPlant {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn chain(&self) -> &Chain {
+        self.inner.chain()
+    }
+    fn coordinate_names(&self) -> &[String] {
+        self.inner.coordinate_names()
+    }
+    fn limits(&self) -> &JointLimits {
+        self.inner.limits()
+    }
+    fn passive(&self) -> Option<&PassiveElements> {
+        Some(&self.passive)
+    }
+    fn actuation(&self) -> Option<&PressureActuation> {
+        self.inner.actuation()
+    }
+    fn robot_description(&self) -> Option<&RobotDescription> {
+        // The description has no rest angles: rebuilding from it would drop the offset.
+        None
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -293,5 +405,53 @@ mod tests {
         };
         let (_, rc) = other.perturb(&arm).unwrap();
         assert_ne!(ra, rc);
+    }
+
+    #[test]
+    fn a_torque_offset_is_a_constant_generalized_force_and_is_checked() {
+        let arm: Arc<dyn RobotModel> = Arc::new(SoftArm::default_robot());
+        let nq = arm.nq();
+        let d: Vec<f64> = (0..nq).map(|i| 0.01 * (i as f64 - 2.0)).collect();
+        let s = PlantSettings {
+            torque_offset: d.clone(),
+            ..PlantSettings::nominal()
+        };
+        let (plant, _) = s.perturb(&arm).unwrap();
+        let q: Vec<f64> = (0..nq).map(|i| 0.1 * i as f64 - 0.2).collect();
+        let qd: Vec<f64> = (0..nq).map(|i| 0.3 - 0.05 * i as f64).collect();
+        let (mut a, mut b) = (vec![0.0; nq], vec![0.0; nq]);
+        arm.passive().unwrap().torque(&q, &qd, &mut a);
+        plant.passive().unwrap().torque(&q, &qd, &mut b);
+        for i in 0..nq {
+            // The passive torque opposes motion: the offset appears with the opposite sign.
+            assert!((a[i] - b[i] - d[i]).abs() < 1e-12, "{i}: {} vs {}", a[i] - b[i], d[i]);
+        }
+        // Zero offsets leave the plant untouched; a wrong length or a NaN is named.
+        let (p0, _) = PlantSettings {
+            torque_offset: vec![0.0; nq],
+            ..PlantSettings::nominal()
+        }
+        .perturb(&arm)
+        .unwrap();
+        assert_eq!(p0.passive(), arm.passive());
+        assert!(p0.robot_description().is_some());
+        let e = PlantSettings {
+            torque_offset: vec![0.1],
+            ..PlantSettings::nominal()
+        }
+        .perturb(&arm)
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("plant.torque_offset"), "{e}");
+        let mut bad = vec![0.0; nq];
+        bad[2] = f64::NAN;
+        let e = PlantSettings {
+            torque_offset: bad,
+            ..PlantSettings::nominal()
+        }
+        .validate()
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("plant.torque_offset[2]"), "{e}");
     }
 }
