@@ -10,6 +10,7 @@ pub mod mpc;
 pub mod plots;
 mod report;
 mod runs;
+pub mod seeds;
 
 /// The experiment's targets (goal or way points), for `softplan plot` to redraw the figures.
 pub const TARGETS_FILE: &str = "targets.json";
@@ -71,6 +72,12 @@ pub struct ExperimentArgs {
     /// fields keep their defaults); only with `--controller mpc`.
     #[arg(long)]
     mpc_settings: Option<PathBuf>,
+    /// Monte Carlo: also run the plan on N hardware-like draws (seeds `--seed` .. `--seed + N
+    /// - 1`) with every controller, on all cores; the distribution of the per-run median and
+    /// maximum tip errors goes to `monte_carlo` in the statistics, the report and
+    /// `monte_carlo.png`.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=10000))]
+    seeds: Option<u64>,
 }
 
 /// What an experiment runs: its name, the task file, the paper's numbers (the paper's two
@@ -172,11 +179,28 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<()> {
         &out_dir,
     )?;
 
+    let mpc_settings = mpc::load_settings(a.mpc_settings.as_deref())?;
     let closed_loop = if a.controller == "mpc" {
-        let mpc_settings = mpc::load_settings(a.mpc_settings.as_deref())?;
         mpc::execute(&arm, traj, a.seed, settle, &mpc_settings, &out_dir)?
     } else {
         Vec::new()
+    };
+    let monte_carlo = match a.seeds {
+        Some(n) => {
+            let mc = seeds::run(
+                &arm,
+                traj,
+                a.seed,
+                n as usize,
+                settle,
+                a.controller == "mpc",
+                &mpc_settings,
+                true,
+            )?;
+            seeds::write_figure_of(&out_dir, &mc)?;
+            Some(mc)
+        }
+        None => None,
     };
 
     // 4. Statistics.
@@ -189,6 +213,7 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<()> {
         setup.paper.as_ref(),
     );
     report::add_closed_loop(&mut stats, &closed_loop);
+    report::add_monte_carlo(&mut stats, monte_carlo);
     write_text(
         &out_dir.join("statistics.json"),
         &serde_json::to_string_pretty(&stats)?,

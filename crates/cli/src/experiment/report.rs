@@ -62,6 +62,9 @@ pub struct ExperimentStatistics {
     /// Its solve-time figures, per run.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     mpc_realtime: Vec<super::mpc::RealTime>,
+    /// The Monte-Carlo study (`--seeds N` only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    monte_carlo: Option<super::seeds::MonteCarlo>,
 }
 
 fn opt_rows<S: Serializer>(t: &Option<ErrorTable>, s: S) -> Result<S::Ok, S::Error> {
@@ -69,6 +72,11 @@ fn opt_rows<S: Serializer>(t: &Option<ErrorTable>, s: S) -> Result<S::Ok, S::Err
         Some(t) => table_rows(t, s),
         None => s.serialize_none(),
     }
+}
+
+/// Add the Monte-Carlo study (no-op without it).
+pub fn add_monte_carlo(stats: &mut ExperimentStatistics, mc: Option<super::seeds::MonteCarlo>) {
+    stats.monte_carlo = mc;
 }
 
 /// Add the closed-loop replanner's rows (no-op without them).
@@ -123,6 +131,7 @@ pub fn statistics(
         mpc_nominal: None,
         mpc_hardware_like: None,
         mpc_realtime: Vec::new(),
+        monte_carlo: None,
     }
 }
 
@@ -320,6 +329,35 @@ pub fn markdown(
                 rt.controller.fallbacks,
                 rt.controller.solves,
                 rt.realtime_factor
+            ));
+        }
+    }
+    if let Some(mc) = &s.monte_carlo {
+        r.push_str(&format!(
+            "\n## Monte Carlo ({} hardware-like draws, seeds {} to {})\n\nPer controller, the distribution across draws of each run's median and maximum tip error (reference span); figure `monte_carlo.png`.\n\n| controller | median of median [m] | p95 of median [m] | median of max [m] | p95 of max [m] |\n|---|---|---|---|---|\n",
+            mc.draws,
+            mc.first_seed,
+            mc.first_seed + mc.draws as u64 - 1
+        ));
+        for c in &mc.controllers {
+            r.push_str(&format!(
+                "| {} | {:.4} | {:.4} | {:.4} | {:.4} |\n",
+                c.controller,
+                c.median_of_median_m,
+                c.p95_of_median_m,
+                c.median_of_max_m,
+                c.p95_of_max_m
+            ));
+        }
+        if let Some(t) = &mc.mpc_solve_times {
+            r.push_str(&format!(
+                "\nReplanner over all draws: {} of {} solves fell back; solve time median {:.2} ms (median of the runs' medians), largest p99 {:.2} ms, max {:.2} ms; slowest closed-loop simulation {:.2}x real time (draws run in parallel on all cores).\n",
+                t.fallbacks,
+                t.solves,
+                t.solve_time_median_of_median_s * 1e3,
+                t.solve_time_max_of_p99_s * 1e3,
+                t.solve_time_max_s * 1e3,
+                t.realtime_factor_min
             ));
         }
     }
