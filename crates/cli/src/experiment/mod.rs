@@ -72,6 +72,11 @@ pub struct ExperimentArgs {
     /// fields keep their defaults); only with `--controller mpc`.
     #[arg(long)]
     mpc_settings: Option<PathBuf>,
+    /// Goal mode for the replanner's rows: steer to the task's goal / way points from the
+    /// measured state, with no offline plan (the paper's Algorithm 1 run online); the plan stays
+    /// the statistics' reference. Only with `--controller mpc`.
+    #[arg(long)]
+    mpc_goal: bool,
     /// Monte Carlo: also run the plan on N hardware-like draws (seeds `--seed` .. `--seed + N
     /// - 1`) with every controller, on all cores; the distribution of the per-run median and
     /// maximum tip errors goes to `monte_carlo` in the statistics, the report and
@@ -130,8 +135,8 @@ impl Setup {
 /// Run `softplan experiment`.
 pub fn run(a: ExperimentArgs) -> anyhow::Result<()> {
     let wall = Instant::now();
-    if a.mpc_settings.is_some() && a.controller != "mpc" {
-        bail!("--mpc-settings configures the closed-loop replanner: add --controller mpc");
+    if (a.mpc_settings.is_some() || a.mpc_goal) && a.controller != "mpc" {
+        bail!("--mpc-settings and --mpc-goal configure the closed-loop replanner: add --controller mpc");
     }
     let setup = Setup::of(&a)?;
     let name = setup.name.as_str();
@@ -181,7 +186,12 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<()> {
 
     let mpc_settings = mpc::load_settings(a.mpc_settings.as_deref())?;
     let closed_loop = if a.controller == "mpc" {
-        mpc::execute(&arm, traj, a.seed, settle, &mpc_settings, &out_dir)?
+        let aim = if a.mpc_goal {
+            mpc::Aim::Goal(targets.clone())
+        } else {
+            mpc::Aim::Track
+        };
+        mpc::execute(&arm, traj, a.seed, settle, &mpc_settings, &aim, &out_dir)?
     } else {
         Vec::new()
     };

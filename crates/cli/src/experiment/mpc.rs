@@ -21,6 +21,32 @@ pub struct MpcRun {
     pub key: &'static str,
     /// What the simulator recorded.
     pub result: SimulationResult,
+    /// `track` or `goal`.
+    pub mode: &'static str,
+    /// Goal mode: the tip's distance to the goal at the end \[m\].
+    pub final_distance_to_goal_m: Option<f64>,
+}
+
+/// What the replanner aims at.
+#[derive(Clone, Debug)]
+pub enum Aim {
+    /// The offline plan (tip and joints with the plan's timing).
+    Track,
+    /// The task's way points in turn (the last is the goal), from the measured state, with no
+    /// offline plan (the paper's Algorithm 1 run online); the plan is then only the statistics'
+    /// reference.
+    Goal(Vec<[f64; 3]>),
+}
+
+impl Aim {
+    fn target(&self, model: &dyn RobotModel, traj: &Trajectory) -> anyhow::Result<Target> {
+        Ok(match self {
+            Aim::Track => Target::Track(TrackReference::new(model, traj)?),
+            Aim::Goal(points) => Target::Goal {
+                points: points.clone(),
+            },
+        })
+    }
 }
 
 /// The real-time figures of one run, for the JSON.
@@ -28,6 +54,11 @@ pub struct MpcRun {
 pub struct RealTime {
     /// Which run.
     pub run: &'static str,
+    /// `track` (the offline plan) or `goal` (the task's way points, no plan).
+    pub mode: &'static str,
+    /// Goal mode: the distance of the tip to the goal at the end of the run \[m\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub final_distance_to_goal_m: Option<f64>,
     /// Realtime factor of the whole closed-loop simulation.
     pub realtime_factor: f64,
     /// The replanner's figures.
@@ -62,6 +93,7 @@ pub fn run_one(
     plant: PlantSettings,
     settle: f64,
     mpc: &MpcSettings,
+    aim: &Aim,
 ) -> anyhow::Result<SimulationResult> {
     let reference = Reference::Trajectory(reference_of(traj));
     let s = SimulationSettings {
@@ -76,7 +108,7 @@ pub fn run_one(
         sim.plant().pressure_dynamics().command_kind(),
         c.pressure.kp,
     );
-    let target = Target::Track(TrackReference::new(model.as_ref(), traj)?);
+    let target = aim.target(model.as_ref(), traj)?;
     let mut controller = MpcController::new(model.as_ref(), mpc, target, lag)?;
     Ok(sim.run_with(&mut controller)?)
 }
@@ -88,6 +120,7 @@ pub fn execute(
     seed: u64,
     settle: f64,
     mpc: &MpcSettings,
+    aim: &Aim,
     out_dir: &Path,
 ) -> anyhow::Result<Vec<MpcRun>> {
     let hardware = PlantSettings {
@@ -107,10 +140,30 @@ pub fn execute(
             hardware,
         ),
     ] {
-        let result = run_one(model, traj, plant, settle, mpc)
+        let result = run_one(model, traj, plant, settle, mpc, aim)
             .with_context(|| format!("simulating {label}"))?;
         result.write_files(&out_dir.join(key))?;
-        runs.push(MpcRun { key, result });
+        let final_distance_to_goal_m = match aim {
+            Aim::Track => None,
+            Aim::Goal(points) => {
+                let tip = &result.series.tip;
+                let goal = points.last().copied().unwrap_or_default();
+                (!tip.is_empty()).then(|| {
+                    let t = tip.row(tip.len() - 1);
+                    ((t[0] - goal[0]).powi(2) + (t[1] - goal[1]).powi(2) + (t[2] - goal[2]).powi(2))
+                        .sqrt()
+                })
+            }
+        };
+        runs.push(MpcRun {
+            key,
+            result,
+            mode: match aim {
+                Aim::Track => "track",
+                Aim::Goal(_) => "goal",
+            },
+            final_distance_to_goal_m,
+        });
     }
     Ok(runs)
 }

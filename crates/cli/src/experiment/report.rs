@@ -91,6 +91,8 @@ pub fn add_closed_loop(stats: &mut ExperimentStatistics, runs: &[super::mpc::Mpc
         if let Some(c) = &r.result.controller {
             stats.mpc_realtime.push(super::mpc::RealTime {
                 run: r.key,
+                mode: r.mode,
+                final_distance_to_goal_m: r.final_distance_to_goal_m,
                 realtime_factor: r.result.summary.realtime_factor,
                 controller: c.clone(),
             });
@@ -318,6 +320,12 @@ pub fn markdown(
         }
         r.push('\n');
         for rt in &s.mpc_realtime {
+            if let Some(d) = rt.final_distance_to_goal_m {
+                r.push_str(&format!(
+                    "- {}: goal mode (the task's way points from the measured state, no offline plan; the errors above are against the plan): final distance to the goal {:.4} m.\n",
+                    rt.run, d
+                ));
+            }
             r.push_str(&format!(
                 "- {}: solve time median {:.2} ms, p99 {:.2} ms, max {:.2} ms; iterations median {:.0}, max {}; {} of {} solves fell back to the previous solution; closed-loop simulation {:.2}x real time.\n",
                 rt.run,
