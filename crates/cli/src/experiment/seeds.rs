@@ -276,3 +276,53 @@ pub fn write_figure_of(dir: &Path, mc: &MonteCarlo) -> anyhow::Result<[PathBuf; 
     };
     write_figure(&dir.join("monte_carlo"), &fig)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use softplan_model::SoftArm;
+
+    /// The first 0.6 s of the paper's line.
+    fn short_line(arm: &SoftArm) -> Trajectory {
+        let tf = softplan_planner::preset("paper-line").unwrap();
+        let (start, task, settings) = tf.resolve(arm).unwrap();
+        let planner = softplan_planner::Planner::new(arm, settings).unwrap();
+        let mut t = planner.plan(&start, &task, None).unwrap().trajectory;
+        let n = 7.min(t.t.len());
+        t.t.truncate(n);
+        t.q.truncate(n);
+        t.qd.truncate(n);
+        t.qdd.truncate(n);
+        t.pressures.truncate(n);
+        t.p_dot.truncate(n);
+        t.tip.truncate(n);
+        t
+    }
+
+    #[test]
+    fn the_parallel_study_is_the_serial_one_and_its_quantiles_are_nearest_rank() {
+        let arm = SoftArm::default_robot();
+        let traj = short_line(&arm);
+        let model: Arc<dyn RobotModel> = Arc::new(arm);
+        let mpc = MpcSettings::default();
+        let par = run(&model, &traj, 3, 3, 0.2, true, &mpc, true).unwrap();
+        let ser = run(&model, &traj, 3, 3, 0.2, true, &mpc, false).unwrap();
+        assert_eq!(par.controllers.len(), 3);
+        for (a, b) in par.controllers.iter().zip(&ser.controllers) {
+            assert_eq!(a.controller, b.controller);
+            assert_eq!(a.draws, b.draws);
+            assert_eq!(
+                a.draws.iter().map(|d| d.seed).collect::<Vec<_>>(),
+                vec![3, 4, 5]
+            );
+            assert_eq!(a.p95_of_max_m, b.p95_of_max_m);
+            // Different draws give different runs (the seeds are used).
+            assert_ne!(a.draws[0].max_m, a.draws[1].max_m);
+        }
+        let t = par.mpc_solve_times.unwrap();
+        assert!(t.solves > 0 && t.solve_time_median_of_median_s > 0.0);
+        assert_eq!(quantile(&[3.0, 1.0, 2.0], 0.5), 2.0);
+        assert_eq!(quantile(&[1.0, 2.0, 3.0, 4.0], 0.95), 4.0);
+        assert_eq!(quantile(&[], 0.5), 0.0);
+    }
+}
