@@ -33,7 +33,12 @@ fn tick_input<'a>(r: &'a Trajectory, j: usize, dt: f64) -> TickInput<'a> {
     }
 }
 
-fn controller<'m>(robot: &'m SoftArm, plan: &Trajectory, r: &Trajectory, dt: f64) -> MpcController<'m> {
+fn controller<'m>(
+    robot: &'m SoftArm,
+    plan: &Trajectory,
+    r: &Trajectory,
+    dt: f64,
+) -> MpcController<'m> {
     let target = Target::Track(TrackReference::new(robot, plan).unwrap());
     let mut c = MpcController::new(robot, &MpcSettings::default(), target, 1.0).unwrap();
     let mut p = vec![0.0; robot.pressure_actuation().unwrap().num_chambers()];

@@ -81,7 +81,10 @@ fn the_observer_removes_the_steady_state_error_of_a_model_error() {
     let (off, _) = steady_state_error(true, false, 0.0);
     eprintln!("no noise: observer on {on:.2e} m, off {off:.2e} m");
     assert!(on < 1e-4, "with the observer: {on} m");
-    assert!(off > 2e-3, "without the observer the offset must show: {off} m");
+    assert!(
+        off > 2e-3,
+        "without the observer the offset must show: {off} m"
+    );
 }
 
 #[test]
@@ -90,7 +93,12 @@ fn with_noise_the_observer_brings_the_error_to_the_noise_floor() {
     let (floor, _) = steady_state_error(false, true, noise);
     let (on, on_max) = steady_state_error(true, true, noise);
     let (off, _) = steady_state_error(true, false, noise);
-    eprintln!("noise {noise} rad: floor {floor:.5} m, observer on {on:.5} m (max {on_max:.5}), off {off:.5} m");
-    assert!(on < 1.25 * floor + 1e-4, "with the observer: {on} m, floor {floor} m");
+    eprintln!(
+        "noise {noise} rad: floor {floor:.5} m, observer on {on:.5} m (max {on_max:.5}), off {off:.5} m"
+    );
+    assert!(
+        on < 1.25 * floor + 1e-4,
+        "with the observer: {on} m, floor {floor} m"
+    );
     assert!(off > 2.5 * floor, "without: {off} m, floor {floor} m");
 }

@@ -189,7 +189,10 @@ impl PlantSettings {
         if self.torque_offset.iter().all(|&d| d == 0.0) {
             return Ok((plant, record));
         }
-        Ok((Arc::new(OffsetPlant::new(plant, &self.torque_offset)?), record))
+        Ok((
+            Arc::new(OffsetPlant::new(plant, &self.torque_offset)?),
+            record,
+        ))
     }
 
     /// The plant's robot: `model` with its parameters perturbed, and the record of every draw.
@@ -424,7 +427,12 @@ mod tests {
         plant.passive().unwrap().torque(&q, &qd, &mut b);
         for i in 0..nq {
             // The passive torque opposes motion: the offset appears with the opposite sign.
-            assert!((a[i] - b[i] - d[i]).abs() < 1e-12, "{i}: {} vs {}", a[i] - b[i], d[i]);
+            assert!(
+                (a[i] - b[i] - d[i]).abs() < 1e-12,
+                "{i}: {} vs {}",
+                a[i] - b[i],
+                d[i]
+            );
         }
         // Zero offsets leave the plant untouched; a wrong length or a NaN is named.
         let (p0, _) = PlantSettings {

@@ -136,7 +136,9 @@ impl Setup {
 pub fn run(a: ExperimentArgs) -> anyhow::Result<()> {
     let wall = Instant::now();
     if (a.mpc_settings.is_some() || a.mpc_goal) && a.controller != "mpc" {
-        bail!("--mpc-settings and --mpc-goal configure the closed-loop replanner: add --controller mpc");
+        bail!(
+            "--mpc-settings and --mpc-goal configure the closed-loop replanner: add --controller mpc"
+        );
     }
     let setup = Setup::of(&a)?;
     let name = setup.name.as_str();

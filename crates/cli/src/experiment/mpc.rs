@@ -78,11 +78,10 @@ pub fn load_settings(path: Option<&Path>) -> anyhow::Result<MpcSettings> {
                 .with_context(|| format!("parsing the mpc settings {}", p.display()))?
         }
     };
-    s.validate()
-        .with_context(|| match path {
-            Some(p) => format!("checking the mpc settings {}", p.display()),
-            None => "checking the default mpc settings".to_string(),
-        })?;
+    s.validate().with_context(|| match path {
+        Some(p) => format!("checking the mpc settings {}", p.display()),
+        None => "checking the default mpc settings".to_string(),
+    })?;
     Ok(s)
 }
 

@@ -211,10 +211,7 @@ pub fn run(
                 solves: cs.iter().map(|c| c.solves).sum(),
                 fallbacks: cs.iter().map(|c| c.fallbacks).sum(),
                 solve_time_median_of_median_s: quantile(&medians, 0.5),
-                solve_time_max_of_p99_s: cs
-                    .iter()
-                    .map(|c| c.solve_time_p99_s)
-                    .fold(0.0, f64::max),
+                solve_time_max_of_p99_s: cs.iter().map(|c| c.solve_time_p99_s).fold(0.0, f64::max),
                 solve_time_max_s: cs.iter().map(|c| c.solve_time_max_s).fold(0.0, f64::max),
                 realtime_factor_min: runs
                     .iter()
