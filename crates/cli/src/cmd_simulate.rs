@@ -58,6 +58,10 @@ pub struct SimulateArgs {
     /// tracking `--trajectory`).
     #[arg(long, default_value = "default")]
     pub controller: String,
+    /// The replanner's settings block as JSON (`MpcSettings`, docs/closed-loop.md; absent
+    /// fields keep their defaults); only with `--controller mpc`.
+    #[arg(long)]
+    pub mpc_settings: Option<PathBuf>,
     /// Integrator preset: `imex-guarded` (Verlet-IMEX with the energy guard, the default), `imex`
     /// (unguarded, faster), `imex-euler`, `rk4`, `rk4-fine`, `fast`.
     #[arg(long, default_value = "imex-guarded")]
@@ -110,6 +114,10 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     let arm = robot::load(args.robot.as_deref(), None)?;
     let nq = arm.nq();
     let mpc = args.controller == "mpc";
+    if args.mpc_settings.is_some() && !mpc {
+        bail!("--mpc-settings configures the closed-loop replanner: add --controller mpc");
+    }
+    let mpc_settings = crate::experiment::mpc::load_settings(args.mpc_settings.as_deref())?;
     if mpc && args.trajectory.is_none() {
         bail!("--controller mpc tracks a planned trajectory: give --trajectory FILE");
     }
@@ -185,7 +193,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
                 softplan_mpc::Target::Track(softplan_mpc::TrackReference::new(arm.as_ref(), traj)?);
             let mut controller = softplan_mpc::MpcController::new(
                 arm.as_ref(),
-                &softplan_mpc::MpcSettings::default(),
+                &mpc_settings,
                 target,
                 lag,
             )?;

@@ -1,7 +1,8 @@
 //! The closed-loop replanner as the simulator's outer loop ([`OuterController`]).
 //!
 //! Each joint tick `j` (time `t_j`), in this order:
-//! 1. the velocity filter takes the measured angles; the momentum observer takes the filtered
+//! 1. the velocity filter takes the measured angles, its prediction driven by the accepted
+//!    solution's acceleration over the last tick; the momentum observer takes the filtered
 //!    state and the measured pressures and updates the disturbance estimate `d`;
 //! 2. the state is predicted `latency_ticks` ahead, to `now = t_j + L dt`, when the command
 //!    computed now will act, with the accepted solution's acceleration (the motion the commands

@@ -332,7 +332,7 @@ impl OffsetPlant {
                 continue;
             }
             let k = passive.stiffness[i];
-            if !(k > 0.0) {
+            if !(k.is_finite() && k > 0.0) {
                 return Err(SimError::invalid(
                     format!("plant.torque_offset[{i}]"),
                     d,
