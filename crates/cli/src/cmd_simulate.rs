@@ -191,12 +191,8 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
             );
             let target =
                 softplan_mpc::Target::Track(softplan_mpc::TrackReference::new(arm.as_ref(), traj)?);
-            let mut controller = softplan_mpc::MpcController::new(
-                arm.as_ref(),
-                &mpc_settings,
-                target,
-                lag,
-            )?;
+            let mut controller =
+                softplan_mpc::MpcController::new(arm.as_ref(), &mpc_settings, target, lag)?;
             sim.run_with(&mut controller).context("simulating")?
         }
         _ => sim.run().context("simulating")?,

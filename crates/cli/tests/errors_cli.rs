@@ -40,3 +40,61 @@ fn compare_refuses_an_unknown_solver_before_solving_anything() {
     assert!(stdout.is_empty(), "{stdout}");
     assert!(!out.exists());
 }
+
+#[test]
+fn bad_replanner_settings_are_named_before_any_work() {
+    let dir = std::env::temp_dir().join(format!("softplan-mpc-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("out");
+    let o = out.to_string_lossy().into_owned();
+    let knots = dir.join("knots.json");
+    std::fs::write(&knots, r#"{"knots": 0}"#).unwrap();
+    let unknown = dir.join("unknown.json");
+    std::fs::write(&unknown, r#"{"filter": {"bandwidth": 8}}"#).unwrap();
+    let k = knots.to_string_lossy().into_owned();
+    let u = unknown.to_string_lossy().into_owned();
+    // The settings without the replanner.
+    let (ok, _, err) = run(&["experiment", "line", "--mpc-settings", &k, "--out", &o]);
+    assert!(!ok);
+    assert!(err.contains("--controller mpc"), "{err}");
+    let (ok, _, err) = run(&["experiment", "line", "--mpc-goal", "--out", &o]);
+    assert!(!ok);
+    assert!(err.contains("--controller mpc"), "{err}");
+    // An out-of-range field and an unknown one, named with the file.
+    let (ok, _, err) = run(&[
+        "experiment",
+        "line",
+        "--controller",
+        "mpc",
+        "--mpc-settings",
+        &k,
+        "--out",
+        &o,
+    ]);
+    assert!(!ok);
+    assert!(
+        err.contains("mpc.knots") && err.contains("knots.json"),
+        "{err}"
+    );
+    assert!(!err.contains("planning"), "nothing planned first: {err}");
+    let (ok, _, err) = run(&[
+        "experiment",
+        "line",
+        "--controller",
+        "mpc",
+        "--mpc-settings",
+        &u,
+        "--out",
+        &o,
+    ]);
+    assert!(!ok);
+    assert!(
+        err.contains("bandwidth") && err.contains("unknown.json"),
+        "{err}"
+    );
+    let (ok, _, err) = run(&["experiment", "line", "--seeds", "0", "--out", &o]);
+    assert!(!ok);
+    assert!(err.contains("--seeds"), "{err}");
+    assert!(!out.exists());
+    std::fs::remove_dir_all(&dir).ok();
+}

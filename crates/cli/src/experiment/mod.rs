@@ -140,6 +140,7 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<()> {
             "--mpc-settings and --mpc-goal configure the closed-loop replanner: add --controller mpc"
         );
     }
+    let mpc_settings = mpc::load_settings(a.mpc_settings.as_deref())?;
     let setup = Setup::of(&a)?;
     let name = setup.name.as_str();
     let arm = robot::load(a.robot.as_deref(), None)?;
@@ -186,7 +187,6 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<()> {
         &out_dir,
     )?;
 
-    let mpc_settings = mpc::load_settings(a.mpc_settings.as_deref())?;
     let closed_loop = if a.controller == "mpc" {
         let aim = if a.mpc_goal {
             mpc::Aim::Goal(targets.clone())
