@@ -5,6 +5,8 @@
 //! (no planned acceleration) the estimate lags the accelerating arm and the fixed point breaks:
 //! that was the nominal gap of the first version.
 
+#![allow(clippy::print_stderr)] // the measured figures, for the docs
+
 mod common;
 
 use softplan_mpc::{FilterSettings, MpcController, MpcSettings, Target, TrackReference};

@@ -3,6 +3,8 @@
 //! hardware-like joint noise. With the disturbance observer in the horizon's inverse dynamics
 //! the steady-state tip error falls to the noise floor; without it the error stays.
 
+#![allow(clippy::print_stderr)] // the measured figures, for the docs
+
 mod common;
 
 use std::sync::Arc;
