@@ -132,7 +132,11 @@ impl<'m> MpcController<'m> {
             settings: settings.clone(),
             target,
             waypoint: 0,
-            lag_t: act.chambers().iter().map(|c| lag_scale * c.tau_p).collect(),
+            lag_t: act
+                .chambers()
+                .iter()
+                .map(|c| lag_scale * settings.lag_factor * c.tau_p)
+                .collect(),
             horizon: Horizon::new(model, act, settings),
             optimizer,
             warm: None,

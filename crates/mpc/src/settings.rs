@@ -95,6 +95,13 @@ pub struct MpcSettings {
     pub latency_ticks: usize,
     /// Send lag-compensated pressure commands (the inverse of the chamber lag over one tick).
     pub lag_compensation: bool,
+    /// Multiplier of the lag time constant the command's inversion assumes (on top of the
+    /// controller's `lag_scale`). Above 1 the command overshoots a chamber that is as fast as
+    /// the model says, and still drives a slower one: the replanner's error grows much faster
+    /// with an underestimated lag than with an overestimated one (docs/closed-loop.md). The
+    /// default 1.2 covers the hardware-like preset's ±20 % `tau_p`; 1.0 is the exact inverse
+    /// for a plant that matches the model.
+    pub lag_factor: f64,
     /// Velocity filter.
     pub filter: FilterSettings,
     /// Disturbance observer.
@@ -115,6 +122,7 @@ impl Default for MpcSettings {
             max_time_s: None,
             latency_ticks: 1,
             lag_compensation: true,
+            lag_factor: 1.2,
             filter: FilterSettings::default(),
             observer: ObserverSettings::default(),
             goal_epsilon_m: 0.005,
@@ -173,6 +181,13 @@ impl MpcSettings {
                 "mpc.latency_ticks",
                 self.latency_ticks,
                 "must be 0..=10",
+            ));
+        }
+        if !(self.lag_factor.is_finite() && (0.5..=2.0).contains(&self.lag_factor)) {
+            return Err(MpcError::invalid(
+                "mpc.lag_factor",
+                self.lag_factor,
+                "must be in [0.5, 2]",
             ));
         }
         positive("mpc.filter.bandwidth_hz", self.filter.bandwidth_hz)?;

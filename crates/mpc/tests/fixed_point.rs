@@ -61,7 +61,12 @@ fn run(mpc: &MpcSettings) -> (f64, f64, f64) {
 #[test]
 fn on_the_nominal_plant_the_replanner_sends_the_feedforward_of_the_plan() {
     let range = 310e3;
-    let (median, _max, tip) = run(&MpcSettings::default());
+    // The exact lag inverse (the default over-compensates by 20 % for robustness).
+    let exact = MpcSettings {
+        lag_factor: 1.0,
+        ..MpcSettings::default()
+    };
+    let (median, _max, tip) = run(&exact);
     eprintln!("planned acceleration: gap median {median:.0} Pa, tip median {tip:.2e} m");
     assert!(median < 1e-3 * range, "median gap {median} Pa");
     // The default controller tracks the nominal line with a median of about 1 mm.
@@ -87,10 +92,17 @@ fn on_the_nominal_plant_the_replanner_sends_the_feedforward_of_the_plan() {
             planned_acceleration: false,
             ..FilterSettings::default()
         },
-        ..MpcSettings::default()
+        ..exact.clone()
     };
     let (median_cv, _, tip_cv) = run(&lagging);
     eprintln!("constant velocity: gap median {median_cv:.0} Pa, tip median {tip_cv:.2e} m");
     assert!(median_cv > 3.0 * median, "{median_cv} vs {median}");
     assert!(tip_cv > 3.0 * tip, "{tip_cv} vs {tip}");
+
+    // The default's 20 % over-compensation costs a little on the exact plant and stays better
+    // than the default controller.
+    let (median_d, _, tip_d) = run(&MpcSettings::default());
+    eprintln!("lag factor 1.2: gap median {median_d:.0} Pa, tip median {tip_d:.2e} m");
+    assert!(median_d > median, "{median_d} vs {median}");
+    assert!(tip_d <= default, "mpc {tip_d} m vs default {default} m");
 }
