@@ -1,7 +1,8 @@
 //! The closed-loop replanner as the simulator's outer loop ([`OuterController`]).
 //!
 //! Each joint tick `j` (time `t_j`), in this order:
-//! 1. the velocity filter takes the measured angles; the momentum observer takes the filtered
+//! 1. the velocity filter takes the measured angles, its prediction driven by the accepted
+//!    solution's acceleration over the last tick; the momentum observer takes the filtered
 //!    state and the measured pressures and updates the disturbance estimate `d`;
 //! 2. the state is predicted `latency_ticks` ahead, to `now = t_j + L dt`, when the command
 //!    computed now will act, with the accepted solution's acceleration (the motion the commands
@@ -131,7 +132,11 @@ impl<'m> MpcController<'m> {
             settings: settings.clone(),
             target,
             waypoint: 0,
-            lag_t: act.chambers().iter().map(|c| lag_scale * c.tau_p).collect(),
+            lag_t: act
+                .chambers()
+                .iter()
+                .map(|c| lag_scale * settings.lag_factor * c.tau_p)
+                .collect(),
             horizon: Horizon::new(model, act, settings),
             optimizer,
             warm: None,
@@ -246,11 +251,15 @@ impl<'m> MpcController<'m> {
                 self.queue.push_back(input.p_meas.to_vec());
             }
         }
+        // The acceleration the accepted solution commanded over the last tick (its middle).
+        let planned = self.settings.filter.planned_acceleration
+            && self.ticks > 1
+            && self.solution_state(input.t - 0.5 * dt);
         let filter = self
             .filter
             .as_mut()
             .unwrap_or_else(|| unreachable!("set above"));
-        filter.update(input.q_meas, dt);
+        filter.update(input.q_meas, planned.then_some(self.buf_a.as_slice()), dt);
         let mut q0 = filter.angles().to_vec();
         let mut v0 = filter.velocities().to_vec();
         self.observer

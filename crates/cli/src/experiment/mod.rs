@@ -10,6 +10,7 @@ pub mod mpc;
 pub mod plots;
 mod report;
 mod runs;
+pub mod seeds;
 
 /// The experiment's targets (goal or way points), for `softplan plot` to redraw the figures.
 pub const TARGETS_FILE: &str = "targets.json";
@@ -67,6 +68,21 @@ pub struct ExperimentArgs {
     /// the closed-loop replanner, nominal and hardware-like).
     #[arg(long, default_value = "default", value_parser = ["default", "mpc"])]
     controller: String,
+    /// The replanner's settings block as JSON (`MpcSettings`, docs/closed-loop.md; absent
+    /// fields keep their defaults); only with `--controller mpc`.
+    #[arg(long)]
+    mpc_settings: Option<PathBuf>,
+    /// Goal mode for the replanner's rows: steer to the task's goal / way points from the
+    /// measured state, with no offline plan (the paper's Algorithm 1 run online); the plan stays
+    /// the statistics' reference. Only with `--controller mpc`.
+    #[arg(long)]
+    mpc_goal: bool,
+    /// Monte Carlo: also run the plan on N hardware-like draws (seeds `--seed` .. `--seed + N
+    /// - 1`) with every controller, on all cores; the distribution of the per-run median and
+    /// maximum tip errors goes to `monte_carlo` in the statistics, the report and
+    /// `monte_carlo.png`.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=10000))]
+    seeds: Option<u64>,
 }
 
 /// What an experiment runs: its name, the task file, the paper's numbers (the paper's two
@@ -119,6 +135,12 @@ impl Setup {
 /// Run `softplan experiment`.
 pub fn run(a: ExperimentArgs) -> anyhow::Result<()> {
     let wall = Instant::now();
+    if (a.mpc_settings.is_some() || a.mpc_goal) && a.controller != "mpc" {
+        bail!(
+            "--mpc-settings and --mpc-goal configure the closed-loop replanner: add --controller mpc"
+        );
+    }
+    let mpc_settings = mpc::load_settings(a.mpc_settings.as_deref())?;
     let setup = Setup::of(&a)?;
     let name = setup.name.as_str();
     let arm = robot::load(a.robot.as_deref(), None)?;
@@ -166,9 +188,31 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<()> {
     )?;
 
     let closed_loop = if a.controller == "mpc" {
-        mpc::execute(&arm, traj, a.seed, settle, &out_dir)?
+        let aim = if a.mpc_goal {
+            mpc::Aim::Goal(targets.clone())
+        } else {
+            mpc::Aim::Track
+        };
+        mpc::execute(&arm, traj, a.seed, settle, &mpc_settings, &aim, &out_dir)?
     } else {
         Vec::new()
+    };
+    let monte_carlo = match a.seeds {
+        Some(n) => {
+            let mc = seeds::run(
+                &arm,
+                traj,
+                a.seed,
+                n as usize,
+                settle,
+                a.controller == "mpc",
+                &mpc_settings,
+                true,
+            )?;
+            seeds::write_figure_of(&out_dir, &mc)?;
+            Some(mc)
+        }
+        None => None,
     };
 
     // 4. Statistics.
@@ -181,6 +225,7 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<()> {
         setup.paper.as_ref(),
     );
     report::add_closed_loop(&mut stats, &closed_loop);
+    report::add_monte_carlo(&mut stats, monte_carlo);
     write_text(
         &out_dir.join("statistics.json"),
         &serde_json::to_string_pretty(&stats)?,
