@@ -375,6 +375,7 @@ pub fn inverse_dynamics_derivatives(
         qdd,
         data.dtau_dq.as_mut_slice(),
         data.dtau_dqd.as_mut_slice(),
+        data.mass_matrix.as_mut_slice(),
     );
     if let Some(p) = model.passive() {
         for i in 0..n {
@@ -382,12 +383,6 @@ pub fn inverse_dynamics_derivatives(
             data.dtau_dqd[(i, i)] += p.damping[i];
         }
     }
-    crba(
-        chain,
-        &data.ws,
-        &mut data.crba,
-        data.mass_matrix.as_mut_slice(),
-    );
     Ok(())
 }
 

@@ -75,7 +75,7 @@ impl Data {
                 vec![Dual64::from(0.0); n],
             ],
             crba: CrbaScratch::new(chain),
-            deriv: DerivScratch::new(chain, &first_frame),
+            deriv: DerivScratch::new(chain),
             first_frame,
             eps: vec![0.0; n],
             mass_chol: vec![0.0; n * n],

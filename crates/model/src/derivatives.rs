@@ -1,43 +1,47 @@
-//! Analytic first-order derivatives of inverse dynamics, `d tau / d q` and `d tau / d qd`, in one
-//! forward and one backward sweep over the chain (after Carpentier & Mansard, "Analytical
-//! Derivatives of Rigid Body Dynamics Algorithms", RSS 2018), extended to constant-curvature
-//! sub-joints whose motion subspace `S(q)` and velocity-product term `c_J = Sdot qd` depend on the
-//! joint's own coordinates.
+//! Analytic first-order derivatives of inverse dynamics, `d tau / d q`, `d tau / d qd` and
+//! `d tau / d qdd = M`, in one forward and one backward sweep over the chain in world coordinates
+//! (Carpentier & Mansard, "Analytical Derivatives of Rigid Body Dynamics Algorithms", RSS 2018),
+//! extended to constant-curvature sub-joints whose motion subspace `S(x)` and velocity-product
+//! term `c_J = Sdot xd` depend on the sub-joint's own coordinates.
 //!
 //! # Formulation
-//! The recursion of [`crate::rnea`] is differentiated exactly, in body coordinates, for all `2 nq`
-//! directions at once (direction `k` is `d / d q_k`, direction `nq + k` is `d / d qd_k`). Frame
-//! `i` with parent transform `X_i` (motion, parent -> child), sub-joint coordinates
-//! `x_i = alpha_i q_c` (fraction `alpha_i`, 1 for rigid joints), rates `alpha_i qd_c`, and
-//! `vp = X_i v_(i-1)`, `ap = X_i a_(i-1)`, `vJ = S_i alpha_i qd_c`:
+//! All spatial quantities are world-frame (`[angular; linear]`, about the world origin): the
+//! subspace columns `S_i` of frame `i`, its velocity `v_i`, acceleration `a_i` (gravity as a base
+//! acceleration), inertia `I_i`, momentum `h_i = I_i v_i` and transmitted force `F_i`. A chain
+//! direction is one column `c` of one (sub-)joint `j` (sub-joint coordinate `x_c`, its rate or
+//! its acceleration). Moving `x_c` turns every frame `k >= j` rigidly with the twist `S_c`, so
+//! every tangent of the recursion splits into that rigid turn plus a residual that is the *same*
+//! for all `k >= j`:
 //! ```text
-//! v_i = vp + vJ
-//! a_i = ap + S_i alpha_i qdd_c + c_J,i + v_i x vJ
-//! f_i = I_i a_i + v_i x* I_i v_i
-//! F_i = f_i + X_(i+1)^T F_(i+1),   tau_c += alpha_i S_i^T F_i
+//! dv_k = [q] S_c x v_k + dV,   da_k = [q] S_c x a_k + dA + dV x v_k,   k >= j
+//! q   (d/dx_c):   dV = v_p x S_c + DvJ,   dA = a_p x S_c + v_p x dV + v_j x DvJ + DaJ + Dc
+//! qd  (d/dxd_c):  dV = S_c,               dA = (v_p + v_j) x S_c + Dcd
+//! qdd (d/dxdd_c): dV = 0,                 dA = S_c
 //! ```
-//! Their tangents (`'` is the derivative along one direction):
+//! (`v_p`, `a_p` those of frame `j - 1`; `DvJ = R (dS/dx_c) xd`, `DaJ = R (dS/dx_c) xdd`,
+//! `Dc = R dc_J/dx_c`, `Dcd = R dc_J/dxd_c` the sub-joint's own local terms brought to the world,
+//! zero for revolute and prismatic joints). The rigid turn leaves `S_k^T F_k` unchanged, so with
+//! the composite inertia `Y_i = sum_(k >= i) I_k` and the composite `B_i = sum_(k >= i) B_k`,
+//! `B_k x = I_k (x x v_k) + x x* h_k + v_k x* I_k x` (the force tangent of a velocity residual):
 //! ```text
-//! v_i' = X_i v_(i-1)' + [own q] alpha (vp x S_col + dS_col vJ/alpha) + [own qd] alpha S_col
-//! vJ'  =                [own q] alpha dS_col (alpha qd)            + [own qd] alpha S_col
-//! a_i' = X_i a_(i-1)' + [own q] alpha (ap x S_col + dS_col (alpha qdd) + dc_J/dx_col)
-//!                     + [own qd] alpha dc_J/dxd_col + v_i' x vJ + v_i x vJ'
-//! f_i' = I_i a_i' + v_i' x* (I_i v_i) + v_i x* (I_i v_i')
-//! F_i' = f_i' + X_(i+1)^T (F_(i+1)' + [own q of i+1] alpha S_col x* F_(i+1))
-//! tau_c' += alpha S_i^T F_i' + [own q] alpha^2 dS_col^T F_i
+//! d tau_i = S_i^T (Y_i dA + B_i dV)                                        frames i >= j
+//! d tau_i = S_i^T (Y_j dA + B_j dV + [q] S_c x* F_j)                       frames i <  j
+//!         + [q, i = j] (dS_i/dx_c)^T F_i                                   own subspace term
 //! ```
-//! where "own q" marks the direction of a coordinate that frame `i`'s own joint moves, `S_col` the
-//! column of that coordinate, and `dS_col = d S / d x_col` the derivative of the subspace with
-//! respect to the sub-joint's own coordinate (zero for revolute and prismatic joints). The terms
-//! `vp x S_col`, `ap x S_col` and `S_col x* F` are the derivatives of the placement itself
-//! (`dX / dx_col = -(S_col x) X`): the body twist of a CC arc for a unit rate of its coordinate is
-//! `S_col`, as for any joint.
-//!
-//! Sparsity: frame `i` depends only on the coordinates of the joints up to it, so the forward
-//! sweep visits only those directions (coordinates sorted by their first frame). In the backward
-//! sweep a direction is carried frame by frame only down to its coordinate's first frame; below
-//! it no frame depends on the direction, so its force derivative is one world-frame vector, which
-//! the frames there project with their world-frame subspace `alpha S_i^0`.
+//! `B_k` has only two non-zero 3x3 blocks, `B_k = [[Bs - [h_n]x, 0], [-2 [h_f]x, 0]]` with the
+//! symmetric `Bs = [w]x Ib + ([w]x Ib)^T - l c^T - c l^T + 2 (c . l) 1` (`v_k = [w; l]`, `Ib` the
+//! rotational inertia about the origin, `c` the first moment `m com`), so `Y_i` and `B_i` are 25
+//! numbers accumulated backward. A coordinate of a soft joint moves its `N + 1` sub-joints with
+//! fractions `alpha_j`; its derivative is `sum_j alpha_j d/dx_j` and its generalized force
+//! `sum_i alpha_i S_i^T F_i`. Per (row coordinate `r`, direction coordinate `k`) pair: when every
+//! frame of `k` is at or before every frame of `r`, the first line applies to all of them and the
+//! pair costs two dot products of the row's accumulated `sum alpha_i Y_i S_i`,
+//! `sum alpha_i B_i^T S_i` with the direction's `sum alpha_j dA`, `sum alpha_j dV`; when every
+//! frame of `k` is after `r`'s, one dot product of `sum alpha_i S_i` with the direction's
+//! accumulated second line. Only pairs whose frames interleave (the two coordinates of one soft
+//! joint) are summed frame by frame, from the prefix and suffix sums of the residuals. The work is
+//! O(frames) 6-vector operations plus O(nq^2) dot products, independent of the number of
+//! directions per frame.
 //!
 //! # The constant-curvature local terms
 //! `dS / dx` (both columns, both coordinates) and `d c_J / d(x, xd)` of one sub-joint come from
@@ -58,72 +62,219 @@ use num_dual::HyperDual64;
 use crate::cc::cc_motion_subspace;
 use crate::chain::{Chain, JointKind};
 use crate::kinematics::Workspace;
-use crate::spatial::{Inertia, V6, add6, cross_force, cross_motion, dot6, zero6};
+use crate::spatial::{M3, V3, V6, add6, cross, cross_force, cross_motion, dot3, dot6, zero6};
 
-/// Scratch of [`rnea_derivatives`], sized for one chain: per-frame, per-direction tangents of the
-/// velocity, acceleration and transmitted force, the CC local derivative terms, and the
-/// direction ordering. Allocated once by [`crate::Data::new`].
+/// How the frames of a direction coordinate `k` lie against those of a row coordinate `r`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Relation {
+    /// Every frame of `k` is at or before every frame of `r`.
+    Before,
+    /// Every frame of `k` is after every frame of `r`.
+    After,
+    /// Interleaved (the two coordinates of one soft joint): summed frame by frame.
+    Mixed,
+}
+
+/// The residual tangents of one frame's own directions (world frame): per kind (0: `d/dx`,
+/// 1: `d/dxd`) and column, `dV` and `dA` (module docs).
+#[derive(Clone, Copy, Debug)]
+struct OwnTerms {
+    /// World-frame subspace columns.
+    s: [V6<f64>; 2],
+    /// `dV[kind][col]`.
+    dv: [[V6<f64>; 2]; 2],
+    /// `dA[kind][col]`.
+    da: [[V6<f64>; 2]; 2],
+}
+
+/// A body's (or a composite's) world-frame inertia and velocity-residual operator: mass `m`,
+/// first moment `c = m com`, rotational inertia `ib` about the world origin, the symmetric block
+/// `bs` of `B`, and the momentum `h = [h_n; h_f]` (module docs).
+#[derive(Clone, Copy, Debug)]
+struct Composite {
+    m: f64,
+    c: V3<f64>,
+    ib: M3<f64>,
+    bs: M3<f64>,
+    hn: V3<f64>,
+    hf: V3<f64>,
+}
+
+impl Composite {
+    const ZERO: Composite = Composite {
+        m: 0.0,
+        c: [0.0; 3],
+        ib: [[0.0; 3]; 3],
+        bs: [[0.0; 3]; 3],
+        hn: [0.0; 3],
+        hf: [0.0; 3],
+    };
+
+    #[inline]
+    fn add(&mut self, o: &Composite) {
+        self.m += o.m;
+        for r in 0..3 {
+            self.c[r] += o.c[r];
+            self.hn[r] += o.hn[r];
+            self.hf[r] += o.hf[r];
+            for s in 0..3 {
+                self.ib[r][s] += o.ib[r][s];
+                self.bs[r][s] += o.bs[r][s];
+            }
+        }
+    }
+
+    /// `Y x = [ib w + c x l; m l - c x w]`.
+    #[inline]
+    fn y(&self, x: &V6<f64>) -> V6<f64> {
+        let w = [x[0], x[1], x[2]];
+        let l = [x[3], x[4], x[5]];
+        let cl = cross(&self.c, &l);
+        let cw = cross(&self.c, &w);
+        let ib = &self.ib;
+        [
+            ib[0][0] * w[0] + ib[0][1] * w[1] + ib[0][2] * w[2] + cl[0],
+            ib[1][0] * w[0] + ib[1][1] * w[1] + ib[1][2] * w[2] + cl[1],
+            ib[2][0] * w[0] + ib[2][1] * w[1] + ib[2][2] * w[2] + cl[2],
+            self.m * l[0] - cw[0],
+            self.m * l[1] - cw[1],
+            self.m * l[2] - cw[2],
+        ]
+    }
+
+    /// `B x = [bs w - h_n x w; -2 h_f x w]` (only the angular part of `x` enters).
+    #[inline]
+    fn b(&self, x: &V6<f64>) -> V6<f64> {
+        let w = [x[0], x[1], x[2]];
+        let hw = cross(&self.hn, &w);
+        let fw = cross(&self.hf, &w);
+        let bs = &self.bs;
+        [
+            bs[0][0] * w[0] + bs[0][1] * w[1] + bs[0][2] * w[2] - hw[0],
+            bs[1][0] * w[0] + bs[1][1] * w[1] + bs[1][2] * w[2] - hw[1],
+            bs[2][0] * w[0] + bs[2][1] * w[1] + bs[2][2] * w[2] - hw[2],
+            -2.0 * fw[0],
+            -2.0 * fw[1],
+            -2.0 * fw[2],
+        ]
+    }
+
+    /// The angular part of `B^T y = [bs y_w + h_n x y_w + 2 h_f x y_l; 0]`.
+    #[inline]
+    fn bt(&self, y: &V6<f64>) -> V3<f64> {
+        let w = [y[0], y[1], y[2]];
+        let l = [y[3], y[4], y[5]];
+        let hw = cross(&self.hn, &w);
+        let fl = cross(&self.hf, &l);
+        let bs = &self.bs;
+        [
+            bs[0][0] * w[0] + bs[0][1] * w[1] + bs[0][2] * w[2] + hw[0] + 2.0 * fl[0],
+            bs[1][0] * w[0] + bs[1][1] * w[1] + bs[1][2] * w[2] + hw[1] + 2.0 * fl[1],
+            bs[2][0] * w[0] + bs[2][1] * w[1] + bs[2][2] * w[2] + hw[2] + 2.0 * fl[2],
+        ]
+    }
+}
+
+/// Scratch of [`rnea_derivatives`], sized for one chain: per-frame world-frame terms, the CC
+/// local derivative terms, per-direction sums and per-row accumulators, and the (row, direction)
+/// relations. Allocated once by [`crate::Data::new`].
 #[derive(Clone, Debug)]
 pub(crate) struct DerivScratch {
     /// Number of coordinates.
     n: usize,
-    /// `v_i'` at `i * 2n + d`.
-    dv: Vec<V6<f64>>,
-    /// `a_i'` at `i * 2n + d`.
-    da: Vec<V6<f64>>,
-    /// `f_i'`, then (during the backward sweep) `F_i'`, at `i * 2n + d`.
-    df: Vec<V6<f64>>,
+    /// Per frame: the residual tangents of its own directions.
+    own: Vec<OwnTerms>,
+    /// Per frame: its body's world inertia and `B` operator (zero for massless frames).
+    bodies: Vec<Composite>,
     /// Per frame: `ds[k][j] = d S_j / d x_k` (local sub-joint coordinates; zero for rigid joints).
     ds: Vec<[[V6<f64>; 2]; 2]>,
     /// Per frame: `d c_J / d(x_0, x_1, xd_0, xd_1)` (local sub-joint coordinates).
     dcj: Vec<[V6<f64>; 4]>,
-    /// Coordinates sorted by their first frame.
-    order: Vec<usize>,
-    /// Per frame: how many entries of `order` move a frame at or before it.
-    active: Vec<usize>,
-    /// First frame moving each coordinate.
-    first: Vec<usize>,
-    /// `d tau / d(q, qd)` being assembled, column-major `n x 2n`.
+    /// Per direction `d = kind * n + k` (kind 0: `q`, 1: `qd`, 2: `qdd`): `sum alpha_j dA`.
+    full_a: Vec<V6<f64>>,
+    /// Per direction: `sum alpha_j dV`.
+    full_v: Vec<V6<f64>>,
+    /// Per direction, during the backward sweep: `sum alpha_j dA` over the frames swept so far.
+    suf_a: Vec<V6<f64>>,
+    /// Per direction, during the backward sweep: `sum alpha_j dV` over the frames swept so far.
+    suf_v: Vec<V6<f64>>,
+    /// Per direction: `sum alpha_j (Y_j dA + B_j dV + [q] S_c x* F_j)` over the frames swept so
+    /// far (all of them at the end).
+    suf_t: Vec<V6<f64>>,
+    /// Per row coordinate: `sum alpha_i Y_i S_i`.
+    ry: Vec<V6<f64>>,
+    /// Per row coordinate: `sum alpha_i (B_i^T S_i)` (angular part; the linear part is zero).
+    rb: Vec<V3<f64>>,
+    /// Per row coordinate: `sum alpha_i S_i`.
+    rs: Vec<V6<f64>>,
+    /// `rel[r * n + k]`: how direction coordinate `k` lies against row coordinate `r`.
+    rel: Vec<Relation>,
+    /// The direction coordinates interleaved with row coordinate `r`:
+    /// `mixed[mixed_start[r]..mixed_start[r + 1]]`.
+    mixed: Vec<usize>,
+    mixed_start: Vec<usize>,
+    /// `[d tau/d q, d tau/d qd, M]` being assembled, column-major `n x 3n`.
     out: Vec<f64>,
-    /// Per direction: the world-frame force derivative below the coordinate's first frame.
-    wpre: Vec<V6<f64>>,
 }
 
 impl DerivScratch {
-    pub(crate) fn new(chain: &Chain, first: &[usize]) -> Self {
+    pub(crate) fn new(chain: &Chain) -> Self {
         let n = chain.nq();
         let nf = chain.frames.len();
-        let mut order: Vec<usize> = (0..n).collect();
-        order.sort_by_key(|&k| (first[k], k));
-        let active = (0..nf)
-            .map(|i| order.iter().filter(|&&k| first[k] <= i).count())
-            .collect();
+        let mut first = vec![usize::MAX; n];
+        let mut last = vec![0; n];
+        for (i, fr) in chain.frames.iter().enumerate() {
+            if let Some(c) = fr.joint.coord() {
+                for k in c..c + fr.joint.dofs() {
+                    first[k] = first[k].min(i);
+                    last[k] = last[k].max(i);
+                }
+            }
+        }
+        let mut rel = Vec::with_capacity(n * n);
+        let mut mixed = Vec::new();
+        let mut mixed_start = vec![0];
+        for r in 0..n {
+            for k in 0..n {
+                let x = if first[k] == usize::MAX || first[r] == usize::MAX {
+                    // A coordinate no joint moves (not a valid chain): no coupling.
+                    Relation::After
+                } else if last[k] <= first[r] {
+                    Relation::Before
+                } else if first[k] > last[r] {
+                    Relation::After
+                } else {
+                    mixed.push(k);
+                    Relation::Mixed
+                };
+                rel.push(x);
+            }
+            mixed_start.push(mixed.len());
+        }
+        let own = OwnTerms {
+            s: [zero6(); 2],
+            dv: [[zero6(); 2]; 2],
+            da: [[zero6(); 2]; 2],
+        };
         DerivScratch {
             n,
-            dv: vec![zero6(); nf * 2 * n],
-            da: vec![zero6(); nf * 2 * n],
-            df: vec![zero6(); nf * 2 * n],
+            own: vec![own; nf],
+            bodies: vec![Composite::ZERO; nf],
             ds: vec![[[zero6(); 2]; 2]; nf],
             dcj: vec![[zero6(); 4]; nf],
-            order,
-            active,
-            first: first.to_vec(),
-            out: vec![0.0; 2 * n * n],
-            wpre: vec![zero6(); 2 * n],
+            full_a: vec![zero6(); 3 * n],
+            full_v: vec![zero6(); 3 * n],
+            suf_a: vec![zero6(); 3 * n],
+            suf_v: vec![zero6(); 3 * n],
+            suf_t: vec![zero6(); 3 * n],
+            ry: vec![zero6(); n],
+            rb: vec![[0.0; 3]; n],
+            rs: vec![zero6(); n],
+            rel,
+            mixed,
+            mixed_start,
+            out: vec![0.0; 3 * n * n],
         }
-    }
-}
-
-/// `I x` for a body's spatial inertia, with the fast path of a body centred on its frame.
-#[inline]
-fn inertia_apply(body: &Inertia, x: &V6<f64>) -> V6<f64> {
-    if body.com == [0.0; 3] {
-        let ic = &body.inertia_com;
-        let m = body.mass;
-        let n = crate::spatial::mv_f(ic, &[x[0], x[1], x[2]]);
-        [n[0], n[1], n[2], x[3] * m, x[4] * m, x[5] * m]
-    } else {
-        body.apply(x)
     }
 }
 
@@ -149,14 +300,82 @@ fn motion_to_parent(w: &crate::spatial::Pose<f64>, m: &V6<f64>) -> V6<f64> {
 }
 
 #[inline]
-fn scale6(a: &V6<f64>, s: f64) -> V6<f64> {
-    [a[0] * s, a[1] * s, a[2] * s, a[3] * s, a[4] * s, a[5] * s]
-}
-
-#[inline]
 fn axpy6(y: &mut V6<f64>, s: f64, x: &V6<f64>) {
     for k in 0..6 {
         y[k] += s * x[k];
+    }
+}
+
+/// The world-frame inertia and `B` operator of one body with world pose `w` and world velocity
+/// `v` (module docs).
+#[inline]
+fn world_body(
+    body: &crate::spatial::Inertia,
+    w: &crate::spatial::Pose<f64>,
+    v: &V6<f64>,
+) -> Composite {
+    let m = body.mass;
+    let com = w.transform_point(&body.com);
+    let c = [m * com[0], m * com[1], m * com[2]];
+    let ic = &body.inertia_com;
+    let r = &w.r;
+    // R Ic R^T
+    let mut ri = [[0.0; 3]; 3];
+    for a in 0..3 {
+        for b in 0..3 {
+            ri[a][b] = r[a][0] * ic[0][b] + r[a][1] * ic[1][b] + r[a][2] * ic[2][b];
+        }
+    }
+    let cc = dot3(&com, &com);
+    let mut ib = [[0.0; 3]; 3];
+    for a in 0..3 {
+        for b in a..3 {
+            let mut x =
+                ri[a][0] * r[b][0] + ri[a][1] * r[b][1] + ri[a][2] * r[b][2] - m * com[a] * com[b];
+            if a == b {
+                x += m * cc;
+            }
+            ib[a][b] = x;
+            ib[b][a] = x;
+        }
+    }
+    let om = [v[0], v[1], v[2]];
+    let l = [v[3], v[4], v[5]];
+    let cl = cross(&c, &l);
+    let co = cross(&c, &om);
+    let hn = [
+        ib[0][0] * om[0] + ib[0][1] * om[1] + ib[0][2] * om[2] + cl[0],
+        ib[1][0] * om[0] + ib[1][1] * om[1] + ib[1][2] * om[2] + cl[1],
+        ib[2][0] * om[0] + ib[2][1] * om[1] + ib[2][2] * om[2] + cl[2],
+    ];
+    let hf = [m * l[0] - co[0], m * l[1] - co[1], m * l[2] - co[2]];
+    // P = [w]x ib (column b: w x ib e_b), bs = P + P^T - l c^T - c l^T + 2 (c . l) 1.
+    let mut p = [[0.0; 3]; 3];
+    for b in 0..3 {
+        let col = cross(&om, &[ib[0][b], ib[1][b], ib[2][b]]);
+        p[0][b] = col[0];
+        p[1][b] = col[1];
+        p[2][b] = col[2];
+    }
+    let cdl = 2.0 * dot3(&c, &l);
+    let mut bs = [[0.0; 3]; 3];
+    for a in 0..3 {
+        for b in a..3 {
+            let mut x = p[a][b] + p[b][a] - l[a] * c[b] - c[a] * l[b];
+            if a == b {
+                x += cdl;
+            }
+            bs[a][b] = x;
+            bs[b][a] = x;
+        }
+    }
+    Composite {
+        m,
+        c,
+        ib,
+        bs,
+        hn,
+        hf,
     }
 }
 
@@ -249,10 +468,11 @@ fn joint_info(joint: &JointKind) -> (usize, usize, f64) {
     }
 }
 
-/// `d tau / d q` and `d tau / d qd` of `tau = M qdd + C qd + G` (gravity included; no passive
-/// terms) into `dtau_dq` and `dtau_dqd` (column-major `nq x nq`), from a workspace that holds the
-/// kinematics at `(q, qd)` with world poses and the RNEA pass at `(q, qd, qdd)` with gravity
-/// (velocities, accelerations and the accumulated forces `F_i` in `ws.f`). Allocates nothing.
+/// `d tau / d q`, `d tau / d qd` and `M = d tau / d qdd` of `tau = M qdd + C qd + G` (gravity
+/// included; no passive terms) into `dtau_dq`, `dtau_dqd` and `mass` (column-major `nq x nq`),
+/// from a workspace that holds the kinematics at `(q, qd)` with world poses and the RNEA pass at
+/// `(q, qd, qdd)` with gravity (velocities, accelerations and the accumulated forces `F_i` in
+/// `ws.f`). Allocates nothing.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn rnea_derivatives(
     chain: &Chain,
@@ -263,178 +483,193 @@ pub(crate) fn rnea_derivatives(
     qdd: &[f64],
     dtau_dq: &mut [f64],
     dtau_dqd: &mut [f64],
+    mass: &mut [f64],
 ) {
     let n = sc.n;
-    let nd = 2 * n;
     let nf = chain.frames.len();
     update_cc_terms(chain, sc, q, qd);
     let g = &chain.root_accel;
-    let a0: V6<f64> = [0.0, 0.0, 0.0, g[0], g[1], g[2]];
+    let a0 = motion_to_parent(&chain.base, &[0.0, 0.0, 0.0, g[0], g[1], g[2]]);
+    for x in [
+        &mut sc.full_a,
+        &mut sc.full_v,
+        &mut sc.suf_a,
+        &mut sc.suf_v,
+        &mut sc.suf_t,
+    ] {
+        x.iter_mut().for_each(|e| *e = zero6());
+    }
+    sc.ry.iter_mut().for_each(|e| *e = zero6());
+    sc.rs.iter_mut().for_each(|e| *e = zero6());
+    sc.rb.iter_mut().for_each(|e| *e = [0.0; 3]);
+    sc.out.iter_mut().for_each(|e| *e = 0.0);
 
-    // Forward sweep: tangents of v, a and the frame's own force f.
+    // Forward sweep: world-frame velocities, accelerations, subspaces, the residual tangents of
+    // every frame's own directions, and the bodies' world inertias.
+    let mut vp = zero6();
+    let mut ap = a0;
     for i in 0..nf {
         let fr = &chain.frames[i];
-        let x = &ws.local[i];
-        let (vparent, aparent) = if i == 0 {
-            (zero6(), a0)
+        let w = &ws.world[i];
+        let v = motion_to_parent(w, &ws.v[i]);
+        let a = motion_to_parent(w, &ws.a[i]);
+        sc.bodies[i] = if fr.body.mass != 0.0 {
+            world_body(&fr.body, w, &v)
         } else {
-            (ws.v[i - 1], ws.a[i - 1])
+            Composite::ZERO
         };
-        let vp = x.motion_to_child(&vparent);
-        let ap = x.motion_to_child(&aparent);
-        let v = ws.v[i];
-        let s = &ws.s[i];
         let (c0, ndof, al) = joint_info(&fr.joint);
-        // Joint rates and accelerations in sub-joint coordinates.
-        let mut xd = [0.0; 2];
-        let mut xdd = [0.0; 2];
-        for col in 0..ndof {
-            xd[col] = al * qd[c0 + col];
-            xdd[col] = al * qdd[c0 + col];
-        }
-        let mut vj = zero6();
-        for col in 0..ndof {
-            axpy6(&mut vj, xd[col], &s[col]);
-        }
-        let body = &fr.body;
-        let massive = body.mass != 0.0;
-        let h = if massive {
-            inertia_apply(body, &v)
-        } else {
-            zero6()
-        };
-        let ds = &sc.ds[i];
-        let dcj = &sc.dcj[i];
-        let base = i * nd;
-        let pbase = base.wrapping_sub(nd);
-        for idx in 0..sc.active[i] {
-            let k = sc.order[idx];
-            let inherited = sc.first[k] < i;
-            let own = ndof > 0 && k >= c0 && k < c0 + ndof;
-            for kind in 0..2 {
-                let d = kind * n + k;
-                let (mut dv, mut da) = if inherited {
-                    (
-                        x.motion_to_child(&sc.dv[pbase + d]),
-                        x.motion_to_child(&sc.da[pbase + d]),
-                    )
-                } else {
-                    (zero6(), zero6())
-                };
-                let mut dvj = zero6();
-                if own {
-                    let col = k - c0;
-                    if kind == 0 {
-                        // d/dq_k = alpha d/dx_col: the placement turns, S and c_J change.
-                        let mut dsx = zero6();
-                        let mut dsxx = zero6();
-                        for j in 0..ndof {
-                            axpy6(&mut dsx, xd[j], &ds[col][j]);
-                            axpy6(&mut dsxx, xdd[j], &ds[col][j]);
-                        }
-                        let sc_col = &s[col];
-                        dvj = scale6(&dsx, al);
-                        let t = add6(&cross_motion(&vp, sc_col), &dsx);
-                        axpy6(&mut dv, al, &t);
-                        let t = add6(&add6(&cross_motion(&ap, sc_col), &dsxx), &dcj[col]);
-                        axpy6(&mut da, al, &t);
-                    } else {
-                        dvj = scale6(&s[col], al);
-                        dv = add6(&dv, &dvj);
-                        axpy6(&mut da, al, &dcj[2 + col]);
+        if ndof > 0 {
+            let cc = matches!(fr.joint, JointKind::ConstantCurvature { .. });
+            let mut xd = [0.0; 2];
+            let mut xdd = [0.0; 2];
+            for col in 0..ndof {
+                xd[col] = al * qd[c0 + col];
+                xdd[col] = al * qdd[c0 + col];
+            }
+            let s = &ws.s[i];
+            let ds = &sc.ds[i];
+            let dcj = &sc.dcj[i];
+            let own = &mut sc.own[i];
+            let vpv = add6(&vp, &v);
+            for col in 0..ndof {
+                let sw = motion_to_parent(w, &s[col]);
+                own.s[col] = sw;
+                // d/dx_col
+                let mut dv = cross_motion(&vp, &sw);
+                let mut da = cross_motion(&ap, &sw);
+                if cc {
+                    let mut dvj = zero6();
+                    let mut e = dcj[col];
+                    for j in 0..ndof {
+                        axpy6(&mut dvj, xd[j], &ds[col][j]);
+                        axpy6(&mut e, xdd[j], &ds[col][j]);
                     }
+                    let dvj = motion_to_parent(w, &dvj);
+                    let e = motion_to_parent(w, &e);
+                    dv = add6(&dv, &dvj);
+                    da = add6(&add6(&da, &cross_motion(&v, &dvj)), &e);
                 }
-                if ndof > 0 {
-                    da = add6(&da, &cross_motion(&dv, &vj));
-                    if own {
-                        da = add6(&da, &cross_motion(&v, &dvj));
-                    }
+                da = add6(&da, &cross_motion(&vp, &dv));
+                own.dv[0][col] = dv;
+                own.da[0][col] = da;
+                // d/dxd_col
+                let mut da = cross_motion(&vpv, &sw);
+                if cc {
+                    da = add6(&da, &motion_to_parent(w, &dcj[2 + col]));
                 }
-                sc.dv[base + d] = dv;
-                sc.da[base + d] = da;
-                sc.df[base + d] = if massive {
-                    let ida = inertia_apply(body, &da);
-                    let idv = inertia_apply(body, &dv);
-                    add6(&add6(&ida, &cross_force(&dv, &h)), &cross_force(&v, &idv))
-                } else {
-                    zero6()
-                };
+                own.dv[1][col] = sw;
+                own.da[1][col] = da;
+                let k = c0 + col;
+                for kind in 0..2 {
+                    axpy6(&mut sc.full_a[kind * n + k], al, &own.da[kind][col]);
+                    axpy6(&mut sc.full_v[kind * n + k], al, &own.dv[kind][col]);
+                }
+                axpy6(&mut sc.full_a[2 * n + k], al, &sw);
             }
         }
-        for idx in sc.active[i]..n {
-            let k = sc.order[idx];
-            sc.df[base + k] = zero6();
-            sc.df[base + n + k] = zero6();
+        vp = v;
+        ap = a;
+    }
+
+    // Backward sweep: composite Y_i and B_i; per row its accumulated projections, the
+    // interleaved pairs frame by frame; per direction its sums over the frames swept so far.
+    let mut comp = Composite::ZERO;
+    for i in (0..nf).rev() {
+        let fr = &chain.frames[i];
+        comp.add(&sc.bodies[i]);
+        let (c0, ndof, al) = joint_info(&fr.joint);
+        if ndof == 0 {
+            continue;
+        }
+        let own = sc.own[i];
+        for col in 0..ndof {
+            let s = &own.s[col];
+            let ys = comp.y(s);
+            let bs = comp.bt(s);
+            let r = c0 + col;
+            axpy6(&mut sc.ry[r], al, &ys);
+            axpy6(&mut sc.rs[r], al, s);
+            for e in 0..3 {
+                sc.rb[r][e] += al * bs[e];
+            }
+            for &k in &sc.mixed[sc.mixed_start[r]..sc.mixed_start[r + 1]] {
+                for kind in 0..3 {
+                    let d = kind * n + k;
+                    let (fa, sa) = (&sc.full_a[d], &sc.suf_a[d]);
+                    let (fv, sv) = (&sc.full_v[d], &sc.suf_v[d]);
+                    let mut t = dot6(s, &sc.suf_t[d]);
+                    for e in 0..6 {
+                        t += ys[e] * (fa[e] - sa[e]);
+                    }
+                    for e in 0..3 {
+                        t += bs[e] * (fv[e] - sv[e]);
+                    }
+                    sc.out[d * n + r] += al * t;
+                }
+            }
+        }
+        let f = &ws.f[i];
+        if matches!(fr.joint, JointKind::ConstantCurvature { .. }) {
+            // The sub-joint's own subspace turns with its coordinates: alpha^2 (dS_col/dx_c)^T F.
+            let ds = &sc.ds[i];
+            for c in 0..ndof {
+                for col in 0..ndof {
+                    sc.out[(c0 + c) * n + c0 + col] += al * al * dot6(&ds[c][col], f);
+                }
+            }
+        }
+        let fw = ws.world[i].force_to_parent(f);
+        for c in 0..ndof {
+            let k = c0 + c;
+            for kind in 0..2 {
+                let d = kind * n + k;
+                let (dv, da) = (&own.dv[kind][c], &own.da[kind][c]);
+                let mut t = add6(&comp.y(da), &comp.b(dv));
+                if kind == 0 {
+                    t = add6(&t, &cross_force(&own.s[c], &fw));
+                }
+                axpy6(&mut sc.suf_t[d], al, &t);
+                axpy6(&mut sc.suf_a[d], al, da);
+                axpy6(&mut sc.suf_v[d], al, dv);
+            }
+            let d = 2 * n + k;
+            let t = comp.y(&own.s[c]);
+            axpy6(&mut sc.suf_t[d], al, &t);
+            axpy6(&mut sc.suf_a[d], al, &own.s[c]);
         }
     }
 
-    // Backward sweep: accumulate F_i', project onto the joints, carry to the parent.
-    sc.out.iter_mut().for_each(|x| *x = 0.0);
-    for i in (0..nf).rev() {
-        let fr = &chain.frames[i];
-        let x = &ws.local[i];
-        let s = &ws.s[i];
-        let f = ws.f[i];
-        let (c0, ndof, al) = joint_info(&fr.joint);
-        let ds = &sc.ds[i];
-        let base = i * nd;
-        // Placement derivative of the force sent to the parent, per own coordinate.
-        let mut sf = [zero6(); 2];
-        let mut dsf = [[0.0; 2]; 2];
-        for col in 0..ndof {
-            sf[col] = scale6(&cross_force(&s[col], &f), al);
-            for j in 0..ndof {
-                dsf[col][j] = al * al * dot6(&ds[col][j], &f);
-            }
-        }
-        // Directions whose coordinates move frame i or a later frame only (first frame > i):
-        // their force derivative is the same world vector at every frame before their first
-        // frame (no frame there depends on them), so they are projected with the world-frame
-        // subspace instead of being carried frame by frame.
-        let act = sc.active[i];
-        if ndof > 0 && act < n {
-            let w = &ws.world[i];
-            for j in 0..ndof {
-                let sw = motion_to_parent(w, &s[j]);
-                for idx in act..n {
-                    let k = sc.order[idx];
-                    for d in [k, n + k] {
-                        sc.out[d * n + c0 + j] += al * dot6(&sw, &sc.wpre[d]);
+    // The pairs whose frames do not interleave.
+    for r in 0..n {
+        for k in 0..n {
+            match sc.rel[r * n + k] {
+                Relation::Mixed => {}
+                Relation::Before => {
+                    for kind in 0..3 {
+                        let d = kind * n + k;
+                        let fv = &sc.full_v[d];
+                        sc.out[d * n + r] += dot6(&sc.ry[r], &sc.full_a[d])
+                            + dot3(&sc.rb[r], &[fv[0], fv[1], fv[2]]);
                     }
                 }
-            }
-        }
-        for idx in 0..act {
-            let k = sc.order[idx];
-            let own_q = ndof > 0 && k >= c0 && k < c0 + ndof;
-            let col = k.wrapping_sub(c0);
-            let starts_here = i > 0 && sc.first[k] == i;
-            for d in [k, n + k] {
-                let e = sc.df[base + d];
-                let own_q = own_q && d < n;
-                let ocol = d * n + c0;
-                for j in 0..ndof {
-                    let mut t = al * dot6(&s[j], &e);
-                    if own_q {
-                        t += dsf[col][j];
-                    }
-                    sc.out[ocol + j] += t;
-                }
-                if i > 0 {
-                    let e2 = if own_q { add6(&e, &sf[col]) } else { e };
-                    let fp = x.force_to_parent(&e2);
-                    if starts_here {
-                        // Frame i - 1 is the last frame before this coordinate's first frame:
-                        // nothing there adds to the derivative, go to world coordinates.
-                        sc.wpre[d] = ws.world[i - 1].force_to_parent(&fp);
-                    } else {
-                        let slot = &mut sc.df[base - nd + d];
-                        *slot = add6(slot, &fp);
+                Relation::After => {
+                    for kind in 0..3 {
+                        let d = kind * n + k;
+                        sc.out[d * n + r] += dot6(&sc.rs[r], &sc.suf_t[d]);
                     }
                 }
             }
         }
     }
     dtau_dq.copy_from_slice(&sc.out[..n * n]);
-    dtau_dqd.copy_from_slice(&sc.out[n * n..]);
+    dtau_dqd.copy_from_slice(&sc.out[n * n..2 * n * n]);
+    let m = &sc.out[2 * n * n..];
+    for a in 0..n {
+        for b in a..n {
+            let x = 0.5 * (m[b * n + a] + m[a * n + b]);
+            mass[b * n + a] = x;
+            mass[a * n + b] = x;
+        }
+    }
 }
