@@ -353,19 +353,9 @@ pub fn inverse_dynamics_derivatives(
     check_len("q", n, q.len())?;
     check_len("qd", n, qd.len())?;
     check_len("qdd", n, qdd.len())?;
-    // One kinematics pass (with world poses for the CRBA), one RNEA pass: the derivative sweeps
-    // read the velocities, accelerations and accumulated forces it leaves in data.ws.
-    update_kinematics(chain, &mut data.ws, q, Some(qd), true);
-    rnea_pass(
-        chain,
-        &mut data.ws,
-        Some(qd),
-        Some(qdd),
-        true,
-        data.tau.as_mut_slice(),
-    );
-    passive_torque(model, q, qd, &mut data.tau_passive);
-    data.tau += &data.tau_passive;
+    // One kinematics pass (poses, subspaces, world poses); the derivative sweeps run the RNEA
+    // itself in world coordinates.
+    update_kinematics(chain, &mut data.ws, q, None, true);
     rnea_derivatives(
         chain,
         &data.ws,
@@ -373,10 +363,13 @@ pub fn inverse_dynamics_derivatives(
         q,
         qd,
         qdd,
+        data.tau.as_mut_slice(),
         data.dtau_dq.as_mut_slice(),
         data.dtau_dqd.as_mut_slice(),
         data.mass_matrix.as_mut_slice(),
     );
+    passive_torque(model, q, qd, &mut data.tau_passive);
+    data.tau += &data.tau_passive;
     if let Some(p) = model.passive() {
         for i in 0..n {
             data.dtau_dq[(i, i)] += p.stiffness[i];

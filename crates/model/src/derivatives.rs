@@ -62,7 +62,7 @@ use num_dual::HyperDual64;
 use crate::cc::cc_motion_subspace;
 use crate::chain::{Chain, JointKind};
 use crate::kinematics::Workspace;
-use crate::spatial::{M3, V3, V6, add6, cross, cross_force, cross_motion, dot3, dot6, zero6};
+use crate::spatial::{M3, V3, V6, add6, cross, cross_force, cross_motion, dot3, dot6, mtv, zero6};
 
 /// How the frames of a direction coordinate `k` lie against those of a row coordinate `r`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -194,10 +194,12 @@ pub(crate) struct DerivScratch {
     full_a: Vec<V6<f64>>,
     /// Per direction: `sum alpha_j dV`.
     full_v: Vec<V6<f64>>,
-    /// Per direction, during the backward sweep: `sum alpha_j dA` over the frames swept so far.
-    suf_a: Vec<V6<f64>>,
-    /// Per direction, during the backward sweep: `sum alpha_j dV` over the frames swept so far.
-    suf_v: Vec<V6<f64>>,
+    /// Per direction, during the backward sweep: `sum alpha_j dA` over the frames not swept yet.
+    pre_a: Vec<V6<f64>>,
+    /// Per direction, during the backward sweep: `sum alpha_j dV` over the frames not swept yet.
+    pre_v: Vec<V6<f64>>,
+    /// Per frame: the world-frame force of its body, `I a + v x* I v`.
+    force: Vec<V6<f64>>,
     /// Per direction: `sum alpha_j (Y_j dA + B_j dV + [q] S_c x* F_j)` over the frames swept so
     /// far (all of them at the end).
     suf_t: Vec<V6<f64>>,
@@ -264,8 +266,9 @@ impl DerivScratch {
             dcj: vec![[zero6(); 4]; nf],
             full_a: vec![zero6(); 3 * n],
             full_v: vec![zero6(); 3 * n],
-            suf_a: vec![zero6(); 3 * n],
-            suf_v: vec![zero6(); 3 * n],
+            pre_a: vec![zero6(); 3 * n],
+            pre_v: vec![zero6(); 3 * n],
+            force: vec![zero6(); nf],
             suf_t: vec![zero6(); 3 * n],
             ry: vec![zero6(); n],
             rb: vec![[0.0; 3]; n],
@@ -468,11 +471,24 @@ fn joint_info(joint: &JointKind) -> (usize, usize, f64) {
     }
 }
 
-/// `d tau / d q`, `d tau / d qd` and `M = d tau / d qdd` of `tau = M qdd + C qd + G` (gravity
-/// included; no passive terms) into `dtau_dq`, `dtau_dqd` and `mass` (column-major `nq x nq`),
-/// from a workspace that holds the kinematics at `(q, qd)` with world poses and the RNEA pass at
-/// `(q, qd, qdd)` with gravity (velocities, accelerations and the accumulated forces `F_i` in
-/// `ws.f`). Allocates nothing.
+/// Force transform parent -> child for the pose `w` of the child in the parent (the inverse of
+/// [`crate::spatial::Pose::force_to_parent`]): `[R^T (n - p x f); R^T f]`.
+#[inline]
+fn force_to_child(w: &crate::spatial::Pose<f64>, f: &V6<f64>) -> V6<f64> {
+    let fl = [f[3], f[4], f[5]];
+    let pf = cross(&w.p, &fl);
+    let nn = [f[0] - pf[0], f[1] - pf[1], f[2] - pf[2]];
+    let a = mtv(&w.r, &nn);
+    let b = mtv(&w.r, &fl);
+    [a[0], a[1], a[2], b[0], b[1], b[2]]
+}
+
+/// The inverse dynamics `tau = M qdd + C qd + G` (gravity included; no passive terms) into `tau`
+/// and its derivatives `d tau / d q`, `d tau / d qd` and `M = d tau / d qdd` into `dtau_dq`,
+/// `dtau_dqd` and `mass` (column-major `nq x nq`), from a workspace that holds the kinematics at
+/// `q` with world poses (`qd` is not needed there: the velocity-product terms come from the CC
+/// local terms). The RNEA itself runs here, in world coordinates, as part of the sweeps.
+/// Allocates nothing.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn rnea_derivatives(
     chain: &Chain,
@@ -481,6 +497,7 @@ pub(crate) fn rnea_derivatives(
     q: &[f64],
     qd: &[f64],
     qdd: &[f64],
+    tau: &mut [f64],
     dtau_dq: &mut [f64],
     dtau_dqd: &mut [f64],
     mass: &mut [f64],
@@ -490,35 +507,25 @@ pub(crate) fn rnea_derivatives(
     update_cc_terms(chain, sc, q, qd);
     let g = &chain.root_accel;
     let a0 = motion_to_parent(&chain.base, &[0.0, 0.0, 0.0, g[0], g[1], g[2]]);
-    for x in [
-        &mut sc.full_a,
-        &mut sc.full_v,
-        &mut sc.suf_a,
-        &mut sc.suf_v,
-        &mut sc.suf_t,
-    ] {
+    for x in [&mut sc.full_a, &mut sc.full_v, &mut sc.suf_t] {
         x.iter_mut().for_each(|e| *e = zero6());
     }
     sc.ry.iter_mut().for_each(|e| *e = zero6());
     sc.rs.iter_mut().for_each(|e| *e = zero6());
     sc.rb.iter_mut().for_each(|e| *e = [0.0; 3]);
     sc.out.iter_mut().for_each(|e| *e = 0.0);
+    tau.iter_mut().for_each(|e| *e = 0.0);
 
-    // Forward sweep: world-frame velocities, accelerations, subspaces, the residual tangents of
-    // every frame's own directions, and the bodies' world inertias.
+    // Forward sweep: world-frame subspaces, velocities, accelerations and body forces, the
+    // residual tangents of every frame's own directions, and the bodies' world inertias.
     let mut vp = zero6();
     let mut ap = a0;
     for i in 0..nf {
         let fr = &chain.frames[i];
         let w = &ws.world[i];
-        let v = motion_to_parent(w, &ws.v[i]);
-        let a = motion_to_parent(w, &ws.a[i]);
-        sc.bodies[i] = if fr.body.mass != 0.0 {
-            world_body(&fr.body, w, &v)
-        } else {
-            Composite::ZERO
-        };
         let (c0, ndof, al) = joint_info(&fr.joint);
+        let mut v = vp;
+        let mut a = ap;
         if ndof > 0 {
             let cc = matches!(fr.joint, JointKind::ConstantCurvature { .. });
             let mut xd = [0.0; 2];
@@ -531,21 +538,39 @@ pub(crate) fn rnea_derivatives(
             let ds = &sc.ds[i];
             let dcj = &sc.dcj[i];
             let own = &mut sc.own[i];
-            let vpv = add6(&vp, &v);
+            let mut vj = zero6();
             for col in 0..ndof {
                 let sw = motion_to_parent(w, &s[col]);
                 own.s[col] = sw;
+                axpy6(&mut vj, xd[col], &sw);
+                axpy6(&mut a, xdd[col], &sw);
+            }
+            v = add6(&vp, &vj);
+            // Body-frame (dS/dx_c) xd per column, and c_J = sum_c xd_c (dS/dx_c) xd.
+            let mut dvjb = [zero6(); 2];
+            if cc {
+                let mut cj = zero6();
+                for c in 0..ndof {
+                    for j in 0..ndof {
+                        axpy6(&mut dvjb[c], xd[j], &ds[c][j]);
+                    }
+                    axpy6(&mut cj, xd[c], &dvjb[c]);
+                }
+                a = add6(&a, &motion_to_parent(w, &cj));
+            }
+            a = add6(&a, &cross_motion(&v, &vj));
+            let vpv = add6(&vp, &v);
+            for col in 0..ndof {
+                let sw = own.s[col];
                 // d/dx_col
                 let mut dv = cross_motion(&vp, &sw);
                 let mut da = cross_motion(&ap, &sw);
                 if cc {
-                    let mut dvj = zero6();
                     let mut e = dcj[col];
                     for j in 0..ndof {
-                        axpy6(&mut dvj, xd[j], &ds[col][j]);
                         axpy6(&mut e, xdd[j], &ds[col][j]);
                     }
-                    let dvj = motion_to_parent(w, &dvj);
+                    let dvj = motion_to_parent(w, &dvjb[col]);
                     let e = motion_to_parent(w, &e);
                     dv = add6(&dv, &dvj);
                     da = add6(&add6(&da, &cross_motion(&v, &dvj)), &e);
@@ -568,27 +593,44 @@ pub(crate) fn rnea_derivatives(
                 axpy6(&mut sc.full_a[2 * n + k], al, &sw);
             }
         }
+        if fr.body.mass != 0.0 {
+            let b = world_body(&fr.body, w, &v);
+            let h = [b.hn[0], b.hn[1], b.hn[2], b.hf[0], b.hf[1], b.hf[2]];
+            sc.force[i] = add6(&b.y(&a), &cross_force(&v, &h));
+            sc.bodies[i] = b;
+        } else {
+            sc.force[i] = zero6();
+            sc.bodies[i] = Composite::ZERO;
+        }
         vp = v;
         ap = a;
     }
 
-    // Backward sweep: composite Y_i and B_i; per row its accumulated projections, the
-    // interleaved pairs frame by frame; per direction its sums over the frames swept so far.
+    // Backward sweep: the transmitted forces and tau, composite Y_i and B_i; per row its
+    // accumulated projections, the interleaved pairs frame by frame; per direction its sums over
+    // the frames swept so far.
+    sc.pre_a.copy_from_slice(&sc.full_a);
+    sc.pre_v.copy_from_slice(&sc.full_v);
     let mut comp = Composite::ZERO;
+    let mut fw = zero6();
     for i in (0..nf).rev() {
         let fr = &chain.frames[i];
         comp.add(&sc.bodies[i]);
+        fw = add6(&fw, &sc.force[i]);
         let (c0, ndof, al) = joint_info(&fr.joint);
         if ndof == 0 {
             continue;
         }
         let own = sc.own[i];
+        let mut ys = [zero6(); 2];
         for col in 0..ndof {
             let s = &own.s[col];
-            let ys = comp.y(s);
+            ys[col] = comp.y(s);
+            let ys = &ys[col];
             let bs = comp.bt(s);
             let r = c0 + col;
-            axpy6(&mut sc.ry[r], al, &ys);
+            tau[r] += al * dot6(s, &fw);
+            axpy6(&mut sc.ry[r], al, ys);
             axpy6(&mut sc.rs[r], al, s);
             for e in 0..3 {
                 sc.rb[r][e] += al * bs[e];
@@ -596,30 +638,23 @@ pub(crate) fn rnea_derivatives(
             for &k in &sc.mixed[sc.mixed_start[r]..sc.mixed_start[r + 1]] {
                 for kind in 0..3 {
                     let d = kind * n + k;
-                    let (fa, sa) = (&sc.full_a[d], &sc.suf_a[d]);
-                    let (fv, sv) = (&sc.full_v[d], &sc.suf_v[d]);
-                    let mut t = dot6(s, &sc.suf_t[d]);
-                    for e in 0..6 {
-                        t += ys[e] * (fa[e] - sa[e]);
-                    }
-                    for e in 0..3 {
-                        t += bs[e] * (fv[e] - sv[e]);
-                    }
+                    let t = dot6(s, &sc.suf_t[d])
+                        + dot6(ys, &sc.pre_a[d])
+                        + dot3(&bs, &[sc.pre_v[d][0], sc.pre_v[d][1], sc.pre_v[d][2]]);
                     sc.out[d * n + r] += al * t;
                 }
             }
         }
-        let f = &ws.f[i];
         if matches!(fr.joint, JointKind::ConstantCurvature { .. }) {
             // The sub-joint's own subspace turns with its coordinates: alpha^2 (dS_col/dx_c)^T F.
+            let fb = force_to_child(&ws.world[i], &fw);
             let ds = &sc.ds[i];
             for c in 0..ndof {
                 for col in 0..ndof {
-                    sc.out[(c0 + c) * n + c0 + col] += al * al * dot6(&ds[c][col], f);
+                    sc.out[(c0 + c) * n + c0 + col] += al * al * dot6(&ds[c][col], &fb);
                 }
             }
         }
-        let fw = ws.world[i].force_to_parent(f);
         for c in 0..ndof {
             let k = c0 + c;
             for kind in 0..2 {
@@ -630,13 +665,12 @@ pub(crate) fn rnea_derivatives(
                     t = add6(&t, &cross_force(&own.s[c], &fw));
                 }
                 axpy6(&mut sc.suf_t[d], al, &t);
-                axpy6(&mut sc.suf_a[d], al, da);
-                axpy6(&mut sc.suf_v[d], al, dv);
+                axpy6(&mut sc.pre_a[d], -al, da);
+                axpy6(&mut sc.pre_v[d], -al, dv);
             }
             let d = 2 * n + k;
-            let t = comp.y(&own.s[c]);
-            axpy6(&mut sc.suf_t[d], al, &t);
-            axpy6(&mut sc.suf_a[d], al, &own.s[c]);
+            axpy6(&mut sc.suf_t[d], al, &ys[c]);
+            axpy6(&mut sc.pre_a[d], -al, &own.s[c]);
         }
     }
 
