@@ -57,9 +57,9 @@
 //! costs at most two pairs of these local evaluations (a two-entry cache, as in the kinematics).
 //! Nothing else in the chain uses dual numbers.
 
-use num_dual::HyperDual64;
+use num_dual::Dual2_64;
 
-use crate::cc::cc_motion_subspace;
+use crate::cc::CcCoefficients;
 use crate::chain::{Chain, JointKind};
 use crate::kinematics::Workspace;
 use crate::spatial::{M3, V3, V6, add6, cross, cross_force, cross_motion, dot3, dot6, mtv, zero6};
@@ -382,8 +382,117 @@ fn world_body(
     }
 }
 
+/// A second-order jet of a function `F(x)` of the sub-joint's two coordinates along the rate
+/// `xd`: the value, the gradient `dF/dx_k`, the rate derivative `dF/dt = grad F . xd`, and its
+/// gradient `d(dF/dt)/dx_k = (Hess F xd)_k` (one evaluation gives `dS/dx`, `Sdot` and
+/// `d Sdot / dx`).
+#[derive(Clone, Copy, Debug)]
+struct Jet {
+    re: f64,
+    g: [f64; 2],
+    t: f64,
+    gt: [f64; 2],
+}
+
+impl Jet {
+    #[inline]
+    fn cst(x: f64) -> Jet {
+        Jet {
+            re: x,
+            g: [0.0; 2],
+            t: 0.0,
+            gt: [0.0; 2],
+        }
+    }
+    /// Coordinate `k` at value `x` with rate `xd`.
+    #[inline]
+    fn var(x: f64, k: usize, xd: f64) -> Jet {
+        let mut g = [0.0; 2];
+        g[k] = 1.0;
+        Jet {
+            re: x,
+            g,
+            t: xd,
+            gt: [0.0; 2],
+        }
+    }
+    /// `f(w)` for the jet `w`, from `f`, `f'` and `f''` at `w.re` (the chain rule).
+    #[inline]
+    fn compose(f: &Dual2_64, w: &Jet) -> Jet {
+        let (d1, d2) = (f.v1, f.v2);
+        Jet {
+            re: f.re,
+            g: [d1 * w.g[0], d1 * w.g[1]],
+            t: d1 * w.t,
+            gt: [
+                d1 * w.gt[0] + d2 * w.g[0] * w.t,
+                d1 * w.gt[1] + d2 * w.g[1] * w.t,
+            ],
+        }
+    }
+}
+
+impl std::ops::Mul for Jet {
+    type Output = Jet;
+    #[inline]
+    fn mul(self, b: Jet) -> Jet {
+        let a = self;
+        Jet {
+            re: a.re * b.re,
+            g: [a.re * b.g[0] + a.g[0] * b.re, a.re * b.g[1] + a.g[1] * b.re],
+            t: a.re * b.t + a.t * b.re,
+            gt: [
+                a.re * b.gt[0] + a.gt[0] * b.re + a.g[0] * b.t + a.t * b.g[0],
+                a.re * b.gt[1] + a.gt[1] * b.re + a.g[1] * b.t + a.t * b.g[1],
+            ],
+        }
+    }
+}
+
+impl std::ops::Mul<Jet> for f64 {
+    type Output = Jet;
+    #[inline]
+    fn mul(self, b: Jet) -> Jet {
+        Jet {
+            re: self * b.re,
+            g: [self * b.g[0], self * b.g[1]],
+            t: self * b.t,
+            gt: [self * b.gt[0], self * b.gt[1]],
+        }
+    }
+}
+
+impl std::ops::Add for Jet {
+    type Output = Jet;
+    #[inline]
+    fn add(self, b: Jet) -> Jet {
+        Jet {
+            re: self.re + b.re,
+            g: [self.g[0] + b.g[0], self.g[1] + b.g[1]],
+            t: self.t + b.t,
+            gt: [self.gt[0] + b.gt[0], self.gt[1] + b.gt[1]],
+        }
+    }
+}
+
+impl std::ops::Sub for Jet {
+    type Output = Jet;
+    #[inline]
+    fn sub(self, b: Jet) -> Jet {
+        Jet {
+            re: self.re - b.re,
+            g: [self.g[0] - b.g[0], self.g[1] - b.g[1]],
+            t: self.t - b.t,
+            gt: [self.gt[0] - b.gt[0], self.gt[1] - b.gt[1]],
+        }
+    }
+}
+
 /// The CC local derivative terms of one sub-joint at local coordinates `(u, v)`, rates
-/// `(ud, vd)` and arc length `h`: `(dS/dx, dc_J/d(x, xd))` (see the module docs).
+/// `(ud, vd)` and arc length `h`: `(dS/dx, dc_J/d(x, xd))` (see the module docs). The motion
+/// subspace of [`crate::cc::cc_motion_subspace`] (model-spec §1.4), evaluated once on [`Jet`]s;
+/// the coefficient functions of `w = u^2 + v^2` enter through their first two derivatives in
+/// `w` (one second-order dual evaluation of [`CcCoefficients`], which keeps the series branch).
 fn cc_local_derivatives(
     u: f64,
     v: f64,
@@ -391,20 +500,50 @@ fn cc_local_derivatives(
     vd: f64,
     h: f64,
 ) -> ([[V6<f64>; 2]; 2], [V6<f64>; 4]) {
+    let w0 = u * u + v * v;
+    let k = CcCoefficients::new(Dual2_64::new(w0, 1.0, 0.0));
+    let (uj, vj) = (Jet::var(u, 0, ud), Jet::var(v, 1, vd));
+    let w = uj * uj + vj * vj;
+    let s = Jet::compose(&k.s, &w);
+    let a = Jet::compose(&k.a, &w);
+    let b = Jet::compose(&k.b, &w);
+    let c1 = Jet::compose(&k.c1, &w);
+    let c2 = Jet::compose(&k.c2, &w);
+    let one = Jet::cst(1.0);
+    let cos = one - w * a;
+    // R = I + s K + a K^2 (as cc::pose_from).
+    let av = a * vj;
+    let au = a * uj;
+    let auv = au * vj;
+    let r = [
+        [one - av * vj, auv, s * vj],
+        [auv, one - au * uj, Jet::cst(0.0) - s * uj],
+        [Jet::cst(0.0) - s * vj, s * uj, cos],
+    ];
+    // R^T J_w and J_v (as cc::subspace_from).
+    let buv = b * uj * vj;
+    let om = [
+        [one - b * vj * vj, buv, av],
+        [buv, one - b * uj * uj, Jet::cst(0.0) - au],
+    ];
+    let c1uv = c1 * uj * vj;
+    let jv = [
+        [h * c1uv, -h * (a + c1 * uj * uj), h * (c2 * uj)],
+        [h * (a + c1 * vj * vj), -h * c1uv, h * (c2 * vj)],
+    ];
+    let xd = [ud, vd];
     let mut ds = [[zero6(); 2]; 2];
     let mut dcj = [zero6(); 4];
-    let xd = [ud, vd];
-    for (k, (eu, ev)) in [(1.0, 0.0), (0.0, 1.0)].into_iter().enumerate() {
-        // S at q + eps1 xd + eps2 e_k: eps2 is dS/dx_k, eps1 is Sdot, eps1eps2 is dSdot/dx_k.
-        let st = cc_motion_subspace(
-            HyperDual64::new(u, ud, eu, 0.0),
-            HyperDual64::new(v, vd, ev, 0.0),
-            HyperDual64::from(h),
-        );
-        for j in 0..2 {
-            for r in 0..6 {
-                ds[k][j][r] = st[j][r].eps2;
-                dcj[k][r] += st[j][r].eps1eps2 * xd[j];
+    for j in 0..2 {
+        let mut col = [Jet::cst(0.0); 6];
+        col[..3].copy_from_slice(&om[j]);
+        for c in 0..3 {
+            col[3 + c] = r[0][c] * jv[j][0] + r[1][c] * jv[j][1] + r[2][c] * jv[j][2];
+        }
+        for (e, x) in col.iter().enumerate() {
+            for kk in 0..2 {
+                ds[kk][j][e] = x.g[kk];
+                dcj[kk][e] += x.gt[kk] * xd[j];
             }
         }
     }
