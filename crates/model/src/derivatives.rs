@@ -322,19 +322,43 @@ fn world_body(
     let c = [m * com[0], m * com[1], m * com[2]];
     let ic = &body.inertia_com;
     let r = &w.r;
-    // R Ic R^T
-    let mut ri = [[0.0; 3]; 3];
-    for a in 0..3 {
-        for b in 0..3 {
-            ri[a][b] = r[a][0] * ic[0][b] + r[a][1] * ic[1][b] + r[a][2] * ic[2][b];
+    // R Ic R^T; for an axisymmetric diagonal inertia (the disks) ixx 1 + (izz - ixx) z z^T with z
+    // the body's third axis in the world.
+    let axisymmetric = ic[0][1] == 0.0
+        && ic[0][2] == 0.0
+        && ic[1][2] == 0.0
+        && ic[1][0] == 0.0
+        && ic[2][0] == 0.0
+        && ic[2][1] == 0.0
+        && ic[0][0] == ic[1][1];
+    let mut ric = [[0.0; 3]; 3];
+    if axisymmetric {
+        let dz = ic[2][2] - ic[0][0];
+        let z = [r[0][2], r[1][2], r[2][2]];
+        for a in 0..3 {
+            for b in a..3 {
+                ric[a][b] = dz * z[a] * z[b];
+            }
+            ric[a][a] += ic[0][0];
+        }
+    } else {
+        let mut ri = [[0.0; 3]; 3];
+        for a in 0..3 {
+            for b in 0..3 {
+                ri[a][b] = r[a][0] * ic[0][b] + r[a][1] * ic[1][b] + r[a][2] * ic[2][b];
+            }
+        }
+        for a in 0..3 {
+            for b in a..3 {
+                ric[a][b] = ri[a][0] * r[b][0] + ri[a][1] * r[b][1] + ri[a][2] * r[b][2];
+            }
         }
     }
     let cc = dot3(&com, &com);
     let mut ib = [[0.0; 3]; 3];
     for a in 0..3 {
         for b in a..3 {
-            let mut x =
-                ri[a][0] * r[b][0] + ri[a][1] * r[b][1] + ri[a][2] * r[b][2] - m * com[a] * com[b];
+            let mut x = ric[a][b] - m * com[a] * com[b];
             if a == b {
                 x += m * cc;
             }
@@ -827,7 +851,8 @@ pub(crate) fn rnea_derivatives(
                     }
                 }
                 Relation::After => {
-                    for kind in 0..3 {
+                    // M of these pairs is the transpose of the `Before` pair (k, r).
+                    for kind in 0..2 {
                         let d = kind * n + k;
                         sc.out[d * n + r] += dot6(&sc.rs[r], &sc.suf_t[d]);
                     }
@@ -840,7 +865,12 @@ pub(crate) fn rnea_derivatives(
     let m = &sc.out[2 * n * n..];
     for a in 0..n {
         for b in a..n {
-            let x = 0.5 * (m[b * n + a] + m[a * n + b]);
+            // Entry (a, b) is at m[b * n + a].
+            let x = match sc.rel[a * n + b] {
+                Relation::Before => m[b * n + a],
+                Relation::After => m[a * n + b],
+                Relation::Mixed => 0.5 * (m[b * n + a] + m[a * n + b]),
+            };
             mass[b * n + a] = x;
             mass[a * n + b] = x;
         }
