@@ -336,10 +336,10 @@ pub fn solve_mass(data: &Data, b: &mut [f64]) -> Result<(), ModelError> {
 /// `data.dtau_dq`, `data.dtau_dqd`, and `data.mass_matrix` (`= d tau / d qdd`); also `data.tau`
 /// itself.
 ///
-/// Analytic: one forward and one backward sweep over the chain that differentiate the RNEA
-/// recursion for all `2 nq` directions at once, constant-curvature sub-joints included (their
-/// `S(q)`, placement and `Sdot` terms; see docs/architecture.md, "Derivatives"), then the CRBA for
-/// `M`. Allocates nothing. [`inverse_dynamics_derivatives_dual`] is the dual-number reference it is
+/// Analytic: after one kinematics pass, one forward and one backward sweep over the chain in world
+/// coordinates (Carpentier & Mansard) give `tau`, `d tau / d q`, `d tau / d qd` and `M`,
+/// constant-curvature sub-joints included (their `S(q)`, placement and `Sdot` terms; see
+/// docs/architecture.md, "Derivatives"). Allocates nothing. [`inverse_dynamics_derivatives_dual`] is the dual-number reference it is
 /// tested against.
 pub fn inverse_dynamics_derivatives(
     model: &dyn RobotModel,

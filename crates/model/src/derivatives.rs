@@ -44,18 +44,19 @@
 //! directions per frame.
 //!
 //! # The constant-curvature local terms
-//! `dS / dx` (both columns, both coordinates) and `d c_J / d(x, xd)` of one sub-joint come from
-//! two hyper-dual evaluations of that sub-joint's own motion subspace
-//! ([`crate::cc::cc_motion_subspace`] at `HyperDual64`, at `x + eps1 xd + eps2 e_k` for `k = u`,
-//! then `v`): `eps2` is `dS / dx_k`, `eps1` is `Sdot`, and `eps1eps2` is `d Sdot / dx_k`, so
-//! `d c_J / dx_k = sum_j (d Sdot_j / dx_k) xd_j` (`c_J = sum_j Sdot_j xd_j`). Because
-//! `c_J = sum_jk (dS_j / dx_k) xd_k xd_j` is bilinear in the rates, its rate derivatives follow
-//! from the first derivatives of `S` without another evaluation:
-//! `d c_J / d xd_m = sum_j dS_j/dx_m xd_j + sum_k dS_m/dx_k xd_k`. The series branch of the CC
-//! coefficient functions is chosen on the real part, so all of this is exact and smooth at
-//! `phi = 0`. The sub-joints of one soft joint take two distinct fractions, so each soft joint
-//! costs at most two pairs of these local evaluations (a two-entry cache, as in the kinematics).
-//! Nothing else in the chain uses dual numbers.
+//! `dS / dx` (both columns, both coordinates), `c_J = Sdot xd` and `d c_J / dx` of one sub-joint
+//! come from one evaluation of that sub-joint's own motion subspace (the formulas of
+//! [`crate::cc::cc_motion_subspace`], model-spec §1.4) on a second-order jet along the rate `xd`
+//! (value, gradient `d/dx_k`, rate derivative `d/dt = xd . grad`, and its gradient): the gradient
+//! is `dS / dx_k`, the rate derivative `Sdot`, its gradient `d Sdot / dx_k`, so
+//! `d c_J / dx_k = sum_j (d Sdot_j / dx_k) xd_j`. Because `c_J = sum_jk (dS_j / dx_k) xd_k xd_j`
+//! is bilinear in the rates, `c_J` and its rate derivatives follow from the first derivatives of
+//! `S`: `d c_J / d xd_m = sum_j dS_j/dx_m xd_j + sum_k dS_m/dx_k xd_k`. The coefficient functions
+//! of `w = phi^2` enter through `f(w), f'(w), f''(w)` from one `Dual2_64` evaluation of
+//! [`CcCoefficients`], whose series branch is chosen on the real part, so all of this is exact
+//! and smooth at `phi = 0`. The sub-joints of one soft joint take two distinct fractions, so each
+//! soft joint costs at most two of these local evaluations (a two-entry cache, as in the
+//! kinematics). Nothing else in the chain uses dual numbers.
 
 use num_dual::Dual2_64;
 
