@@ -11,6 +11,27 @@ use num_dual::Dual;
 use crate::scalar::Scalar;
 use crate::spatial::{M3, Pose, V3, V6};
 
+/// The arithmetic the CC pose and subspace formulas need ([`pose_from`], [`subspace_from`]):
+/// every [`Scalar`] has it, and so does the second-order jet of the analytic derivatives
+/// (`crate::derivatives`), so both evaluate the one copy of the formulas.
+pub(crate) trait CcArith:
+    Copy
+    + std::ops::Add<Output = Self>
+    + std::ops::Sub<Output = Self>
+    + std::ops::Mul<Output = Self>
+    + std::ops::Neg<Output = Self>
+{
+    /// The constant 1.
+    fn unit() -> Self;
+}
+
+impl<T: Scalar> CcArith for T {
+    #[inline]
+    fn unit() -> T {
+        T::cst(1.0)
+    }
+}
+
 /// Below this `w = phi^2` the coefficient functions use their series (`phi < 0.2`).
 pub const SERIES_SWITCH_W: f64 = 0.04;
 
@@ -130,12 +151,12 @@ pub fn cc_pose<T: Scalar>(u: T, v: T, h: T) -> Pose<T> {
 }
 
 #[inline]
-fn pose_from<T: Scalar>(k: &CcCoefficients<T>, u: T, v: T, h: T) -> Pose<T> {
+pub(crate) fn pose_from<T: CcArith>(k: &CcCoefficients<T>, u: T, v: T, h: T) -> Pose<T> {
     let av = k.a * v;
     let au = k.a * u;
     let r: M3<T> = [
-        [T::one() - av * v, au * v, k.s * v],
-        [au * v, T::one() - au * u, -(k.s * u)],
+        [T::unit() - av * v, au * v, k.s * v],
+        [au * v, T::unit() - au * u, -(k.s * u)],
         [-(k.s * v), k.s * u, k.cos_phi],
     ];
     let p: V3<T> = [h * av, -(h * au), h * k.s];
@@ -158,17 +179,32 @@ pub fn cc_motion_subspace<T: Scalar>(u: T, v: T, h: T) -> [V6<T>; 2] {
 }
 
 #[inline]
-fn subspace_from<T: Scalar>(k: &CcCoefficients<T>, pose: &Pose<T>, u: T, v: T, h: T) -> [V6<T>; 2] {
+pub(crate) fn subspace_from<T: CcArith>(
+    k: &CcCoefficients<T>,
+    pose: &Pose<T>,
+    u: T,
+    v: T,
+    h: T,
+) -> [V6<T>; 2] {
     // R^T J_w (closed form, spec §1.4).
     let buv = k.b * u * v;
-    let w0 = [T::one() - k.b * v * v, buv, k.a * v];
-    let w1 = [buv, T::one() - k.b * u * u, -(k.a * u)];
+    let w0 = [T::unit() - k.b * v * v, buv, k.a * v];
+    let w1 = [buv, T::unit() - k.b * u * u, -(k.a * u)];
     // J_v in the proximal frame, then rotated into the distal frame.
     let c1uv = k.c1 * u * v;
     let jv0 = [h * c1uv, -(h * (k.a + k.c1 * u * u)), h * k.c2 * u];
     let jv1 = [h * (k.a + k.c1 * v * v), -(h * c1uv), h * k.c2 * v];
-    let l0 = crate::spatial::mtv(&pose.r, &jv0);
-    let l1 = crate::spatial::mtv(&pose.r, &jv1);
+    // R^T jv
+    let r = &pose.r;
+    let mtv = |x: &V3<T>| -> V3<T> {
+        [
+            r[0][0] * x[0] + r[1][0] * x[1] + r[2][0] * x[2],
+            r[0][1] * x[0] + r[1][1] * x[1] + r[2][1] * x[2],
+            r[0][2] * x[0] + r[1][2] * x[1] + r[2][2] * x[2],
+        ]
+    };
+    let l0 = mtv(&jv0);
+    let l1 = mtv(&jv1);
     [
         [w0[0], w0[1], w0[2], l0[0], l0[1], l0[2]],
         [w1[0], w1[1], w1[2], l1[0], l1[1], l1[2]],

@@ -60,7 +60,7 @@
 
 use num_dual::Dual2_64;
 
-use crate::cc::CcCoefficients;
+use crate::cc::{CcArith, CcCoefficients, pose_from, subspace_from};
 use crate::chain::{Chain, JointKind};
 use crate::kinematics::Workspace;
 use crate::spatial::{M3, V3, V6, add6, cross, cross_force, cross_motion, dot3, dot6, mtv, zero6};
@@ -474,16 +474,23 @@ impl std::ops::Mul for Jet {
     }
 }
 
-impl std::ops::Mul<Jet> for f64 {
+impl std::ops::Neg for Jet {
     type Output = Jet;
     #[inline]
-    fn mul(self, b: Jet) -> Jet {
+    fn neg(self) -> Jet {
         Jet {
-            re: self * b.re,
-            g: [self * b.g[0], self * b.g[1]],
-            t: self * b.t,
-            gt: [self * b.gt[0], self * b.gt[1]],
+            re: -self.re,
+            g: [-self.g[0], -self.g[1]],
+            t: -self.t,
+            gt: [-self.gt[0], -self.gt[1]],
         }
+    }
+}
+
+impl CcArith for Jet {
+    #[inline]
+    fn unit() -> Jet {
+        Jet::cst(1.0)
     }
 }
 
@@ -534,37 +541,22 @@ fn cc_local_derivatives(
     let b = Jet::compose(&k.b, &w);
     let c1 = Jet::compose(&k.c1, &w);
     let c2 = Jet::compose(&k.c2, &w);
-    let one = Jet::cst(1.0);
-    let cos = one - w * a;
-    // R = I + s K + a K^2 (as cc::pose_from).
-    let av = a * vj;
-    let au = a * uj;
-    let auv = au * vj;
-    let r = [
-        [one - av * vj, auv, s * vj],
-        [auv, one - au * uj, Jet::cst(0.0) - s * uj],
-        [Jet::cst(0.0) - s * vj, s * uj, cos],
-    ];
-    // R^T J_w and J_v (as cc::subspace_from).
-    let buv = b * uj * vj;
-    let om = [
-        [one - b * vj * vj, buv, av],
-        [buv, one - b * uj * uj, Jet::cst(0.0) - au],
-    ];
-    let c1uv = c1 * uj * vj;
-    let jv = [
-        [h * c1uv, -h * (a + c1 * uj * uj), h * (c2 * uj)],
-        [h * (a + c1 * vj * vj), -h * c1uv, h * (c2 * vj)],
-    ];
+    let cos_phi = Jet::compose(&k.cos_phi, &w);
+    let k = CcCoefficients {
+        s,
+        a,
+        b,
+        c1,
+        c2,
+        cos_phi,
+    };
+    let hj = Jet::cst(h);
+    let pose = pose_from(&k, uj, vj, hj);
+    let cols = subspace_from(&k, &pose, uj, vj, hj);
     let xd = [ud, vd];
     let mut ds = [[zero6(); 2]; 2];
     let mut dcj = [zero6(); 4];
-    for j in 0..2 {
-        let mut col = [Jet::cst(0.0); 6];
-        col[..3].copy_from_slice(&om[j]);
-        for c in 0..3 {
-            col[3 + c] = r[0][c] * jv[j][0] + r[1][c] * jv[j][1] + r[2][c] * jv[j][2];
-        }
+    for (j, col) in cols.iter().enumerate() {
         for (e, x) in col.iter().enumerate() {
             for kk in 0..2 {
                 ds[kk][j][e] = x.g[kk];
