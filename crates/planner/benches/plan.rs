@@ -3,12 +3,14 @@
 //! solution) and the whole `paper-line` plan. The plan's robot-time
 //! duration, its number of receding-horizon steps and the median per-step solve time are printed
 //! beside criterion's wall times, and the SQP iterations and evaluations of the two horizon
-//! solves. `sqp` runs twice: with the active-set QP (`sqp`) and with clarabel (`sqp-clarabel`).
+//! solves, and after each criterion bench the fastest, 10th-percentile and median wall time of
+//! single calls (the load-robust figure on a shared machine). `sqp` runs twice: with the
+//! active-set QP (`sqp`) and with clarabel (`sqp-clarabel`).
 //! Figures and the machine are recorded in docs/planner.md and docs/benchmarks.md.
 #![allow(clippy::print_stderr)]
 
 use std::hint::black_box;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use softplan_model::SoftArm;
@@ -37,6 +39,21 @@ fn backends() -> Vec<(String, &'static str, Option<QpSolver>)> {
         None => true,
     });
     out
+}
+
+/// Per-call wall times of `f` over `calls` calls: fastest, 10th percentile and median \[ms\]. On a
+/// loaded machine the fastest call is the load-robust estimate of the uncontended cost (criterion's
+/// means move with the load).
+fn fastest(calls: usize, mut f: impl FnMut()) -> [f64; 3] {
+    let mut t: Vec<f64> = (0..calls)
+        .map(|_| {
+            let s = Instant::now();
+            f();
+            s.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    t.sort_by(|a, b| a.total_cmp(b));
+    [t[0], t[calls / 10], t[calls / 2]]
 }
 
 fn bench(c: &mut Criterion) {
@@ -69,6 +86,13 @@ fn bench(c: &mut Criterion) {
                 black_box(opt.solve(&mut hp, &warm, None).unwrap())
             })
         });
+        let [f, p10, med] = fastest(if name == "sqp" { 300 } else { 10 }, || {
+            hp.set_target(task.final_goal(), &[]);
+            black_box(opt.solve(&mut hp, &warm, None).unwrap());
+        });
+        eprintln!(
+            "planner/{label}: cold horizon solve fastest {f:.3} ms, p10 {p10:.3} ms, median {med:.3} ms"
+        );
 
         // A warm-started horizon solve in mid-plan: step 21, from the shifted step-20 solution.
         let mut hp2 = planner.horizon_problem(&start, task.final_goal()).unwrap();
@@ -93,6 +117,13 @@ fn bench(c: &mut Criterion) {
                 black_box(opt.solve(&mut hp2, &w, None).unwrap())
             })
         });
+        let [f, p10, med] = fastest(if name == "sqp" { 300 } else { 10 }, || {
+            hp2.set_target(task.final_goal(), &[]);
+            black_box(opt.solve(&mut hp2, &w, None).unwrap());
+        });
+        eprintln!(
+            "planner/{label}: warm horizon solve fastest {f:.3} ms, p10 {p10:.3} ms, median {med:.3} ms"
+        );
 
         // The whole plan.
         let plan = planner.plan(&start, &task, None).unwrap();
@@ -114,6 +145,12 @@ fn bench(c: &mut Criterion) {
         g.bench_function("paper_line_plan", |b| {
             b.iter(|| black_box(planner.plan(&start, &task, None).unwrap()))
         });
+        let [f, p10, med] = fastest(if name == "sqp" { 30 } else { 3 }, || {
+            black_box(planner.plan(&start, &task, None).unwrap());
+        });
+        eprintln!(
+            "planner/{label}: paper-line plan fastest {f:.1} ms, p10 {p10:.1} ms, median {med:.1} ms"
+        );
         g.finish();
     }
 }
