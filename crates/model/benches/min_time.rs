@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use softplan_model::algorithms::{
     forward_dynamics, forward_kinematics, inverse_dynamics, inverse_dynamics_derivatives,
-    inverse_dynamics_derivatives_dual, mass_matrix, rnea, tip_jacobian,
+    inverse_dynamics_derivatives_dual, mass_matrix, pressures_and_derivatives, rnea, tip_jacobian,
 };
 use softplan_model::{RobotModel, SoftArm, UrdfChain};
 
@@ -104,9 +104,17 @@ fn run(label: &str, m: &dyn RobotModel) {
     if let Some(act) = m.actuation() {
         let alloc = act.allocation_matrix().clone();
         rows.push((
+            "pressures_and_derivatives",
+            time(n / 20, || {
+                pressures_and_derivatives(m, &mut d, black_box(&q), &qd, &qdd).unwrap();
+            }),
+        ));
+        // What the planner needs per sample: the pressures, the derivatives and the three
+        // pressure Jacobians `A dtau/dq`, `A dtau/dqd`, `A M`.
+        rows.push((
             "pressure_jacobian",
             time(n / 20, || {
-                inverse_dynamics_derivatives(m, &mut d, black_box(&q), &qd, &qdd).unwrap();
+                pressures_and_derivatives(m, &mut d, black_box(&q), &qd, &qdd).unwrap();
                 black_box((
                     &alloc * &d.dtau_dq,
                     &alloc * &d.dtau_dqd,

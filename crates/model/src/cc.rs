@@ -178,6 +178,16 @@ pub fn cc_motion_subspace<T: Scalar>(u: T, v: T, h: T) -> [V6<T>; 2] {
     subspace_from(&k, &pose, u, v, h)
 }
 
+/// `R^T x`.
+#[inline]
+fn rotate_back<T: CcArith>(r: &M3<T>, x: &V3<T>) -> V3<T> {
+    [
+        r[0][0] * x[0] + r[1][0] * x[1] + r[2][0] * x[2],
+        r[0][1] * x[0] + r[1][1] * x[1] + r[2][1] * x[2],
+        r[0][2] * x[0] + r[1][2] * x[1] + r[2][2] * x[2],
+    ]
+}
+
 #[inline]
 pub(crate) fn subspace_from<T: CcArith>(
     k: &CcCoefficients<T>,
@@ -194,17 +204,8 @@ pub(crate) fn subspace_from<T: CcArith>(
     let c1uv = k.c1 * u * v;
     let jv0 = [h * c1uv, -(h * (k.a + k.c1 * u * u)), h * k.c2 * u];
     let jv1 = [h * (k.a + k.c1 * v * v), -(h * c1uv), h * k.c2 * v];
-    // R^T jv
-    let r = &pose.r;
-    let mtv = |x: &V3<T>| -> V3<T> {
-        [
-            r[0][0] * x[0] + r[1][0] * x[1] + r[2][0] * x[2],
-            r[0][1] * x[0] + r[1][1] * x[1] + r[2][1] * x[2],
-            r[0][2] * x[0] + r[1][2] * x[1] + r[2][2] * x[2],
-        ]
-    };
-    let l0 = mtv(&jv0);
-    let l1 = mtv(&jv1);
+    let l0 = rotate_back(&pose.r, &jv0);
+    let l1 = rotate_back(&pose.r, &jv1);
     [
         [w0[0], w0[1], w0[2], l0[0], l0[1], l0[2]],
         [w1[0], w1[1], w1[2], l1[0], l1[1], l1[2]],

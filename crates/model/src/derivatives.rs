@@ -576,6 +576,7 @@ fn cc_local_derivatives(
 }
 
 /// Fill the CC local derivative terms of every CC frame at `(q, qd)`.
+#[inline(never)]
 fn update_cc_terms(chain: &Chain, sc: &mut DerivScratch, q: &[f64], qd: &[f64]) {
     type Entry = (usize, f64, [[V6<f64>; 2]; 2], [V6<f64>; 4]);
     let mut cache: [Option<Entry>; 2] = [None, None];
@@ -658,11 +659,7 @@ pub(crate) fn rnea_derivatives(
     dtau_dqd: &mut [f64],
     mass: &mut [f64],
 ) {
-    let n = sc.n;
-    let nf = chain.frames.len();
     update_cc_terms(chain, sc, q, qd);
-    let g = &chain.root_accel;
-    let a0 = motion_to_parent(&chain.base, &[0.0, 0.0, 0.0, g[0], g[1], g[2]]);
     for x in [&mut sc.full_a, &mut sc.full_v, &mut sc.suf_t] {
         x.iter_mut().for_each(|e| *e = zero6());
     }
@@ -672,6 +669,24 @@ pub(crate) fn rnea_derivatives(
     sc.out.iter_mut().for_each(|e| *e = 0.0);
     tau.iter_mut().for_each(|e| *e = 0.0);
 
+    forward_sweep(chain, ws, sc, qd, qdd);
+    backward_sweep(chain, ws, sc, tau);
+    pair_products(sc, dtau_dq, dtau_dqd, mass);
+}
+
+/// The forward sweep of [`rnea_derivatives`] (module docs).
+#[inline(never)]
+fn forward_sweep(
+    chain: &Chain,
+    ws: &Workspace<f64>,
+    sc: &mut DerivScratch,
+    qd: &[f64],
+    qdd: &[f64],
+) {
+    let n = sc.n;
+    let nf = chain.frames.len();
+    let g = &chain.root_accel;
+    let a0 = motion_to_parent(&chain.base, &[0.0, 0.0, 0.0, g[0], g[1], g[2]]);
     // Forward sweep: world-frame subspaces, velocities, accelerations and body forces, the
     // residual tangents of every frame's own directions, and the bodies' world inertias.
     let mut vp = zero6();
@@ -761,12 +776,22 @@ pub(crate) fn rnea_derivatives(
         vp = v;
         ap = a;
     }
+}
 
+/// The backward sweep of [`rnea_derivatives`]: `tau`, the row accumulators, the interleaved pairs
+/// and the per-direction sums.
+#[inline(never)]
+fn backward_sweep(chain: &Chain, ws: &Workspace<f64>, sc: &mut DerivScratch, tau: &mut [f64]) {
+    let n = sc.n;
+    let nf = chain.frames.len();
     // Backward sweep: the transmitted forces and tau, composite Y_i and B_i; per row its
     // accumulated projections, the interleaved pairs frame by frame; per direction its sums over
     // the frames swept so far.
     sc.pre_a.copy_from_slice(&sc.full_a);
     sc.pre_v.copy_from_slice(&sc.full_v);
+    // Read the own terms in place while the accumulators change (moving the Vec out and back
+    // allocates nothing).
+    let own_terms = std::mem::take(&mut sc.own);
     let mut comp = Composite::ZERO;
     let mut fw = zero6();
     for i in (0..nf).rev() {
@@ -777,7 +802,7 @@ pub(crate) fn rnea_derivatives(
         if ndof == 0 {
             continue;
         }
-        let own = sc.own[i];
+        let own = &own_terms[i];
         let mut ys = [zero6(); 2];
         for col in 0..ndof {
             let s = &own.s[col];
@@ -829,7 +854,19 @@ pub(crate) fn rnea_derivatives(
             axpy6(&mut sc.pre_a[d], -al, &own.s[c]);
         }
     }
+    sc.own = own_terms;
+}
 
+/// The (row, direction) pairs of [`rnea_derivatives`] whose frames do not interleave, and the
+/// copy-out.
+#[inline(never)]
+fn pair_products(
+    sc: &mut DerivScratch,
+    dtau_dq: &mut [f64],
+    dtau_dqd: &mut [f64],
+    mass: &mut [f64],
+) {
+    let n = sc.n;
     // The pairs whose frames do not interleave.
     for r in 0..n {
         for k in 0..n {
