@@ -576,7 +576,6 @@ fn cc_local_derivatives(
 }
 
 /// Fill the CC local derivative terms of every CC frame at `(q, qd)`.
-#[inline(never)]
 fn update_cc_terms(chain: &Chain, sc: &mut DerivScratch, q: &[f64], qd: &[f64]) {
     type Entry = (usize, f64, [[V6<f64>; 2]; 2], [V6<f64>; 4]);
     let mut cache: [Option<Entry>; 2] = [None, None];
@@ -675,7 +674,6 @@ pub(crate) fn rnea_derivatives(
 }
 
 /// The forward sweep of [`rnea_derivatives`] (module docs).
-#[inline(never)]
 fn forward_sweep(
     chain: &Chain,
     ws: &Workspace<f64>,
@@ -780,7 +778,6 @@ fn forward_sweep(
 
 /// The backward sweep of [`rnea_derivatives`]: `tau`, the row accumulators, the interleaved pairs
 /// and the per-direction sums.
-#[inline(never)]
 fn backward_sweep(chain: &Chain, ws: &Workspace<f64>, sc: &mut DerivScratch, tau: &mut [f64]) {
     let n = sc.n;
     let nf = chain.frames.len();
@@ -859,7 +856,6 @@ fn backward_sweep(chain: &Chain, ws: &Workspace<f64>, sc: &mut DerivScratch, tau
 
 /// The (row, direction) pairs of [`rnea_derivatives`] whose frames do not interleave, and the
 /// copy-out.
-#[inline(never)]
 fn pair_products(
     sc: &mut DerivScratch,
     dtau_dq: &mut [f64],
