@@ -339,8 +339,8 @@ pub fn solve_mass(data: &Data, b: &mut [f64]) -> Result<(), ModelError> {
 /// Analytic: after one kinematics pass, one forward and one backward sweep over the chain in world
 /// coordinates (Carpentier & Mansard) give `tau`, `d tau / d q`, `d tau / d qd` and `M`,
 /// constant-curvature sub-joints included (their `S(q)`, placement and `Sdot` terms; see
-/// docs/architecture.md, "Derivatives"). Allocates nothing. [`inverse_dynamics_derivatives_dual`] is the dual-number reference it is
-/// tested against.
+/// docs/architecture.md, "Derivatives"). Allocates nothing. [`inverse_dynamics_derivatives_dual`]
+/// is the dual-number reference it is tested against.
 pub fn inverse_dynamics_derivatives(
     model: &dyn RobotModel,
     data: &mut Data,
