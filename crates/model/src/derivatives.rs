@@ -30,7 +30,7 @@
 //! ```
 //! `B_k` has only two non-zero 3x3 blocks, `B_k = [[Bs - [h_n]x, 0], [-2 [h_f]x, 0]]` with the
 //! symmetric `Bs = [w]x Ib + ([w]x Ib)^T - l c^T - c l^T + 2 (c . l) 1` (`v_k = [w; l]`, `Ib` the
-//! rotational inertia about the origin, `c` the first moment `m com`), so `Y_i` and `B_i` are 25
+//! rotational inertia about the origin, `c` the first moment `m com`), so `Y_i` and `B_i` are 22
 //! numbers accumulated backward. A coordinate of a soft joint moves its `N + 1` sub-joints with
 //! fractions `alpha_j`; its derivative is `sum_j alpha_j d/dx_j` and its generalized force
 //! `sum_i alpha_i S_i^T F_i`. Per (row coordinate `r`, direction coordinate `k`) pair: when every
