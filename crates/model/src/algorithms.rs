@@ -338,11 +338,11 @@ pub fn solve_mass(data: &Data, b: &mut [f64]) -> Result<(), ModelError> {
 /// `data.dtau_dq`, `data.dtau_dqd`, and `data.mass_matrix` (`= d tau / d qdd`); also `data.tau`
 /// itself.
 ///
-/// Analytic: one forward and one backward sweep over the chain that differentiate the RNEA
-/// recursion for all `2 nq` directions at once, constant-curvature sub-joints included (their
-/// `S(q)`, placement and `Sdot` terms; see docs/architecture.md, "Derivatives"), then the CRBA for
-/// `M`. Allocates nothing. [`inverse_dynamics_derivatives_dual`] is the dual-number reference it is
-/// tested against.
+/// Analytic: after one kinematics pass, one forward and one backward sweep over the chain in world
+/// coordinates (Carpentier & Mansard) give `tau`, `d tau / d q`, `d tau / d qd` and `M`,
+/// constant-curvature sub-joints included (their `S(q)`, placement and `Sdot` terms; see
+/// docs/architecture.md, "Derivatives"). Allocates nothing. [`inverse_dynamics_derivatives_dual`]
+/// is the dual-number reference it is tested against.
 pub fn inverse_dynamics_derivatives(
     model: &dyn RobotModel,
     data: &mut Data,
@@ -355,19 +355,9 @@ pub fn inverse_dynamics_derivatives(
     check_len("q", n, q.len())?;
     check_len("qd", n, qd.len())?;
     check_len("qdd", n, qdd.len())?;
-    // One kinematics pass (with world poses for the CRBA), one RNEA pass: the derivative sweeps
-    // read the velocities, accelerations and accumulated forces it leaves in data.ws.
-    update_kinematics(chain, &mut data.ws, q, Some(qd), true);
-    rnea_pass(
-        chain,
-        &mut data.ws,
-        Some(qd),
-        Some(qdd),
-        true,
-        data.tau.as_mut_slice(),
-    );
-    passive_torque(model, q, qd, &mut data.tau_passive);
-    data.tau += &data.tau_passive;
+    // One kinematics pass (poses, subspaces, world poses); the derivative sweeps run the RNEA
+    // itself in world coordinates.
+    update_kinematics(chain, &mut data.ws, q, None, true);
     rnea_derivatives(
         chain,
         &data.ws,
@@ -375,21 +365,19 @@ pub fn inverse_dynamics_derivatives(
         q,
         qd,
         qdd,
+        data.tau.as_mut_slice(),
         data.dtau_dq.as_mut_slice(),
         data.dtau_dqd.as_mut_slice(),
+        data.mass_matrix.as_mut_slice(),
     );
+    passive_torque(model, q, qd, &mut data.tau_passive);
+    data.tau += &data.tau_passive;
     if let Some(p) = model.passive() {
         for i in 0..n {
             data.dtau_dq[(i, i)] += p.stiffness[i];
             data.dtau_dqd[(i, i)] += p.damping[i];
         }
     }
-    crba(
-        chain,
-        &data.ws,
-        &mut data.crba,
-        data.mass_matrix.as_mut_slice(),
-    );
     Ok(())
 }
 
