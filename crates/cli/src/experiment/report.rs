@@ -199,9 +199,17 @@ pub fn table(s: &ExperimentStatistics) -> String {
     if let Some(m) = &s.mpc_hardware_like {
         t.push_str(&fmt_rows("MPC hardware-like", m));
     }
+    if let Some(p) = &s.paper {
+        t.push_str(&fmt_rows("Paper simulation", &p.simulation));
+        t.push_str(&fmt_rows("Paper hardware", &p.hardware));
+    }
+    // The replanner's solve-time figures, below the table.
+    if !s.mpc_realtime.is_empty() {
+        t.push('\n');
+    }
     for rt in &s.mpc_realtime {
         t.push_str(&format!(
-            "\n{}: solve time median {:.2} ms, p99 {:.2} ms, max {:.2} ms; {} of {} solves fell back; {:.2}x real time",
+            "{}: solve time median {:.2} ms, p99 {:.2} ms, max {:.2} ms; {} of {} solves fell back; {:.2}x real time\n",
             rt.run,
             rt.controller.solve_time_median_s * 1e3,
             rt.controller.solve_time_p99_s * 1e3,
@@ -210,10 +218,6 @@ pub fn table(s: &ExperimentStatistics) -> String {
             rt.controller.solves,
             rt.realtime_factor
         ));
-    }
-    if let Some(p) = &s.paper {
-        t.push_str(&fmt_rows("Paper simulation", &p.simulation));
-        t.push_str(&fmt_rows("Paper hardware", &p.hardware));
     }
     t
 }

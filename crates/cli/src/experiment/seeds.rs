@@ -236,10 +236,13 @@ pub fn write_figure_of(dir: &Path, mc: &MonteCarlo) -> anyhow::Result<[PathBuf; 
         let mut s = v;
         s.sort_by(f64::total_cmp);
         let n = s.len() as f64;
-        s.iter()
-            .enumerate()
-            .map(|(i, &x)| (x * 1e3, (i + 1) as f64 / n))
-            .collect()
+        // The empirical distribution as a staircase from 0 to 1: up by 1/n at each draw.
+        let mut pts = Vec::with_capacity(2 * s.len());
+        for (i, &x) in s.iter().enumerate() {
+            pts.push((x * 1e3, i as f64 / n));
+            pts.push((x * 1e3, (i + 1) as f64 / n));
+        }
+        pts
     };
     let panel = |title: &str, pick: fn(&DrawErrors) -> f64| Panel {
         title: title.into(),

@@ -94,7 +94,10 @@ where
     let area = if panel.title.is_empty() {
         area.clone()
     } else {
-        area.titled(&panel.title, ("sans-serif", pt(TITLE_PT)))
+        // A little room above the title: plotters places its glyphs flush with the area's top,
+        // which clips their ascenders in the figure's first row.
+        area.margin(pt(TITLE_PT * 0.4), 0, 0, 0)
+            .titled(&panel.title, ("sans-serif", pt(TITLE_PT)))
             .map_err(plot_err)?
     };
     let (mut xr, mut yr) = data_bounds(panel);
