@@ -57,6 +57,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::actuation::Bias;
 use crate::error::ModelError;
+use crate::serde_util::ErrorValue;
 use crate::spatial::{Pose, axis_angle, rpy};
 
 /// The only format version this build reads.
@@ -95,7 +96,10 @@ pub struct RobotDescription {
     /// Robot name.
     pub name: String,
     /// Gravity in the world frame \[m/s^2\].
-    #[serde(default = "default_gravity")]
+    #[serde(
+        default = "default_gravity",
+        deserialize_with = "crate::serde_util::array"
+    )]
     pub gravity: [f64; 3],
     /// Pose of the first segment's frame in the world.
     #[serde(default)]
@@ -107,18 +111,141 @@ pub struct RobotDescription {
     #[serde(default = "default_bias")]
     pub allocation: Bias,
     /// The segments, from the base outward.
-    #[serde(rename = "segment")]
+    #[serde(rename = "segment", deserialize_with = "segments")]
     pub segments: Vec<Segment>,
 }
 
 /// One segment of the chain.
+///
+/// Read through a flat table ([`RawSegment`]) rather than serde's internally tagged enum, which
+/// buffers the table and loses the position of a bad value: an error inside a segment then
+/// names its key (`segment[0].disks`), not the `[[segment]]` header.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "kebab-case")]
+#[serde(tag = "kind", rename_all = "kebab-case", try_from = "RawSegment")]
 pub enum Segment {
     /// A constant-curvature soft joint with two angles `(u, v)`.
     SoftJoint(SoftJoint),
     /// A rigid body fixed to the previous frame, and the placement of the next frame.
     RigidLink(RigidLink),
+}
+
+/// `[[segment]]` tables: each read flat, then sorted out by kind; an error of that step names the
+/// segment's index (the TOML parser places it at the first `[[segment]]` header).
+fn segments<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<Segment>, D::Error> {
+    let raw = Vec::<RawSegment>::deserialize(d)?;
+    raw.into_iter()
+        .enumerate()
+        .map(|(i, r)| {
+            Segment::try_from(r)
+                .map_err(|m| serde::de::Error::custom(format!("`segment[{i}]`: {m}")))
+        })
+        .collect()
+}
+
+/// The kind of a segment (`kind = "soft-joint"` or `"rigid-link"`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+enum SegmentKind {
+    SoftJoint,
+    RigidLink,
+}
+
+/// A `[[segment]]` table as written: every key of either kind, sorted out by [`Segment`]'s
+/// `TryFrom`.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSegment {
+    kind: SegmentKind,
+    name: String,
+    length: Option<f64>,
+    mass: Option<f64>,
+    radius: Option<f64>,
+    disks: Option<u32>,
+    #[serde(default, deserialize_with = "crate::serde_util::option_array")]
+    stiffness: Option<[f64; 2]>,
+    #[serde(default, deserialize_with = "crate::serde_util::option_array")]
+    damping: Option<[f64; 2]>,
+    #[serde(default, deserialize_with = "crate::serde_util::option_array")]
+    lower: Option<[f64; 2]>,
+    #[serde(default, deserialize_with = "crate::serde_util::option_array")]
+    upper: Option<[f64; 2]>,
+    chamber: Option<Vec<ChamberDesc>>,
+    #[serde(default, deserialize_with = "crate::serde_util::option_array")]
+    com: Option<[f64; 3]>,
+    #[serde(default, deserialize_with = "crate::serde_util::option_array")]
+    inertia: Option<[f64; 6]>,
+    placement: Option<Placement>,
+}
+
+impl TryFrom<RawSegment> for Segment {
+    type Error = String;
+
+    fn try_from(r: RawSegment) -> Result<Self, String> {
+        fn need<T>(x: Option<T>, key: &str, kind: &str, name: &str) -> Result<T, String> {
+            x.ok_or_else(|| format!("missing field `{key}` (segment `{name}` of kind `{kind}`)"))
+        }
+        let refuse = |present: &[(&str, bool)], kind: &str, expected: &str| match present
+            .iter()
+            .find(|(_, p)| *p)
+        {
+            Some((key, _)) => Err(format!(
+                "unknown field `{key}` in segment `{}` of kind `{kind}`, expected one of {expected}",
+                r.name
+            )),
+            None => Ok(()),
+        };
+        match r.kind {
+            SegmentKind::SoftJoint => {
+                let k = "soft-joint";
+                refuse(
+                    &[
+                        ("com", r.com.is_some()),
+                        ("inertia", r.inertia.is_some()),
+                        ("placement", r.placement.is_some()),
+                    ],
+                    k,
+                    "`kind`, `name`, `length`, `mass`, `radius`, `disks`, `stiffness`, \
+                     `damping`, `lower`, `upper`, `chamber`",
+                )?;
+                Ok(Segment::SoftJoint(SoftJoint {
+                    length: need(r.length, "length", k, &r.name)?,
+                    mass: need(r.mass, "mass", k, &r.name)?,
+                    radius: need(r.radius, "radius", k, &r.name)?,
+                    disks: need(r.disks, "disks", k, &r.name)?,
+                    stiffness: need(r.stiffness, "stiffness", k, &r.name)?,
+                    damping: need(r.damping, "damping", k, &r.name)?,
+                    lower: need(r.lower, "lower", k, &r.name)?,
+                    upper: need(r.upper, "upper", k, &r.name)?,
+                    chambers: r.chamber.unwrap_or_default(),
+                    name: r.name,
+                }))
+            }
+            SegmentKind::RigidLink => {
+                let k = "rigid-link";
+                refuse(
+                    &[
+                        ("length", r.length.is_some()),
+                        ("radius", r.radius.is_some()),
+                        ("disks", r.disks.is_some()),
+                        ("stiffness", r.stiffness.is_some()),
+                        ("damping", r.damping.is_some()),
+                        ("lower", r.lower.is_some()),
+                        ("upper", r.upper.is_some()),
+                        ("chamber", r.chamber.is_some()),
+                    ],
+                    k,
+                    "`kind`, `name`, `mass`, `com`, `inertia`, `placement`",
+                )?;
+                Ok(Segment::RigidLink(RigidLink {
+                    mass: need(r.mass, "mass", k, &r.name)?,
+                    com: need(r.com, "com", k, &r.name)?,
+                    inertia: need(r.inertia, "inertia", k, &r.name)?,
+                    placement: r.placement.unwrap_or_default(),
+                    name: r.name,
+                }))
+            }
+        }
+    }
 }
 
 /// A constant-curvature soft joint (model-spec §1-§3).
@@ -136,12 +263,16 @@ pub struct SoftJoint {
     /// Number of disks `N` (midpoint rule).
     pub disks: u32,
     /// Stiffness per axis `(u, v)` \[N m/rad\].
+    #[serde(deserialize_with = "crate::serde_util::array")]
     pub stiffness: [f64; 2],
     /// Damping per axis `(u, v)` \[N m s/rad\].
+    #[serde(deserialize_with = "crate::serde_util::array")]
     pub damping: [f64; 2],
     /// Lower angle limits `(u, v)` \[rad\].
+    #[serde(deserialize_with = "crate::serde_util::array")]
     pub lower: [f64; 2],
     /// Upper angle limits `(u, v)` \[rad\].
+    #[serde(deserialize_with = "crate::serde_util::array")]
     pub upper: [f64; 2],
     /// The pressure chambers.
     #[serde(rename = "chamber", default)]
@@ -180,8 +311,10 @@ pub struct RigidLink {
     /// Mass \[kg\].
     pub mass: f64,
     /// Centre of mass in the segment's frame \[m\].
+    #[serde(deserialize_with = "crate::serde_util::array")]
     pub com: [f64; 3],
     /// Inertia about the centre of mass `[ixx, iyy, izz, ixy, ixz, iyz]` \[kg m^2\].
+    #[serde(deserialize_with = "crate::serde_util::array")]
     pub inertia: [f64; 6],
     /// Pose of the next segment's frame in this one.
     #[serde(default)]
@@ -193,16 +326,24 @@ pub struct RigidLink {
 #[serde(deny_unknown_fields)]
 pub struct Placement {
     /// Translation \[m\].
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::serde_util::array")]
     pub translation: [f64; 3],
     /// Rotation axis (any non-zero length; normalized), with `angle`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "crate::serde_util::option_array"
+    )]
     pub axis: Option<[f64; 3]>,
     /// Rotation angle about `axis` \[rad\].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub angle: Option<f64>,
     /// Roll, pitch, yaw \[rad\], `R = Rz(yaw) Ry(pitch) Rx(roll)`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "crate::serde_util::option_array"
+    )]
     pub rpy: Option<[f64; 3]>,
 }
 
@@ -214,13 +355,13 @@ impl Ctx<'_> {
     pub(crate) fn invalid(
         &self,
         field: impl Into<String>,
-        value: impl std::fmt::Display,
+        value: impl ErrorValue,
         reason: impl Into<String>,
     ) -> ModelError {
         ModelError::InvalidParameter {
             source_name: self.source.to_string(),
             field: field.into(),
-            value: value.to_string(),
+            value: value.error_text(),
             reason: reason.into(),
         }
     }
@@ -236,7 +377,7 @@ impl Ctx<'_> {
         if x > 0.0 {
             Ok(x)
         } else {
-            Err(self.invalid(field, format!("{x:?}"), "must be positive"))
+            Err(self.invalid(field, x, "must be positive"))
         }
     }
     pub(crate) fn non_negative(&self, field: &str, x: f64) -> Result<f64, ModelError> {
@@ -244,7 +385,7 @@ impl Ctx<'_> {
         if x >= 0.0 {
             Ok(x)
         } else {
-            Err(self.invalid(field, format!("{x:?}"), "must not be negative"))
+            Err(self.invalid(field, x, "must not be negative"))
         }
     }
     pub(crate) fn finite_vec(&self, field: &str, v: &[f64]) -> Result<(), ModelError> {
@@ -305,7 +446,7 @@ impl RobotDescription {
     pub fn from_toml_str(text: &str, source_name: &str) -> Result<Self, ModelError> {
         toml::from_str(text).map_err(|e| ModelError::Parse {
             source_name: source_name.to_string(),
-            message: e.to_string(),
+            message: crate::serde_util::toml_error_message(text, &e),
         })
     }
     /// Read and parse a TOML file.

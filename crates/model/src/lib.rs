@@ -14,6 +14,7 @@ pub mod kinematics;
 pub mod model;
 pub mod rnea;
 pub mod scalar;
+pub mod serde_util;
 pub mod soft_arm;
 pub mod spatial;
 pub mod urdf;

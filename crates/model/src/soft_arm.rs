@@ -10,6 +10,7 @@ use crate::description::{
 };
 use crate::error::ModelError;
 use crate::model::{JointLimits, PassiveElements, RobotModel};
+use crate::serde_util::number;
 use crate::spatial::{Inertia, Pose};
 
 /// The default robot shipped with softplan: the BYU 3-joint bellows arm of model-spec §4.
@@ -91,7 +92,7 @@ impl SoftArm {
             if pressure.abs() > MAX_BIAS_PA {
                 return Err(ctx.invalid(
                     "allocation.pressure",
-                    format!("{pressure:e}"),
+                    pressure,
                     format!("a bias beyond {MAX_BIAS_PA:e} Pa in magnitude is not a chamber pressure (units are Pa)"),
                 ));
             }
@@ -151,7 +152,10 @@ impl SoftArm {
                             return Err(ctx.invalid(
                                 format!("{}[{a}]", f("lower")),
                                 j.lower[a],
-                                format!("lower limit must be below the upper limit {}", j.upper[a]),
+                                format!(
+                                    "lower limit must be below the upper limit {}",
+                                    number(j.upper[a])
+                                ),
                             ));
                         }
                         for (name, x) in [("lower", j.lower[a]), ("upper", j.upper[a])] {
@@ -236,7 +240,7 @@ impl SoftArm {
                         if c.p_max.abs() > MAX_BIAS_PA {
                             return Err(ctx.invalid(
                                 g("p_max"),
-                                format!("{:e}", c.p_max),
+                                c.p_max,
                                 format!("is beyond {MAX_BIAS_PA:e} Pa (units are Pa)"),
                             ));
                         }
@@ -244,7 +248,7 @@ impl SoftArm {
                             return Err(ctx.invalid(
                                 g("p_min"),
                                 c.p_min,
-                                format!("must be below p_max = {}", c.p_max),
+                                format!("must be below p_max = {}", number(c.p_max)),
                             ));
                         }
                         chambers.push(Chamber {
@@ -350,17 +354,13 @@ pub(crate) fn check_inertia(
     let tol = -1e-12 * (1.0 + eig.amax());
     let all_zero = raw.iter().all(|&x| x == 0.0);
     if !all_zero && eig.min() < tol {
-        return Err(ctx.invalid(
-            field,
-            format!("{raw:?}"),
-            "inertia must be positive semi-definite",
-        ));
+        return Err(ctx.invalid(field, raw, "inertia must be positive semi-definite"));
     }
     let (a, b, c) = (m[0][0], m[1][1], m[2][2]);
     if !all_zero && (a + b < c - 1e-12 || a + c < b - 1e-12 || b + c < a - 1e-12) {
         return Err(ctx.invalid(
             field,
-            format!("{raw:?}"),
+            raw,
             "principal moments violate the triangle inequality",
         ));
     }

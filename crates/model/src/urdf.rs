@@ -69,13 +69,13 @@ impl Src<'_> {
     fn invalid(
         &self,
         field: impl Into<String>,
-        value: impl std::fmt::Display,
+        value: impl crate::serde_util::ErrorValue,
         reason: impl Into<String>,
     ) -> ModelError {
         ModelError::InvalidParameter {
             source_name: self.source.to_string(),
             field: field.into(),
-            value: value.to_string(),
+            value: value.error_text(),
             reason: reason.into(),
         }
     }
@@ -103,7 +103,15 @@ impl Src<'_> {
 }
 
 fn fmt3(v: &[f64; 3]) -> String {
-    format!("\"{} {} {}\"", v[0], v[1], v[2])
+    // As URDF writes them (`0 0 1`), huge or tiny ones in scientific notation.
+    let n = |x: f64| {
+        if x == x.trunc() && x.abs() < 1e16 {
+            format!("{x}")
+        } else {
+            crate::serde_util::number(x)
+        }
+    };
+    format!("\"{} {} {}\"", n(v[0]), n(v[1]), n(v[2]))
 }
 
 /// The validated inertia of a link, in the link frame.
