@@ -114,6 +114,7 @@ fn read_targets(dir: &Path, plan: Option<&Trajectory>) -> anyhow::Result<Vec<[f6
     if path.is_file() {
         #[derive(serde::Deserialize)]
         struct Targets {
+            #[serde(deserialize_with = "softplan_model::serde_util::vec_of_arrays")]
             targets: Vec<[f64; 3]>,
         }
         let text = std::fs::read_to_string(&path)

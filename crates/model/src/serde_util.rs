@@ -182,6 +182,84 @@ pub fn toml_error_message(text: &str, e: &toml::de::Error) -> String {
     }
 }
 
+/// The key path (`controller.kp`, `tip[17]`) of the JSON value at 1-based `line`, `column` (the
+/// position serde_json reports in an error) of `text`; `None` at the top level. At a closing
+/// bracket (a wrong length, a missing field) it is the path of that array or object.
+pub fn json_key_path(text: &str, line: usize, column: usize) -> Option<String> {
+    enum Frame {
+        Obj { key: Option<String>, expect_key: bool },
+        Arr { index: usize },
+    }
+    let offset = text
+        .split_inclusive('\n')
+        .take(line.saturating_sub(1))
+        .map(str::len)
+        .sum::<usize>()
+        + column.saturating_sub(1);
+    let bytes = text.as_bytes();
+    let mut stack: Vec<Frame> = Vec::new();
+    let mut i = 0;
+    while i < offset.min(bytes.len()) {
+        match bytes[i] {
+            b'"' => {
+                let start = i + 1;
+                i += 1;
+                while i < bytes.len() && bytes[i] != b'"' {
+                    i += if bytes[i] == b'\\' { 2 } else { 1 };
+                }
+                if let Some(Frame::Obj { key, expect_key }) = stack.last_mut() {
+                    if *expect_key {
+                        *key = text.get(start..i.min(text.len())).map(str::to_string);
+                        *expect_key = false;
+                    }
+                }
+            }
+            b'{' => stack.push(Frame::Obj {
+                key: None,
+                expect_key: true,
+            }),
+            b'[' => stack.push(Frame::Arr { index: 0 }),
+            b'}' | b']' => {
+                stack.pop();
+            }
+            b',' => match stack.last_mut() {
+                Some(Frame::Arr { index }) => *index += 1,
+                Some(Frame::Obj { expect_key, .. }) => *expect_key = true,
+                None => {}
+            },
+            _ => {}
+        }
+        i += 1;
+    }
+    if matches!(bytes.get(offset), Some(b']' | b'}')) {
+        stack.pop();
+    }
+    let mut path = String::new();
+    for f in &stack {
+        match f {
+            Frame::Obj { key: Some(k), .. } => {
+                if !path.is_empty() {
+                    path.push('.');
+                }
+                path.push_str(k);
+            }
+            Frame::Obj { key: None, .. } => {}
+            Frame::Arr { index } => path.push_str(&format!("[{index}]")),
+        }
+    }
+    (!path.is_empty()).then_some(path)
+}
+
+/// A JSON parse error (serde_json's message and its line and column) as a message naming the key
+/// path where it has one: ``in `tip[3]`: invalid length 4, expected an array of exactly 3
+/// elements at line 40 column 7``.
+pub fn json_error_message(text: &str, message: &str, line: usize, column: usize) -> String {
+    match json_key_path(text, line, column) {
+        Some(path) => format!("in `{path}`: {message}"),
+        None => message.to_string(),
+    }
+}
+
 /// A number as error messages print it: Rust's shortest round-trip form, decimals for magnitudes
 /// in `[1e-4, 1e16)` (`0.15`, `310000.0`, `-9.81`, `0.0`), scientific notation otherwise
 /// (`1e300`, `-2.5e-9`), `NaN`, `inf`, `-inf`. (`Display` of an `f64` never switches to
@@ -320,6 +398,42 @@ mod tests {
         // JSON is refused too (serde_json reports the length at the array).
         let e = serde_json::from_str::<Inner>(r#"{"position": [1, 2, 3, 4]}"#).unwrap_err();
         assert!(e.to_string().contains("invalid length 4"), "{e}");
+    }
+
+    #[test]
+    fn json_errors_name_the_key_path() {
+        let text = "{\n  \"a\": {\"b\": [1, 2, 3, 4]},\n  \"tip\": [[1, 2, 3], [1, 2, 3, 4]]\n}";
+        let e = serde_json::from_str::<serde_json::Value>(text).map(|_| ());
+        assert!(e.is_ok());
+        #[derive(Debug, serde::Deserialize)]
+        #[allow(dead_code)]
+        struct B {
+            #[serde(deserialize_with = "array")]
+            b: [f64; 3],
+        }
+        #[derive(Debug, serde::Deserialize)]
+        #[allow(dead_code)]
+        struct T {
+            a: serde_json::Value,
+            #[serde(deserialize_with = "vec_of_arrays")]
+            tip: Vec<[f64; 3]>,
+        }
+        let e = serde_json::from_str::<T>(text).unwrap_err();
+        let m = json_error_message(text, &e.to_string(), e.line(), e.column());
+        assert!(m.starts_with("in `tip[1]`: invalid length 4"), "{m}");
+        #[derive(Debug, serde::Deserialize)]
+        #[allow(dead_code)]
+        struct A {
+            a: B,
+            tip: serde_json::Value,
+        }
+        let e = serde_json::from_str::<A>(text).unwrap_err();
+        let m = json_error_message(text, &e.to_string(), e.line(), e.column());
+        assert!(m.starts_with("in `a.b`: invalid length 4"), "{m}");
+        let text = r#"{"a": {"b": "x"}, "tip": 1}"#;
+        let e = serde_json::from_str::<A>(text).unwrap_err();
+        let m = json_error_message(text, &e.to_string(), e.line(), e.column());
+        assert!(m.starts_with("in `a.b`: invalid type"), "{m}");
     }
 
     #[test]

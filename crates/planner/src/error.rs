@@ -179,22 +179,24 @@ fn describe(v: &[crate::violation::Violation]) -> String {
     s.join("; ")
 }
 
+use softplan_model::serde_util::ErrorValue;
+
 impl PlanError {
-    pub(crate) fn setting(field: &str, value: impl std::fmt::Debug, reason: &str) -> Self {
+    pub(crate) fn setting(field: &str, value: impl ErrorValue, reason: &str) -> Self {
         PlanError::InvalidSetting {
             field: field.to_string(),
-            value: format!("{value:?}"),
+            value: value.error_text(),
             reason: reason.to_string(),
         }
     }
     pub(crate) fn task(
         field: impl Into<String>,
-        value: impl std::fmt::Debug,
+        value: impl ErrorValue,
         reason: &str,
     ) -> Self {
         PlanError::InvalidTask {
             field: field.into(),
-            value: format!("{value:?}"),
+            value: value.error_text(),
             reason: reason.to_string(),
         }
     }

@@ -341,7 +341,17 @@ fn parse_plain_json(text: &str, source_name: &str) -> Result<Raw, PlanError> {
         #[serde(default)]
         tip: Option<serde::de::IgnoredAny>,
     }
-    let p: Plain = serde_json::from_str(text).map_err(|e| parse_error(source_name, e))?;
+    let p: Plain = serde_json::from_str(text).map_err(|e| {
+        parse_error(
+            source_name,
+            softplan_model::serde_util::json_error_message(
+                text,
+                &e.to_string(),
+                e.line(),
+                e.column(),
+            ),
+        )
+    })?;
     let mut ignored = Vec::new();
     for (k, v) in [
         ("pressures", p.pressures.is_some()),

@@ -17,6 +17,7 @@
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
+use softplan_model::serde_util as strict;
 use softplan_model::{RobotModel, algorithms};
 
 use crate::error::PlanError;
@@ -41,6 +42,7 @@ pub enum Task {
 #[serde(deny_unknown_fields)]
 pub struct Waypoints {
     /// The way points, in order [m].
+    #[serde(deserialize_with = "strict::vec_of_arrays")]
     pub points: Vec<[f64; 3]>,
     /// Switch to the next way point when the predicted tip is within this of the current one [m].
     pub switch_tolerance_m: f64,
@@ -174,14 +176,17 @@ pub const MAX_WAYPOINTS: usize = 10_000;
 #[serde(deny_unknown_fields)]
 pub struct Circle {
     /// Centre [m].
+    #[serde(deserialize_with = "strict::array")]
     pub centre: [f64; 3],
     /// Radius [m].
     pub radius_m: f64,
     /// Normal of the circle's plane (need not be unit length).
+    #[serde(deserialize_with = "strict::array")]
     pub normal: [f64; 3],
     /// Number of way points (>= 3).
     pub count: usize,
     /// The point where the tip starts, on the circle [m].
+    #[serde(deserialize_with = "strict::array")]
     pub start: [f64; 3],
 }
 
@@ -255,8 +260,17 @@ impl Circle {
 }
 
 /// The task section of a task file.
+///
+/// Read through a flat table ([`RawTaskSpec`]) rather than serde's internally tagged enum, which
+/// buffers the table and loses the position of a bad value: an error then names its key
+/// (`task.radius_m`), not the `[task]` header.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case", tag = "kind", deny_unknown_fields)]
+#[serde(
+    rename_all = "kebab-case",
+    tag = "kind",
+    deny_unknown_fields,
+    try_from = "RawTaskSpec"
+)]
 pub enum TaskSpec {
     /// One goal.
     Goal {
@@ -300,6 +314,116 @@ pub enum TaskSpec {
         #[serde(default = "default_lookahead")]
         lookahead: usize,
     },
+}
+
+/// The kind of a task (`kind = "goal"`, `"waypoints"`, `"circle"`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+enum TaskKind {
+    Goal,
+    Waypoints,
+    Circle,
+}
+
+/// A `[task]` table as written: every key of every kind, sorted out by [`TaskSpec`]'s `TryFrom`.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawTaskSpec {
+    kind: TaskKind,
+    #[serde(default, deserialize_with = "strict::option_array")]
+    goal: Option<[f64; 3]>,
+    #[serde(default, deserialize_with = "strict::option_vec_of_arrays")]
+    points: Option<Vec<[f64; 3]>>,
+    switch_tolerance_m: Option<f64>,
+    future_weight: Option<f64>,
+    lookahead: Option<usize>,
+    #[serde(default, deserialize_with = "strict::option_array")]
+    centre: Option<[f64; 3]>,
+    radius_m: Option<f64>,
+    #[serde(default, deserialize_with = "strict::option_array")]
+    normal: Option<[f64; 3]>,
+    count: Option<usize>,
+    #[serde(default, deserialize_with = "strict::option_array")]
+    start: Option<[f64; 3]>,
+}
+
+impl TryFrom<RawTaskSpec> for TaskSpec {
+    type Error = String;
+
+    fn try_from(r: RawTaskSpec) -> Result<Self, String> {
+        fn need<T>(x: Option<T>, key: &str, kind: &str) -> Result<T, String> {
+            x.ok_or_else(|| format!("missing field `{key}` (a task of kind `{kind}` needs it)"))
+        }
+        let refuse = |present: &[(&str, bool)], kind: &str, expected: &str| match present
+            .iter()
+            .find(|(_, p)| *p)
+        {
+            Some((key, _)) => Err(format!(
+                "unknown field `{key}` for a task of kind `{kind}`, expected one of {expected}"
+            )),
+            None => Ok(()),
+        };
+        match r.kind {
+            TaskKind::Goal => {
+                refuse(
+                    &[
+                        ("points", r.points.is_some()),
+                        ("switch_tolerance_m", r.switch_tolerance_m.is_some()),
+                        ("future_weight", r.future_weight.is_some()),
+                        ("lookahead", r.lookahead.is_some()),
+                        ("centre", r.centre.is_some()),
+                        ("radius_m", r.radius_m.is_some()),
+                        ("normal", r.normal.is_some()),
+                        ("count", r.count.is_some()),
+                        ("start", r.start.is_some()),
+                    ],
+                    "goal",
+                    "`kind`, `goal`",
+                )?;
+                Ok(TaskSpec::Goal {
+                    goal: need(r.goal, "goal", "goal")?,
+                })
+            }
+            TaskKind::Waypoints => {
+                refuse(
+                    &[
+                        ("goal", r.goal.is_some()),
+                        ("centre", r.centre.is_some()),
+                        ("radius_m", r.radius_m.is_some()),
+                        ("normal", r.normal.is_some()),
+                        ("count", r.count.is_some()),
+                        ("start", r.start.is_some()),
+                    ],
+                    "waypoints",
+                    "`kind`, `points`, `switch_tolerance_m`, `future_weight`, `lookahead`",
+                )?;
+                Ok(TaskSpec::Waypoints {
+                    points: need(r.points, "points", "waypoints")?,
+                    switch_tolerance_m: r.switch_tolerance_m.unwrap_or_else(default_switch),
+                    future_weight: r.future_weight.unwrap_or_default(),
+                    lookahead: r.lookahead.unwrap_or_else(default_lookahead),
+                })
+            }
+            TaskKind::Circle => {
+                refuse(
+                    &[("goal", r.goal.is_some()), ("points", r.points.is_some())],
+                    "circle",
+                    "`kind`, `centre`, `radius_m`, `normal`, `count`, `start`, \
+                     `switch_tolerance_m`, `future_weight`, `lookahead`",
+                )?;
+                Ok(TaskSpec::Circle {
+                    centre: need(r.centre, "centre", "circle")?,
+                    radius_m: need(r.radius_m, "radius_m", "circle")?,
+                    normal: r.normal.unwrap_or_else(default_normal),
+                    count: need(r.count, "count", "circle")?,
+                    start: need(r.start, "start", "circle")?,
+                    switch_tolerance_m: r.switch_tolerance_m.unwrap_or_else(default_switch),
+                    future_weight: r.future_weight.unwrap_or_default(),
+                    lookahead: r.lookahead.unwrap_or_else(default_lookahead),
+                })
+            }
+        }
+    }
 }
 
 fn default_switch() -> f64 {
@@ -368,7 +492,11 @@ pub struct StartSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub qd: Option<Vec<f64>>,
     /// Tip position [m], solved by IK at rest.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "strict::option_array"
+    )]
     pub position: Option<[f64; 3]>,
 }
 
@@ -601,7 +729,7 @@ impl TaskFile {
     pub fn from_toml_str(text: &str, source_name: &str) -> Result<Self, PlanError> {
         toml::from_str(text).map_err(|e| PlanError::Parse {
             source_name: source_name.into(),
-            message: e.to_string(),
+            message: strict::toml_error_message(text, &e),
         })
     }
 

@@ -125,6 +125,7 @@ pub struct Summary {
     /// single goal, the smallest distance to it) [m].
     pub closest_distance_m: f64,
     /// The final goal [m].
+    #[serde(deserialize_with = "softplan_model::serde_util::array")]
     pub goal: [f64; 3],
     /// Optimizer backend.
     pub solver: String,
@@ -175,6 +176,7 @@ pub struct Trajectory {
     /// Pressure rates, backward differences [Pa/s].
     pub p_dot: Vec<Vec<f64>>,
     /// Tip positions [m].
+    #[serde(deserialize_with = "softplan_model::serde_util::vec_of_arrays")]
     pub tip: Vec<[f64; 3]>,
     /// How the plan went (absent for trajectories that were not planned).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -368,7 +370,12 @@ impl Trajectory {
         }
         let v: Version = serde_json::from_str(text).map_err(|e| PlanError::Parse {
             source_name: source_name.into(),
-            message: e.to_string(),
+            message: softplan_model::serde_util::json_error_message(
+                text,
+                &e.to_string(),
+                e.line(),
+                e.column(),
+            ),
         })?;
         if v.schema_version != SCHEMA_VERSION {
             return Err(PlanError::UnsupportedSchema {
@@ -379,7 +386,12 @@ impl Trajectory {
         }
         serde_json::from_str(text).map_err(|e| PlanError::Parse {
             source_name: source_name.into(),
-            message: e.to_string(),
+            message: softplan_model::serde_util::json_error_message(
+                text,
+                &e.to_string(),
+                e.line(),
+                e.column(),
+            ),
         })
     }
 

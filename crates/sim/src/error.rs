@@ -147,12 +147,12 @@ pub enum SimError {
 impl SimError {
     pub(crate) fn invalid(
         field: impl Into<String>,
-        value: impl std::fmt::Display,
+        value: impl softplan_model::serde_util::ErrorValue,
         reason: impl Into<String>,
     ) -> Self {
         SimError::InvalidSetting {
             field: field.into(),
-            value: value.to_string(),
+            value: value.error_text(),
             reason: reason.into(),
         }
     }
@@ -172,7 +172,7 @@ pub(crate) mod check {
         } else {
             Err(SimError::invalid(
                 field,
-                format!("{x:?}"),
+                x,
                 "must be finite and positive",
             ))
         }
@@ -183,7 +183,7 @@ pub(crate) mod check {
         } else {
             Err(SimError::invalid(
                 field,
-                format!("{x:?}"),
+                x,
                 "must be finite and non-negative",
             ))
         }
@@ -194,7 +194,7 @@ pub(crate) mod check {
         } else {
             Err(SimError::invalid(
                 field,
-                format!("{x:?}"),
+                x,
                 format!("must lie in [{lo}, {hi}]"),
             ))
         }

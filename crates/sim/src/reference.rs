@@ -42,7 +42,11 @@ pub struct ReferenceTrajectory {
     pub p_dot: Option<Vec<Vec<f64>>>,
     /// Planned tip positions \[m\] (optional; informational, the simulator recomputes the reference
     /// tip from `q` with the controller's model).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "softplan_model::serde_util::option_vec_of_arrays"
+    )]
     pub tip: Option<Vec<[f64; 3]>>,
 }
 
@@ -149,7 +153,12 @@ impl ReferenceTrajectory {
     pub fn from_json_str(text: &str, source_name: &str) -> Result<Self, SimError> {
         serde_json::from_str(text).map_err(|e| SimError::Parse {
             source_name: source_name.to_string(),
-            message: e.to_string(),
+            message: softplan_model::serde_util::json_error_message(
+                text,
+                &e.to_string(),
+                e.line(),
+                e.column(),
+            ),
         })
     }
     /// Read a JSON file.

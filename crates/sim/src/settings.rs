@@ -82,7 +82,7 @@ impl SimulationSettings {
         if self.settle_time_s > crate::simulation::MAX_SIMULATED_S {
             return Err(SimError::invalid(
                 "settle_time_s",
-                format!("{:e}", self.settle_time_s),
+                self.settle_time_s,
                 format!(
                     "must be at most {} s (the size limit of the simulated time)",
                     crate::simulation::MAX_SIMULATED_S
@@ -105,7 +105,12 @@ impl SimulationSettings {
     pub fn from_json_str(text: &str, source_name: &str) -> Result<Self, SimError> {
         serde_json::from_str(text).map_err(|e| SimError::Parse {
             source_name: source_name.to_string(),
-            message: e.to_string(),
+            message: softplan_model::serde_util::json_error_message(
+                text,
+                &e.to_string(),
+                e.line(),
+                e.column(),
+            ),
         })
     }
 }
