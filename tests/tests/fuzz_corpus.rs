@@ -74,16 +74,22 @@ fn corpus_sim_settings_json() {
 }
 
 /// Found by `task_toml` (a mutated `examples/tri_chamber_arm/reach.toml`): a fixed-size TOML array
-/// with an extra element (`position = [0.15, -0, 0, 0.5]`) is accepted and silently truncated to
-/// its first three values; the same holds for every `[f64; N]` field of the TOML readers (robot
-/// `gravity = [0, 0, -9.81, 5]` reads as `[0, 0, -9.81]`). Ignored until the readers reject it.
+/// with an extra element (`position = [0.15, -0, 0, 0.5]`) was accepted and silently truncated
+/// to its first three values; the same held for every `[f64; N]` field of the TOML readers (robot
+/// `gravity = [0, 0, -9.81, 5]` read as `[0, 0, -9.81]`). Every reader now checks the length
+/// (`softplan_model::serde_util::array`).
 #[test]
-#[ignore = "open: TOML fixed-size arrays silently drop extra elements (reader hardening)"]
 fn fuzz_task_toml_extra_array_element_is_refused() {
     let text = "name = \"x\"\n[start]\nposition = [0.15, -0.0, 0.0, 0.5]\n\
                 [task]\nkind = \"goal\"\ngoal = [0.15, 0.0, 0.5]\n";
-    assert!(
-        softplan_planner::TaskFile::from_toml_str(text, "<test>").is_err(),
-        "a 4-element `start.position` was accepted"
-    );
+    let e = softplan_planner::TaskFile::from_toml_str(text, "<test>")
+        .expect_err("a 4-element `start.position` was accepted")
+        .to_string();
+    assert!(e.contains("in `start.position`") && e.contains("invalid length 4"), "{e}");
+    let robot = softplan_model::soft_arm::DEFAULT_ROBOT_TOML
+        .replacen("gravity = [0.0, 0.0, -9.81]", "gravity = [0, 0, -9.81, 5]", 1);
+    let e = softplan_model::RobotDescription::from_toml_str(&robot, "<robot>")
+        .expect_err("a 4-element `gravity` was accepted")
+        .to_string();
+    assert!(e.contains("in `gravity`") && e.contains("invalid length 4"), "{e}");
 }

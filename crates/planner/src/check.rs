@@ -55,6 +55,54 @@ impl Default for CheckSettings {
     }
 }
 
+impl CheckSettings {
+    /// The tolerance on the torque residual of a sample whose torques are `tau`:
+    /// `torque_tol_nm + torque_tol_rel max_i |tau_i|` [N m].
+    pub fn torque_tolerance(&self, tau: &[f64]) -> f64 {
+        let scale = tau.iter().fold(0.0_f64, |a, t| a.max(t.abs()));
+        self.torque_tol_nm + self.torque_tol_rel * scale
+    }
+}
+
+/// Pressures `p = alloc(ID(q, qd, qdd))`, the torque `tau = ID(q, qd, qdd)` and the residual
+/// `tau - K_prs p` (the torque no chamber makes, which the allocation drops) at one state.
+pub(crate) fn allocation_residual(
+    model: &dyn RobotModel,
+    data: &mut softplan_model::Data,
+    k_prs: &nalgebra::DMatrix<f64>,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>), PlanError> {
+    let p = algorithms::pressures(model, data, q, qd, qdd)?
+        .as_slice()
+        .to_vec();
+    let tau = data.tau.as_slice().to_vec();
+    let r: Vec<f64> = (0..tau.len())
+        .map(|i| tau[i] - (0..p.len()).map(|c| k_prs[(i, c)] * p[c]).sum::<f64>())
+        .collect();
+    Ok((p, tau, r))
+}
+
+/// The worst torque residual of the static state `q` (at rest, no acceleration) beyond the
+/// checker's default tolerance: `Some((coordinate, residual [N m]))`, `None` when every
+/// coordinate's static torque is made by the chambers.
+pub(crate) fn static_residual(
+    model: &dyn RobotModel,
+    data: &mut softplan_model::Data,
+    q: &[f64],
+) -> Result<Option<(usize, f64)>, PlanError> {
+    let act = model.pressure_actuation()?;
+    let z = vec![0.0; q.len()];
+    let (_, tau, r) = allocation_residual(model, data, act.pressure_to_torque(), q, &z, &z)?;
+    let tol = CheckSettings::default().torque_tolerance(&tau);
+    Ok(r.iter()
+        .enumerate()
+        .filter(|(_, x)| !(x.abs() <= tol))
+        .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+        .map(|(i, &x)| (i, x)))
+}
+
 /// A joint trajectory to check: sample times and angles, optionally velocities and accelerations
 /// (else backward differences), and the pressures before the first sample.
 #[derive(Clone, Copy, Debug)]
@@ -124,15 +172,10 @@ pub fn check_trajectory(
     let mut residuals = Vec::with_capacity(ns);
     let k_prs = act.pressure_to_torque();
     for j in 0..ns {
-        let p = algorithms::pressures(model, &mut data, &traj.q[j], &qd[j], &qdd[j])?
-            .as_slice()
-            .to_vec();
-        let tau = data.tau.as_slice();
-        let r: Vec<f64> = (0..tau.len())
-            .map(|i| tau[i] - (0..p.len()).map(|c| k_prs[(i, c)] * p[c]).sum::<f64>())
-            .collect();
+        let (p, tau, r) =
+            allocation_residual(model, &mut data, k_prs, &traj.q[j], &qd[j], &qdd[j])?;
         pressures.push(p);
-        torques.push(tau.to_vec());
+        torques.push(tau);
         residuals.push(r);
     }
     let p_dot = pressure_rates(traj, &pressures);
@@ -154,8 +197,7 @@ pub fn check_trajectory(
             }
         }
         // Torque the chambers cannot make: the residual of the allocation.
-        let scale = torques[j].iter().fold(0.0_f64, |a, t| a.max(t.abs()));
-        let ttol = settings.torque_tol_nm + settings.torque_tol_rel * scale;
+        let ttol = settings.torque_tolerance(&torques[j]);
         for (i, &r) in residuals[j].iter().enumerate() {
             if r.is_finite() && r.abs() > ttol {
                 bounds.violations.push(Violation {

@@ -55,8 +55,9 @@ pub enum PlanError {
     /// inside the chamber limits moved inwards by the required margin, within the joint limits
     /// (see [`crate::statics::static_ik`]).
     #[error(
-        "no statically feasible configuration found for the tip at {position:?}: closest tip {residual_m:.4} m away, best static pressure margin {} (required {required_fraction} of each chamber's range)",
-        describe_margin(*margin_pa, *margin_fraction)
+        "no statically feasible configuration found for the tip at {position:?}: closest tip {residual_m:.4} m away, best static pressure margin {} (required {required_fraction} of each chamber's range){}",
+        describe_margin(*margin_pa, *margin_fraction),
+        describe_unbalanced(unbalanced)
     )]
     NoStaticConfiguration {
         /// The requested tip position [m].
@@ -70,6 +71,10 @@ pub enum PlanError {
         margin_fraction: Option<f64>,
         /// The margin asked for, as a fraction of each chamber's range.
         required_fraction: f64,
+        /// Configurations reached the point but their static torque has a part no chamber makes
+        /// (an unactuated direction under load): the smallest such residual seen, with its
+        /// coordinate `(name, residual [N m])`; `None` when no configuration was refused for it.
+        unbalanced: Option<(String, f64)>,
     },
     /// Holding the start configuration at rest needs pressures outside the chamber limits.
     #[error("infeasible start: {}", describe(violations))]
@@ -171,6 +176,16 @@ fn describe_margin(pa: Option<f64>, fraction: Option<f64>) -> String {
     }
 }
 
+fn describe_unbalanced(u: &Option<(String, f64)>) -> String {
+    match u {
+        Some((name, r)) => format!(
+            "; configurations that reach it leave a static torque no chamber makes (smallest: {} N m on `{name}`)",
+            softplan_model::serde_util::number(*r)
+        ),
+        None => String::new(),
+    }
+}
+
 fn describe(v: &[crate::violation::Violation]) -> String {
     let mut s: Vec<String> = v.iter().take(6).map(|x| x.to_string()).collect();
     if v.len() > 6 {
@@ -189,11 +204,7 @@ impl PlanError {
             reason: reason.to_string(),
         }
     }
-    pub(crate) fn task(
-        field: impl Into<String>,
-        value: impl ErrorValue,
-        reason: &str,
-    ) -> Self {
+    pub(crate) fn task(field: impl Into<String>, value: impl ErrorValue, reason: &str) -> Self {
         PlanError::InvalidTask {
             field: field.into(),
             value: value.error_text(),

@@ -262,6 +262,7 @@ pub fn static_ik(
         margin_pa: best.margin_pa,
         margin_fraction: best.margin_fraction,
         required_fraction: settings.pressure_margin,
+        unbalanced: best.unbalanced,
     })
 }
 
@@ -270,6 +271,7 @@ struct Best {
     residual_m: f64,
     margin_pa: Option<f64>,
     margin_fraction: Option<f64>,
+    unbalanced: Option<(String, f64)>,
 }
 
 impl Default for Best {
@@ -278,12 +280,14 @@ impl Default for Best {
             residual_m: f64::INFINITY,
             margin_pa: None,
             margin_fraction: None,
+            unbalanced: None,
         }
     }
 }
 
-/// Check `q` independently (forward kinematics, static pressures, joint limits); `Some` when it
-/// holds the target within the settings.
+/// Check `q` independently (forward kinematics, static pressures, joint limits, and the static
+/// torque residual: a configuration whose static torque has a part no chamber makes is not
+/// statically feasible); `Some` when it holds the target within the settings.
 fn verify(
     model: &dyn RobotModel,
     data: &mut Data,
@@ -305,6 +309,18 @@ fn verify(
     let residual = ((0..3).map(|i| (target[i] - tip[i]).powi(2)).sum::<f64>()).sqrt();
     best.residual_m = best.residual_m.min(residual);
     if residual > settings.tolerance_m || !within_joints {
+        return Ok(None);
+    }
+    // Torque along a direction no chamber drives (gravity or the spring on a passive joint) is
+    // not held statically, whatever the pressures.
+    if let Some((i, r)) = crate::check::static_residual(model, data, q)? {
+        if best
+            .unbalanced
+            .as_ref()
+            .is_none_or(|(_, b)| r.abs() < b.abs())
+        {
+            best.unbalanced = Some((model.coordinate_names()[i].clone(), r));
+        }
         return Ok(None);
     }
     let margin = StaticMargin::of(model, data, q)?;

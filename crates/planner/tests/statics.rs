@@ -103,7 +103,9 @@ fn a_point_outside_the_workspace_is_a_typed_error_with_the_residual() {
             margin_pa,
             margin_fraction,
             required_fraction,
+            unbalanced,
         }) => {
+            assert_eq!(unbalanced, None);
             assert_eq!(position, p);
             // The base is at the origin and the arm reaches 1.12 m: at least 0.9 m short.
             assert!(residual_m > 0.8 && residual_m.is_finite(), "{residual_m}");
