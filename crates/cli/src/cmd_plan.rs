@@ -67,6 +67,10 @@ pub struct CheckArgs {
     /// planned with (lag bound when it has no summary); 0 for each chamber's (p_max - p_min)/tau_p.
     #[arg(long)]
     pub constant_box: Option<f64>,
+    /// Resample at this rate [Hz] before checking (quintic Hermite through each sample's `q`,
+    /// `qd`, `qdd`, as `plan` checks its knots at 200 Hz): the bounds between the samples.
+    #[arg(long)]
+    pub rate_hz: Option<f64>,
     /// Print the report as JSON.
     #[arg(long)]
     pub json: bool,
@@ -329,7 +333,14 @@ pub fn run_check(a: CheckArgs) -> anyhow::Result<()> {
     let model = robot.as_ref();
     let (imported, bag_rate_limit) =
         crate::trajectory_input::read(&a.trajectory, a.format, a.topic.as_deref(), model)?;
-    let traj = &imported.trajectory;
+    let resampled;
+    let traj = match a.rate_hz {
+        Some(r) => {
+            resampled = imported.trajectory.resample(model, r)?;
+            &resampled
+        }
+        None => &imported.trajectory,
+    };
     let rate_limit = match a.constant_box {
         Some(r) if r.is_finite() && r > 0.0 => RateLimit::ConstantBox { rate_pa_s: Some(r) },
         Some(0.0) => RateLimit::ConstantBox { rate_pa_s: None },
@@ -357,6 +368,7 @@ pub fn run_check(a: CheckArgs) -> anyhow::Result<()> {
             "qdd": imported.qdd,
             "ignored": imported.ignored,
             "rate_limit": rate_limit,
+            "rate_hz": a.rate_hz,
             "samples": report.samples,
             "feasible": report.feasible,
             "violations": report.violations,
@@ -364,12 +376,15 @@ pub fn run_check(a: CheckArgs) -> anyhow::Result<()> {
         }))?;
     } else {
         output::line(format!(
-            "{} ({}; qd {}, qdd {}): {} samples over {:.2} s, {} ({} violations)",
+            "{} ({}; qd {}, qdd {}): {} samples{} over {:.2} s, {} ({} violations)",
             a.trajectory.display(),
             imported.format,
             source(imported.qd),
             source(imported.qdd),
             report.samples,
+            a.rate_hz
+                .map(|r| format!(" (resampled at {r} Hz)"))
+                .unwrap_or_default(),
             traj.duration(),
             if report.feasible {
                 "feasible"
@@ -383,6 +398,24 @@ pub fn run_check(a: CheckArgs) -> anyhow::Result<()> {
             "margins: pressure {:.0} Pa above p_min, {:.0} Pa below p_max; rate bound {:.0} / {:.0}; joints {:.3} rad",
             m.pressure_min_pa, m.pressure_max_pa, m.rate_lower, m.rate_upper, m.joint_rad
         ))?;
+        // Torque no chamber makes (an unactuated direction): its own line, with the worst.
+        let residual: Vec<_> = report
+            .violations
+            .iter()
+            .filter(|v| v.kind == softplan_planner::BoundKind::TorqueResidual)
+            .collect();
+        if let Some(w) = residual
+            .iter()
+            .max_by(|x, y| x.value.abs().total_cmp(&y.value.abs()))
+        {
+            output::line(format!(
+                "torque residual: {} violations (torque no chamber makes); worst {} N m on `{}` at t = {:.3} s",
+                residual.len(),
+                softplan_model::serde_util::number(w.value),
+                w.name,
+                w.t
+            ))?;
+        }
         for v in &report.violations {
             output::line(format!("  {v}"))?;
         }

@@ -631,3 +631,108 @@ fn issue15_messages_blame_the_robot_and_print_huge_numbers_compactly() {
     assert!(err.contains("-1e300") && err.len() < 400, "{err}");
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// Item D: `check --rate-hz 200` checks between the samples and reports the torque residual of
+/// an under-actuated trajectory there (joint 0's chambers all at one angle: one direction of
+/// joint 0 unactuated) with its time and coordinate; at the knots (each statically balanced) the
+/// same file has no residual.
+#[test]
+fn issue15_check_rate_hz_reports_the_torque_residual_between_knots() {
+    use softplan_model::{RobotModel, SoftArm, algorithms, description::Segment};
+    let dir = scratch("residual");
+    let mut d = SoftArm::default_robot().description().clone();
+    if let Segment::SoftJoint(j) = &mut d.segments[0] {
+        let a = j.chambers[0].angle;
+        for c in &mut j.chambers {
+            c.angle = a;
+        }
+    }
+    let robot_path = write(&dir, "one_angle.toml", &d.to_toml_string().unwrap());
+    let robot = SoftArm::from_description(d, "one_angle").unwrap();
+    let w = robot.pressure_actuation().unwrap().unactuated_directions()[0].clone();
+    let mut data = robot.create_data();
+    let z = vec![0.0; 6];
+    let mut traj = softplan_planner::Trajectory::new(&robot, softplan_planner::Sampling::Knots);
+    for (k, a) in [0.0, 0.15, 0.3].into_iter().enumerate() {
+        // Balanced along `w` (secant method): no static residual at the knot.
+        let at = |s: f64| -> Vec<f64> {
+            (0..6)
+                .map(|i| s * w[i] + if i == 2 { a } else { 0.0 })
+                .collect()
+        };
+        let mut f = |s: f64| {
+            let t = algorithms::inverse_dynamics(&robot, &mut data, &at(s), &z, &z).unwrap();
+            (0..6).map(|i| w[i] * t[i]).sum::<f64>()
+        };
+        let (mut s0, mut s1) = (0.0, 0.05);
+        let (mut f0, mut f1) = (f(s0), f(s1));
+        for _ in 0..50 {
+            if f1.abs() < 1e-12 || f1 == f0 {
+                break;
+            }
+            let s2 = s1 - f1 * (s1 - s0) / (f1 - f0);
+            (s0, f0, s1) = (s1, f1, s2);
+            f1 = f(s1);
+        }
+        let q = at(s1);
+        let st = softplan_planner::StartState::at_rest(&robot, &q).unwrap();
+        traj.push(
+            0.2 * k as f64,
+            q,
+            z.clone(),
+            z.clone(),
+            st.p.clone(),
+            vec![0.0; st.p.len()],
+            st.tip,
+        );
+    }
+    let traj_path = write(&dir, "knots.json", &traj.to_json().unwrap());
+    let (_, out, _) = run(&["check", "--robot", &robot_path, "--trajectory", &traj_path]);
+    assert!(!out.contains("torque residual"), "{out}");
+    let (ok, out, err) = run(&[
+        "check",
+        "--robot",
+        &robot_path,
+        "--trajectory",
+        &traj_path,
+        "--rate-hz",
+        "200",
+    ]);
+    assert!(!ok, "{out}");
+    assert!(err.contains("violated bounds"), "{err}");
+    assert!(out.contains("resampled at 200 Hz"), "{out}");
+    let line = out
+        .lines()
+        .find(|l| l.starts_with("torque residual:"))
+        .unwrap_or_else(|| panic!("no residual line in {out}"));
+    assert!(
+        line.contains("joint0.") && line.contains("at t = "),
+        "{line}"
+    );
+    assert!(
+        out.lines().any(|l| l.contains("torque residual")
+            && l.contains("t = 0.1")
+            && l.contains("joint0.")),
+        "{out}"
+    );
+    // JSON output carries the rate.
+    let (_, out, _) = run(&[
+        "check",
+        "--robot",
+        &robot_path,
+        "--trajectory",
+        &traj_path,
+        "--rate-hz",
+        "200",
+        "--json",
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["rate_hz"], 200.0);
+    assert!(
+        v["violations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|x| x["kind"] == "torque-residual")
+    );
+}
