@@ -55,8 +55,6 @@ struct Entry {
     worst_margin_pa: Option<f64>,
     feasible: Option<bool>,
     steps: Option<usize>,
-    wall_time_s: Option<f64>,
-    wall_time_per_step_ms: Option<f64>,
     iterations: Option<usize>,
     cost_evaluations: Option<usize>,
     constraint_evaluations: Option<usize>,
@@ -78,8 +76,6 @@ impl Entry {
             worst_margin_pa: None,
             feasible: None,
             steps: None,
-            wall_time_s: None,
-            wall_time_per_step_ms: None,
             iterations: None,
             cost_evaluations: None,
             constraint_evaluations: None,
@@ -95,6 +91,17 @@ impl Entry {
 struct Comparison {
     problem: String,
     entries: Vec<Entry>,
+    /// Wall-clock figures, one per backend that planned: the only part of `compare.json` that
+    /// differs between identical runs.
+    timing: Vec<EntryTiming>,
+}
+
+/// The wall-clock figures of one backend's plan.
+#[derive(Debug, Serialize)]
+struct EntryTiming {
+    solver: String,
+    wall_time_s: f64,
+    wall_time_per_step_ms: f64,
 }
 
 /// Run `softplan compare`.
@@ -132,6 +139,7 @@ pub fn run(a: CompareArgs) -> anyhow::Result<()> {
     });
     let _lock = crate::files::OutputLock::acquire(&out_dir)?;
     let mut entries = Vec::new();
+    let mut timing = Vec::new();
     for name in &names {
         let info = softplan_optim::backends()
             .into_iter()
@@ -174,7 +182,7 @@ pub fn run(a: CompareArgs) -> anyhow::Result<()> {
         bar.finish(&format!(
             "{} in {:.2} s wall, {:.2} s planned",
             s.outcome.as_str(),
-            s.wall_time_s,
+            s.timing.wall_time_s,
             s.duration_s
         ));
         let check = plan.trajectory.check(
@@ -210,6 +218,11 @@ pub fn run(a: CompareArgs) -> anyhow::Result<()> {
             max = Some(t.max.total);
         }
         let steps = s.steps.max(1);
+        timing.push(EntryTiming {
+            solver: name.clone(),
+            wall_time_s: s.timing.wall_time_s,
+            wall_time_per_step_ms: 1e3 * s.timing.wall_time_s / steps as f64,
+        });
         entries.push(Entry {
             solver: name.clone(),
             built: true,
@@ -220,8 +233,6 @@ pub fn run(a: CompareArgs) -> anyhow::Result<()> {
             worst_margin_pa: Some(worst),
             feasible: Some(check.feasible),
             steps: Some(s.steps),
-            wall_time_s: Some(s.wall_time_s),
-            wall_time_per_step_ms: Some(1e3 * s.wall_time_s / steps as f64),
             iterations: Some(s.totals.iterations),
             cost_evaluations: Some(s.totals.evaluations.cost),
             constraint_evaluations: Some(s.totals.evaluations.constraints),
@@ -231,7 +242,11 @@ pub fn run(a: CompareArgs) -> anyhow::Result<()> {
             tracking_max_m: max,
         });
     }
-    let cmp = Comparison { problem, entries };
+    let cmp = Comparison {
+        problem,
+        entries,
+        timing,
+    };
     let md = markdown(&cmp);
     write_text(&out_dir.join("compare.md"), &md)?;
     write_text(
@@ -239,9 +254,9 @@ pub fn run(a: CompareArgs) -> anyhow::Result<()> {
         &serde_json::to_string_pretty(&cmp)?,
     )?;
     let bars: Vec<(String, f64)> = cmp
-        .entries
+        .timing
         .iter()
-        .filter_map(|e| e.wall_time_s.map(|w| (e.solver.clone(), w)))
+        .map(|e| (e.solver.clone(), e.wall_time_s))
         .collect();
     if !bars.is_empty() {
         write_bar_chart(
@@ -268,8 +283,8 @@ fn markdown(c: &Comparison) -> String {
         "# Solver comparison: {}\n\nSame start, task, horizon, weights and limits for every backend; run in this order.\n\n",
         c.problem
     );
-    s.push_str("| solver | outcome | planned (s) | final dist (m) | worst margin (kPa) | checker | steps | wall (s) | per step (ms) | iterations | cost / constr / grad / jac evals | tracking median / max (m) |\n");
-    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    s.push_str("| solver | outcome | planned (s) | final dist (m) | worst margin (kPa) | checker | steps | iterations | cost / constr / grad / jac evals | tracking median / max (m) |\n");
+    s.push_str("|---|---|---|---|---|---|---|---|---|---|\n");
     for e in &c.entries {
         let evals = match (
             e.cost_evaluations,
@@ -281,7 +296,7 @@ fn markdown(c: &Comparison) -> String {
             _ => "-".into(),
         };
         s.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} / {} |\n",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} / {} |\n",
             e.solver,
             if e.built {
                 e.outcome.clone()
@@ -297,13 +312,21 @@ fn markdown(c: &Comparison) -> String {
                 "VIOLATED".to_string()
             }),
             e.steps.map_or("-".into(), |x| x.to_string()),
-            opt(e.wall_time_s, 3),
-            opt(e.wall_time_per_step_ms, 2),
             e.iterations.map_or("-".into(), |x| x.to_string()),
             evals,
             opt(e.tracking_median_m, 4),
             opt(e.tracking_max_m, 4),
         ));
+    }
+    // Wall-clock figures last, in one section (the rest is identical between identical runs).
+    if !c.timing.is_empty() {
+        s.push_str("\n## Timing\n\nWall clock (differs from run to run; also `compare_wall_time.png`).\n\n| solver | wall (s) | per step (ms) |\n|---|---|---|\n");
+        for t in &c.timing {
+            s.push_str(&format!(
+                "| {} | {:.3} | {:.2} |\n",
+                t.solver, t.wall_time_s, t.wall_time_per_step_ms
+            ));
+        }
     }
     s
 }

@@ -236,7 +236,7 @@ fn nan_min(a: f64, b: f64) -> f64 {
 
 fn print_summary(r: &PlanReport<'_>) -> anyhow::Result<()> {
     let s = r.summary;
-    let per: Vec<f64> = s.per_step.iter().map(|x| x.wall_time_s).collect();
+    let per: Vec<f64> = s.timing.step_wall_time_s.clone();
     let mut sorted = per.clone();
     sorted.sort_by(|a, b| a.total_cmp(b));
     let median = sorted.get(sorted.len() / 2).copied().unwrap_or(0.0);
@@ -266,10 +266,10 @@ fn print_summary(r: &PlanReport<'_>) -> anyhow::Result<()> {
         format!(
             "solver          {}: {:.3} s in total, per step median {:.2} ms, max {:.2} ms; wall {:.3} s",
             s.solver,
-            s.totals.solver_time_s,
+            s.timing.solver_time_s,
             1e3 * median,
             1e3 * max,
-            s.wall_time_s
+            s.timing.wall_time_s
         ),
         format!(
             "evaluations     {} iterations, {} cost, {} constraints, {} gradients, {} Jacobians, {} Hessians ({:.1} cost evaluations per step)",

@@ -219,7 +219,11 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     let s = &result.summary;
     output::line(format!(
         "simulated {:.2} s of `{}` ({} valves, {plant} plant, {controller} controller) in {:.2} s: {:.0}x real time",
-        s.simulated_time, result.robot, result.valve_model, s.wall_time, s.realtime_factor
+        s.simulated_time,
+        result.robot,
+        result.valve_model,
+        s.timing.wall_time_s,
+        s.timing.realtime_factor
     ))?;
     let table = |label: &str, t: &softplan_sim::ErrorTable| -> anyhow::Result<()> {
         output::line(format!(

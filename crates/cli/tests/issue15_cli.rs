@@ -537,19 +537,82 @@ fn issue15_simulate_reads_trajectories_like_check() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
-/// `v` without its wall-clock fields (`wall_time_s`, `solver_time_s`, at any depth).
-fn without_timings(v: &mut serde_json::Value) {
+/// `v` without its `timing` sections (at any depth): the one place of every JSON output that
+/// holds wall-clock figures.
+fn without_timing(v: &mut serde_json::Value) {
     match v {
         serde_json::Value::Object(m) => {
-            m.remove("wall_time_s");
-            m.remove("solver_time_s");
-            m.values_mut().for_each(without_timings);
+            m.remove("timing");
+            m.values_mut().for_each(without_timing);
         }
-        serde_json::Value::Array(a) => a.iter_mut().for_each(without_timings),
+        serde_json::Value::Array(a) => a.iter_mut().for_each(without_timing),
         _ => {}
     }
 }
 
+/// Every file under `dir`, relative to it, sorted.
+fn files_under(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                out.push(p.strip_prefix(dir).unwrap().to_path_buf());
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// Two output directories of identical runs hold the same files, byte-identical once the
+/// `timing` sections are removed (JSON: the `timing` objects; Markdown: the final `## Timing`
+/// section); CSV, PNG and SVG files byte-identical as they are; no file names the output
+/// directory's absolute path.
+fn assert_identical_but_timing(a: &Path, b: &Path) -> usize {
+    let fa = files_under(a);
+    assert_eq!(fa, files_under(b), "different files");
+    for f in &fa {
+        let name = f.to_string_lossy();
+        let [x, y] = [a, b].map(|d| std::fs::read(d.join(f)).unwrap());
+        for (bytes, dir) in [(&x, a), (&y, b)] {
+            let text = String::from_utf8_lossy(bytes);
+            assert!(
+                !text.contains(&*dir.to_string_lossy()),
+                "{name} names its absolute output directory"
+            );
+        }
+        if name.ends_with(".json") {
+            let [mut x, mut y]: [serde_json::Value; 2] =
+                [x, y].map(|t| serde_json::from_slice(&t).unwrap());
+            without_timing(&mut x);
+            without_timing(&mut y);
+            let [x, y] = [x, y].map(|v| serde_json::to_string_pretty(&v).unwrap());
+            assert!(x == y, "{name} differs beyond its `timing` sections");
+        } else if name.ends_with(".md") {
+            let cut = |t: Vec<u8>| {
+                let t = String::from_utf8(t).unwrap();
+                match t.find("\n## Timing\n") {
+                    Some(i) => t[..i].to_string(),
+                    None => t,
+                }
+            };
+            assert!(
+                cut(x) == cut(y),
+                "{name} differs beyond its `## Timing` section"
+            );
+        } else {
+            assert!(x == y, "{name} differs");
+        }
+    }
+    fa.len()
+}
+
+/// Item 7: identical runs of `plan` and of `experiment line --quick` (plan, five simulations,
+/// statistics, report and plots) differ only in their `timing` sections.
 #[test]
 fn issue15_identical_runs_differ_only_in_timings() {
     let d = scratch("determinism");
@@ -558,26 +621,20 @@ fn issue15_identical_runs_differ_only_in_timings() {
         let (ok, _, err) = run(&["plan", "--preset", "paper-line", "--out", &s(dir)]);
         assert!(ok, "{err}");
     }
-    for f in [
-        "trajectory.json",
-        "trajectory.csv",
-        "trajectory_resampled.json",
-        "trajectory_resampled.csv",
-        "summary.json",
-    ] {
-        let [a, b] = dirs
-            .clone()
-            .map(|dir| std::fs::read_to_string(dir.join(f)).unwrap());
-        if f.ends_with(".csv") {
-            assert!(a == b, "{f} differs");
-        } else {
-            let [mut a, mut b]: [serde_json::Value; 2] =
-                [a, b].map(|t| serde_json::from_str(&t).unwrap());
-            without_timings(&mut a);
-            without_timings(&mut b);
-            assert!(a == b, "{f} differs beyond its wall-clock fields");
-        }
-    }
+    assert_eq!(assert_identical_but_timing(&dirs[0], &dirs[1]), 5);
+    // The wall-clock fields are all in the one section.
+    let tr: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dirs[0].join("trajectory.json")).unwrap())
+            .unwrap();
+    let timing = &tr["summary"]["timing"];
+    assert!(timing["wall_time_s"].as_f64().unwrap() > 0.0, "{timing}");
+    assert!(timing["solver_time_s"].as_f64().unwrap() > 0.0, "{timing}");
+    assert_eq!(
+        timing["step_wall_time_s"].as_array().unwrap().len(),
+        tr["summary"]["per_step"].as_array().unwrap().len()
+    );
+    assert!(tr["summary"]["per_step"][0].get("wall_time_s").is_none());
+    assert!(tr["summary"]["totals"].get("solver_time_s").is_none());
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dirs[0].join("summary.json")).unwrap())
             .unwrap();
@@ -590,6 +647,75 @@ fn issue15_identical_runs_differ_only_in_timings() {
         "paths relative to the output directory: {}",
         summary["files"]
     );
+    let dirs = [d.join("exp-one"), d.join("exp-two")];
+    for dir in &dirs {
+        let (ok, _, err) = run(&["experiment", "line", "--quick", "--out", &s(dir)]);
+        assert!(ok, "{err}");
+    }
+    let n = assert_identical_but_timing(&dirs[0], &dirs[1]);
+    assert!(n > 20, "{n} files");
+    let sim: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dirs[0].join("nominal/simulation.json")).unwrap(),
+    )
+    .unwrap();
+    assert!(sim["summary"]["timing"]["wall_time_s"].as_f64().unwrap() > 0.0);
+    assert!(sim["summary"].get("wall_time").is_none());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// Item 7: a trajectory file written by the previous schema (version 1: wall times in
+/// `summary.wall_time_s`, `totals.solver_time_s` and each `per_step[i].wall_time_s`) is still
+/// read by `check` and `simulate`, its wall times moved into `timing`.
+#[test]
+fn issue15_schema_1_trajectories_are_still_read() {
+    let d = scratch("schema1");
+    let (ok, _, err) = run(&["plan", "--preset", "paper-line", "--out", &s(&d.join("p"))]);
+    assert!(ok, "{err}");
+    let text = std::fs::read_to_string(d.join("p/trajectory.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(v["schema_version"], 2);
+    // Rewrite it as version 1 wrote it.
+    let t = v["summary"]["timing"].clone();
+    let sm = v["summary"].as_object_mut().unwrap();
+    sm.remove("timing");
+    sm.insert("wall_time_s".into(), t["wall_time_s"].clone());
+    sm["totals"]["solver_time_s"] = t["solver_time_s"].clone();
+    for (i, row) in sm["per_step"]
+        .as_array_mut()
+        .unwrap()
+        .iter_mut()
+        .enumerate()
+    {
+        row["wall_time_s"] = t["step_wall_time_s"][i].clone();
+    }
+    v["schema_version"] = 1.into();
+    let old = write(&d, "old.json", &serde_json::to_string_pretty(&v).unwrap());
+    let back = softplan_planner::Trajectory::from_json_str(
+        &std::fs::read_to_string(&old).unwrap(),
+        "old.json",
+    )
+    .unwrap();
+    assert_eq!(
+        back.summary.as_ref().unwrap().timing.wall_time_s,
+        t["wall_time_s"].as_f64().unwrap()
+    );
+    let now = softplan_planner::Trajectory::from_json_str(&text, "new.json").unwrap();
+    assert_eq!(back, now);
+    let (ok, out, err) = run(&["check", "--trajectory", &old]);
+    assert!(ok, "{out} {err}");
+    let (ok, _, err) = run(&[
+        "simulate",
+        "--trajectory",
+        &old,
+        "--out",
+        &s(&d.join("sim")),
+    ]);
+    assert!(ok, "{err}");
+    // Version 3 is refused.
+    v["schema_version"] = 3.into();
+    let future = write(&d, "future.json", &v.to_string());
+    let (ok, _, err) = run(&["check", "--trajectory", &future]);
+    assert!(!ok && err.contains("schema_version 3"), "{err}");
     let _ = std::fs::remove_dir_all(&d);
 }
 

@@ -97,14 +97,14 @@ fn bench(c: &mut Criterion) {
         // The whole plan.
         let plan = planner.plan(&start, &task, None).unwrap();
         let s = plan.summary();
-        let mut per: Vec<f64> = s.per_step.iter().map(|x| x.wall_time_s).collect();
+        let mut per: Vec<f64> = s.timing.step_wall_time_s.clone();
         per.sort_by(|a, b| a.total_cmp(b));
         eprintln!(
             "planner/{label}: paper-line {} in {:.2} s robot time, {} steps, wall {:.3} s, per-step solve median {:.2} ms (max {:.2} ms), {} iterations",
             s.outcome,
             s.duration_s,
             s.steps,
-            s.wall_time_s,
+            s.timing.wall_time_s,
             1e3 * per[per.len() / 2],
             1e3 * per[per.len() - 1],
             s.totals.iterations

@@ -49,8 +49,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         s.duration_s,
         s.steps,
         s.final_distance_m,
-        s.wall_time_s,
-        s.totals.solver_time_s,
+        s.timing.wall_time_s,
+        s.timing.solver_time_s,
         s.totals.evaluations,
         s.margins
     );
@@ -99,7 +99,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     {
         println!(
             "  step {} {} it {} ev {:?} {:.4}s d {:.4}",
-            st.step, st.status, st.iterations, st.evaluations, st.wall_time_s, st.distance_m
+            st.step,
+            st.status,
+            st.iterations,
+            st.evaluations,
+            s.timing.step_wall_time_s[st.step - 1],
+            st.distance_m
         );
     }
     Ok(())

@@ -37,7 +37,8 @@ pub use task::{
     preset,
 };
 pub use trajectory::{
-    MAX_RESAMPLED_SAMPLES, OutcomeKind, SCHEMA_VERSION, Sampling, StepStats, Summary, Trajectory,
+    MAX_RESAMPLED_SAMPLES, OLDEST_SCHEMA_VERSION, OutcomeKind, PlanTiming, SCHEMA_VERSION,
+    Sampling, StepStats, Summary, Trajectory,
 };
 pub use violation::{BoundKind, Margins, Quantity, Violation};
 pub use warning::{PlanWarning, plan_warnings};

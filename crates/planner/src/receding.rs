@@ -13,7 +13,9 @@ use crate::horizon::{CarriedState, HorizonProblem, Stencil};
 use crate::settings::PlannerSettings;
 use crate::switching::Switching;
 use crate::task::{StartState, Task, dist};
-use crate::trajectory::{OutcomeKind, Sampling, SolverTotals, StepStats, Summary, Trajectory};
+use crate::trajectory::{
+    OutcomeKind, PlanTiming, Sampling, SolverTotals, StepStats, Summary, Trajectory,
+};
 use crate::violation::Margins;
 use crate::warning::{PlanWarning, plan_warnings};
 
@@ -248,7 +250,7 @@ impl<'m> Planner<'m> {
                 }
             };
             let solve_time = t_solve.elapsed().as_secs_f64();
-            accumulate(&mut run.totals, &report);
+            accumulate(&mut run.totals, &mut run.solver_time_s, &report);
 
             // Keep the first knot.
             let (next, knot) = hp.advance(&report.x)?;
@@ -269,13 +271,13 @@ impl<'m> Planner<'m> {
             if rem < run.closest.0 {
                 run.closest = (rem, step, knot.tip);
             }
+            run.step_wall_time_s.push(solve_time);
             run.stats.push(StepStats {
                 step,
                 t_s: t,
                 status: report.status,
                 iterations: report.iterations,
                 evaluations: report.evaluations,
-                wall_time_s: solve_time,
                 cost: report.cost,
                 max_violation: report.max_violation,
                 distance_m: dist(&knot.tip, &run.points[target]),
@@ -344,6 +346,10 @@ struct Run<'a> {
     traj: Trajectory,
     stats: Vec<StepStats>,
     totals: SolverTotals,
+    /// Wall time inside the backend, summed [s] (goes to the summary's `timing`).
+    solver_time_s: f64,
+    /// Wall time of each step's solve(s) [s].
+    step_wall_time_s: Vec<f64>,
     /// Closest approach: the smallest remaining distance along the targets (for a single goal,
     /// the distance to it), its step and tip.
     closest: (f64, usize, [f64; 3]),
@@ -387,6 +393,8 @@ impl<'a> Run<'a> {
             traj,
             stats: Vec::new(),
             totals: SolverTotals::default(),
+            solver_time_s: 0.0,
+            step_wall_time_s: Vec::new(),
             closest: (0.0, 0, start.tip),
         };
         run.closest.0 = run.remaining(&start.tip, 0);
@@ -441,13 +449,13 @@ impl<'a> Run<'a> {
         if acceptable(&report, tol) {
             return Ok(Ok((report, false)));
         }
-        accumulate(&mut self.totals, &report);
+        accumulate(&mut self.totals, &mut self.solver_time_s, &report);
         let cold = WarmStart::new(hp.hold_start());
         let report = optimizer.solve(hp, &cold, None)?;
         if acceptable(&report, tol) {
             Ok(Ok((report, true)))
         } else {
-            accumulate(&mut self.totals, &report);
+            accumulate(&mut self.totals, &mut self.solver_time_s, &report);
             Ok(Err(report))
         }
     }
@@ -474,11 +482,15 @@ impl<'a> Run<'a> {
             scheme: s.scheme,
             rate_limit: s.rate_limit,
             steps: self.stats.len(),
-            wall_time_s: self.wall.elapsed().as_secs_f64(),
             totals: self.totals,
             margins,
             per_step: self.stats,
             warnings: self.warnings,
+            timing: PlanTiming {
+                wall_time_s: self.wall.elapsed().as_secs_f64(),
+                solver_time_s: self.solver_time_s,
+                step_wall_time_s: self.step_wall_time_s,
+            },
         });
         Plan {
             outcome,
@@ -491,14 +503,14 @@ fn acceptable(r: &Report, tol: f64) -> bool {
     r.max_violation <= tol && r.x.iter().all(|v| v.is_finite()) && r.cost.is_finite()
 }
 
-fn accumulate(t: &mut SolverTotals, r: &Report) {
+fn accumulate(t: &mut SolverTotals, solver_time_s: &mut f64, r: &Report) {
     t.iterations += r.iterations;
     t.evaluations.cost += r.evaluations.cost;
     t.evaluations.constraints += r.evaluations.constraints;
     t.evaluations.gradient += r.evaluations.gradient;
     t.evaluations.jacobian += r.evaluations.jacobian;
     t.evaluations.hessian += r.evaluations.hessian;
-    t.solver_time_s += r.wall_time.as_secs_f64();
+    *solver_time_s += r.wall_time.as_secs_f64();
 }
 
 /// The carried state of a start (its knot state `(q, qd, 0)` in the settings' scheme).

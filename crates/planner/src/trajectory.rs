@@ -19,8 +19,14 @@ use crate::violation::Margins;
 /// Size limit: samples of a resampled trajectory (duration times rate; 5000 s at 200 Hz).
 pub const MAX_RESAMPLED_SAMPLES: usize = 1_000_000;
 
-/// Version of the trajectory JSON schema written and read by this build.
-pub const SCHEMA_VERSION: u32 = 1;
+/// Version of the trajectory JSON schema written by this build. Version 2 gathers the
+/// wall-clock fields into `summary.timing` ([`PlanTiming`]); files of version 1 (wall times in
+/// `summary.wall_time_s`, `summary.totals.solver_time_s` and each `per_step[i].wall_time_s`) are
+/// still read, their wall times moved into `timing`.
+pub const SCHEMA_VERSION: u32 = 2;
+
+/// The oldest trajectory schema this build reads.
+pub const OLDEST_SCHEMA_VERSION: u32 = 1;
 
 /// How the samples of a [`Trajectory`] were produced.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -83,8 +89,6 @@ pub struct StepStats {
     pub iterations: usize,
     /// Problem-function calls.
     pub evaluations: EvalCounts,
-    /// Wall time of the solve(s) of this step [s].
-    pub wall_time_s: f64,
     /// Horizon cost at the accepted solution.
     pub cost: f64,
     /// Worst (scaled) constraint violation at the accepted solution.
@@ -104,8 +108,20 @@ pub struct SolverTotals {
     pub iterations: usize,
     /// Problem-function calls.
     pub evaluations: EvalCounts,
-    /// Wall time inside the backend [s].
+}
+
+/// The wall-clock measurements of a plan: the only values of a trajectory file (and of `plan`'s
+/// `summary.json`) that differ between identical runs, gathered in one section (`timing`) so that
+/// the rest of the file is byte-identical from run to run.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanTiming {
+    /// Wall time of the whole plan [s].
+    pub wall_time_s: f64,
+    /// Wall time inside the backend, summed over the steps [s].
     pub solver_time_s: f64,
+    /// Wall time of the solve(s) of each step, in `per_step` order [s].
+    pub step_wall_time_s: Vec<f64>,
 }
 
 /// How the plan went.
@@ -135,8 +151,6 @@ pub struct Summary {
     pub rate_limit: RateLimit,
     /// Receding-horizon steps taken.
     pub steps: usize,
-    /// Wall time of the whole plan [s].
-    pub wall_time_s: f64,
     /// Solver work in total.
     pub totals: SolverTotals,
     /// Worst constraint margins over the knots (negative: violated).
@@ -147,6 +161,9 @@ pub struct Summary {
     /// equilibrium offset); absent from the JSON when there are none.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub warnings: Vec<crate::warning::PlanWarning>,
+    /// Wall-clock measurements (the only run-to-run differences of the file).
+    #[serde(default)]
+    pub timing: PlanTiming,
 }
 
 /// A joint trajectory with its pressures (one row per sample).
@@ -377,12 +394,15 @@ impl Trajectory {
                 e.column(),
             ),
         })?;
-        if v.schema_version != SCHEMA_VERSION {
+        if !(OLDEST_SCHEMA_VERSION..=SCHEMA_VERSION).contains(&v.schema_version) {
             return Err(PlanError::UnsupportedSchema {
                 source_name: source_name.into(),
                 found: v.schema_version,
                 supported: SCHEMA_VERSION,
             });
+        }
+        if v.schema_version == 1 {
+            return Self::from_schema_1(text, source_name);
         }
         serde_json::from_str(text).map_err(|e| PlanError::Parse {
             source_name: source_name.into(),
@@ -393,6 +413,50 @@ impl Trajectory {
                 e.column(),
             ),
         })
+    }
+
+    /// A file of schema version 1: its wall-clock fields moved into `summary.timing`, then read
+    /// as version 2 (strictly: every other key must be one of version 2).
+    fn from_schema_1(text: &str, source_name: &str) -> Result<Self, PlanError> {
+        let parse = |message: String| PlanError::Parse {
+            source_name: source_name.into(),
+            message,
+        };
+        let mut v: serde_json::Value = serde_json::from_str(text).map_err(|e| {
+            parse(softplan_model::serde_util::json_error_message(
+                text,
+                &e.to_string(),
+                e.line(),
+                e.column(),
+            ))
+        })?;
+        v["schema_version"] = SCHEMA_VERSION.into();
+        if let Some(summary) = v.get_mut("summary").and_then(|s| s.as_object_mut()) {
+            let num = |x: Option<serde_json::Value>| x.and_then(|x| x.as_f64()).unwrap_or(0.0);
+            let wall = num(summary.remove("wall_time_s"));
+            let solver = num(summary
+                .get_mut("totals")
+                .and_then(|t| t.as_object_mut())
+                .and_then(|t| t.remove("solver_time_s")));
+            let steps: Vec<f64> = summary
+                .get_mut("per_step")
+                .and_then(|p| p.as_array_mut())
+                .map(|rows| {
+                    rows.iter_mut()
+                        .map(|r| num(r.as_object_mut().and_then(|r| r.remove("wall_time_s"))))
+                        .collect()
+                })
+                .unwrap_or_default();
+            summary.insert(
+                "timing".into(),
+                serde_json::json!({
+                    "wall_time_s": wall,
+                    "solver_time_s": solver,
+                    "step_wall_time_s": steps,
+                }),
+            );
+        }
+        serde_json::from_value(v).map_err(|e| parse(format!("(schema version 1) {e}")))
     }
 
     /// Read a JSON file.

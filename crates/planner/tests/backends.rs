@@ -61,7 +61,7 @@ fn every_built_backend_plans_paper_line() {
         );
         tried.push(format!(
             "{}: {:.1} s robot time, {} steps, {:.2} s wall",
-            info.name, s.duration_s, s.steps, s.wall_time_s
+            info.name, s.duration_s, s.steps, s.timing.wall_time_s
         ));
     }
     assert!(!tried.is_empty());

@@ -170,11 +170,7 @@ pub(crate) mod check {
         if x.is_finite() && x > 0.0 {
             Ok(x)
         } else {
-            Err(SimError::invalid(
-                field,
-                x,
-                "must be finite and positive",
-            ))
+            Err(SimError::invalid(field, x, "must be finite and positive"))
         }
     }
     pub(crate) fn non_negative(field: &str, x: f64) -> Result<f64, SimError> {

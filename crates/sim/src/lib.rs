@@ -31,8 +31,8 @@ pub use reference::{
 };
 pub use rng::Rng;
 pub use simulation::{
-    DivergenceSettings, MAX_JOINT_TICKS, MAX_SIMULATED_S, RunSummary, Simulation, SimulationResult,
-    SimulationSettings,
+    DivergenceSettings, MAX_JOINT_TICKS, MAX_SIMULATED_S, RunSummary, RunTiming, Simulation,
+    SimulationResult, SimulationSettings,
 };
 pub use stats::{Axes, ErrorTable, TrackingStatistics};
 pub use valve::{

@@ -10,6 +10,17 @@ use crate::settings::SimulationSettings;
 use crate::stats::TrackingStatistics;
 use crate::valve::{CommandKind, ValveParameter};
 
+/// The wall-clock measurements of a run: the only values of a simulation file that differ
+/// between identical runs, gathered in one section (`summary.timing`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunTiming {
+    /// Wall-clock time of the loop \[s\].
+    pub wall_time_s: f64,
+    /// Simulated seconds per wall-clock second.
+    pub realtime_factor: f64,
+}
+
 /// Counters and timing of a run.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct RunSummary {
@@ -19,16 +30,15 @@ pub struct RunSummary {
     pub joint_ticks: usize,
     /// Simulated time \[s\].
     pub simulated_time: f64,
-    /// Wall-clock time of the loop \[s\].
-    pub wall_time: f64,
-    /// Simulated seconds per wall-clock second.
-    pub realtime_factor: f64,
     /// Full forward-dynamics evaluations (with the mass matrix).
     pub mass_matrix_evaluations: u64,
     /// Bias-only evaluations (mass matrix held).
     pub bias_evaluations: u64,
     /// Fraction of joint ticks at which some reference pressure was clamped to its limits.
     pub saturated_fraction: f64,
+    /// Wall-clock measurements (the only run-to-run differences of the file).
+    #[serde(default)]
+    pub timing: RunTiming,
 }
 
 /// The result of a run: what was run, the statistics, and the recorded time series.

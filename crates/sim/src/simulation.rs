@@ -21,7 +21,7 @@ use crate::perturb::Perturbation;
 use crate::plant::{Plant, PlantState};
 use crate::prepare::{Prepared, prepare};
 use crate::reference::Reference;
-pub use crate::result::{RunSummary, SimulationResult};
+pub use crate::result::{RunSummary, RunTiming, SimulationResult};
 use crate::rng::Rng;
 pub use crate::settings::{DivergenceSettings, SimulationSettings};
 use crate::stats::{ErrorTable, TrackingStatistics};
@@ -428,12 +428,14 @@ impl Simulation {
                 steps: self.steps,
                 joint_ticks: tips.len(),
                 simulated_time,
-                wall_time,
-                // Finite even for a run too short for the clock.
-                realtime_factor: simulated_time / wall_time.max(1e-9),
                 mass_matrix_evaluations: pd.mass_matrix_evaluations,
                 bias_evaluations: pd.bias_evaluations,
                 saturated_fraction: saturated_ticks as f64 / tips.len().max(1) as f64,
+                timing: RunTiming {
+                    wall_time_s: wall_time,
+                    // Finite even for a run too short for the clock.
+                    realtime_factor: simulated_time / wall_time.max(1e-9),
+                },
             },
             series,
             controller: controller.summary(),

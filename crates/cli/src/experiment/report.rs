@@ -83,7 +83,7 @@ pub fn add_closed_loop(stats: &mut ExperimentStatistics, runs: &[super::mpc::Mpc
         if let Some(c) = &r.result.controller {
             stats.mpc_realtime.push(super::mpc::RealTime {
                 run: r.key,
-                realtime_factor: r.result.summary.realtime_factor,
+                realtime_factor: r.result.summary.timing.realtime_factor,
                 controller: c.clone(),
             });
         }
@@ -234,13 +234,12 @@ pub fn markdown(
         .map(|p| format!(" (paper: {:.1} s)", p.planned_duration_s))
         .unwrap_or_default();
     r.push_str(&format!(
-        "Plan: outcome **{}** after {} receding-horizon steps with `{}`; planned duration **{:.2} s**{paper_duration}; final distance to the goal {:.4} m; planner wall time {:.2} s.\n\n",
+        "Plan: outcome **{}** after {} receding-horizon steps with `{}`; planned duration **{:.2} s**{paper_duration}; final distance to the goal {:.4} m.\n\n",
         s.plan.outcome.as_str(),
         s.plan.steps,
         s.plan.solver,
         s.plan.duration_s,
         s.plan.final_distance_m,
-        s.plan.wall_time_s,
     ));
     r.push_str(&format!(
         "Feasibility checker: knots {} ({} violations); resampled at 200 Hz {} ({} violations). Reference pressures sent by the joint controller stayed in [{:.1}, {:.1}] kPa.\n\n",
@@ -277,13 +276,12 @@ pub fn markdown(
     ));
     r.push_str(&fmt_rows("Step input vs plan", &s.step_baseline));
     r.push_str(&format!("\n{}\n", step_description(baseline, executed)));
-    r.push_str("\n## Runs\n\n| run | final error (m) | real-time factor | saturated ticks |\n|---|---|---|---|\n");
+    r.push_str("\n## Runs\n\n| run | final error (m) | saturated ticks |\n|---|---|---|\n");
     for run in runs {
         r.push_str(&format!(
-            "| {} | {:.4} | {:.0}x | {:.1} % |\n",
+            "| {} | {:.4} | {:.1} % |\n",
             run.label,
             run.result.statistics.final_error,
-            run.result.summary.realtime_factor,
             100.0 * run.result.summary.saturated_fraction
         ));
     }
@@ -332,9 +330,18 @@ pub fn markdown(
             r.push_str(&format!("![{f}]({f})\n\n"));
         }
     }
+    // Wall-clock figures last, in one section: the rest of the report is identical between
+    // identical runs.
     r.push_str(&format!(
-        "\nWall time of the whole experiment: {wall_s:.1} s.\n"
+        "\n## Timing\n\nWall clock (differs from run to run). Planner: {:.2} s. Whole experiment: {wall_s:.1} s.\n\n| run | real-time factor |\n|---|---|\n",
+        s.plan.timing.wall_time_s
     ));
+    for run in runs {
+        r.push_str(&format!(
+            "| {} | {:.0}x |\n",
+            run.label, run.result.summary.timing.realtime_factor
+        ));
+    }
     r
 }
 

@@ -444,8 +444,7 @@ mod tests {
 
     /// The result without its wall-clock timing (the only field that may differ between runs).
     fn untimed(mut r: SimulationResult) -> SimulationResult {
-        r.summary.wall_time = 0.0;
-        r.summary.realtime_factor = 0.0;
+        r.summary.timing = Default::default();
         r
     }
 
