@@ -85,11 +85,20 @@ fn fuzz_task_toml_extra_array_element_is_refused() {
     let e = softplan_planner::TaskFile::from_toml_str(text, "<test>")
         .expect_err("a 4-element `start.position` was accepted")
         .to_string();
-    assert!(e.contains("in `start.position`") && e.contains("invalid length 4"), "{e}");
-    let robot = softplan_model::soft_arm::DEFAULT_ROBOT_TOML
-        .replacen("gravity = [0.0, 0.0, -9.81]", "gravity = [0, 0, -9.81, 5]", 1);
+    assert!(
+        e.contains("in `start.position`") && e.contains("invalid length 4"),
+        "{e}"
+    );
+    let robot = softplan_model::soft_arm::DEFAULT_ROBOT_TOML.replacen(
+        "gravity = [0.0, 0.0, -9.81]",
+        "gravity = [0, 0, -9.81, 5]",
+        1,
+    );
     let e = softplan_model::RobotDescription::from_toml_str(&robot, "<robot>")
         .expect_err("a 4-element `gravity` was accepted")
         .to_string();
-    assert!(e.contains("in `gravity`") && e.contains("invalid length 4"), "{e}");
+    assert!(
+        e.contains("in `gravity`") && e.contains("invalid length 4"),
+        "{e}"
+    );
 }

@@ -77,6 +77,14 @@ pub const VACUUM_GAUGE_PA: f64 = -101_325.0;
 /// chamber; a larger one is a unit error).
 pub const MAX_BIAS_PA: f64 = 1e8;
 
+/// Largest magnitude of any number of a robot description, in its SI unit (1e9 m, kg, N m/rad,
+/// rad, m/s^2, ...): beyond it a value is a unit error, and products of such values overflow the
+/// dynamics into NaN.
+pub const MAX_MAGNITUDE: f64 = 1e9;
+/// Smallest value of a quantity that must be positive (lengths, masses, radii, moment arms,
+/// areas, time constants): below it `1 / x` terms overflow (a `tau_p` of 1e-300 s).
+pub const MIN_POSITIVE: f64 = 1e-9;
+
 fn default_gravity() -> [f64; 3] {
     [0.0, 0.0, -9.81]
 }
@@ -366,18 +374,30 @@ impl Ctx<'_> {
         }
     }
     pub(crate) fn finite(&self, field: &str, x: f64) -> Result<f64, ModelError> {
-        if x.is_finite() {
-            Ok(x)
-        } else {
+        if !x.is_finite() {
             Err(self.invalid(field, x, "must be a finite number"))
+        } else if x.abs() > MAX_MAGNITUDE {
+            Err(self.invalid(
+                field,
+                x,
+                format!("is beyond {MAX_MAGNITUDE:e} in magnitude (the size limit; units are SI)"),
+            ))
+        } else {
+            Ok(x)
         }
     }
     pub(crate) fn positive(&self, field: &str, x: f64) -> Result<f64, ModelError> {
         self.finite(field, x)?;
-        if x > 0.0 {
-            Ok(x)
-        } else {
+        if x <= 0.0 {
             Err(self.invalid(field, x, "must be positive"))
+        } else if x < MIN_POSITIVE {
+            Err(self.invalid(
+                field,
+                x,
+                format!("is below {MIN_POSITIVE:e} (the size limit; units are SI)"),
+            ))
+        } else {
+            Ok(x)
         }
     }
     pub(crate) fn non_negative(&self, field: &str, x: f64) -> Result<f64, ModelError> {

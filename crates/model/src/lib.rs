@@ -23,7 +23,8 @@ pub use actuation::{Bias, Chamber, PressureActuation, TorqueFeasibility};
 pub use chain::{Chain, Frame, JointKind};
 pub use data::{Data, TipPose};
 pub use description::{
-    MAX_BIAS_PA, MAX_DISKS, MAX_DOF, MAX_FRAMES, RobotDescription, VACUUM_GAUGE_PA,
+    MAX_BIAS_PA, MAX_DISKS, MAX_DOF, MAX_FRAMES, MAX_MAGNITUDE, MIN_POSITIVE, RobotDescription,
+    VACUUM_GAUGE_PA,
 };
 pub use error::ModelError;
 pub use ik::{IkSettings, IkSolution, MAX_IK_ITERATIONS, MAX_IK_SEEDS, inverse_kinematics};

@@ -187,8 +187,13 @@ pub fn toml_error_message(text: &str, e: &toml::de::Error) -> String {
 /// bracket (a wrong length, a missing field) it is the path of that array or object.
 pub fn json_key_path(text: &str, line: usize, column: usize) -> Option<String> {
     enum Frame {
-        Obj { key: Option<String>, expect_key: bool },
-        Arr { index: usize },
+        Obj {
+            key: Option<String>,
+            expect_key: bool,
+        },
+        Arr {
+            index: usize,
+        },
     }
     let offset = text
         .split_inclusive('\n')

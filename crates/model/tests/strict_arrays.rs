@@ -138,3 +138,48 @@ fn the_shipped_robots_still_round_trip() {
         RobotDescription::from_path(&p).unwrap();
     }
 }
+
+/// Item E (found by probing): a robot with `mass = 1e300` (model info printed 300 digits),
+/// `gravity` of 1e300, `tau_p = 1e-300` or a moment arm of 1e300 loaded and overflowed the
+/// dynamics; every number is now bounded by `MAX_MAGNITUDE` and every positive one below by
+/// `MIN_POSITIVE`.
+#[test]
+fn absurd_magnitudes_are_refused_with_the_limit() {
+    for (from, to, key, limit) in [
+        ("mass = 2.653", "mass = 1e300", "segment[0].mass", "1e9"),
+        (
+            "gravity = [0.0, 0.0, -9.81]",
+            "gravity = [0.0, 0.0, -1e300]",
+            "gravity[2]",
+            "1e9",
+        ),
+        (
+            "tau_p = 0.2",
+            "tau_p = 1e-300",
+            "segment[0].chamber[0].tau_p",
+            "1e-9",
+        ),
+        (
+            "moment_arm = 0.1\n",
+            "moment_arm = 1e300\n",
+            "segment[0].chamber[0].moment_arm",
+            "1e9",
+        ),
+        (
+            "stiffness = [136.0, 136.0]",
+            "stiffness = [1e300, 136.0]",
+            "segment[0].stiffness[0]",
+            "1e9",
+        ),
+    ] {
+        let text = with(from, to);
+        let e = SoftArm::from_toml_str(&text, "arm.toml")
+            .err()
+            .unwrap_or_else(|| panic!("{to} accepted"));
+        let m = e.to_string();
+        assert!(
+            m.contains(key) && m.contains(limit) && m.len() < 400,
+            "{to}: {m}"
+        );
+    }
+}

@@ -25,8 +25,8 @@ pub use import::{
 };
 pub use receding::{Plan, PlanObserver, PlanOutcome, Planner, StepRecord};
 pub use settings::{
-    MAX_DT_S, MAX_DURATION_S, MAX_EPSILON_M, MAX_KNOTS, MAX_STEPS, PlannerSettings, RateLimit,
-    Scheme, Weights, default_solver,
+    MAX_DT_S, MAX_DURATION_S, MAX_EPSILON_M, MAX_KNOTS, MAX_STEPS, MAX_WEIGHT, PlannerSettings,
+    RateLimit, Scheme, Weights, default_solver,
 };
 pub use statics::{
     StaticIkSettings, StaticMargin, StaticProblem, StaticSolution, StaticSource, static_ik,

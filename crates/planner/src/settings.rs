@@ -28,6 +28,10 @@ pub enum Scheme {
     BackwardDifference,
 }
 
+/// Size limit: the largest entry of the weights `Q`, `R`, `H` (beyond it the horizon cost of a
+/// metre-scale error overflows the solver's arithmetic).
+pub const MAX_WEIGHT: f64 = 1e12;
+
 /// The bound on the pressure rate `p_dot`, per chamber.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case", tag = "kind", deny_unknown_fields)]
@@ -287,9 +291,22 @@ impl PlannerSettings {
             ));
         }
         let w = &self.weights;
-        for (name, v) in [("weights.q", &w.q[..]), ("weights.h", &w.h[..])] {
+        for (name, v) in [
+            ("weights.q", &w.q[..]),
+            ("weights.h", &w.h[..]),
+            ("weights.r", &w.r[..]),
+        ] {
             if v.iter().any(|x| !x.is_finite() || *x < 0.0) {
                 return Err(PlanError::setting(name, v, "must be finite and >= 0"));
+            }
+            if v.iter().any(|x| *x > MAX_WEIGHT) {
+                return Err(PlanError::setting(
+                    name,
+                    v,
+                    &format!(
+                        "must be at most {MAX_WEIGHT:e} (the size limit: the cost would overflow)"
+                    ),
+                ));
             }
         }
         if w.r.len() != 1 && w.r.len() != nq {

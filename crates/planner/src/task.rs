@@ -573,8 +573,10 @@ impl StartState {
         Self::at_rest(model, &sol.q)
     }
 
-    /// Every joint or pressure limit the start violates (pressures to 1 Pa), and every coordinate
-    /// whose torque no chamber can make (the checker's torque residual, with its tolerances).
+    /// Every joint or pressure limit the start violates (pressures to 1 Pa), every coordinate
+    /// whose torque no chamber can make (the checker's torque residual, with its tolerances), and
+    /// every non-finite value the checker computes at the start (a `qd` of 1e300 overflows the
+    /// dynamics into NaN pressures).
     pub fn violations(&self, model: &dyn RobotModel) -> Vec<Violation> {
         let mut v = Vec::new();
         let lim = model.limits();
@@ -647,11 +649,9 @@ impl StartState {
                 p_initial: None,
             };
             if let Ok(r) = crate::check::check_trajectory(model, &jt, &Default::default()) {
-                v.extend(
-                    r.violations
-                        .into_iter()
-                        .filter(|x| x.kind == BoundKind::TorqueResidual),
-                );
+                v.extend(r.violations.into_iter().filter(|x| {
+                    matches!(x.kind, BoundKind::TorqueResidual | BoundKind::NonFinite(_))
+                }));
             }
         }
         v

@@ -236,3 +236,31 @@ fn issue15_trajectory_json_tip_of_the_wrong_length_is_refused() {
         "{e}"
     );
 }
+
+/// Item E (found by probing): a weight of 1e300 was accepted and stalled the plan at step 0 (the
+/// cost overflowed); a start moving at 1e300 rad/s was accepted and the plan failed with NaN.
+#[test]
+fn issue15_huge_weights_and_start_velocities_are_refused() {
+    let text = format!(
+        "{START}[task]\nkind = \"goal\"\ngoal = [-0.075, 0.769, 0.541]\n[planner.weights]\nq = 1e300\n"
+    );
+    let f = softplan_planner::TaskFile::from_toml_str(&text, "task.toml").unwrap();
+    let robot = SoftArm::default_robot();
+    let e = f.resolve(&robot).unwrap_err().to_string();
+    assert!(
+        e.contains("weights.q") && e.contains("1e300") && e.contains("1e12"),
+        "{e}"
+    );
+    let text = "name = \"x\"\n[start]\nq = [0, 0, 0, 0, 0, 0]\nqd = [1e300, 0, 0, 0, 0, 0]\n\
+                [task]\nkind = \"goal\"\ngoal = [-0.075, 0.769, 0.541]\n";
+    let f = softplan_planner::TaskFile::from_toml_str(text, "task.toml").unwrap();
+    match f.resolve(&robot) {
+        Err(softplan_planner::PlanError::InfeasibleStart { violations }) => assert!(
+            violations
+                .iter()
+                .any(|v| matches!(v.kind, softplan_planner::BoundKind::NonFinite(_))),
+            "{violations:?}"
+        ),
+        other => panic!("expected an infeasible start, got {:?}", other.err()),
+    }
+}
