@@ -121,7 +121,7 @@ start = [-0.288, 0.288, 0.288]
             "--out",
             &out,
         ]),
-        &["settle_time_s", "1e5", "size limit"],
+        &["settle_time_s", "100000.0", "size limit"],
     );
     let gap = write(
         &d,

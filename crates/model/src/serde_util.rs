@@ -9,7 +9,7 @@
 //! * [`toml_error_message`] turns a TOML parse error into a message that names the full key path
 //!   (`start.position`, `segment[1].stiffness`) besides the line and column.
 //! * [`number`] prints a number for an error message: readable decimals for ordinary magnitudes
-//!   (`0.15`, `-9.81`), scientific notation beyond (`3.1e5`, `1e300`, `2.5e-9`), `NaN`, `inf`.
+//!   (`0.15`, `310000.0`), scientific notation beyond (`2.5e7`, `1e300`, `2.5e-9`), `NaN`, `inf`.
 
 use std::fmt;
 use std::marker::PhantomData;
@@ -265,13 +265,13 @@ pub fn json_error_message(text: &str, message: &str, line: usize, column: usize)
     }
 }
 
-/// A number as error messages print it: decimals for magnitudes in `[1e-4, 1e5)` and zero, in
-/// Rust's shortest round-trip form (`0.15`, `-9.81`, `1.0`, `0.0`, `12345.5`), scientific
-/// notation otherwise (`1e5`, `3.1e5`, `1e300`, `-2.5e-9`), `NaN`, `inf`, `-inf`. (`Display` of
+/// A number as error messages print it: decimals for magnitudes in `[1e-4, 1e6)` and zero, in
+/// Rust's shortest round-trip form (`0.15`, `-9.81`, `1.0`, `0.0`, `310000.0` Pa), scientific
+/// notation otherwise (`1e6`, `2.5e7`, `1e300`, `-2.5e-9`), `NaN`, `inf`, `-inf`. (`Display` of
 /// an `f64` never switches to scientific notation: `1e300` would print as 301 digits.)
 pub fn number(x: f64) -> String {
     let a = x.abs();
-    if a.is_finite() && (a >= 1e5 || (a != 0.0 && a < 1e-4)) {
+    if a.is_finite() && (a >= 1e6 || (a != 0.0 && a < 1e-4)) {
         format!("{x:e}")
     } else {
         format!("{x:?}")
@@ -449,11 +449,12 @@ mod tests {
     #[test]
     fn numbers_are_readable_or_scientific() {
         assert_eq!(number(0.15), "0.15");
-        assert_eq!(number(310000.0), "3.1e5");
+        assert_eq!(number(310000.0), "310000.0");
         assert_eq!(number(-9.81), "-9.81");
         assert_eq!(number(0.0), "0.0");
         assert_eq!(number(12345.5), "12345.5");
-        assert_eq!(number(1e5), "1e5");
+        assert_eq!(number(1e6), "1e6");
+        assert_eq!(number(2.5e7), "2.5e7");
         assert_eq!(number(1e-4), "0.0001");
         assert_eq!(number(1e300), "1e300");
         assert_eq!(number(-2.5e-9), "-2.5e-9");

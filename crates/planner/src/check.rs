@@ -98,7 +98,7 @@ pub(crate) fn static_residual(
     let tol = CheckSettings::default().torque_tolerance(&tau);
     Ok(r.iter()
         .enumerate()
-        .filter(|(_, x)| !(x.abs() <= tol))
+        .filter(|(_, x)| x.is_nan() || x.abs() > tol)
         .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
         .map(|(i, &x)| (i, x)))
 }
