@@ -430,7 +430,10 @@ impl Trajectory {
                 e.column(),
             ))
         })?;
-        v["schema_version"] = SCHEMA_VERSION.into();
+        let Some(top) = v.as_object_mut() else {
+            return Err(parse("a trajectory must be a JSON object".into()));
+        };
+        top.insert("schema_version".into(), SCHEMA_VERSION.into());
         if let Some(summary) = v.get_mut("summary").and_then(|s| s.as_object_mut()) {
             let num = |x: Option<serde_json::Value>| x.and_then(|x| x.as_f64()).unwrap_or(0.0);
             let wall = num(summary.remove("wall_time_s"));

@@ -235,6 +235,14 @@ fn issue15_trajectory_json_tip_of_the_wrong_length_is_refused() {
         e.contains("plan.json") && e.contains("in `tip[1]`") && e.contains("invalid length 4"),
         "{e}"
     );
+    // A version-1 "trajectory" that is a JSON array (serde reads a struct from a sequence) is an
+    // error, not a panic of the version-1 migration (found by the trajectory_json corpus).
+    for text in ["[1]", "[1, 2]", "{\"schema_version\": 1, \"summary\": 5}"] {
+        assert!(
+            softplan_planner::Trajectory::from_json_str(text, "x.json").is_err(),
+            "{text}"
+        );
+    }
 }
 
 /// Item E (found by probing): a weight of 1e300 was accepted and stalled the plan at step 0 (the

@@ -101,7 +101,7 @@ fn paper_line_json_and_csv_round_trip() {
         "final_distance_m",
         "solver",
         "steps",
-        "wall_time_s",
+        "timing",
         "margins",
         "per_step",
     ] {
@@ -112,7 +112,8 @@ fn paper_line_json_and_csv_round_trip() {
     assert_eq!(v["pressures"][0].as_array().unwrap().len(), 12);
     let back = Trajectory::from_json_str(&json, "<test>").unwrap();
     assert_eq!(back, plan.trajectory);
-    let bad = json.replacen("\"schema_version\": 1", "\"schema_version\": 99", 1);
+    let bad = json.replacen("\"schema_version\": 2", "\"schema_version\": 99", 1);
+    assert_ne!(bad, json);
     assert!(Trajectory::from_json_str(&bad, "<test>").is_err());
     let csv = plan.trajectory.to_csv();
     let mut lines = csv.lines();
