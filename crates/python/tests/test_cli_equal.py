@@ -9,7 +9,9 @@ import pytest
 
 import softplan
 
-TIMING = {"wall_time_s", "solver_time_s"}
+# Wall-clock figures: the `timing` sections (and, in Python's compare entries, the wall times the
+# CLI keeps in compare.json's `timing` list).
+TIMING = {"timing", "wall_time_s", "solver_time_s", "wall_time_per_step_ms"}
 
 
 def assert_equal(cli, py, path="", tol=1e-9):
@@ -61,5 +63,5 @@ def test_compare_equals_cli(cli, root, tmp_path, arm):
     got = softplan.compare(arm, "paper-line", solvers=["sqp", "cobyla"], max_steps=4)
     for e in expected + got:
         for k in ("wall_time_s", "wall_time_per_step_ms"):
-            e.pop(k)
+            e.pop(k, None)
     assert_equal(expected, got)

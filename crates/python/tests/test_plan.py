@@ -30,7 +30,10 @@ def test_plan_line_arrays(line_plan, arm):
     goal = np.array(Task.preset("paper-line").data["task"]["goal"])
     assert np.linalg.norm(tr.tip[-1] - goal) == pytest.approx(p.summary["final_distance_m"], abs=1e-12)
     assert len(p.per_step) == p.summary["steps"]
-    assert {"status", "iterations", "wall_time_s", "distance_m"} <= set(p.per_step[0])
+    assert {"status", "iterations", "distance_m"} <= set(p.per_step[0])
+    # Wall-clock figures live in the one `timing` section (trajectory schema 2).
+    assert len(p.summary["timing"]["step_wall_time_s"]) == len(p.per_step)
+    assert "wall_time_s" not in p.per_step[0]
 
 
 def test_checker(line_plan, arm):
