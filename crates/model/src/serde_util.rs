@@ -212,11 +212,11 @@ pub fn json_key_path(text: &str, line: usize, column: usize) -> Option<String> {
                 while i < bytes.len() && bytes[i] != b'"' {
                     i += if bytes[i] == b'\\' { 2 } else { 1 };
                 }
-                if let Some(Frame::Obj { key, expect_key }) = stack.last_mut() {
-                    if *expect_key {
-                        *key = text.get(start..i.min(text.len())).map(str::to_string);
-                        *expect_key = false;
-                    }
+                if let Some(Frame::Obj { key, expect_key }) = stack.last_mut()
+                    && *expect_key
+                {
+                    *key = text.get(start..i.min(text.len())).map(str::to_string);
+                    *expect_key = false;
                 }
             }
             b'{' => stack.push(Frame::Obj {

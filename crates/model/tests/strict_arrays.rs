@@ -119,9 +119,9 @@ fn a_type_error_inside_a_segment_names_the_key_not_the_header() {
 #[test]
 fn huge_values_print_in_scientific_notation() {
     let text = with("p_max = 310000.0", "p_max = 1e300");
-    let e = SoftArm::from_toml_str(&text, "arm.toml")
-        .err()
-        .expect("accepted p_max = 1e300");
+    let Err(e) = SoftArm::from_toml_str(&text, "arm.toml") else {
+        panic!("accepted p_max = 1e300");
+    };
     let m = e.to_string();
     assert!(m.contains("1e300") && m.len() < 300, "{m}");
 }

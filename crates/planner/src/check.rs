@@ -64,8 +64,16 @@ impl CheckSettings {
     }
 }
 
-/// Pressures `p = alloc(ID(q, qd, qdd))`, the torque `tau = ID(q, qd, qdd)` and the residual
-/// `tau - K_prs p` (the torque no chamber makes, which the allocation drops) at one state.
+/// The allocation at one state: pressures `p = alloc(ID(q, qd, qdd))` \[Pa\], the torque
+/// `tau = ID(q, qd, qdd)` \[N m\] and the residual `tau - K_prs p` \[N m\] (the torque no
+/// chamber makes, which the allocation drops).
+pub(crate) struct Allocation {
+    pub(crate) p: Vec<f64>,
+    pub(crate) tau: Vec<f64>,
+    pub(crate) residual: Vec<f64>,
+}
+
+/// [`Allocation`] at `(q, qd, qdd)`.
 pub(crate) fn allocation_residual(
     model: &dyn RobotModel,
     data: &mut softplan_model::Data,
@@ -73,7 +81,7 @@ pub(crate) fn allocation_residual(
     q: &[f64],
     qd: &[f64],
     qdd: &[f64],
-) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>), PlanError> {
+) -> Result<Allocation, PlanError> {
     let p = algorithms::pressures(model, data, q, qd, qdd)?
         .as_slice()
         .to_vec();
@@ -81,7 +89,11 @@ pub(crate) fn allocation_residual(
     let r: Vec<f64> = (0..tau.len())
         .map(|i| tau[i] - (0..p.len()).map(|c| k_prs[(i, c)] * p[c]).sum::<f64>())
         .collect();
-    Ok((p, tau, r))
+    Ok(Allocation {
+        p,
+        tau,
+        residual: r,
+    })
 }
 
 /// The worst torque residual of the static state `q` (at rest, no acceleration) beyond the
@@ -94,9 +106,10 @@ pub(crate) fn static_residual(
 ) -> Result<Option<(usize, f64)>, PlanError> {
     let act = model.pressure_actuation()?;
     let z = vec![0.0; q.len()];
-    let (_, tau, r) = allocation_residual(model, data, act.pressure_to_torque(), q, &z, &z)?;
-    let tol = CheckSettings::default().torque_tolerance(&tau);
-    Ok(r.iter()
+    let a = allocation_residual(model, data, act.pressure_to_torque(), q, &z, &z)?;
+    let tol = CheckSettings::default().torque_tolerance(&a.tau);
+    Ok(a.residual
+        .iter()
         .enumerate()
         .filter(|(_, x)| x.is_nan() || x.abs() > tol)
         .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
@@ -172,11 +185,10 @@ pub fn check_trajectory(
     let mut residuals = Vec::with_capacity(ns);
     let k_prs = act.pressure_to_torque();
     for j in 0..ns {
-        let (p, tau, r) =
-            allocation_residual(model, &mut data, k_prs, &traj.q[j], &qd[j], &qdd[j])?;
-        pressures.push(p);
-        torques.push(tau);
-        residuals.push(r);
+        let a = allocation_residual(model, &mut data, k_prs, &traj.q[j], &qd[j], &qdd[j])?;
+        pressures.push(a.p);
+        torques.push(a.tau);
+        residuals.push(a.residual);
     }
     let p_dot = pressure_rates(traj, &pressures);
 
