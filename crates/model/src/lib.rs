@@ -15,6 +15,7 @@ pub mod kinematics;
 pub mod model;
 pub mod rnea;
 pub mod scalar;
+pub mod serde_util;
 pub mod soft_arm;
 pub mod spatial;
 pub mod urdf;
@@ -23,7 +24,8 @@ pub use actuation::{Bias, Chamber, PressureActuation, TorqueFeasibility};
 pub use chain::{Chain, Frame, JointKind};
 pub use data::{Data, TipPose};
 pub use description::{
-    MAX_BIAS_PA, MAX_DISKS, MAX_DOF, MAX_FRAMES, RobotDescription, VACUUM_GAUGE_PA,
+    MAX_BIAS_PA, MAX_DISKS, MAX_DOF, MAX_FRAMES, MAX_MAGNITUDE, MIN_POSITIVE, RobotDescription,
+    VACUUM_GAUGE_PA,
 };
 pub use energy::ChainEnergy;
 pub use error::ModelError;

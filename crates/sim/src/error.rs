@@ -147,12 +147,12 @@ pub enum SimError {
 impl SimError {
     pub(crate) fn invalid(
         field: impl Into<String>,
-        value: impl std::fmt::Display,
+        value: impl softplan_model::serde_util::ErrorValue,
         reason: impl Into<String>,
     ) -> Self {
         SimError::InvalidSetting {
             field: field.into(),
-            value: value.to_string(),
+            value: value.error_text(),
             reason: reason.into(),
         }
     }
@@ -170,11 +170,7 @@ pub(crate) mod check {
         if x.is_finite() && x > 0.0 {
             Ok(x)
         } else {
-            Err(SimError::invalid(
-                field,
-                format!("{x:?}"),
-                "must be finite and positive",
-            ))
+            Err(SimError::invalid(field, x, "must be finite and positive"))
         }
     }
     pub(crate) fn non_negative(field: &str, x: f64) -> Result<f64, SimError> {
@@ -183,7 +179,7 @@ pub(crate) mod check {
         } else {
             Err(SimError::invalid(
                 field,
-                format!("{x:?}"),
+                x,
                 "must be finite and non-negative",
             ))
         }
@@ -194,7 +190,7 @@ pub(crate) mod check {
         } else {
             Err(SimError::invalid(
                 field,
-                format!("{x:?}"),
+                x,
                 format!("must lie in [{lo}, {hi}]"),
             ))
         }

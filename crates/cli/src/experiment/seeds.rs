@@ -153,7 +153,7 @@ fn run_draw(
     Ok(RunOutcome {
         errors: errors_of(seed, &result),
         controller: result.controller.clone(),
-        realtime_factor: result.summary.realtime_factor,
+        realtime_factor: result.summary.timing.realtime_factor,
     })
 }
 
