@@ -113,8 +113,19 @@ fn the_plan_of_a_passive_base_passes_the_checker_including_the_residual() {
     let cs = CheckSettings::default();
     let r = traj.check(&robot, &cs).unwrap();
     assert!(r.feasible, "{:?}", r.violations.first());
-    // The passive joint moved, by the dynamics alone.
-    assert!(traj.q.iter().any(|q| q[0].abs() + q[1].abs() > 1e-4));
+    // The passive joint moved from its start, by the dynamics alone, and the tip toward the
+    // goal.
+    assert!(
+        traj.q
+            .iter()
+            .any(|qk| (qk[0] - q[0]).abs() + (qk[1] - q[1]).abs() > 1e-4),
+        "the passive joint stayed at {:?}",
+        &q[..2]
+    );
+    let dist = |p: &[f64; 3]| {
+        ((p[0] - goal[0]).powi(2) + (p[1] - goal[1]).powi(2) + (p[2] - goal[2]).powi(2)).sqrt()
+    };
+    assert!(dist(traj.tip.last().unwrap()) < dist(&start.tip) - 0.01);
 }
 
 #[test]
@@ -242,14 +253,13 @@ fn issue15_resampled_check_reports_the_residual_between_knots() {
     }
 }
 
-/// Open (found while writing the test above; the horizon is not this change's to touch): the
-/// planner's plan for an under-actuated arm does not move at all. Every step's SQP ends at
-/// `MaxIterations` at the start configuration (for joint 0 without chambers, and for joint 0 with
-/// its chambers at one angle), so the plan is the start held for `max_steps` knots; the test
-/// `the_plan_of_a_passive_base_passes_the_checker_including_the_residual` passes only because
-/// its "the passive joint moved" check compares against zero, not against the start.
+/// The planner's plan for an under-actuated arm moves toward the goal. (It used not to move at
+/// all: every step's SQP ended at `MaxIterations` at the start, because the l1 merit's penalty
+/// never came down from 1 to the size of the torque rows' multipliers, so the constraints'
+/// curvature cut every line-search step to a sliver; see `softplan-optim`'s
+/// `tests/scaled_equality.rs`.) `the_plan_of_a_passive_base_passes_the_checker_including_the_residual`
+/// checks the residual; this checks the motion.
 #[test]
-#[ignore = "open: under-actuated plans stay at the start (SQP MaxIterations every step)"]
 fn issue15_underactuated_plan_moves_toward_the_goal() {
     let robot = one_angle_base();
     let w = robot.pressure_actuation().unwrap().unactuated_directions()[0].clone();

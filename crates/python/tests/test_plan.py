@@ -60,7 +60,9 @@ def test_trajectory_round_trips(line_plan, arm, tmp_path):
     tr.save(path)
     read = softplan.read_trajectory(arm, path)
     np.testing.assert_array_equal(read.q, tr.q)
-    np.testing.assert_array_equal(read.pressures, tr.pressures)
+    # The reader recomputes pressures from q by inverse dynamics (RNEA); the planner's come
+    # from the derivative sweep, which computes the same torques in world coordinates.
+    np.testing.assert_allclose(read.pressures, tr.pressures, rtol=1e-12, atol=1e-9)
     csv_path = tmp_path / "line.csv"
     tr.save(csv_path)
     from_csv = softplan.read_trajectory(arm, csv_path)

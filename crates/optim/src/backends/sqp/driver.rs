@@ -179,7 +179,7 @@ impl SqpState {
         let elastic = self.solve_subproblem(ev, qps, it)?;
         let kkt = self.kkt_test(ev);
         self.test_convergence(&kkt, elastic, it)?;
-        let merit = self.update_penalty();
+        let merit = self.update_penalty(!elastic);
         match self.line_search(ev, qps, &merit, elastic, it)? {
             Some(step_norm) => self.accept_step(ev, step_norm, it),
             None => Err(self.line_search_failed(&kkt, elastic, it)),

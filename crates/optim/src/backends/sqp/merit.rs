@@ -25,8 +25,9 @@ pub(super) fn l1_violation(g: &[f64], h: &[f64]) -> f64 {
 
 impl SqpState {
     /// Raises the penalty `ν` above the multipliers and so that the QP step is a descent
-    /// direction of the merit (Nocedal & Wright, 18.36); returns the merit at `x`.
-    pub(super) fn update_penalty(&mut self) -> Merit {
+    /// direction of the merit (Nocedal & Wright, 18.36), or with `relax` (a regular, not an
+    /// elastic, QP step) lowers a `ν` above that halfway toward it; returns the merit at `x`.
+    pub(super) fn update_penalty(&mut self, relax: bool) -> Merit {
         mat_vec(&self.qp_hessian, &self.step, &mut self.scratch.b_step);
         let dbd = dot(&self.step, &self.scratch.b_step);
         let gd = dot(&self.grad, &self.step);
@@ -39,6 +40,14 @@ impl SqpState {
         }
         if self.penalty < nu_req {
             self.penalty = nu_req.max(1.5 * self.penalty).max(1e-8);
+        } else if relax {
+            // Powell's rule: a penalty far above what the step needs is relaxed halfway toward
+            // it. A stale large `nu` weighs the constraints' curvature so heavily that the line
+            // search cuts every step to a sliver (the Maratos effect magnified): on a circle
+            // constraint scaled by 1e3 the monotone penalty never left the start in 200
+            // iterations. Not in elastic mode, where the slacks' multipliers are the elastic
+            // penalty and a shrinking merit would hide the stall that proves infeasibility.
+            self.penalty = (0.5 * (self.penalty + nu_req)).max(nu_req).max(1e-8);
         }
         let phi0 = self.f + self.penalty * c1;
         let mut dphi = gd - self.penalty * dec;
