@@ -106,9 +106,8 @@ impl HorizonProblem<'_> {
         self.d.derivs_ok = false;
         self.sample_states(x);
         let (nq, nc, n) = (self.c.nq, self.c.nc, self.c.n);
-        self.d.sdp.iter_mut().for_each(|v| *v = 0.0);
-        self.d.sdh.iter_mut().for_each(|v| *v = 0.0);
-        let a_mat = self.c.act.allocation_matrix();
+        // `sdp` and `sdh` are not cleared: the blocks written below depend only on the sizes and
+        // the stencils, never on `x`, so every other entry stays the zero of construction.
         for smp in 0..self.c.nk * self.c.m {
             let (k, j) = (smp / self.c.m, smp % self.c.m);
             let r = smp * nq..(smp + 1) * nq;
@@ -158,13 +157,15 @@ impl HorizonProblem<'_> {
                     }
                 }
                 for ch in 0..nc {
-                    let row = &mut self.d.sdp[(smp * nc + ch) * n..(smp * nc + ch + 1) * n];
-                    for c in 0..nq {
+                    let nz = &self.c.alloc[self.c.alloc_start[ch]..self.c.alloc_start[ch + 1]];
+                    let row = &mut self.d.sdp
+                        [(smp * nc + ch) * n + b * nq..(smp * nc + ch) * n + (b + 1) * nq];
+                    for (c, out) in row.iter_mut().enumerate() {
                         let mut acc = 0.0;
-                        for i in 0..nq {
-                            acc += a_mat[(ch, i)] * self.d.dmat[i * nq + c];
+                        for &(i, a) in nz {
+                            acc += a * self.d.dmat[i * nq + c];
                         }
-                        row[b * nq + c] = acc;
+                        *out = acc;
                     }
                 }
             }

@@ -72,7 +72,6 @@ enum Rate {
 #[derive(Debug)]
 struct HorizonModel<'m> {
     model: &'m dyn RobotModel,
-    act: &'m PressureActuation,
     nq: usize,
     nc: usize,
     nk: usize,
@@ -98,6 +97,14 @@ struct HorizonModel<'m> {
     null: Vec<f64>,
     /// Their number `ne` (equality rows per sample).
     ne: usize,
+    /// The structural nonzeros `(coordinate, dp/dtau)` of the allocation `A`, chamber by chamber
+    /// in coordinate order (a chamber's pressure depends on its own joint's torques only); chamber
+    /// `c` owns `alloc[alloc_start[c]..alloc_start[c + 1]]`.
+    alloc: Vec<(usize, f64)>,
+    alloc_start: Vec<usize>,
+    /// The sub-step rate stencils of the segment points `0..=m` at spacing `dt/m`
+    /// ([`HorizonProblem::rate_stencil`], computed once).
+    rate_st: Vec<[(usize, f64); rows::RATE_POINTS]>,
 }
 
 /// Scale of the equality rows: `W tau` in mN m, so the accepted violation (1e-4 by default) is
@@ -211,9 +218,22 @@ impl<'m> HorizonProblem<'m> {
         let ne = dirs.len();
         let null: Vec<f64> = dirs.into_iter().flatten().collect();
         let data = model.create_data();
+        let a_mat = act.allocation_matrix();
+        let mut alloc = Vec::new();
+        let mut alloc_start = vec![0];
+        for ch in 0..nc {
+            alloc.extend(
+                (0..nq)
+                    .map(|i| (i, a_mat[(ch, i)]))
+                    .filter(|&(_, a)| a != 0.0),
+            );
+            alloc_start.push(alloc.len());
+        }
+        let rate_st = (0..=m)
+            .map(|j| Self::rate_stencil(m, j, dt / m as f64))
+            .collect();
         let c = HorizonModel {
             model,
-            act,
             nq,
             nc,
             nk,
@@ -234,6 +254,9 @@ impl<'m> HorizonProblem<'m> {
             merge,
             null,
             ne,
+            alloc,
+            alloc_start,
+            rate_st,
         };
         let d = HorizonData {
             data,

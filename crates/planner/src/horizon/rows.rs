@@ -140,7 +140,6 @@ impl HorizonProblem<'_> {
     pub(super) fn ineq_full(&self, g: &mut [f64]) {
         let (nc, m) = (self.c.nc, self.c.m);
         let rows = self.full_rows_per_knot();
-        let h = self.c.dt / m as f64;
         for k in 0..self.c.nk {
             let base = k * rows;
             let ks = self.knot_sample(k);
@@ -159,10 +158,7 @@ impl HorizonProblem<'_> {
                         None => self.state.p[c],
                     };
                     for j in 0..=m {
-                        let pd: f64 = Self::rate_stencil(m, j, h)
-                            .iter()
-                            .map(|&(i, w)| w * pt(i))
-                            .sum();
+                        let pd: f64 = self.c.rate_st[j].iter().map(|&(i, w)| w * pt(i)).sum();
                         let r = base + 4 * nc + 2 * nc * j;
                         let (hi, lo) = self.rate_rows(c, pt(j), pd);
                         g[r + c] = hi;

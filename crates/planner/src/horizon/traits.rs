@@ -82,25 +82,35 @@ impl Jacobians for HorizonProblem<'_> {
 
 impl HorizonProblem<'_> {
     /// The inequality Jacobian in the full layout (both sides), at the cached derivatives.
+    ///
+    /// Knot `k`'s rows depend on the pressure samples of segments `k` and `k - 1`, whose
+    /// derivatives are zero beyond block `k` (a sample of segment `k` depends on `X_k` and
+    /// earlier blocks only): columns from `(k + 1) nq` on are set to zero, not computed. A lower
+    /// side row is the negated upper one.
     pub(super) fn jacobian_full(&self, jac: &mut [f64]) {
-        let (nc, n, m) = (self.c.nc, self.c.n, self.c.m);
+        let (nc, n, m, nq) = (self.c.nc, self.c.n, self.c.m, self.c.nq);
         let rows = self.full_rows_per_knot();
-        let h = self.c.dt / m as f64;
-        jac.iter_mut().for_each(|v| *v = 0.0);
+        let sdp = &self.d.sdp;
         for k in 0..self.c.nk {
             let base = k * rows;
+            let hi = (k + 1) * nq;
+            for row in jac[base * n..(base + rows) * n].chunks_exact_mut(n) {
+                row[hi..].fill(0.0);
+            }
             let ks = self.knot_sample(k);
             for c in 0..nc {
                 let s = 1.0 / self.c.range[c];
                 let cur = (ks * nc + c) * n;
                 let prev = (ks >= m).then(|| ((ks - m) * nc + c) * n);
                 let (a, b, _, _) = self.rate_coeffs(c, self.c.dt);
-                for col in 0..n {
-                    let d = self.d.sdp[cur + col];
-                    let dprev = prev.map_or(0.0, |p| self.d.sdp[p + col]);
-                    jac[(base + c) * n + col] = d * s;
-                    jac[(base + nc + c) * n + col] = -d * s;
-                    let du = a * d + b * dprev;
+                let d = &sdp[cur..cur + hi];
+                for col in 0..hi {
+                    jac[(base + c) * n + col] = d[col] * s;
+                    jac[(base + nc + c) * n + col] = -d[col] * s;
+                }
+                for col in 0..hi {
+                    let dprev = prev.map_or(0.0, |p| sdp[p + col]);
+                    let du = a * d[col] + b * dprev;
                     jac[(base + 2 * nc + c) * n + col] = du;
                     jac[(base + 3 * nc + c) * n + col] = -du;
                 }
@@ -108,13 +118,16 @@ impl HorizonProblem<'_> {
                     let (wp, wd) = self.rate_row_weights(c);
                     for j in 0..=m {
                         let r = base + 4 * nc + 2 * nc * j;
-                        let st = Self::rate_stencil(m, j, h);
+                        let st = &self.c.rate_st[j];
                         // Row = wp * P_j + wd * sum_i w_i P_i: accumulate the sample rows.
                         let mut terms = [(usize::MAX, 0.0); super::rows::RATE_POINTS + 1];
                         terms[0] = (j, wp);
                         for (t, &(i, w)) in st.iter().enumerate() {
                             terms[t + 1] = (i, wd * w);
                         }
+                        let (up, lo) = jac[(r + c) * n..(r + nc + c + 1) * n].split_at_mut(nc * n);
+                        let up = &mut up[..hi];
+                        up.fill(0.0);
                         for &(i, w) in &terms {
                             if w == 0.0 {
                                 continue;
@@ -122,12 +135,13 @@ impl HorizonProblem<'_> {
                             let Some(smp) = self.point_sample(k, i) else {
                                 continue;
                             };
-                            let src = (smp * nc + c) * n;
-                            for col in 0..n {
-                                let d = w * self.d.sdp[src + col];
-                                jac[(r + c) * n + col] += d;
-                                jac[(r + nc + c) * n + col] -= d;
+                            let src = &sdp[(smp * nc + c) * n..(smp * nc + c) * n + hi];
+                            for (u, d) in up.iter_mut().zip(src) {
+                                *u += w * d;
                             }
+                        }
+                        for (l, u) in lo[..hi].iter_mut().zip(up.iter()) {
+                            *l = -*u;
                         }
                     }
                 }
@@ -141,7 +155,8 @@ impl GaussNewtonHessian for HorizonProblem<'_> {
         self.ensure_derivatives(x)?;
         let (nq, nk, n) = (self.c.nq, self.c.nk, self.c.n);
         let wsum: f64 = 1.0 + self.future.iter().map(|(_, w)| w).sum::<f64>();
-        self.d.khess.iter_mut().for_each(|v| *v = 0.0);
+        // `khess` is block tridiagonal and the blocks written below are the same at every `x`:
+        // the others stay the zero of construction.
         let jac = &self.d.jac;
         let jt = |k: usize, d: usize, i: usize| jac[(k * 3 + d) * nq + i];
         for k in 0..nk {
@@ -174,7 +189,7 @@ impl GaussNewtonHessian for HorizonProblem<'_> {
         let st = self.knot_stencil();
         hess.iter_mut().for_each(|v| *v = 0.0);
         for k in 0..nk {
-            for l in 0..nk {
+            for l in k.saturating_sub(1)..(k + 2).min(nk) {
                 for s in 0..4 {
                     let a = k as isize - s as isize;
                     if a < 0 || st.cq[s] == 0.0 {
