@@ -59,8 +59,22 @@ impl HorizonProblem<'_> {
         Ok(())
     }
 
+    /// The values at `x`. When the values of the last new points were each followed by a
+    /// derivative request at the same point (an SQP accepting full steps), this makes the
+    /// derivative pass at once (it gives the values too) instead of a value pass now and the
+    /// derivative pass after it; a point whose derivatives are then not asked for ends that.
     pub(super) fn ensure_values(&mut self, x: &[f64]) -> Result<(), EvalError> {
         if self.d.values_ok && self.d.cx == x {
+            return Ok(());
+        }
+        if self.d.speculative {
+            // The last point's derivatives were made for nothing.
+            self.d.eager = false;
+            self.d.speculative = false;
+        }
+        if self.d.eager {
+            self.derivative_pass(x)?;
+            self.d.speculative = true;
             return Ok(());
         }
         self.check_x(x)?;
@@ -98,8 +112,17 @@ impl HorizonProblem<'_> {
 
     pub(super) fn ensure_derivatives(&mut self, x: &[f64]) -> Result<(), EvalError> {
         if self.d.derivs_ok && self.d.cx == x {
+            self.d.speculative = false;
             return Ok(());
         }
+        // A value pass at this very point followed by this request: make both at once next time.
+        self.d.eager = self.d.values_ok && self.d.cx == x;
+        self.d.speculative = false;
+        self.derivative_pass(x)
+    }
+
+    /// One model pass over the horizon for values and derivatives at `x`.
+    fn derivative_pass(&mut self, x: &[f64]) -> Result<(), EvalError> {
         self.check_x(x)?;
         self.d.cx.copy_from_slice(x);
         self.d.values_ok = false;

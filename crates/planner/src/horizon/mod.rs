@@ -28,13 +28,15 @@
 //! `d tau_k / d X_{k-s} = cq_s dtau/dq + cv_s dtau/dqd + ca_s M` from the model's dual-number
 //! `inverse_dynamics_derivatives`; the cost gradient uses the tip Jacobian. One model evaluation
 //! per `x` is cached (values, and derivatives on demand), so cost, constraints and their
-//! derivatives at the same `x` share it; nothing allocates after construction.
+//! derivatives at the same `x` share it; while every new point's values are followed by its
+//! derivatives (an SQP taking full steps), a value request makes the derivative pass at once, so
+//! such a point costs one pass, not two. Nothing allocates after construction.
 
 mod eval;
 mod rows;
 mod traits;
 
-use softplan_model::{Data, PressureActuation, RobotModel};
+use softplan_model::{Data, RobotModel};
 
 use crate::error::PlanError;
 use crate::settings::{PlannerSettings, RateLimit};
@@ -138,6 +140,10 @@ struct HorizonData {
     /// Their derivatives (`nk ne` rows of `n`).
     sdh: Vec<f64>,
     evaluations: usize,
+    /// Make the derivative pass on value requests (see `ensure_values`).
+    eager: bool,
+    /// The cached derivatives were made by such a request and not asked for yet.
+    speculative: bool,
 }
 
 /// Eq. 2 over one horizon (see the module docs for the layout): its constants, its evaluation
@@ -282,6 +288,8 @@ impl<'m> HorizonProblem<'m> {
             sh: vec![0.0; nk * ne],
             sdh: vec![0.0; nk * ne * n],
             evaluations: 0,
+            eager: false,
+            speculative: false,
         };
         Ok(HorizonProblem {
             c,
