@@ -59,8 +59,22 @@ impl HorizonProblem<'_> {
         Ok(())
     }
 
+    /// The values at `x`. When the values of the last new points were each followed by a
+    /// derivative request at the same point (an SQP accepting full steps), this makes the
+    /// derivative pass at once (it gives the values too) instead of a value pass now and the
+    /// derivative pass after it; a point whose derivatives are then not asked for ends that.
     pub(super) fn ensure_values(&mut self, x: &[f64]) -> Result<(), EvalError> {
         if self.d.values_ok && self.d.cx == x {
+            return Ok(());
+        }
+        if self.d.speculative {
+            // The last point's derivatives were made for nothing.
+            self.d.eager = false;
+            self.d.speculative = false;
+        }
+        if self.d.eager {
+            self.derivative_pass(x)?;
+            self.d.speculative = true;
             return Ok(());
         }
         self.check_x(x)?;
@@ -98,17 +112,25 @@ impl HorizonProblem<'_> {
 
     pub(super) fn ensure_derivatives(&mut self, x: &[f64]) -> Result<(), EvalError> {
         if self.d.derivs_ok && self.d.cx == x {
+            self.d.speculative = false;
             return Ok(());
         }
+        // A value pass at this very point followed by this request: make both at once next time.
+        self.d.eager = self.d.values_ok && self.d.cx == x;
+        self.d.speculative = false;
+        self.derivative_pass(x)
+    }
+
+    /// One model pass over the horizon for values and derivatives at `x`.
+    fn derivative_pass(&mut self, x: &[f64]) -> Result<(), EvalError> {
         self.check_x(x)?;
         self.d.cx.copy_from_slice(x);
         self.d.values_ok = false;
         self.d.derivs_ok = false;
         self.sample_states(x);
         let (nq, nc, n) = (self.c.nq, self.c.nc, self.c.n);
-        self.d.sdp.iter_mut().for_each(|v| *v = 0.0);
-        self.d.sdh.iter_mut().for_each(|v| *v = 0.0);
-        let a_mat = self.c.act.allocation_matrix();
+        // `sdp` and `sdh` are not cleared: the blocks written below depend only on the sizes and
+        // the stencils, never on `x`, so every other entry stays the zero of construction.
         for smp in 0..self.c.nk * self.c.m {
             let (k, j) = (smp / self.c.m, smp % self.c.m);
             let r = smp * nq..(smp + 1) * nq;
@@ -158,13 +180,15 @@ impl HorizonProblem<'_> {
                     }
                 }
                 for ch in 0..nc {
-                    let row = &mut self.d.sdp[(smp * nc + ch) * n..(smp * nc + ch + 1) * n];
-                    for c in 0..nq {
+                    let nz = &self.c.alloc[self.c.alloc_start[ch]..self.c.alloc_start[ch + 1]];
+                    let row = &mut self.d.sdp
+                        [(smp * nc + ch) * n + b * nq..(smp * nc + ch) * n + (b + 1) * nq];
+                    for (c, out) in row.iter_mut().enumerate() {
                         let mut acc = 0.0;
-                        for i in 0..nq {
-                            acc += a_mat[(ch, i)] * self.d.dmat[i * nq + c];
+                        for &(i, a) in nz {
+                            acc += a * self.d.dmat[i * nq + c];
                         }
-                        row[b * nq + c] = acc;
+                        *out = acc;
                     }
                 }
             }

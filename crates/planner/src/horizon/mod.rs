@@ -28,13 +28,15 @@
 //! `d tau_k / d X_{k-s} = cq_s dtau/dq + cv_s dtau/dqd + ca_s M` from the model's dual-number
 //! `inverse_dynamics_derivatives`; the cost gradient uses the tip Jacobian. One model evaluation
 //! per `x` is cached (values, and derivatives on demand), so cost, constraints and their
-//! derivatives at the same `x` share it; nothing allocates after construction.
+//! derivatives at the same `x` share it; while every new point's values are followed by its
+//! derivatives (an SQP taking full steps), a value request makes the derivative pass at once, so
+//! such a point costs one pass, not two. Nothing allocates after construction.
 
 mod eval;
 mod rows;
 mod traits;
 
-use softplan_model::{Data, PressureActuation, RobotModel};
+use softplan_model::{Data, RobotModel};
 
 use crate::error::PlanError;
 use crate::settings::{PlannerSettings, RateLimit};
@@ -72,7 +74,6 @@ enum Rate {
 #[derive(Debug)]
 struct HorizonModel<'m> {
     model: &'m dyn RobotModel,
-    act: &'m PressureActuation,
     nq: usize,
     nc: usize,
     nk: usize,
@@ -98,6 +99,14 @@ struct HorizonModel<'m> {
     null: Vec<f64>,
     /// Their number `ne` (equality rows per sample).
     ne: usize,
+    /// The structural nonzeros `(coordinate, dp/dtau)` of the allocation `A`, chamber by chamber
+    /// in coordinate order (a chamber's pressure depends on its own joint's torques only); chamber
+    /// `c` owns `alloc[alloc_start[c]..alloc_start[c + 1]]`.
+    alloc: Vec<(usize, f64)>,
+    alloc_start: Vec<usize>,
+    /// The sub-step rate stencils of the segment points `0..=m` at spacing `dt/m`
+    /// ([`HorizonProblem::rate_stencil`], computed once).
+    rate_st: Vec<[(usize, f64); rows::RATE_POINTS]>,
 }
 
 /// Scale of the equality rows: `W tau` in mN m, so the accepted violation (1e-4 by default) is
@@ -131,6 +140,10 @@ struct HorizonData {
     /// Their derivatives (`nk ne` rows of `n`).
     sdh: Vec<f64>,
     evaluations: usize,
+    /// Make the derivative pass on value requests (see `ensure_values`).
+    eager: bool,
+    /// The cached derivatives were made by such a request and not asked for yet.
+    speculative: bool,
 }
 
 /// Eq. 2 over one horizon (see the module docs for the layout): its constants, its evaluation
@@ -211,9 +224,22 @@ impl<'m> HorizonProblem<'m> {
         let ne = dirs.len();
         let null: Vec<f64> = dirs.into_iter().flatten().collect();
         let data = model.create_data();
+        let a_mat = act.allocation_matrix();
+        let mut alloc = Vec::new();
+        let mut alloc_start = vec![0];
+        for ch in 0..nc {
+            alloc.extend(
+                (0..nq)
+                    .map(|i| (i, a_mat[(ch, i)]))
+                    .filter(|&(_, a)| a != 0.0),
+            );
+            alloc_start.push(alloc.len());
+        }
+        let rate_st = (0..=m)
+            .map(|j| Self::rate_stencil(m, j, dt / m as f64))
+            .collect();
         let c = HorizonModel {
             model,
-            act,
             nq,
             nc,
             nk,
@@ -234,6 +260,9 @@ impl<'m> HorizonProblem<'m> {
             merge,
             null,
             ne,
+            alloc,
+            alloc_start,
+            rate_st,
         };
         let d = HorizonData {
             data,
@@ -259,6 +288,8 @@ impl<'m> HorizonProblem<'m> {
             sh: vec![0.0; nk * ne],
             sdh: vec![0.0; nk * ne * n],
             evaluations: 0,
+            eager: false,
+            speculative: false,
         };
         Ok(HorizonProblem {
             c,
