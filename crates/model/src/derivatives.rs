@@ -143,21 +143,31 @@ impl Composite {
         ]
     }
 
-    /// `B x = [bs w - h_n x w; -2 h_f x w]` (only the angular part of `x` enters).
+    /// `Y x + B y` in one pass, `B y = [bs y_w - h_n x y_w; -2 h_f x y_w]` (only the angular part
+    /// of `y` enters).
     #[inline]
-    fn b(&self, x: &V6<f64>) -> V6<f64> {
+    fn y_plus_b(&self, x: &V6<f64>, y: &V6<f64>) -> V6<f64> {
         let w = [x[0], x[1], x[2]];
-        let hw = cross(&self.hn, &w);
-        let fw = cross(&self.hf, &w);
+        let l = [x[3], x[4], x[5]];
+        let yw = [y[0], y[1], y[2]];
+        let cl = cross(&self.c, &l);
+        let cw = cross(&self.c, &w);
+        let hw = cross(&self.hn, &yw);
+        let fw = cross(&self.hf, &yw);
+        let ib = &self.ib;
         let bs = &self.bs;
-        [
-            bs[0][0] * w[0] + bs[0][1] * w[1] + bs[0][2] * w[2] - hw[0],
-            bs[1][0] * w[0] + bs[1][1] * w[1] + bs[1][2] * w[2] - hw[1],
-            bs[2][0] * w[0] + bs[2][1] * w[1] + bs[2][2] * w[2] - hw[2],
-            -2.0 * fw[0],
-            -2.0 * fw[1],
-            -2.0 * fw[2],
-        ]
+        let mut r = [0.0; 6];
+        for e in 0..3 {
+            r[e] = ib[e][0] * w[0]
+                + ib[e][1] * w[1]
+                + ib[e][2] * w[2]
+                + bs[e][0] * yw[0]
+                + bs[e][1] * yw[1]
+                + bs[e][2] * yw[2]
+                + (cl[e] - hw[e]);
+            r[3 + e] = self.m * l[e] - cw[e] - 2.0 * fw[e];
+        }
+        r
     }
 
     /// The angular part of `B^T y = [bs y_w + h_n x y_w + 2 h_f x y_l; 0]`.
@@ -715,17 +725,18 @@ fn forward_sweep(
                 axpy6(&mut a, xdd[col], &sw);
             }
             v = add6(&vp, &vj);
-            // Body-frame (dS/dx_c) xd per column, and c_J = sum_c xd_c (dS/dx_c) xd.
-            let mut dvjb = [zero6(); 2];
+            // World-frame DvJ_c = R (dS/dx_c) xd per column, and c_J = sum_c xd_c DvJ_c (the
+            // transform is linear, so c_J is summed in the world).
+            let mut dvjw = [zero6(); 2];
             if cc {
-                let mut cj = zero6();
                 for c in 0..ndof {
+                    let mut b = zero6();
                     for j in 0..ndof {
-                        axpy6(&mut dvjb[c], xd[j], &ds[c][j]);
+                        axpy6(&mut b, xd[j], &ds[c][j]);
                     }
-                    axpy6(&mut cj, xd[c], &dvjb[c]);
+                    dvjw[c] = motion_to_parent(w, &b);
+                    axpy6(&mut a, xd[c], &dvjw[c]);
                 }
-                a = add6(&a, &motion_to_parent(w, &cj));
             }
             a = add6(&a, &cross_motion(&v, &vj));
             let vpv = add6(&vp, &v);
@@ -739,7 +750,7 @@ fn forward_sweep(
                     for j in 0..ndof {
                         axpy6(&mut e, xdd[j], &ds[col][j]);
                     }
-                    let dvj = motion_to_parent(w, &dvjb[col]);
+                    let dvj = dvjw[col];
                     let e = motion_to_parent(w, &e);
                     dv = add6(&dv, &dvj);
                     da = add6(&add6(&da, &cross_motion(&v, &dvj)), &e);
@@ -814,13 +825,17 @@ fn backward_sweep(chain: &Chain, ws: &Workspace<f64>, sc: &mut DerivScratch, tau
                 sc.rb[r][e] += al * bs[e];
             }
             for &k in &sc.mixed[sc.mixed_start[r]..sc.mixed_start[r + 1]] {
-                for kind in 0..3 {
+                for kind in 0..2 {
                     let d = kind * n + k;
+                    let pv = &sc.pre_v[d];
                     let t = dot6(s, &sc.suf_t[d])
                         + dot6(ys, &sc.pre_a[d])
-                        + dot3(&bs, &[sc.pre_v[d][0], sc.pre_v[d][1], sc.pre_v[d][2]]);
+                        + dot3(&bs, &[pv[0], pv[1], pv[2]]);
                     sc.out[d * n + r] += al * t;
                 }
+                // qdd directions have no velocity residual (pre_v is zero).
+                let d = 2 * n + k;
+                sc.out[d * n + r] += al * (dot6(s, &sc.suf_t[d]) + dot6(ys, &sc.pre_a[d]));
             }
         }
         if matches!(fr.joint, JointKind::ConstantCurvature { .. }) {
@@ -838,7 +853,7 @@ fn backward_sweep(chain: &Chain, ws: &Workspace<f64>, sc: &mut DerivScratch, tau
             for kind in 0..2 {
                 let d = kind * n + k;
                 let (dv, da) = (&own.dv[kind][c], &own.da[kind][c]);
-                let mut t = add6(&comp.y(da), &comp.b(dv));
+                let mut t = comp.y_plus_b(da, dv);
                 if kind == 0 {
                     t = add6(&t, &cross_force(&own.s[c], &fw));
                 }
