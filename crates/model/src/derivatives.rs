@@ -197,9 +197,14 @@ pub(crate) struct DerivScratch {
     own: Vec<OwnTerms>,
     /// Per frame: its body's world inertia and `B` operator (zero for massless frames).
     bodies: Vec<Composite>,
-    /// Per frame: `ds[k][j] = d S_j / d x_k` (local sub-joint coordinates; zero for rigid joints).
+    /// Per frame: the slot of its CC local terms (`usize::MAX` for rigid joints). The sub-joints
+    /// of one soft joint with the same fraction share a slot (same local coordinates).
+    cc_slot: Vec<usize>,
+    /// Per slot: the CC joint's first coordinate, the fraction and the joint length.
+    slots: Vec<(usize, f64, f64)>,
+    /// Per slot: `ds[k][j] = d S_j / d x_k` (local sub-joint coordinates).
     ds: Vec<[[V6<f64>; 2]; 2]>,
-    /// Per frame: `d c_J / d(x_0, x_1, xd_0, xd_1)` (local sub-joint coordinates).
+    /// Per slot: `d c_J / d(x_0, x_1, xd_0, xd_1)` (local sub-joint coordinates).
     dcj: Vec<[V6<f64>; 4]>,
     /// Per direction `d = kind * n + k` (kind 0: `q`, 1: `qd`, 2: `qdd`): `sum alpha_j dA`.
     full_a: Vec<V6<f64>>,
@@ -264,6 +269,26 @@ impl DerivScratch {
             }
             mixed_start.push(mixed.len());
         }
+        let mut cc_slot = vec![usize::MAX; nf];
+        let mut slots: Vec<(usize, f64, f64)> = Vec::new();
+        for (i, fr) in chain.frames.iter().enumerate() {
+            if let JointKind::ConstantCurvature {
+                coord,
+                fraction,
+                length,
+            } = &fr.joint
+            {
+                let key = (*coord, *fraction, *length);
+                cc_slot[i] = match slots.iter().position(|x| *x == key) {
+                    Some(k) => k,
+                    None => {
+                        slots.push(key);
+                        slots.len() - 1
+                    }
+                };
+            }
+        }
+        let ns = slots.len();
         let own = OwnTerms {
             s: [zero6(); 2],
             dv: [[zero6(); 2]; 2],
@@ -273,8 +298,10 @@ impl DerivScratch {
             n,
             own: vec![own; nf],
             bodies: vec![Composite::ZERO; nf],
-            ds: vec![[[zero6(); 2]; 2]; nf],
-            dcj: vec![[zero6(); 4]; nf],
+            cc_slot,
+            slots,
+            ds: vec![[[zero6(); 2]; 2]; ns],
+            dcj: vec![[zero6(); 4]; ns],
             full_a: vec![zero6(); 3 * n],
             full_v: vec![zero6(); 3 * n],
             pre_a: vec![zero6(); 3 * n],
@@ -535,13 +562,16 @@ impl std::ops::Sub for Jet {
 /// subspace of [`crate::cc::cc_motion_subspace`] (model-spec §1.4), evaluated once on [`Jet`]s;
 /// the coefficient functions of `w = u^2 + v^2` enter through their first two derivatives in
 /// `w` (one second-order dual evaluation of [`CcCoefficients`], which keeps the series branch).
+#[allow(clippy::too_many_arguments)]
 fn cc_local_derivatives(
     u: f64,
     v: f64,
     ud: f64,
     vd: f64,
     h: f64,
-) -> ([[V6<f64>; 2]; 2], [V6<f64>; 4]) {
+    ds: &mut [[V6<f64>; 2]; 2],
+    dcj: &mut [V6<f64>; 4],
+) {
     let w0 = u * u + v * v;
     let k = CcCoefficients::new(Dual2_64::new(w0, 1.0, 0.0));
     let (uj, vj) = (Jet::var(u, 0, ud), Jet::var(v, 1, vd));
@@ -564,8 +594,7 @@ fn cc_local_derivatives(
     let pose = pose_from(&k, uj, vj, hj);
     let cols = subspace_from(&k, &pose, uj, vj, hj);
     let xd = [ud, vd];
-    let mut ds = [[zero6(); 2]; 2];
-    let mut dcj = [zero6(); 4];
+    *dcj = [zero6(); 4];
     for (j, col) in cols.iter().enumerate() {
         for (e, x) in col.iter().enumerate() {
             for kk in 0..2 {
@@ -582,46 +611,21 @@ fn cc_local_derivatives(
         }
         dcj[2 + m] = t;
     }
-    (ds, dcj)
 }
 
-/// Fill the CC local derivative terms of every CC frame at `(q, qd)`.
-fn update_cc_terms(chain: &Chain, sc: &mut DerivScratch, q: &[f64], qd: &[f64]) {
-    type Entry = (usize, f64, [[V6<f64>; 2]; 2], [V6<f64>; 4]);
-    let mut cache: [Option<Entry>; 2] = [None, None];
-    let mut next = 0;
-    for (i, fr) in chain.frames.iter().enumerate() {
-        let JointKind::ConstantCurvature {
-            coord,
-            fraction,
-            length,
-        } = &fr.joint
-        else {
-            continue;
-        };
-        let hit = cache
-            .iter()
-            .flatten()
-            .find(|(c, f, _, _)| c == coord && f == fraction)
-            .map(|(_, _, ds, dcj)| (*ds, *dcj));
-        let (ds, dcj) = match hit {
-            Some(x) => x,
-            None => {
-                let al = *fraction;
-                let x = cc_local_derivatives(
-                    al * q[*coord],
-                    al * q[*coord + 1],
-                    al * qd[*coord],
-                    al * qd[*coord + 1],
-                    al * *length,
-                );
-                cache[next] = Some((*coord, *fraction, x.0, x.1));
-                next = 1 - next;
-                x
-            }
-        };
-        sc.ds[i] = ds;
-        sc.dcj[i] = dcj;
+/// Fill the CC local derivative terms of every slot (one per distinct CC sub-joint) at
+/// `(q, qd)`, in place.
+fn update_cc_terms(sc: &mut DerivScratch, q: &[f64], qd: &[f64]) {
+    for (k, &(coord, al, length)) in sc.slots.iter().enumerate() {
+        cc_local_derivatives(
+            al * q[coord],
+            al * q[coord + 1],
+            al * qd[coord],
+            al * qd[coord + 1],
+            al * length,
+            &mut sc.ds[k],
+            &mut sc.dcj[k],
+        );
     }
 }
 
@@ -668,7 +672,7 @@ pub(crate) fn rnea_derivatives(
     dtau_dqd: &mut [f64],
     mass: &mut [f64],
 ) {
-    update_cc_terms(chain, sc, q, qd);
+    update_cc_terms(sc, q, qd);
     for x in [&mut sc.full_a, &mut sc.full_v, &mut sc.suf_t] {
         x.iter_mut().for_each(|e| *e = zero6());
     }
@@ -714,8 +718,14 @@ fn forward_sweep(
                 xdd[col] = al * qdd[c0 + col];
             }
             let s = &ws.s[i];
-            let ds = &sc.ds[i];
-            let dcj = &sc.dcj[i];
+            // Rigid frames have no slot and read no CC terms.
+            const NO_DS: [[V6<f64>; 2]; 2] = [[[0.0; 6]; 2]; 2];
+            const NO_DCJ: [V6<f64>; 4] = [[0.0; 6]; 4];
+            let (ds, dcj) = if cc {
+                (&sc.ds[sc.cc_slot[i]], &sc.dcj[sc.cc_slot[i]])
+            } else {
+                (&NO_DS, &NO_DCJ)
+            };
             let own = &mut sc.own[i];
             let mut vj = zero6();
             for col in 0..ndof {
@@ -841,7 +851,7 @@ fn backward_sweep(chain: &Chain, ws: &Workspace<f64>, sc: &mut DerivScratch, tau
         if matches!(fr.joint, JointKind::ConstantCurvature { .. }) {
             // The sub-joint's own subspace turns with its coordinates: alpha^2 (dS_col/dx_c)^T F.
             let fb = force_to_child(&ws.world[i], &fw);
-            let ds = &sc.ds[i];
+            let ds = &sc.ds[sc.cc_slot[i]];
             for c in 0..ndof {
                 for col in 0..ndof {
                     sc.out[(c0 + c) * n + c0 + col] += al * al * dot6(&ds[c][col], &fb);
