@@ -340,6 +340,19 @@ fn motion_to_parent(w: &crate::spatial::Pose<f64>, m: &V6<f64>) -> V6<f64> {
     ]
 }
 
+/// `a . b` summed pairwise (a short dependency chain; the order differs from
+/// [`dot6`] only in rounding).
+#[inline]
+fn dot6p(a: &V6<f64>, b: &V6<f64>) -> f64 {
+    ((a[0] * b[0] + a[1] * b[1]) + (a[2] * b[2] + a[3] * b[3])) + (a[4] * b[4] + a[5] * b[5])
+}
+
+/// `a . b[..3]` summed pairwise.
+#[inline]
+fn dot3p(a: &V3<f64>, b: &V6<f64>) -> f64 {
+    (a[0] * b[0] + a[1] * b[1]) + a[2] * b[2]
+}
+
 #[inline]
 fn axpy6(y: &mut V6<f64>, s: f64, x: &V6<f64>) {
     for k in 0..6 {
@@ -837,15 +850,13 @@ fn backward_sweep(chain: &Chain, ws: &Workspace<f64>, sc: &mut DerivScratch, tau
             for &k in &sc.mixed[sc.mixed_start[r]..sc.mixed_start[r + 1]] {
                 for kind in 0..2 {
                     let d = kind * n + k;
-                    let pv = &sc.pre_v[d];
-                    let t = dot6(s, &sc.suf_t[d])
-                        + dot6(ys, &sc.pre_a[d])
-                        + dot3(&bs, &[pv[0], pv[1], pv[2]]);
+                    let t = dot6p(s, &sc.suf_t[d])
+                        + (dot6p(ys, &sc.pre_a[d]) + dot3p(&bs, &sc.pre_v[d]));
                     sc.out[d * n + r] += al * t;
                 }
                 // qdd directions have no velocity residual (pre_v is zero).
                 let d = 2 * n + k;
-                sc.out[d * n + r] += al * (dot6(s, &sc.suf_t[d]) + dot6(ys, &sc.pre_a[d]));
+                sc.out[d * n + r] += al * (dot6p(s, &sc.suf_t[d]) + dot6p(ys, &sc.pre_a[d]));
             }
         }
         if matches!(fr.joint, JointKind::ConstantCurvature { .. }) {
