@@ -210,10 +210,6 @@ pub(crate) struct DerivScratch {
     full_a: Vec<V6<f64>>,
     /// Per direction: `sum alpha_j dV`.
     full_v: Vec<V6<f64>>,
-    /// Per direction, during the backward sweep: `sum alpha_j dA` over the frames not swept yet.
-    pre_a: Vec<V6<f64>>,
-    /// Per direction, during the backward sweep: `sum alpha_j dV` over the frames not swept yet.
-    pre_v: Vec<V6<f64>>,
     /// Per frame: the world-frame force of its body, `I a + v x* I v`.
     force: Vec<V6<f64>>,
     /// Per direction: `sum alpha_j (Y_j dA + B_j dV + [q] S_c x* F_j)` over the frames swept so
@@ -304,8 +300,6 @@ impl DerivScratch {
             dcj: vec![[zero6(); 4]; ns],
             full_a: vec![zero6(); 3 * n],
             full_v: vec![zero6(); 3 * n],
-            pre_a: vec![zero6(); 3 * n],
-            pre_v: vec![zero6(); 3 * n],
             force: vec![zero6(); nf],
             suf_t: vec![zero6(); 3 * n],
             ry: vec![zero6(); n],
@@ -818,8 +812,6 @@ fn backward_sweep(chain: &Chain, ws: &Workspace<f64>, sc: &mut DerivScratch, tau
     // Backward sweep: the transmitted forces and tau, composite Y_i and B_i; per row its
     // accumulated projections, the interleaved pairs frame by frame; per direction its sums over
     // the frames swept so far.
-    sc.pre_a.copy_from_slice(&sc.full_a);
-    sc.pre_v.copy_from_slice(&sc.full_v);
     // Read the own terms in place while the accumulators change (moving the Vec out and back
     // allocates nothing).
     let own_terms = std::mem::take(&mut sc.own);
@@ -847,16 +839,12 @@ fn backward_sweep(chain: &Chain, ws: &Workspace<f64>, sc: &mut DerivScratch, tau
             for e in 0..3 {
                 sc.rb[r][e] += al * bs[e];
             }
+            // Interleaved pairs, directions at frames after this one (`suf_t` holds them).
             for &k in &sc.mixed[sc.mixed_start[r]..sc.mixed_start[r + 1]] {
-                for kind in 0..2 {
+                for kind in 0..3 {
                     let d = kind * n + k;
-                    let t = dot6p(s, &sc.suf_t[d])
-                        + (dot6p(ys, &sc.pre_a[d]) + dot3p(&bs, &sc.pre_v[d]));
-                    sc.out[d * n + r] += al * t;
+                    sc.out[d * n + r] += al * dot6p(s, &sc.suf_t[d]);
                 }
-                // qdd directions have no velocity residual (pre_v is zero).
-                let d = 2 * n + k;
-                sc.out[d * n + r] += al * (dot6p(s, &sc.suf_t[d]) + dot6p(ys, &sc.pre_a[d]));
             }
         }
         if matches!(fr.joint, JointKind::ConstantCurvature { .. }) {
@@ -879,12 +867,17 @@ fn backward_sweep(chain: &Chain, ws: &Workspace<f64>, sc: &mut DerivScratch, tau
                     t = add6(&t, &cross_force(&own.s[c], &fw));
                 }
                 axpy6(&mut sc.suf_t[d], al, &t);
-                axpy6(&mut sc.pre_a[d], -al, da);
-                axpy6(&mut sc.pre_v[d], -al, dv);
+                // Interleaved pairs, rows at this frame and after (`ry`, `rb` hold them).
+                for &r in &sc.mixed[sc.mixed_start[k]..sc.mixed_start[k + 1]] {
+                    sc.out[d * n + r] += al * (dot6p(da, &sc.ry[r]) + dot3p(&sc.rb[r], dv));
+                }
             }
             let d = 2 * n + k;
             axpy6(&mut sc.suf_t[d], al, &ys[c]);
-            axpy6(&mut sc.pre_a[d], -al, &own.s[c]);
+            // qdd directions: dA = S, no velocity residual.
+            for &r in &sc.mixed[sc.mixed_start[k]..sc.mixed_start[k + 1]] {
+                sc.out[d * n + r] += al * dot6p(&own.s[c], &sc.ry[r]);
+            }
         }
     }
     sc.own = own_terms;
