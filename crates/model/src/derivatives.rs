@@ -39,7 +39,10 @@
 //! `sum alpha_i B_i^T S_i` with the direction's `sum alpha_j dA`, `sum alpha_j dV`; when every
 //! frame of `k` is after `r`'s, one dot product of `sum alpha_i S_i` with the direction's
 //! accumulated second line. Only pairs whose frames interleave (the two coordinates of one soft
-//! joint) are summed frame by frame, from the prefix and suffix sums of the residuals. The work is
+//! joint) are summed frame by frame in the backward sweep: at row frame `i`, `alpha_i S_i .` the
+//! direction's second-line sum over the frames after `i`; at direction frame `j`,
+//! `alpha_j (dA_j . sum_(i >= j) alpha_i Y_i S_i + dV_j . sum_(i >= j) alpha_i B_i^T S_i)`, the
+//! row's accumulators at that point (first line, rows at or after `j`). The work is
 //! O(frames) 6-vector operations plus O(nq^2) dot products, independent of the number of
 //! directions per frame.
 //!
@@ -55,8 +58,9 @@
 //! of `w = phi^2` enter through `f(w), f'(w), f''(w)` from one `Dual2_64` evaluation of
 //! [`CcCoefficients`], whose series branch is chosen on the real part, so all of this is exact
 //! and smooth at `phi = 0`. The sub-joints of one soft joint take two distinct fractions, so each
-//! soft joint costs at most two of these local evaluations (a two-entry cache, as in the
-//! kinematics). Nothing else in the chain uses dual numbers.
+//! soft joint costs at most two of these local evaluations (one per distinct `(joint, fraction)`
+//! slot, fixed when the scratch is built, evaluated in place). Nothing else in the chain uses dual
+//! numbers.
 
 use num_dual::Dual2_64;
 
