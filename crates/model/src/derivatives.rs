@@ -204,8 +204,9 @@ pub(crate) struct DerivScratch {
     /// Per frame: the slot of its CC local terms (`usize::MAX` for rigid joints). The sub-joints
     /// of one soft joint with the same fraction share a slot (same local coordinates).
     cc_slot: Vec<usize>,
-    /// Per slot: the CC joint's first coordinate, the fraction and the joint length.
-    slots: Vec<(usize, f64, f64)>,
+    /// Per slot: its first frame (the sub-joint's coordinates, fraction and length are read from
+    /// the chain at every call).
+    slots: Vec<usize>,
     /// Per slot: `ds[k][j] = d S_j / d x_k` (local sub-joint coordinates).
     ds: Vec<[[V6<f64>; 2]; 2]>,
     /// Per slot: `d c_J / d(x_0, x_1, xd_0, xd_1)` (local sub-joint coordinates).
@@ -270,7 +271,8 @@ impl DerivScratch {
             mixed_start.push(mixed.len());
         }
         let mut cc_slot = vec![usize::MAX; nf];
-        let mut slots: Vec<(usize, f64, f64)> = Vec::new();
+        let mut slots = Vec::new();
+        let mut keys: Vec<(usize, f64, f64)> = Vec::new();
         for (i, fr) in chain.frames.iter().enumerate() {
             if let JointKind::ConstantCurvature {
                 coord,
@@ -279,10 +281,11 @@ impl DerivScratch {
             } = &fr.joint
             {
                 let key = (*coord, *fraction, *length);
-                cc_slot[i] = match slots.iter().position(|x| *x == key) {
+                cc_slot[i] = match keys.iter().position(|x| *x == key) {
                     Some(k) => k,
                     None => {
-                        slots.push(key);
+                        keys.push(key);
+                        slots.push(i);
                         slots.len() - 1
                     }
                 };
@@ -626,8 +629,16 @@ fn cc_local_derivatives(
 
 /// Fill the CC local derivative terms of every slot (one per distinct CC sub-joint) at
 /// `(q, qd)`, in place.
-fn update_cc_terms(sc: &mut DerivScratch, q: &[f64], qd: &[f64]) {
-    for (k, &(coord, al, length)) in sc.slots.iter().enumerate() {
+fn update_cc_terms(chain: &Chain, sc: &mut DerivScratch, q: &[f64], qd: &[f64]) {
+    for (k, &i) in sc.slots.iter().enumerate() {
+        let JointKind::ConstantCurvature {
+            coord,
+            fraction: al,
+            length,
+        } = chain.frames[i].joint
+        else {
+            continue;
+        };
         cc_local_derivatives(
             al * q[coord],
             al * q[coord + 1],
@@ -683,7 +694,7 @@ pub(crate) fn rnea_derivatives(
     dtau_dqd: &mut [f64],
     mass: &mut [f64],
 ) {
-    update_cc_terms(sc, q, qd);
+    update_cc_terms(chain, sc, q, qd);
     for x in [&mut sc.full_a, &mut sc.full_v, &mut sc.suf_t] {
         x.iter_mut().for_each(|e| *e = zero6());
     }
