@@ -39,7 +39,10 @@
 //! `sum alpha_i B_i^T S_i` with the direction's `sum alpha_j dA`, `sum alpha_j dV`; when every
 //! frame of `k` is after `r`'s, one dot product of `sum alpha_i S_i` with the direction's
 //! accumulated second line. Only pairs whose frames interleave (the two coordinates of one soft
-//! joint) are summed frame by frame, from the prefix and suffix sums of the residuals. The work is
+//! joint) are summed frame by frame in the backward sweep: at row frame `i`, `alpha_i S_i .` the
+//! direction's second-line sum over the frames after `i`; at direction frame `j`,
+//! `alpha_j (dA_j . sum_(i >= j) alpha_i Y_i S_i + dV_j . sum_(i >= j) alpha_i B_i^T S_i)`, the
+//! row's accumulators at that point (first line, rows at or after `j`). The work is
 //! O(frames) 6-vector operations plus O(nq^2) dot products, independent of the number of
 //! directions per frame.
 //!
@@ -55,8 +58,9 @@
 //! of `w = phi^2` enter through `f(w), f'(w), f''(w)` from one `Dual2_64` evaluation of
 //! [`CcCoefficients`], whose series branch is chosen on the real part, so all of this is exact
 //! and smooth at `phi = 0`. The sub-joints of one soft joint take two distinct fractions, so each
-//! soft joint costs at most two of these local evaluations (a two-entry cache, as in the
-//! kinematics). Nothing else in the chain uses dual numbers.
+//! soft joint costs at most two of these local evaluations (one per distinct `(joint, fraction)`
+//! slot, fixed when the scratch is built, evaluated in place). Nothing else in the chain uses dual
+//! numbers.
 
 use num_dual::Dual2_64;
 
@@ -143,21 +147,31 @@ impl Composite {
         ]
     }
 
-    /// `B x = [bs w - h_n x w; -2 h_f x w]` (only the angular part of `x` enters).
+    /// `Y x + B y` in one pass, `B y = [bs y_w - h_n x y_w; -2 h_f x y_w]` (only the angular part
+    /// of `y` enters).
     #[inline]
-    fn b(&self, x: &V6<f64>) -> V6<f64> {
+    fn y_plus_b(&self, x: &V6<f64>, y: &V6<f64>) -> V6<f64> {
         let w = [x[0], x[1], x[2]];
-        let hw = cross(&self.hn, &w);
-        let fw = cross(&self.hf, &w);
+        let l = [x[3], x[4], x[5]];
+        let yw = [y[0], y[1], y[2]];
+        let cl = cross(&self.c, &l);
+        let cw = cross(&self.c, &w);
+        let hw = cross(&self.hn, &yw);
+        let fw = cross(&self.hf, &yw);
+        let ib = &self.ib;
         let bs = &self.bs;
-        [
-            bs[0][0] * w[0] + bs[0][1] * w[1] + bs[0][2] * w[2] - hw[0],
-            bs[1][0] * w[0] + bs[1][1] * w[1] + bs[1][2] * w[2] - hw[1],
-            bs[2][0] * w[0] + bs[2][1] * w[1] + bs[2][2] * w[2] - hw[2],
-            -2.0 * fw[0],
-            -2.0 * fw[1],
-            -2.0 * fw[2],
-        ]
+        let mut r = [0.0; 6];
+        for e in 0..3 {
+            r[e] = ib[e][0] * w[0]
+                + ib[e][1] * w[1]
+                + ib[e][2] * w[2]
+                + bs[e][0] * yw[0]
+                + bs[e][1] * yw[1]
+                + bs[e][2] * yw[2]
+                + (cl[e] - hw[e]);
+            r[3 + e] = self.m * l[e] - cw[e] - 2.0 * fw[e];
+        }
+        r
     }
 
     /// The angular part of `B^T y = [bs y_w + h_n x y_w + 2 h_f x y_l; 0]`.
@@ -187,18 +201,20 @@ pub(crate) struct DerivScratch {
     own: Vec<OwnTerms>,
     /// Per frame: its body's world inertia and `B` operator (zero for massless frames).
     bodies: Vec<Composite>,
-    /// Per frame: `ds[k][j] = d S_j / d x_k` (local sub-joint coordinates; zero for rigid joints).
+    /// Per frame: the slot of its CC local terms (`usize::MAX` for rigid joints). The sub-joints
+    /// of one soft joint with the same fraction share a slot (same local coordinates).
+    cc_slot: Vec<usize>,
+    /// Per slot: its first frame (the sub-joint's coordinates, fraction and length are read from
+    /// the chain at every call).
+    slots: Vec<usize>,
+    /// Per slot: `ds[k][j] = d S_j / d x_k` (local sub-joint coordinates).
     ds: Vec<[[V6<f64>; 2]; 2]>,
-    /// Per frame: `d c_J / d(x_0, x_1, xd_0, xd_1)` (local sub-joint coordinates).
+    /// Per slot: `d c_J / d(x_0, x_1, xd_0, xd_1)` (local sub-joint coordinates).
     dcj: Vec<[V6<f64>; 4]>,
     /// Per direction `d = kind * n + k` (kind 0: `q`, 1: `qd`, 2: `qdd`): `sum alpha_j dA`.
     full_a: Vec<V6<f64>>,
     /// Per direction: `sum alpha_j dV`.
     full_v: Vec<V6<f64>>,
-    /// Per direction, during the backward sweep: `sum alpha_j dA` over the frames not swept yet.
-    pre_a: Vec<V6<f64>>,
-    /// Per direction, during the backward sweep: `sum alpha_j dV` over the frames not swept yet.
-    pre_v: Vec<V6<f64>>,
     /// Per frame: the world-frame force of its body, `I a + v x* I v`.
     force: Vec<V6<f64>>,
     /// Per direction: `sum alpha_j (Y_j dA + B_j dV + [q] S_c x* F_j)` over the frames swept so
@@ -254,6 +270,28 @@ impl DerivScratch {
             }
             mixed_start.push(mixed.len());
         }
+        let mut cc_slot = vec![usize::MAX; nf];
+        let mut slots = Vec::new();
+        let mut keys: Vec<(usize, f64, f64)> = Vec::new();
+        for (i, fr) in chain.frames.iter().enumerate() {
+            if let JointKind::ConstantCurvature {
+                coord,
+                fraction,
+                length,
+            } = &fr.joint
+            {
+                let key = (*coord, *fraction, *length);
+                cc_slot[i] = match keys.iter().position(|x| *x == key) {
+                    Some(k) => k,
+                    None => {
+                        keys.push(key);
+                        slots.push(i);
+                        slots.len() - 1
+                    }
+                };
+            }
+        }
+        let ns = slots.len();
         let own = OwnTerms {
             s: [zero6(); 2],
             dv: [[zero6(); 2]; 2],
@@ -263,12 +301,12 @@ impl DerivScratch {
             n,
             own: vec![own; nf],
             bodies: vec![Composite::ZERO; nf],
-            ds: vec![[[zero6(); 2]; 2]; nf],
-            dcj: vec![[zero6(); 4]; nf],
+            cc_slot,
+            slots,
+            ds: vec![[[zero6(); 2]; 2]; ns],
+            dcj: vec![[zero6(); 4]; ns],
             full_a: vec![zero6(); 3 * n],
             full_v: vec![zero6(); 3 * n],
-            pre_a: vec![zero6(); 3 * n],
-            pre_v: vec![zero6(); 3 * n],
             force: vec![zero6(); nf],
             suf_t: vec![zero6(); 3 * n],
             ry: vec![zero6(); n],
@@ -301,6 +339,19 @@ fn motion_to_parent(w: &crate::spatial::Pose<f64>, m: &V6<f64>) -> V6<f64> {
         r[1][0] * m[3] + r[1][1] * m[4] + r[1][2] * m[5] + (p[2] * a[0] - p[0] * a[2]),
         r[2][0] * m[3] + r[2][1] * m[4] + r[2][2] * m[5] + (p[0] * a[1] - p[1] * a[0]),
     ]
+}
+
+/// `a . b` summed pairwise (a short dependency chain; the order differs from
+/// [`dot6`] only in rounding).
+#[inline]
+fn dot6p(a: &V6<f64>, b: &V6<f64>) -> f64 {
+    ((a[0] * b[0] + a[1] * b[1]) + (a[2] * b[2] + a[3] * b[3])) + (a[4] * b[4] + a[5] * b[5])
+}
+
+/// `a . b[..3]` summed pairwise.
+#[inline]
+fn dot3p(a: &V3<f64>, b: &V6<f64>) -> f64 {
+    (a[0] * b[0] + a[1] * b[1]) + a[2] * b[2]
 }
 
 #[inline]
@@ -525,13 +576,16 @@ impl std::ops::Sub for Jet {
 /// subspace of [`crate::cc::cc_motion_subspace`] (model-spec §1.4), evaluated once on [`Jet`]s;
 /// the coefficient functions of `w = u^2 + v^2` enter through their first two derivatives in
 /// `w` (one second-order dual evaluation of [`CcCoefficients`], which keeps the series branch).
+#[allow(clippy::too_many_arguments)]
 fn cc_local_derivatives(
     u: f64,
     v: f64,
     ud: f64,
     vd: f64,
     h: f64,
-) -> ([[V6<f64>; 2]; 2], [V6<f64>; 4]) {
+    ds: &mut [[V6<f64>; 2]; 2],
+    dcj: &mut [V6<f64>; 4],
+) {
     let w0 = u * u + v * v;
     let k = CcCoefficients::new(Dual2_64::new(w0, 1.0, 0.0));
     let (uj, vj) = (Jet::var(u, 0, ud), Jet::var(v, 1, vd));
@@ -554,8 +608,7 @@ fn cc_local_derivatives(
     let pose = pose_from(&k, uj, vj, hj);
     let cols = subspace_from(&k, &pose, uj, vj, hj);
     let xd = [ud, vd];
-    let mut ds = [[zero6(); 2]; 2];
-    let mut dcj = [zero6(); 4];
+    *dcj = [zero6(); 4];
     for (j, col) in cols.iter().enumerate() {
         for (e, x) in col.iter().enumerate() {
             for kk in 0..2 {
@@ -572,46 +625,29 @@ fn cc_local_derivatives(
         }
         dcj[2 + m] = t;
     }
-    (ds, dcj)
 }
 
-/// Fill the CC local derivative terms of every CC frame at `(q, qd)`.
+/// Fill the CC local derivative terms of every slot (one per distinct CC sub-joint) at
+/// `(q, qd)`, in place.
 fn update_cc_terms(chain: &Chain, sc: &mut DerivScratch, q: &[f64], qd: &[f64]) {
-    type Entry = (usize, f64, [[V6<f64>; 2]; 2], [V6<f64>; 4]);
-    let mut cache: [Option<Entry>; 2] = [None, None];
-    let mut next = 0;
-    for (i, fr) in chain.frames.iter().enumerate() {
+    for (k, &i) in sc.slots.iter().enumerate() {
         let JointKind::ConstantCurvature {
             coord,
-            fraction,
+            fraction: al,
             length,
-        } = &fr.joint
+        } = chain.frames[i].joint
         else {
             continue;
         };
-        let hit = cache
-            .iter()
-            .flatten()
-            .find(|(c, f, _, _)| c == coord && f == fraction)
-            .map(|(_, _, ds, dcj)| (*ds, *dcj));
-        let (ds, dcj) = match hit {
-            Some(x) => x,
-            None => {
-                let al = *fraction;
-                let x = cc_local_derivatives(
-                    al * q[*coord],
-                    al * q[*coord + 1],
-                    al * qd[*coord],
-                    al * qd[*coord + 1],
-                    al * *length,
-                );
-                cache[next] = Some((*coord, *fraction, x.0, x.1));
-                next = 1 - next;
-                x
-            }
-        };
-        sc.ds[i] = ds;
-        sc.dcj[i] = dcj;
+        cc_local_derivatives(
+            al * q[coord],
+            al * q[coord + 1],
+            al * qd[coord],
+            al * qd[coord + 1],
+            al * length,
+            &mut sc.ds[k],
+            &mut sc.dcj[k],
+        );
     }
 }
 
@@ -704,8 +740,14 @@ fn forward_sweep(
                 xdd[col] = al * qdd[c0 + col];
             }
             let s = &ws.s[i];
-            let ds = &sc.ds[i];
-            let dcj = &sc.dcj[i];
+            // Rigid frames have no slot and read no CC terms.
+            const NO_DS: [[V6<f64>; 2]; 2] = [[[0.0; 6]; 2]; 2];
+            const NO_DCJ: [V6<f64>; 4] = [[0.0; 6]; 4];
+            let (ds, dcj) = if cc {
+                (&sc.ds[sc.cc_slot[i]], &sc.dcj[sc.cc_slot[i]])
+            } else {
+                (&NO_DS, &NO_DCJ)
+            };
             let own = &mut sc.own[i];
             let mut vj = zero6();
             for col in 0..ndof {
@@ -715,17 +757,18 @@ fn forward_sweep(
                 axpy6(&mut a, xdd[col], &sw);
             }
             v = add6(&vp, &vj);
-            // Body-frame (dS/dx_c) xd per column, and c_J = sum_c xd_c (dS/dx_c) xd.
-            let mut dvjb = [zero6(); 2];
+            // World-frame DvJ_c = R (dS/dx_c) xd per column, and c_J = sum_c xd_c DvJ_c (the
+            // transform is linear, so c_J is summed in the world).
+            let mut dvjw = [zero6(); 2];
             if cc {
-                let mut cj = zero6();
                 for c in 0..ndof {
+                    let mut b = zero6();
                     for j in 0..ndof {
-                        axpy6(&mut dvjb[c], xd[j], &ds[c][j]);
+                        axpy6(&mut b, xd[j], &ds[c][j]);
                     }
-                    axpy6(&mut cj, xd[c], &dvjb[c]);
+                    dvjw[c] = motion_to_parent(w, &b);
+                    axpy6(&mut a, xd[c], &dvjw[c]);
                 }
-                a = add6(&a, &motion_to_parent(w, &cj));
             }
             a = add6(&a, &cross_motion(&v, &vj));
             let vpv = add6(&vp, &v);
@@ -739,7 +782,7 @@ fn forward_sweep(
                     for j in 0..ndof {
                         axpy6(&mut e, xdd[j], &ds[col][j]);
                     }
-                    let dvj = motion_to_parent(w, &dvjb[col]);
+                    let dvj = dvjw[col];
                     let e = motion_to_parent(w, &e);
                     dv = add6(&dv, &dvj);
                     da = add6(&add6(&da, &cross_motion(&v, &dvj)), &e);
@@ -784,8 +827,6 @@ fn backward_sweep(chain: &Chain, ws: &Workspace<f64>, sc: &mut DerivScratch, tau
     // Backward sweep: the transmitted forces and tau, composite Y_i and B_i; per row its
     // accumulated projections, the interleaved pairs frame by frame; per direction its sums over
     // the frames swept so far.
-    sc.pre_a.copy_from_slice(&sc.full_a);
-    sc.pre_v.copy_from_slice(&sc.full_v);
     // Read the own terms in place while the accumulators change (moving the Vec out and back
     // allocates nothing).
     let own_terms = std::mem::take(&mut sc.own);
@@ -813,20 +854,18 @@ fn backward_sweep(chain: &Chain, ws: &Workspace<f64>, sc: &mut DerivScratch, tau
             for e in 0..3 {
                 sc.rb[r][e] += al * bs[e];
             }
+            // Interleaved pairs, directions at frames after this one (`suf_t` holds them).
             for &k in &sc.mixed[sc.mixed_start[r]..sc.mixed_start[r + 1]] {
                 for kind in 0..3 {
                     let d = kind * n + k;
-                    let t = dot6(s, &sc.suf_t[d])
-                        + dot6(ys, &sc.pre_a[d])
-                        + dot3(&bs, &[sc.pre_v[d][0], sc.pre_v[d][1], sc.pre_v[d][2]]);
-                    sc.out[d * n + r] += al * t;
+                    sc.out[d * n + r] += al * dot6p(s, &sc.suf_t[d]);
                 }
             }
         }
         if matches!(fr.joint, JointKind::ConstantCurvature { .. }) {
             // The sub-joint's own subspace turns with its coordinates: alpha^2 (dS_col/dx_c)^T F.
             let fb = force_to_child(&ws.world[i], &fw);
-            let ds = &sc.ds[i];
+            let ds = &sc.ds[sc.cc_slot[i]];
             for c in 0..ndof {
                 for col in 0..ndof {
                     sc.out[(c0 + c) * n + c0 + col] += al * al * dot6(&ds[c][col], &fb);
@@ -838,17 +877,22 @@ fn backward_sweep(chain: &Chain, ws: &Workspace<f64>, sc: &mut DerivScratch, tau
             for kind in 0..2 {
                 let d = kind * n + k;
                 let (dv, da) = (&own.dv[kind][c], &own.da[kind][c]);
-                let mut t = add6(&comp.y(da), &comp.b(dv));
+                let mut t = comp.y_plus_b(da, dv);
                 if kind == 0 {
                     t = add6(&t, &cross_force(&own.s[c], &fw));
                 }
                 axpy6(&mut sc.suf_t[d], al, &t);
-                axpy6(&mut sc.pre_a[d], -al, da);
-                axpy6(&mut sc.pre_v[d], -al, dv);
+                // Interleaved pairs, rows at this frame and after (`ry`, `rb` hold them).
+                for &r in &sc.mixed[sc.mixed_start[k]..sc.mixed_start[k + 1]] {
+                    sc.out[d * n + r] += al * (dot6p(da, &sc.ry[r]) + dot3p(&sc.rb[r], dv));
+                }
             }
             let d = 2 * n + k;
             axpy6(&mut sc.suf_t[d], al, &ys[c]);
-            axpy6(&mut sc.pre_a[d], -al, &own.s[c]);
+            // qdd directions: dA = S, no velocity residual.
+            for &r in &sc.mixed[sc.mixed_start[k]..sc.mixed_start[k + 1]] {
+                sc.out[d * n + r] += al * dot6p(&own.s[c], &sc.ry[r]);
+            }
         }
     }
     sc.own = own_terms;
