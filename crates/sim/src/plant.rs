@@ -471,9 +471,7 @@ impl Plant {
         fresh: bool,
     ) -> Result<(), ModelError> {
         let nq = self.nq;
-        finite("p", &state.p)?;
-        finite("q", &state.q)?;
-        finite("qd", &state.qd)?;
+        finite_state(state)?;
         self.actuation_torque(d, &state.p);
         if fresh || !d.chol_valid || d.chol_h != h {
             // Full forward dynamics gives M and qdd_explicit with M qdd = tau - h(q, qd); M + h D
@@ -508,9 +506,7 @@ impl Plant {
     ) -> Result<(), ModelError> {
         let nq = self.nq;
         let m = self.model.as_ref();
-        finite("p", &state.p)?;
-        finite("q", &state.q)?;
-        finite("qd", &state.qd)?;
+        finite_state(state)?;
         // Chambers: linearly implicit Euler at the old (q, qd).
         self.implicit_pressure_step(&d.input, state, h, 1.0);
         finite("p", &state.p)?;
@@ -635,9 +631,7 @@ impl Plant {
     ) -> Result<(), ModelError> {
         let nq = self.nq;
         let m = self.model.as_ref();
-        finite("p", &state.p)?;
-        finite("q", &state.q)?;
-        finite("qd", &state.qd)?;
+        finite_state(state)?;
         let at = d.substep_count;
         let same = d.acc_valid && state.q == d.end_q && state.qd == d.end_qd && state.p == d.end_p;
         if !same {
@@ -720,6 +714,13 @@ impl Plant {
 
 /// A non-finite stage value stops the step with [`ModelError::NonFinite`] naming it (before it
 /// reaches the dynamics, where it would surface as a failed factorization).
+/// The state a sub-step starts from is finite (pressures, angles, velocities).
+fn finite_state(state: &PlantState) -> Result<(), ModelError> {
+    finite("p", &state.p)?;
+    finite("q", &state.q)?;
+    finite("qd", &state.qd)
+}
+
 fn finite(what: &'static str, v: &[f64]) -> Result<(), ModelError> {
     match v.iter().position(|x| !x.is_finite()) {
         None => Ok(()),
