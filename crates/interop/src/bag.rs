@@ -3,8 +3,9 @@
 //! `ros2`. This is the layout `ros2 bag record -s mcap` writes and `ros2 bag info` / `ros2 bag
 //! play` read (rosbag2 metadata version 5: the fields every distribution since Humble reads).
 //!
-//! [`BagWriter`] writes into a temporary directory beside the destination and renames it into
-//! place on [`BagWriter::finish`], so a bag is either complete or absent; an existing bag
+//! [`BagWriter`] writes into a temporary directory beside the destination
+//! ([`softplan_files::TempDir`]) and renames it into place on [`BagWriter::finish`], so a bag is
+//! either complete or absent (the temporary directory is removed on every error path); an existing bag
 //! directory (one with a `metadata.yaml`) is replaced, anything else at the destination is
 //! refused. [`read_bag`] reads a bag directory (every `.mcap` file its metadata lists) or a bare
 //! `.mcap` file.
@@ -35,7 +36,7 @@ struct Topic {
 /// Writes one rosbag2 bag (module documentation).
 pub struct BagWriter {
     dest: PathBuf,
-    tmp: tempfile::TempDir,
+    tmp: softplan_files::TempDir,
     mcap_name: String,
     mcap_path: PathBuf,
     writer: mcap::Writer<BufWriter<std::fs::File>>,
@@ -65,15 +66,7 @@ impl BagWriter {
                 reason: "a bag needs a directory name (UTF-8) as its last path component".into(),
             })?
             .to_string();
-        let parent = match dest.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-            _ => PathBuf::from("."),
-        };
-        std::fs::create_dir_all(&parent).map_err(|e| InteropError::io("creating", &parent, e))?;
-        let tmp = tempfile::Builder::new()
-            .prefix(&format!(".{name}."))
-            .tempdir_in(&parent)
-            .map_err(|e| InteropError::io("creating a temporary directory in", &parent, e))?;
+        let tmp = softplan_files::TempDir::beside(dest)?;
         let mcap_name = format!("{name}_0.mcap");
         let mcap_path = tmp.path().join(&mcap_name);
         let file = std::fs::File::create(&mcap_path)
@@ -183,27 +176,9 @@ impl BagWriter {
         drop(writer);
         let meta = tmp.path().join("metadata.yaml");
         std::fs::write(&meta, yaml).map_err(|e| InteropError::io("writing", &meta, e))?;
-        // Into place: the old bag (if any) aside, the new one in, the old one removed.
-        let tmp = tmp.keep();
+        // Into place: the old bag (if any) replaced; anything else at the destination refused.
         refuse_foreign(&dest)?;
-        let mut old = None;
-        if dest.exists() {
-            let aside = tmp.with_extension("old");
-            std::fs::rename(&dest, &aside)
-                .map_err(|e| InteropError::io("moving aside", &dest, e))?;
-            old = Some(aside);
-        }
-        if let Err(e) = std::fs::rename(&tmp, &dest) {
-            if let Some(o) = &old {
-                let _ = std::fs::rename(o, &dest);
-            }
-            let _ = std::fs::remove_dir_all(&tmp);
-            return Err(InteropError::io("moving the new bag to", &dest, e));
-        }
-        if let Some(o) = old {
-            std::fs::remove_dir_all(&o).map_err(|e| InteropError::io("removing", &o, e))?;
-        }
-        Ok(dest)
+        Ok(tmp.commit()?)
     }
 
     fn metadata_yaml(&self) -> String {
@@ -502,6 +477,19 @@ mod tests {
         let file = dir.path().join("f");
         std::fs::write(&file, "x").unwrap();
         assert!(BagWriter::create(&file).is_err());
+    }
+
+    #[test]
+    fn a_bag_abandoned_on_an_error_path_leaves_nothing_behind() {
+        let dir = tempfile::tempdir().unwrap();
+        let dest = dir.path().join("sub").join("bag");
+        let mut w = BagWriter::create(&dest).unwrap();
+        let t = w.add_topic("/x", MessageType::Float64MultiArray).unwrap();
+        w.write(t, 1, &Float64MultiArray::default().encode()).unwrap();
+        // The caller fails here (a bad sample, say) and drops the writer.
+        drop(w);
+        assert!(!dest.exists());
+        assert_eq!(std::fs::read_dir(dir.path().join("sub")).unwrap().count(), 0);
     }
 
     #[test]

@@ -55,6 +55,9 @@ pub enum InteropError {
         /// Why it cannot be written.
         reason: String,
     },
+    /// Writing a file or a bag directory atomically failed (`softplan-files`).
+    #[error(transparent)]
+    File(#[from] softplan_files::FileError),
     /// The destination exists and is not something this crate wrote (refused, not replaced).
     #[error("{path}: {reason}")]
     Refused {

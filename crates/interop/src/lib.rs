@@ -31,22 +31,3 @@ pub use joints::{
 pub use msg::{JointTrajectory, MessageType, Time};
 pub use npz::NpzWriter;
 pub use yaml::{follow_joint_trajectory_goal_yaml, joint_trajectory_yaml};
-
-use std::io::Write;
-use std::path::Path;
-
-/// Write `bytes` to `path` atomically: a temporary file beside it, renamed over it.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), InteropError> {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    std::fs::create_dir_all(dir).map_err(|e| InteropError::io("creating", dir, e))?;
-    let mut f = tempfile::NamedTempFile::new_in(dir)
-        .map_err(|e| InteropError::io("creating a temporary file in", dir, e))?;
-    f.write_all(bytes)
-        .map_err(|e| InteropError::io("writing", f.path().to_path_buf(), e))?;
-    f.persist(path)
-        .map_err(|e| InteropError::io("writing", path, e.error))?;
-    Ok(())
-}

@@ -128,9 +128,16 @@ impl NpzWriter {
         Ok(zw.finish().map_err(zip_err)?.into_inner())
     }
 
-    /// Write the archive to `path` atomically.
+    /// Write the archive to `path` atomically ([`softplan_files::write_atomic`]), creating its
+    /// directory when missing.
     pub fn write(&self, path: &Path) -> Result<(), InteropError> {
-        crate::write_atomic(path, &self.to_bytes()?)
+        let bytes = self.to_bytes()?;
+        let dir = match path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        std::fs::create_dir_all(dir).map_err(|e| InteropError::io("creating", dir, e))?;
+        Ok(softplan_files::write_atomic(path, &bytes)?)
     }
 }
 
