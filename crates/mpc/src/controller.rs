@@ -21,6 +21,7 @@ use std::time::Instant;
 use softplan_model::{Data, PressureActuation, RobotModel, algorithms};
 use softplan_optim::{Optimizer, Status, WarmStart};
 use softplan_planner::{Scheme, Stencil};
+use softplan_sim::stats::quantile_of_sorted as quantile;
 use softplan_sim::{ControllerSummary, OuterController, SimError, TickInput};
 
 use crate::error::MpcError;
@@ -75,15 +76,6 @@ impl std::fmt::Debug for MpcController<'_> {
             .field("fallbacks", &self.fallbacks)
             .finish_non_exhaustive()
     }
-}
-
-/// The `p`-quantile of sorted values (nearest rank).
-fn quantile(sorted: &[f64], p: f64) -> f64 {
-    if sorted.is_empty() {
-        return 0.0;
-    }
-    let i = ((p * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len()) - 1;
-    sorted[i]
 }
 
 impl<'m> MpcController<'m> {

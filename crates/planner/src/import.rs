@@ -15,8 +15,9 @@
 //!   a velocity (`qd.<name>`, `qd_<name>`, `qd<i>`, `qd_q<i>`) or an acceleration (`qdd.` /
 //!   `qdd_` likewise). The planner's own CSV columns `p.*`, `p_dot.*` and `tip.*` are accepted and
 //!   ignored. Either all or none of the velocities (accelerations) must be present.
-//! - **rosbag**: a rosbag2 bag, binary: `softplan-interop` reads its joint samples (the CLI
-//!   joins the two) and [`import_samples`] builds the trajectory exactly as from a file.
+//!
+//! Samples read elsewhere (a rosbag2 bag: `softplan-experiment` reads it with `softplan-interop`)
+//! become a trajectory through [`import_samples`], exactly as from a file.
 //!
 //! A `.csv` file is read as CSV; a `.json` file as `plan` when it has a `schema_version` key,
 //! else as plain JSON; [`TrajectoryFormat`] overrides the choice.
@@ -51,9 +52,6 @@ pub enum TrajectoryFormat {
     Csv,
     /// The planner's trajectory JSON (`schema_version` 1).
     Plan,
-    /// A rosbag2 bag (MCAP): binary, so not parsed here; `softplan-interop` reads its joint
-    /// samples and [`import_samples`] builds the trajectory.
-    Rosbag,
 }
 
 impl std::str::FromStr for TrajectoryFormat {
@@ -63,11 +61,10 @@ impl std::str::FromStr for TrajectoryFormat {
             "json" => Ok(TrajectoryFormat::Json),
             "csv" => Ok(TrajectoryFormat::Csv),
             "plan" => Ok(TrajectoryFormat::Plan),
-            "rosbag" => Ok(TrajectoryFormat::Rosbag),
             _ => Err(PlanError::setting(
                 "format",
                 s,
-                "must be `json`, `csv`, `plan` or `rosbag`",
+                "must be `json`, `csv` or `plan`",
             )),
         }
     }
@@ -79,7 +76,6 @@ impl std::fmt::Display for TrajectoryFormat {
             TrajectoryFormat::Json => "json",
             TrajectoryFormat::Csv => "csv",
             TrajectoryFormat::Plan => "plan",
-            TrajectoryFormat::Rosbag => "rosbag",
         })
     }
 }
@@ -99,8 +95,8 @@ pub enum DerivativeSource {
 pub struct ImportedTrajectory {
     /// The trajectory; its pressures, rates and tips are computed from the model.
     pub trajectory: Trajectory,
-    /// The format it was read as.
-    pub format: TrajectoryFormat,
+    /// The format it was read as (`None` for samples read elsewhere, [`import_samples`]).
+    pub format: Option<TrajectoryFormat>,
     /// Where the velocities came from.
     pub qd: DerivativeSource,
     /// Where the accelerations came from.
@@ -162,15 +158,8 @@ pub fn parse_trajectory(
         TrajectoryFormat::Plan => parse_plan(text, source_name)?,
         TrajectoryFormat::Json => parse_plain_json(text, source_name)?,
         TrajectoryFormat::Csv => parse_csv(text, source_name, model)?,
-        TrajectoryFormat::Rosbag => {
-            return Err(PlanError::setting(
-                "format",
-                "rosbag",
-                "is a binary bag, not text: read its samples with softplan-interop and build the trajectory with `import_samples`",
-            ));
-        }
     };
-    build(raw, source_name, format, model)
+    build(raw, source_name, Some(format), model)
 }
 
 /// Joint samples read elsewhere (a ROS 2 bag, ...), columns in the model's coordinate order.
@@ -195,7 +184,6 @@ pub struct RawSamples {
 pub fn import_samples(
     samples: RawSamples,
     source_name: &str,
-    format: TrajectoryFormat,
     model: &dyn RobotModel,
 ) -> Result<ImportedTrajectory, PlanError> {
     let raw = Raw {
@@ -211,7 +199,7 @@ pub fn import_samples(
         sampling: None,
         ignored: samples.ignored,
     };
-    build(raw, source_name, format, model)
+    build(raw, source_name, None, model)
 }
 
 fn has_schema_version(text: &str) -> bool {
@@ -658,7 +646,7 @@ fn check_rows(
 fn build(
     raw: Raw,
     source_name: &str,
-    format: TrajectoryFormat,
+    format: Option<TrajectoryFormat>,
     model: &dyn RobotModel,
 ) -> Result<ImportedTrajectory, PlanError> {
     let nq = model.nq();

@@ -104,14 +104,6 @@ pub enum SimError {
         /// The bound it exceeded.
         limit: f64,
     },
-    /// Refused to write output that contains a non-finite number.
-    #[error("refusing to write {path}: non-finite value in {field}", path = path.display())]
-    NonFiniteOutput {
-        /// The file that was not written.
-        path: PathBuf,
-        /// Which field held the value.
-        field: String,
-    },
     /// A file could not be read or written.
     #[error("cannot {action} {path}: {source}", path = path.display())]
     Io {

@@ -22,13 +22,10 @@ pub use control::{
 };
 pub use error::SimError;
 pub use integrator::{IntegratorMethod, IntegratorSettings};
-pub use output::{Rows, TimeSeries, write_atomic};
+pub use output::{Rows, TimeSeries};
 pub use perturb::{Perturbation, PlantSettings};
 pub use plant::{Energy, Plant, PlantData, PlantState};
-pub use reference::{
-    PAPER_LINE_GOAL, PAPER_LINE_START, Reference, ReferenceTrajectory, paper_line_configurations,
-    paper_line_reference,
-};
+pub use reference::{Reference, ReferenceTrajectory};
 pub use rng::Rng;
 pub use simulation::{
     DivergenceSettings, MAX_JOINT_TICKS, MAX_SIMULATED_S, RunSummary, RunTiming, Simulation,

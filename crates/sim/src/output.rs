@@ -1,16 +1,9 @@
-//! Recorded time series and file output (JSON and CSV, the latter through the `csv` crate). Files
-//! are written atomically (`tempfile`): to a temporary file in the destination directory, then
-//! renamed over the destination. A result that
-//! holds any non-finite number is refused, so no file ever contains a NaN.
-
-use std::io::Write;
-use std::path::Path;
+//! Recorded time series and their text forms (JSON through serde, CSV through the `csv`
+//! crate). The simulator writes no files: `softplan-experiment` lays them out in a directory.
 
 use serde::de::Deserializer;
 use serde::ser::{SerializeSeq, Serializer};
 use serde::{Deserialize, Serialize};
-
-use crate::error::SimError;
 
 /// A row-major table of `width` columns in one flat buffer (serialized as an array of arrays).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -47,6 +40,12 @@ impl Rows {
     /// Row `k`.
     pub fn row(&self, k: usize) -> &[f64] {
         &self.data[k * self.width..(k + 1) * self.width]
+    }
+    /// The first three columns of row `k` (a tip position \[m\]); the table must be at least
+    /// three wide.
+    pub fn row3(&self, k: usize) -> [f64; 3] {
+        let r = self.row(k);
+        [r[0], r[1], r[2]]
     }
     /// Iterate over the rows.
     pub fn iter(&self) -> impl Iterator<Item = &[f64]> {
@@ -231,94 +230,16 @@ impl CsvText {
     }
 }
 
-/// Write `bytes` to `path` atomically: a named temporary file in the destination directory
-/// (`tempfile`), written and synced, then persisted (renamed) over `path`, then the directory
-/// synced so the rename itself is durable. On any error the temporary file is removed (it is
-/// deleted on drop) and the error names `path`.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SimError> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or_else(|| Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out".into());
-    let io = |action: &'static str, p: &Path| {
-        let p = p.to_path_buf();
-        move |source| SimError::Io {
-            action,
-            path: p,
-            source,
-        }
-    };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(&format!(".{name}."))
-        .suffix(".tmp")
-        .tempfile_in(dir)
-        .map_err(io("create a temporary file for", path))?;
-    tmp.write_all(bytes).map_err(io("write", path))?;
-    tmp.as_file().sync_all().map_err(io("sync", path))?;
-    tmp.persist(path)
-        .map_err(|e| io("rename a temporary file over", path)(e.error))?;
-    sync_dir(dir).map_err(io("sync the directory of", path))
-}
-
-/// Make a rename in `dir` durable. Directories cannot be opened as files on Windows; there the
-/// rename is left to the file system.
-fn sync_dir(dir: &Path) -> std::io::Result<()> {
-    #[cfg(unix)]
-    {
-        std::fs::File::open(dir)?.sync_all()
-    }
-    #[cfg(not(unix))]
-    {
-        let _ = dir;
-        Ok(())
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    fn entries(dir: &Path) -> Vec<String> {
-        let mut v: Vec<String> = std::fs::read_dir(dir)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .collect();
-        v.sort();
-        v
-    }
-
     #[test]
-    fn write_atomic_leaves_exactly_the_one_file() {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("a.txt");
-        write_atomic(&path, b"first").unwrap();
-        write_atomic(&path, b"second").unwrap();
-        assert_eq!(std::fs::read_to_string(&path).unwrap(), "second");
-        assert_eq!(entries(dir.path()), ["a.txt"]);
-    }
-
-    #[test]
-    fn write_atomic_into_a_missing_directory_fails_naming_the_path_and_leaves_nothing() {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("missing").join("a.txt");
-        let e = write_atomic(&path, b"x").unwrap_err();
-        assert!(e.to_string().contains(&path.display().to_string()), "{e}");
-        assert!(entries(dir.path()).is_empty());
-    }
-
-    #[test]
-    fn write_atomic_over_a_directory_fails_and_removes_the_temporary_file() {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("taken");
-        std::fs::create_dir(&path).unwrap();
-        std::fs::write(path.join("inner"), b"keep").unwrap();
-        let e = write_atomic(&path, b"x").unwrap_err();
-        assert!(e.to_string().contains(&path.display().to_string()), "{e}");
-        assert_eq!(entries(dir.path()), ["taken"]);
+    fn row3_is_the_first_three_columns() {
+        let mut r = Rows::with_capacity(4, 2);
+        r.push(&[1.0, 2.0, 3.0, 4.0]);
+        r.push(&[5.0, 6.0, 7.0, 8.0]);
+        assert_eq!(r.row3(1), [5.0, 6.0, 7.0]);
     }
 
     #[test]

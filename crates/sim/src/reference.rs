@@ -11,14 +11,9 @@
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
-use softplan_model::{IkSettings, RobotModel, algorithms, inverse_kinematics};
+use softplan_model::{RobotModel, algorithms};
 
 use crate::error::SimError;
-
-/// The paper's start point `c_0` of the line experiment \[m\].
-pub const PAPER_LINE_START: [f64; 3] = [-0.769, 0.075, 0.541];
-/// The paper's goal `c_e` of the line experiment \[m\].
-pub const PAPER_LINE_GOAL: [f64; 3] = [-0.075, 0.769, 0.541];
 
 /// A joint-space reference trajectory: one row per knot. Reads the planner's trajectory JSON
 /// (arrays of arrays; keys other than these are ignored; empty optional arrays count as absent).
@@ -311,45 +306,6 @@ impl ReferenceTrajectory {
         self.tip = Some(tips);
         Ok(self)
     }
-}
-
-/// Joint configurations for the paper's line experiment: inverse kinematics of
-/// [`PAPER_LINE_START`] and [`PAPER_LINE_GOAL`] within the limits (the goal seeded with the
-/// start's mirror image, model-spec §4.3).
-pub fn paper_line_configurations(model: &dyn RobotModel) -> Result<(Vec<f64>, Vec<f64>), SimError> {
-    let mut data = model.create_data();
-    let s = IkSettings::default();
-    let a = inverse_kinematics(model, &mut data, PAPER_LINE_START, None, &s).map_err(
-        SimError::model("inverse kinematics of the paper's start point"),
-    )?;
-    // Mirror u <-> v per joint as the goal's seed.
-    let mirror: Vec<f64> = (0..a.q.len()).map(|i| a.q[i ^ 1]).collect();
-    let b = inverse_kinematics(model, &mut data, PAPER_LINE_GOAL, Some(&mirror), &s).map_err(
-        SimError::model("inverse kinematics of the paper's goal point"),
-    )?;
-    for (what, sol) in [("start", &a), ("goal", &b)] {
-        if !sol.converged {
-            return Err(SimError::InvalidReference {
-                reason: format!(
-                    "the paper's {what} point is not reachable by this robot (residual {:.3e} m)",
-                    sol.residual
-                ),
-            });
-        }
-    }
-    Ok((a.q, b.q))
-}
-
-/// A smooth joint-space stand-in for the paper's planned line: a minimum-jerk blend between the
-/// IK configurations of the paper's start and goal over `duration` (the paper's plan took 4.3 s),
-/// sampled every `dt`, with the model's pressures filled in.
-pub fn paper_line_reference(
-    model: &dyn RobotModel,
-    duration: f64,
-    dt: f64,
-) -> Result<ReferenceTrajectory, SimError> {
-    let (a, b) = paper_line_configurations(model)?;
-    ReferenceTrajectory::minimum_jerk(&a, &b, duration, dt).with_model_pressures(model)
 }
 
 /// Cubic Hermite interpolation on one interval: `(q, qd, qdd)` at fraction `s` of an interval of

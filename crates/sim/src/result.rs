@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::SimError;
-use crate::output::{TimeSeries, write_atomic};
+use crate::output::TimeSeries;
 use crate::perturb::Perturbation;
 use crate::settings::SimulationSettings;
 use crate::stats::TrackingStatistics;
@@ -96,56 +96,24 @@ impl SimulationResult {
         None
     }
 
+    /// The recorded time series as CSV ([`TimeSeries::to_csv`]), the valve commands in their
+    /// unit (`Pa` for pressure commands, `duty` for PWM duties).
+    pub fn timeseries_csv(&self) -> String {
+        self.series.to_csv(
+            &self.coordinates,
+            &self.chambers,
+            match self.command_kind {
+                CommandKind::PressureCommand => "Pa",
+                CommandKind::PwmDuty => "duty",
+            },
+        )
+    }
+
     /// The whole result as JSON.
     pub fn to_json(&self) -> Result<String, SimError> {
         serde_json::to_string_pretty(self).map_err(|e| SimError::Parse {
             source_name: "simulation result".into(),
             message: e.to_string(),
         })
-    }
-
-    /// Write `simulation.json` (everything), `statistics.json`, `statistics.csv` and
-    /// `timeseries.csv` into `dir` (created if missing), each atomically; refuses (writing
-    /// nothing) if any number is non-finite. Returns the paths written.
-    pub fn write_files(&self, dir: &std::path::Path) -> Result<Vec<std::path::PathBuf>, SimError> {
-        if let Some(field) = self.first_non_finite() {
-            return Err(SimError::NonFiniteOutput {
-                path: dir.to_path_buf(),
-                field,
-            });
-        }
-        std::fs::create_dir_all(dir).map_err(|e| SimError::Io {
-            action: "create directory",
-            path: dir.to_path_buf(),
-            source: e,
-        })?;
-        let stats =
-            serde_json::to_string_pretty(&self.statistics).map_err(|e| SimError::Parse {
-                source_name: "statistics".into(),
-                message: e.to_string(),
-            })?;
-        let files = [
-            ("simulation.json", self.to_json()?),
-            ("statistics.json", stats),
-            ("statistics.csv", self.statistics.to_csv()),
-            (
-                "timeseries.csv",
-                self.series.to_csv(
-                    &self.coordinates,
-                    &self.chambers,
-                    match self.command_kind {
-                        CommandKind::PressureCommand => "Pa",
-                        CommandKind::PwmDuty => "duty",
-                    },
-                ),
-            ),
-        ];
-        let mut out = Vec::new();
-        for (name, text) in files {
-            let p = dir.join(name);
-            write_atomic(&p, text.as_bytes())?;
-            out.push(p);
-        }
-        Ok(out)
     }
 }

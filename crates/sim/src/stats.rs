@@ -7,7 +7,10 @@
 //! (no measurement noise) through the plant model's forward kinematics, the reference tip from the
 //! resampled `q_ref(t_j)` through the controller model's. No time shift, no nearest-point
 //! matching: a lagging arm counts its lag as error, as in the paper's tables. The median of an
-//! even count is the mean of the two middle values.
+//! even count is the mean of the two middle values ([`median`]).
+//!
+//! Distributions over runs and solve times (the Monte-Carlo study, the replanner's solve-time
+//! figures) use the nearest-rank quantile [`quantile`] instead: a value that occurred.
 
 use serde::{Deserialize, Serialize};
 
@@ -48,7 +51,9 @@ pub struct ErrorTable {
     pub max: Axes,
 }
 
-fn median(v: &mut [f64]) -> f64 {
+/// The median of `v` (sorted in place): the middle value, or the mean of the two middle values
+/// of an even count; 0 when empty. The tables' median.
+pub fn median(v: &mut [f64]) -> f64 {
     if v.is_empty() {
         return 0.0;
     }
@@ -59,6 +64,25 @@ fn median(v: &mut [f64]) -> f64 {
     } else {
         0.5 * (v[n / 2 - 1] + v[n / 2])
     }
+}
+
+/// The nearest-rank `p`-quantile of values already sorted ascending: the smallest value with at
+/// least a fraction `p` of the values at or below it, `sorted[ceil(p n) - 1]` (the first value
+/// for `p <= 1/n`, the last for `p >= 1`); 0 when empty.
+pub fn quantile_of_sorted(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return 0.0;
+    }
+    let i = ((p * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len()) - 1;
+    sorted[i]
+}
+
+/// The nearest-rank `p`-quantile of `values` in any order (see [`quantile_of_sorted`]); 0 when
+/// empty.
+pub fn quantile(values: &[f64], p: f64) -> f64 {
+    let mut s = values.to_vec();
+    s.sort_by(f64::total_cmp);
+    quantile_of_sorted(&s, p)
 }
 
 impl ErrorTable {
@@ -182,6 +206,22 @@ mod tests {
         assert!((s.median.x - 0.5).abs() < 1e-15);
         assert_eq!(s.max.total, 5.0);
         assert_eq!(s.max.z, 4.0);
+    }
+
+    #[test]
+    fn quantiles_are_nearest_rank_and_the_median_averages_an_even_middle() {
+        assert_eq!(quantile(&[3.0, 1.0, 2.0], 0.5), 2.0);
+        assert_eq!(quantile(&[1.0, 2.0, 3.0, 4.0], 0.5), 2.0);
+        assert_eq!(quantile(&[1.0, 2.0, 3.0, 4.0], 0.95), 4.0);
+        assert_eq!(quantile(&[1.0, 2.0, 3.0, 4.0], 0.0), 1.0);
+        assert_eq!(quantile(&[], 0.5), 0.0);
+        // 100 values 1..=100: the p99 is the 99th.
+        let v: Vec<f64> = (1..=100).rev().map(f64::from).collect();
+        assert_eq!(quantile(&v, 0.99), 99.0);
+        assert_eq!(quantile_of_sorted(&[5.0], 0.99), 5.0);
+        assert_eq!(median(&mut [4.0, 1.0, 3.0, 2.0]), 2.5);
+        assert_eq!(median(&mut [4.0, 1.0, 3.0]), 3.0);
+        assert_eq!(median(&mut []), 0.0);
     }
 
     #[test]

@@ -1,18 +1,20 @@
 //! Joint gains that follow the robot: the rule reproduces the tuned gains of the default arm
 //! exactly, sizes itself to any robot, and a simulation with no gains given uses it.
 
+mod common;
+
 use std::sync::Arc;
 
 use softplan_model::{RobotDescription, RobotModel, SoftArm};
 use softplan_sim::{
     JointPidSettings, Reference, ReferenceTrajectory, Simulation, SimulationSettings,
-    derive_joint_gains, paper_line_configurations,
+    derive_joint_gains,
 };
 
 #[test]
 fn the_rule_reproduces_the_tuned_gains_of_the_default_arm() {
     let arm = SoftArm::default_robot();
-    let (q0, _) = paper_line_configurations(&arm).unwrap();
+    let (q0, _) = common::paper_line_configurations(&arm);
     let g = derive_joint_gains(&arm, &q0).unwrap();
     // The step-response-tuned table of docs/simulation.md §3.2.
     assert_eq!(g.kp, [136.0, 136.0, 13.5, 13.5, 108.0, 108.0]);

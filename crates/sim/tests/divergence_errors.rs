@@ -5,7 +5,7 @@ mod common;
 
 use std::sync::Arc;
 
-use softplan_model::{RobotModel, SoftArm};
+use softplan_model::SoftArm;
 use softplan_sim::{
     CommandKind, ControllerSettings, FirstOrderLag, IntegratorSettings, Plant, PressureDynamics,
     Reference, SimError, Simulation, SimulationSettings, ValveParameter,
@@ -53,7 +53,7 @@ impl PressureDynamics for FailingLag {
 }
 
 fn step_reference(arm: &SoftArm) -> Reference {
-    let (a, b) = softplan_sim::paper_line_configurations(arm).unwrap();
+    let (a, b) = common::paper_line_configurations(arm);
     Reference::Step { from: a, to: b }
 }
 
@@ -135,43 +135,6 @@ fn an_unstable_step_size_is_reported_as_divergence() {
         Err(SimError::ModelAtStep { step, .. }) => assert!(step < total),
         other => panic!("expected a divergence error, got {other:?}"),
     }
-}
-
-#[test]
-fn a_result_with_a_nan_is_never_written() {
-    let arm = SoftArm::default_robot();
-    let settings = SimulationSettings {
-        settle_time_s: 0.2,
-        ..SimulationSettings::default()
-    };
-    let q = [0.2, -0.2, 0.3, 0.0, 0.1, 0.0];
-    let reference = Reference::Step {
-        from: q.to_vec(),
-        to: q.to_vec(),
-    };
-    let mut res = Simulation::new(std::sync::Arc::new(arm.clone()), &reference, &settings)
-        .unwrap()
-        .run()
-        .unwrap();
-    let dir = std::env::temp_dir().join(format!("softplan-sim-nan-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    // A clean result writes.
-    let written = res.write_files(&dir).unwrap();
-    assert_eq!(written.len(), 4);
-    std::fs::remove_dir_all(&dir).unwrap();
-    // One NaN anywhere: refused, nothing written.
-    let mut rows: Vec<Vec<f64>> = res.series.q.iter().map(|r| r.to_vec()).collect();
-    rows[3][2] = f64::NAN;
-    let mut table = softplan_sim::Rows::with_capacity(arm.nq(), rows.len());
-    for r in &rows {
-        table.push(r);
-    }
-    res.series.q = table;
-    match res.write_files(&dir) {
-        Err(SimError::NonFiniteOutput { field, .. }) => assert_eq!(field, "series.q[3][2]"),
-        other => panic!("expected NonFiniteOutput, got {other:?}"),
-    }
-    assert!(!dir.exists(), "nothing may be written");
 }
 
 #[test]

@@ -2,10 +2,12 @@
 //! start configuration): PID only, and PID with the feedforward computed from the controller
 //! model's inverse dynamics (the reference carries no pressures).
 
+mod common;
+
 use softplan_model::SoftArm;
 use softplan_sim::{
     ControllerSettings, Reference, ReferenceTrajectory, Simulation, SimulationSettings,
-    ValveSettings, paper_line_configurations,
+    ValveSettings,
 };
 
 fn sinusoid(q0: &[f64], amplitude: f64, freq: f64, duration: f64, dt: f64) -> ReferenceTrajectory {
@@ -35,7 +37,7 @@ const FREQ: f64 = 0.05;
 /// Worst joint error after the first 2 s [rad].
 fn worst_joint_error(controller: ControllerSettings, valve: &str) -> f64 {
     let arm = SoftArm::default_robot();
-    let (q0, _) = paper_line_configurations(&arm).unwrap();
+    let (q0, _) = common::paper_line_configurations(&arm);
     let reference = Reference::Trajectory(sinusoid(&q0, 0.1, FREQ, 2.0 / FREQ, 0.05));
     let settings = SimulationSettings {
         controller,

@@ -1,10 +1,12 @@
-//! Output files: written atomically, JSON that reads back into the same result, CSV with one
-//! column per recorded quantity; references read from the planner's trajectory JSON shape.
+//! The result's text forms: JSON that reads back into the same result, CSV with one column per
+//! recorded quantity (the files are laid out by `softplan-experiment`); references read from the
+//! planner's trajectory JSON shape.
+
+mod common;
 
 use softplan_model::SoftArm;
 use softplan_sim::{
     Reference, ReferenceTrajectory, Simulation, SimulationResult, SimulationSettings,
-    paper_line_reference,
 };
 
 fn tmpdir(name: &str) -> std::path::PathBuf {
@@ -14,7 +16,7 @@ fn tmpdir(name: &str) -> std::path::PathBuf {
 }
 
 #[test]
-fn files_round_trip_and_leave_no_temporaries() {
+fn the_result_round_trips_through_json_and_its_csv_has_every_column() {
     let arm = SoftArm::default_robot();
     let q0 = [0.3, -0.3, 0.2, 0.0, 0.1, 0.0];
     let q1 = [0.2, -0.2, 0.3, 0.1, 0.0, 0.1];
@@ -30,32 +32,12 @@ fn files_round_trip_and_leave_no_temporaries() {
         .unwrap();
     // 1.5 s at 50 Hz: 76 rows (both ends).
     assert_eq!(res.series.len(), 76);
-    let dir = tmpdir("io");
-    let files = res.write_files(&dir).unwrap();
-    let mut names: Vec<String> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    assert_eq!(
-        names,
-        [
-            "simulation.json",
-            "statistics.csv",
-            "statistics.json",
-            "timeseries.csv"
-        ]
-    );
-    assert_eq!(files.len(), 4);
-
-    let back: SimulationResult =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("simulation.json")).unwrap())
-            .unwrap();
+    let back: SimulationResult = serde_json::from_str(&res.to_json().unwrap()).unwrap();
     assert_eq!(back.statistics, res.statistics);
     assert_eq!(back.series, res.series);
     assert_eq!(back.settings, res.settings);
 
-    let csv = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
+    let csv = res.timeseries_csv();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     // t, q/qd/q_ref (6 each), p/p_ref/cmd (12 each), tip and reference tip.
@@ -65,16 +47,15 @@ fn files_round_trip_and_leave_no_temporaries() {
     assert_eq!(lines.clone().count(), res.series.len());
     assert!(lines.all(|l| l.split(',').count() == header.len()));
 
-    let stats = std::fs::read_to_string(dir.join("statistics.csv")).unwrap();
+    let stats = res.statistics.to_csv();
     assert!(stats.starts_with("window,statistic,x_m,y_m,z_m,total_m\n"));
     assert_eq!(stats.lines().count(), 1 + 3 + 3);
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn a_planner_shaped_trajectory_file_drives_a_run() {
     let arm = SoftArm::default_robot();
-    let r = paper_line_reference(&arm, 2.0, 0.1).unwrap();
+    let r = common::paper_line_reference(&arm, 2.0, 0.1);
     // The planner's file: its own keys around the arrays this crate reads.
     let mut v = serde_json::to_value(&r).unwrap();
     let obj = v.as_object_mut().unwrap();

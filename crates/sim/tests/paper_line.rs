@@ -3,16 +3,18 @@
 //! plant modes and with both valve models, and produces the statistics; the feedforward beats the
 //! paper's PID-only cascade.
 
+mod common;
+
 use softplan_model::{SoftArm, algorithms};
 use softplan_sim::{
-    ControllerSettings, PAPER_LINE_GOAL, PAPER_LINE_START, PlantSettings, Reference, Simulation,
-    SimulationSettings, ValveSettings, paper_line_configurations, paper_line_reference,
+    ControllerSettings, PlantSettings, Reference, Simulation,
+    SimulationSettings, ValveSettings,
 };
 
 #[test]
 fn the_paper_points_are_mirror_images_in_joint_space() {
     let arm = SoftArm::default_robot();
-    let (a, b) = paper_line_configurations(&arm).unwrap();
+    let (a, b) = common::paper_line_configurations(&arm);
     for i in 0..6 {
         assert!((a[i] - b[i ^ 1]).abs() < 1e-6, "{a:?} {b:?}");
     }
@@ -23,16 +25,17 @@ fn the_paper_points_are_mirror_images_in_joint_space() {
     let tb = algorithms::forward_kinematics(&arm, &mut d, &b)
         .unwrap()
         .position;
+    let (start, goal) = common::paper_line_points();
     for k in 0..3 {
-        assert!((ta[k] - PAPER_LINE_START[k]).abs() < 1e-6);
-        assert!((tb[k] - PAPER_LINE_GOAL[k]).abs() < 1e-6);
+        assert!((ta[k] - start[k]).abs() < 1e-6);
+        assert!((tb[k] - goal[k]).abs() < 1e-6);
     }
 }
 
 #[test]
 fn paper_line_runs_in_every_plant_and_valve_combination() {
     let arm = SoftArm::default_robot();
-    let reference = Reference::Trajectory(paper_line_reference(&arm, 4.3, 0.1).unwrap());
+    let reference = Reference::Trajectory(common::paper_line_reference(&arm, 4.3, 0.1));
     for valve in ["lag", "orifice"] {
         for plant in ["nominal", "hardware-like"] {
             let mut medians = Vec::new();

@@ -7,8 +7,12 @@
 //!
 //! `cargo run --release -p softplan-sim --example calibration`
 #![allow(clippy::print_stdout, missing_docs)]
+use paper_line::paper_line_reference;
 use softplan_model::SoftArm;
 use softplan_sim::*;
+
+#[path = "../tests/common/paper_line.rs"]
+mod paper_line;
 
 fn main() -> Result<(), SimError> {
     let arm = SoftArm::default_robot();
@@ -19,7 +23,7 @@ fn main() -> Result<(), SimError> {
     for valve in ["lag", "orifice"] {
         for plant in ["nominal", "hardware-like"] {
             for duration in [4.3, 3.0, 2.0, 1.5] {
-                let reference = Reference::Trajectory(paper_line_reference(&arm, duration, 0.1)?);
+                let reference = Reference::Trajectory(paper_line_reference(&arm, duration, 0.1));
                 let mut cells = Vec::new();
                 for controller in ["paper-pid", "feedforward-uncompensated", "default"] {
                     let s = SimulationSettings {

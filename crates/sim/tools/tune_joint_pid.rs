@@ -7,8 +7,12 @@
 //!
 //! `cargo run --release -p softplan-sim --example tune_joint_pid [lag|orifice]`
 #![allow(clippy::print_stdout, missing_docs)]
+use paper_line::paper_line_configurations;
 use softplan_model::{RobotModel, SoftArm};
 use softplan_sim::*;
+
+#[path = "../tests/common/paper_line.rs"]
+mod paper_line;
 
 const OVERSHOOT: f64 = 0.10;
 const BAND: f64 = 0.05;
@@ -81,7 +85,7 @@ fn main() {
         ],
         Some(v) => vec![ValveSettings::preset(v).unwrap()],
     };
-    let (q0, _) = paper_line_configurations(&arm).unwrap();
+    let (q0, _) = paper_line_configurations(&arm);
     let k = arm.passive().unwrap().stiffness.clone();
     let base = JointPidSettings::default();
     println!("default gains: {base:?}");

@@ -1,6 +1,10 @@
 //! Shared helpers of the integration tests (included with `mod common;`).
 #![allow(dead_code)]
 
+pub mod paper_line;
+#[allow(unused_imports)]
+pub use paper_line::{paper_line_configurations, paper_line_points, paper_line_reference};
+
 use std::sync::Arc;
 
 use softplan_model::{RobotModel, SoftArm, description::Segment};
