@@ -6,12 +6,11 @@ use std::path::{Path, PathBuf};
 use anyhow::bail;
 use clap::Args;
 use softplan_optim::Control;
+use softplan_experiment::{InputFormat, layout};
 use softplan_planner::{
     CheckReport, CheckSettings, OutcomeKind, Planner, RateLimit, StepRecord, Summary, TaskFile,
-    TrajectoryFormat,
 };
 
-use crate::files;
 use crate::output;
 use crate::progress;
 use crate::robot;
@@ -58,7 +57,7 @@ pub struct CheckArgs {
     /// `plan` or `rosbag`; default from the path (a directory or `.mcap` is a bag, `.csv` CSV,
     /// else JSON).
     #[arg(long)]
-    pub format: Option<TrajectoryFormat>,
+    pub format: Option<InputFormat>,
     /// The bag topic to read (default: its only JointTrajectory topic, else its only JointState
     /// topic).
     #[arg(long)]
@@ -107,7 +106,7 @@ impl From<&CheckReport> for CheckBrief {
 }
 
 fn write(path: &Path, text: &str) -> anyhow::Result<String> {
-    files::write_text(path, text)?;
+    layout::write_text(path, text)?;
     Ok(path.display().to_string())
 }
 
@@ -140,9 +139,12 @@ pub fn run_plan(a: PlanArgs) -> anyhow::Result<()> {
         );
     }
     let out = a.out.clone().unwrap_or_else(|| {
-        PathBuf::from(format!("out/plan-{}", files::safe_component(&file.name)))
+        PathBuf::from(format!(
+            "out/plan-{}",
+            softplan_files::safe_component(&file.name)
+        ))
     });
-    let _lock = files::OutputLock::acquire(&out)?;
+    let _lock = softplan_files::OutputLock::acquire(&out)?;
 
     // How many steps a plan takes is not known before it ends (the step limit is only a bound):
     // a spinner with the step, the target and the distance left.
@@ -331,8 +333,8 @@ fn source(s: softplan_planner::DerivativeSource) -> &'static str {
 pub fn run_check(a: CheckArgs) -> anyhow::Result<()> {
     let robot = robot::load(a.robot.as_deref(), None)?;
     let model = robot.as_ref();
-    let (imported, bag_rate_limit) =
-        crate::trajectory_input::read(&a.trajectory, a.format, a.topic.as_deref(), model)?;
+    let imported =
+        softplan_experiment::read_trajectory(&a.trajectory, a.format, a.topic.as_deref(), model)?;
     let resampled;
     let traj = match a.rate_hz {
         Some(r) => {
@@ -351,7 +353,7 @@ pub fn run_check(a: CheckArgs) -> anyhow::Result<()> {
             .summary
             .as_ref()
             .map(|s| s.rate_limit)
-            .or(bag_rate_limit)
+            .or(imported.rate_limit)
             .unwrap_or(RateLimit::Lag),
     };
     let cs = CheckSettings {

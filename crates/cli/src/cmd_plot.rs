@@ -10,7 +10,10 @@ use softplan_model::RobotModel;
 use softplan_planner::Trajectory;
 use softplan_sim::SimulationResult;
 
-use crate::experiment::TARGETS_FILE;
+use softplan_experiment::layout::{
+    SIMULATION_JSON, STEP_RUN, TARGETS_FILE, TRACKED_RUNS, TRAJECTORY_CSV, TRAJECTORY_JSON,
+};
+
 use crate::experiment::plots::{FigureData, Tracked, write_plots};
 use crate::{output, robot};
 
@@ -55,15 +58,15 @@ fn kind_of(dir: &Path) -> anyhow::Result<Kind> {
     if !dir.is_dir() {
         bail!("{} is not a directory", dir.display());
     }
-    if dir.join("nominal").join("simulation.json").is_file()
-        && dir.join("trajectory.json").is_file()
+    if dir.join(TRACKED_RUNS[0].0).join(SIMULATION_JSON).is_file()
+        && dir.join(TRAJECTORY_JSON).is_file()
     {
         return Ok(Kind::Experiment);
     }
-    if dir.join("simulation.json").is_file() {
+    if dir.join(SIMULATION_JSON).is_file() {
         return Ok(Kind::Simulation);
     }
-    if dir.join("trajectory.json").is_file() || dir.join("trajectory.csv").is_file() {
+    if dir.join(TRAJECTORY_JSON).is_file() || dir.join(TRAJECTORY_CSV).is_file() {
         return Ok(Kind::Plan);
     }
     bail!(
@@ -73,11 +76,11 @@ fn kind_of(dir: &Path) -> anyhow::Result<Kind> {
 }
 
 fn read_plan(dir: &Path, arm: &dyn RobotModel) -> anyhow::Result<Trajectory> {
-    let json = dir.join("trajectory.json");
+    let json = dir.join(TRAJECTORY_JSON);
     let traj = if json.is_file() {
         Trajectory::read_json(&json).with_context(|| format!("reading {}", json.display()))?
     } else {
-        let csv = dir.join("trajectory.csv");
+        let csv = dir.join(TRAJECTORY_CSV);
         softplan_planner::read_trajectory(&csv, None, arm)
             .with_context(|| format!("reading {}", csv.display()))?
             .trajectory
@@ -161,19 +164,16 @@ pub fn run(a: PlotArgs) -> anyhow::Result<()> {
         Kind::Plan => {}
         Kind::Simulation => results.push((
             "tracked".to_string(),
-            read_simulation(&a.dir.join("simulation.json"), arm.as_ref())?,
+            read_simulation(&a.dir.join(SIMULATION_JSON), arm.as_ref())?,
         )),
         Kind::Experiment => {
-            for (sub, label) in [
-                ("nominal", "tracked, nominal"),
-                ("hardware_like", "tracked, hardware-like"),
-            ] {
-                let p = a.dir.join(sub).join("simulation.json");
+            for (sub, label) in TRACKED_RUNS {
+                let p = a.dir.join(sub).join(SIMULATION_JSON);
                 if p.is_file() {
                     results.push((label.to_string(), read_simulation(&p, arm.as_ref())?));
                 }
             }
-            let p = a.dir.join("step_baseline").join("simulation.json");
+            let p = a.dir.join(STEP_RUN).join(SIMULATION_JSON);
             if p.is_file() {
                 step = Some(read_simulation(&p, arm.as_ref())?);
             }
@@ -192,7 +192,7 @@ pub fn run(a: PlotArgs) -> anyhow::Result<()> {
     }
     let targets = read_targets(&a.dir, plan.as_ref())?;
     let out = a.out.clone().unwrap_or_else(|| a.dir.clone());
-    let _lock = crate::files::OutputLock::acquire(&out)?;
+    let _lock = softplan_files::OutputLock::acquire(&out)?;
     let data = FigureData {
         plan: plan.as_ref(),
         runs: results

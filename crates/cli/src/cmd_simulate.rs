@@ -7,9 +7,10 @@ use std::path::PathBuf;
 use anyhow::{Context, bail};
 use clap::Args;
 use serde::Serialize;
+use softplan_experiment::Aim;
 use softplan_sim::{
-    ControllerSettings, IntegratorSettings, PlantSettings, Reference, RunSummary, Simulation,
-    SimulationSettings, TrackingStatistics, ValveSettings,
+    IntegratorSettings, PlantSettings, Reference, RunSummary, Simulation, SimulationSettings,
+    TrackingStatistics, ValveSettings,
 };
 
 use crate::{output, robot};
@@ -27,7 +28,7 @@ pub struct SimulateArgs {
     pub trajectory: Option<PathBuf>,
     /// File format of `--trajectory`: `json`, `csv`, `plan` or `rosbag`; default from the path.
     #[arg(long, requires = "trajectory")]
-    pub format: Option<softplan_planner::TrajectoryFormat>,
+    pub format: Option<softplan_experiment::InputFormat>,
     /// The bag topic of `--trajectory` (default: its only JointTrajectory topic, else its only
     /// JointState topic).
     #[arg(long, requires = "trajectory")]
@@ -53,7 +54,8 @@ pub struct SimulateArgs {
     /// Pressure dynamics: `lag`, `orifice` (switched PWM valves), `orifice-averaged`.
     #[arg(long, default_value = "lag")]
     pub valve: String,
-    /// Controller preset: `default` (PID + lag-compensated feedforward), `paper-pid`,
+    /// Outer controller, by its name in the registry (`softplan_experiment::controllers`):
+    /// `default` (= `pid`: PID + lag-compensated feedforward), `paper-pid`,
     /// `feedforward-uncompensated`, or `mpc` (the closed-loop replanner of docs/closed-loop.md,
     /// tracking `--trajectory`).
     #[arg(long, default_value = "default")]
@@ -109,30 +111,48 @@ fn plant_settings(name: &str, seed: Option<u64>) -> anyhow::Result<PlantSettings
     Ok(s)
 }
 
+/// `--settings FILE`: bare settings, or an earlier run's `simulation.json` (its `settings`).
+fn settings_file(path: &std::path::Path) -> anyhow::Result<SimulationSettings> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let value: serde_json::Value =
+        serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
+    let inner = match value.get("settings") {
+        Some(s) if value.get("series").is_some() => s.to_string(),
+        _ => text,
+    };
+    Ok(SimulationSettings::from_json_str(
+        &inner,
+        &path.display().to_string(),
+    )?)
+}
+
 /// Run `softplan simulate`.
 pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     let arm = robot::load(args.robot.as_deref(), None)?;
     let nq = arm.nq();
-    let mpc = args.controller == "mpc";
-    if args.mpc_settings.is_some() && !mpc {
+    let controller = crate::experiment::controller(&args.controller, args.mpc_settings.as_deref())?;
+    if args.mpc_settings.is_some() && controller.info().name != "mpc" {
         bail!("--mpc-settings configures the closed-loop replanner: add --controller mpc");
     }
-    let mpc_settings = crate::experiment::mpc::load_settings(args.mpc_settings.as_deref())?;
-    if mpc && args.trajectory.is_none() {
-        bail!("--controller mpc tracks a planned trajectory: give --trajectory FILE");
+    if controller.info().needs_target && args.trajectory.is_none() {
+        bail!(
+            "--controller {} tracks a planned trajectory: give --trajectory FILE",
+            args.controller
+        );
     }
     let mut planned = None;
     let reference = match (&args.trajectory, &args.step_to) {
         (Some(path), _) => {
-            let (imported, _) = crate::trajectory_input::read(
+            let input = softplan_experiment::read_trajectory(
                 path,
                 args.format,
                 args.topic.as_deref(),
                 arm.as_ref(),
             )
             .with_context(|| format!("reading trajectory {}", path.display()))?;
-            let r = Reference::Trajectory(crate::reference::reference_of(&imported.trajectory));
-            planned = Some(imported.trajectory);
+            let r = softplan_experiment::reference(&input.trajectory);
+            planned = Some(input.trajectory);
             r
         }
         (None, Some(to)) => {
@@ -154,27 +174,12 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
         (None, None) => bail!("give --trajectory FILE or --step-to q1,q2,..."),
     };
     let settings = match &args.settings {
-        Some(path) => {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("reading {}", path.display()))?;
-            // Either bare settings or an earlier run's `simulation.json` (its `settings`).
-            let value: serde_json::Value = serde_json::from_str(&text)
-                .with_context(|| format!("parsing {}", path.display()))?;
-            let inner = match value.get("settings") {
-                Some(s) if value.get("series").is_some() => s.to_string(),
-                _ => text,
-            };
-            SimulationSettings::from_json_str(&inner, &path.display().to_string())?
-        }
+        Some(path) => settings_file(path)?,
         None => SimulationSettings {
             integrator: IntegratorSettings::preset(&args.integrator)?,
             valve: ValveSettings::preset(&args.valve)?,
             plant: plant_settings(&args.plant, args.seed)?,
-            controller: if mpc {
-                ControllerSettings::default()
-            } else {
-                ControllerSettings::preset(&args.controller)?
-            },
+            controller: controller.settings(),
             settle_time_s: args.settle,
             output_rate_hz: args.output_rate_hz,
             ..SimulationSettings::default()
@@ -182,25 +187,15 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     };
     let sim = Simulation::new(std::sync::Arc::clone(&arm), &reference, &settings)
         .context("preparing the simulation")?;
-    let result = match &planned {
-        Some(traj) if mpc => {
-            let c = &sim.settings().controller;
-            let lag = c.feedforward.effective_lag_scale(
-                sim.plant().pressure_dynamics().command_kind(),
-                c.pressure.kp,
-            );
-            let target =
-                softplan_mpc::Target::Track(softplan_mpc::TrackReference::new(arm.as_ref(), traj)?);
-            let mut controller =
-                softplan_mpc::MpcController::new(arm.as_ref(), &mpc_settings, target, lag)?;
-            sim.run_with(&mut controller).context("simulating")?
-        }
-        _ => sim.run().context("simulating")?,
+    let aim = match &planned {
+        Some(traj) => Aim::Track(traj),
+        None => Aim::Reference,
     };
+    let mut outer = controller.build(&sim, &aim)?;
+    let result = sim.run_with(outer.as_mut()).context("simulating")?;
     let out = args.out.unwrap_or_else(|| PathBuf::from("out/simulate"));
-    let _lock = crate::files::OutputLock::acquire(&out)?;
-    let files = result
-        .write_files(&out)
+    let _lock = softplan_files::OutputLock::acquire(&out)?;
+    let files = softplan_experiment::layout::write_simulation(&out, &result)
         .with_context(|| format!("writing results to {}", out.display()))?;
     let files: Vec<String> = files.iter().map(|p| p.display().to_string()).collect();
     let (plant, controller) = if args.settings.is_some() {

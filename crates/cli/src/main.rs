@@ -11,14 +11,10 @@ mod cmd_plot;
 mod cmd_simulate;
 mod cmd_solvers;
 mod experiment;
-mod files;
 mod output;
-mod paper;
 mod plot;
 mod progress;
-mod reference;
 mod robot;
-mod trajectory_input;
 
 /// softplan: dynamically feasible trajectories for soft robots, proven in simulation.
 #[derive(Debug, Parser)]

@@ -1,11 +1,16 @@
 //! Progress on stderr through `indicatif`: a bar with an ETA when the number of steps is known, a
 //! spinner when it is not. Nothing is drawn when stderr is not a terminal (CI logs, redirected
 //! runs); there a bar writes one plain line when it starts and one when it finishes.
+//!
+//! [`Reporter`] draws the library's progress events (`softplan_experiment::Event`): a spinner per
+//! plan, one bar over all the simulated runs of a stage.
 
 use std::io::{IsTerminal, Write};
+use std::sync::Mutex;
 use std::time::Duration;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use softplan_experiment::{Event, Progress};
 
 /// A progress bar for `total` steps.
 pub struct Bar {
@@ -68,6 +73,111 @@ impl Bar {
     pub fn finish(&mut self, msg: &str) {
         self.bar.finish_and_clear();
         self.print_line(&format!("{}: {}", self.label, msg));
+    }
+}
+
+/// How a command words its plans' progress.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PlanStyle {
+    /// `planning <task>`: the planned time and the distance at each step; outcome, steps,
+    /// planned time and final distance at the end.
+    Experiment,
+    /// One line per backend (`softplan compare`): the distance; outcome, wall and planned time.
+    Compare,
+}
+
+/// The library's progress events as bars on stderr (module documentation).
+pub struct Reporter {
+    style: PlanStyle,
+    plan: Mutex<Option<Bar>>,
+    simulations: Mutex<Option<Bar>>,
+}
+
+impl Reporter {
+    /// A reporter wording its plans in `style`.
+    pub fn new(style: PlanStyle) -> Self {
+        Reporter {
+            style,
+            plan: Mutex::new(None),
+            simulations: Mutex::new(None),
+        }
+    }
+
+    fn with(slot: &Mutex<Option<Bar>>, f: impl FnOnce(&mut Option<Bar>)) {
+        if let Ok(mut b) = slot.lock() {
+            f(&mut b);
+        }
+    }
+}
+
+impl Progress for Reporter {
+    fn event(&self, e: &Event<'_>) {
+        match *e {
+            Event::PlanStarted { label } => Self::with(&self.plan, |b| {
+                let name = match self.style {
+                    PlanStyle::Experiment => format!("planning {label}"),
+                    PlanStyle::Compare => format!("{label:<20}"),
+                };
+                *b = Some(Bar::new(&name, 0));
+            }),
+            Event::PlanStep {
+                step,
+                t_s,
+                distance_m,
+                ..
+            } => Self::with(&self.plan, |b| {
+                if let Some(bar) = b {
+                    let detail = match self.style {
+                        PlanStyle::Experiment => {
+                            format!("t = {t_s:5.2} s, distance {distance_m:.3} m")
+                        }
+                        PlanStyle::Compare => format!("distance {distance_m:.3} m"),
+                    };
+                    bar.set(step, &detail);
+                }
+            }),
+            Event::PlanFinished { summary: s, .. } => Self::with(&self.plan, |b| {
+                if let Some(mut bar) = b.take() {
+                    bar.finish(&match self.style {
+                        PlanStyle::Experiment => format!(
+                            "{} after {} steps, {:.2} s planned, final distance {:.4} m",
+                            s.outcome.as_str(),
+                            s.steps,
+                            s.duration_s,
+                            s.final_distance_m
+                        ),
+                        PlanStyle::Compare => format!(
+                            "{} in {:.2} s wall, {:.2} s planned",
+                            s.outcome.as_str(),
+                            s.timing.wall_time_s,
+                            s.duration_s
+                        ),
+                    });
+                }
+            }),
+            Event::PlanFailed { error, .. } => Self::with(&self.plan, |b| {
+                if let Some(mut bar) = b.take() {
+                    bar.finish(&format!("error: {error}"));
+                }
+            }),
+            Event::SimulationsStarted { total } => Self::with(&self.simulations, |b| {
+                *b = Some(Bar::new("simulating", total));
+            }),
+            Event::SimulationFinished { done, label, .. } => {
+                Self::with(&self.simulations, |b| {
+                    if let Some(bar) = b {
+                        bar.set(done, label);
+                    }
+                })
+            }
+            Event::SimulationsFinished { total } => Self::with(&self.simulations, |b| {
+                if let Some(mut bar) = b.take() {
+                    bar.finish(&format!("{total} runs"));
+                }
+            }),
+            // Events this version does not draw.
+            _ => {}
+        }
     }
 }
 

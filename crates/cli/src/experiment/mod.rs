@@ -1,31 +1,27 @@
 //! `softplan experiment line | circle | --task FILE`: the paper's two experiments, or any task
-//! file, end to end (plan, execute in the nominal and hardware-like plants with and without the
-//! lag-compensated feedforward, execute the step-input baseline), with the statistics,
-//! `report.md` and plots. The paper's reference numbers appear for `line` and `circle` only.
-//!
-//! [`run`] reads top to bottom; the planning and the simulated runs are in [`runs`], the
-//! statistics, report and JSON in [`report`], the figures in [`plots`].
+//! file, end to end. The experiment itself (plan, the five runs, the replanner's rows, the
+//! Monte-Carlo study, the statistics and the report) is `softplan_experiment`'s; this module
+//! parses the arguments, draws the progress and the figures ([`plots`], [`monte_carlo`]), writes
+//! the output directory and prints.
 
-pub mod mpc;
+pub mod monte_carlo;
 pub mod plots;
-mod report;
-mod runs;
-pub mod seeds;
 
-/// The experiment's targets (goal or way points), for `softplan plot` to redraw the figures.
-pub const TARGETS_FILE: &str = "targets.json";
-
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context, bail};
 use clap::{Args, ValueEnum};
-use softplan_planner::{Task, TaskFile};
+use softplan_experiment::{
+    ClosedLoopSpec, Controller, ControllerOptions, Experiment, ExperimentSpec, MonteCarloSpec,
+    layout,
+};
+use softplan_mpc::MpcSettings;
+use softplan_planner::TaskFile;
 
 use plots::{FigureData, Tracked};
 
-use crate::files::write_text;
-use crate::paper::{self, PaperExperiment};
+use crate::progress::{PlanStyle, Reporter};
 use crate::{output, robot};
 
 /// Which of the paper's experiments.
@@ -85,51 +81,62 @@ pub struct ExperimentArgs {
     seeds: Option<u64>,
 }
 
-/// What an experiment runs: its name, the task file, the paper's numbers (the paper's two
-/// experiments only) and how the step baseline is built.
-pub struct Setup {
-    /// The experiment's name (`line`, `circle`, or the task file's `name`).
-    pub name: String,
-    /// The progress label of the planning stage.
-    pub label: String,
-    /// The task file (a preset for the paper's experiments).
-    pub task_file: TaskFile,
-    /// The paper's reference numbers, for `line` and `circle` only.
-    pub paper: Option<PaperExperiment>,
-    /// How the step-input baseline reaches its configurations.
-    pub baseline: runs::Baseline,
-}
-
-impl Setup {
-    fn of(a: &ExperimentArgs) -> anyhow::Result<Setup> {
-        let paper = |name: &str, preset: &str, numbers, baseline| -> anyhow::Result<Setup> {
-            Ok(Setup {
-                name: name.into(),
-                label: preset.into(),
-                task_file: softplan_planner::preset(preset)?,
-                paper: Some(numbers),
-                baseline,
-            })
-        };
-        match (a.which, &a.task) {
-            (Some(Which::Line), _) => paper("line", "paper-line", paper::LINE, runs::Baseline::Ik),
-            (Some(Which::Circle), _) => {
-                paper("circle", "paper-circle", paper::CIRCLE, runs::Baseline::Ik)
-            }
-            (None, Some(path)) => {
-                let task_file = TaskFile::from_path(path)
-                    .with_context(|| format!("reading task file {}", path.display()))?;
-                Ok(Setup {
-                    name: task_file.name.clone(),
-                    label: task_file.name.clone(),
-                    task_file,
-                    paper: None,
-                    baseline: runs::Baseline::StaticIk,
-                })
-            }
-            (None, None) => bail!("give `line`, `circle` or --task FILE"),
+/// The replanner's settings of `--mpc-settings` (absent fields keep their defaults), or the
+/// defaults; parsed here, validated once when the controller is chosen ([`mpc_controller`]).
+pub fn read_mpc_settings(path: Option<&Path>) -> anyhow::Result<MpcSettings> {
+    match path {
+        None => Ok(MpcSettings::default()),
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .with_context(|| format!("reading the mpc settings {}", p.display()))?;
+            serde_json::from_str(&text)
+                .with_context(|| format!("parsing the mpc settings {}", p.display()))
         }
     }
+}
+
+/// The controller `name` of the registry with the replanner's settings of `--mpc-settings`:
+/// read, then checked once (the error names the file).
+pub fn controller(name: &str, mpc_settings: Option<&Path>) -> anyhow::Result<Controller> {
+    let options = ControllerOptions {
+        mpc: read_mpc_settings(mpc_settings)?,
+    };
+    Controller::new(name, options).with_context(|| match mpc_settings {
+        Some(p) => format!("checking the mpc settings {}", p.display()),
+        None => format!("choosing the controller `{name}`"),
+    })
+}
+
+/// What the arguments ask for.
+fn spec_of(a: &ExperimentArgs) -> anyhow::Result<ExperimentSpec> {
+    let mut spec = match (a.which, &a.task) {
+        (Some(Which::Line), _) => ExperimentSpec::paper(softplan_experiment::Which::Line)?,
+        (Some(Which::Circle), _) => ExperimentSpec::paper(softplan_experiment::Which::Circle)?,
+        (None, Some(path)) => ExperimentSpec::task(
+            TaskFile::from_path(path)
+                .with_context(|| format!("reading task file {}", path.display()))?,
+        ),
+        (None, None) => bail!("give `line`, `circle` or --task FILE"),
+    };
+    spec.solver = a.solver.clone();
+    spec.quick = a.quick;
+    spec.seed = a.seed;
+    let mpc = (a.controller == "mpc")
+        .then(|| controller("mpc", a.mpc_settings.as_deref()))
+        .transpose()?;
+    if let Some(n) = a.seeds {
+        let mut controllers = vec![controller("default", None)?, controller("paper-pid", None)?];
+        controllers.extend(mpc.clone());
+        spec.monte_carlo = Some(MonteCarloSpec {
+            draws: n as usize,
+            controllers,
+        });
+    }
+    spec.closed_loop = mpc.map(|controller| ClosedLoopSpec {
+        controller,
+        goal: a.mpc_goal,
+    });
+    Ok(spec)
 }
 
 /// Run `softplan experiment`.
@@ -140,134 +147,65 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<()> {
             "--mpc-settings and --mpc-goal configure the closed-loop replanner: add --controller mpc"
         );
     }
-    let mpc_settings = mpc::load_settings(a.mpc_settings.as_deref())?;
-    let setup = Setup::of(&a)?;
-    let name = setup.name.as_str();
+    let spec = spec_of(&a)?;
     let arm = robot::load(a.robot.as_deref(), None)?;
     let out_dir = a.out.clone().unwrap_or_else(|| {
         PathBuf::from(format!(
             "out/experiment-{}",
-            crate::files::safe_component(name)
+            softplan_files::safe_component(&spec.name)
         ))
     });
-    let _lock = crate::files::OutputLock::acquire(&out_dir)?;
+    let _lock = softplan_files::OutputLock::acquire(&out_dir)?;
 
-    // 1. Plan.
-    let planned = runs::plan(
-        arm.as_ref(),
-        setup.task_file.clone(),
-        &setup.label,
-        a.solver.as_deref(),
-        a.quick,
-    )?;
-    let traj = &planned.plan.trajectory;
-    write_text(&out_dir.join("trajectory.json"), &traj.to_json()?)?;
-    write_text(&out_dir.join("trajectory.csv"), &traj.to_csv())?;
-    let targets: Vec<[f64; 3]> = match &planned.task {
-        Task::Waypoints(w) => w.points.clone(),
-        Task::Goal { goal } => vec![*goal],
-    };
-    write_text(
-        &out_dir.join(TARGETS_FILE),
-        &serde_json::to_string_pretty(&serde_json::json!({ "targets": targets }))?,
-    )?;
-
-    // 2. Feasibility at the knots and at the controller rate.
-    let feasibility = runs::feasibility(arm.as_ref(), traj, &planned.settings)?;
-
-    // 3. Execute: the four controller/plant runs, then the step baseline.
-    let settle = if a.quick { 0.5 } else { 2.0 };
-    let executed = runs::execute(
-        &arm,
-        setup.baseline,
-        &planned.task,
-        traj,
-        a.seed,
-        settle,
-        &out_dir,
-    )?;
-
-    let closed_loop = if a.controller == "mpc" {
-        let aim = if a.mpc_goal {
-            mpc::Aim::Goal(targets.clone())
-        } else {
-            mpc::Aim::Track
-        };
-        mpc::execute(&arm, traj, a.seed, settle, &mpc_settings, &aim, &out_dir)?
-    } else {
-        Vec::new()
-    };
-    let monte_carlo = match a.seeds {
-        Some(n) => {
-            let mc = seeds::run(
-                &arm,
-                traj,
-                a.seed,
-                n as usize,
-                settle,
-                a.controller == "mpc",
-                &mpc_settings,
-                true,
-            )?;
-            seeds::write_figure_of(&out_dir, &mc)?;
-            Some(mc)
-        }
-        None => None,
-    };
-
-    // 4. Statistics.
-    let mut stats = report::statistics(
-        name,
-        a.quick,
-        &planned.plan,
-        feasibility,
-        &executed,
-        setup.paper.as_ref(),
-    );
-    report::add_closed_loop(&mut stats, &closed_loop);
-    report::add_monte_carlo(&mut stats, monte_carlo);
-    write_text(
-        &out_dir.join("statistics.json"),
-        &serde_json::to_string_pretty(&stats)?,
-    )?;
-
-    // 5. Plots and report.
+    let e = softplan_experiment::run(&arm, &spec, &Reporter::new(PlanStyle::Experiment))?;
+    layout::write_experiment(&out_dir, &e)?;
+    if let Some(mc) = &e.statistics.monte_carlo {
+        monte_carlo::write_figure_of(&out_dir, mc)?;
+    }
     let chambers = arm
         .actuation()
         .map(|a| a.chambers().to_vec())
         .unwrap_or_default();
-    let data = FigureData {
-        plan: Some(traj),
-        runs: executed
+    let plots = plots::write_plots(&out_dir, &figure_data(&e, &chambers))?;
+    let report = softplan_experiment::markdown(
+        &spec.name,
+        &e.statistics,
+        &e.executed,
+        e.baseline,
+        &plots,
+        wall.elapsed().as_secs_f64(),
+    );
+    layout::write_text(&out_dir.join(layout::REPORT_MD), &report)?;
+
+    if a.json {
+        output::json(&e.statistics)?;
+    } else {
+        output::line(softplan_experiment::table(&e.statistics))?;
+        output::line(format!(
+            "report: {}",
+            out_dir.join(layout::REPORT_MD).display()
+        ))?;
+    }
+    Ok(())
+}
+
+/// What the figures are drawn from: the plan, the nominal and hardware-like runs, the step.
+fn figure_data<'a>(e: &'a Experiment, chambers: &'a [softplan_model::Chamber]) -> FigureData<'a> {
+    FigureData {
+        plan: Some(e.planned.trajectory()),
+        runs: e
+            .executed
             .runs
             .iter()
-            .take(2)
-            .zip(["tracked, nominal", "tracked, hardware-like"])
-            .map(|(r, label)| Tracked {
+            .take(layout::TRACKED_RUNS.len())
+            .zip(layout::TRACKED_RUNS)
+            .map(|(r, (_, label))| Tracked {
                 label: label.into(),
                 result: &r.result,
             })
             .collect(),
-        step: Some(&executed.step),
-        targets: &targets,
-        chambers: &chambers,
-    };
-    let plots = plots::write_plots(&out_dir, &data)?;
-    let report = report::markdown(
-        name,
-        &stats,
-        &executed,
-        setup.baseline,
-        &plots,
-        wall.elapsed().as_secs_f64(),
-    );
-    write_text(&out_dir.join("report.md"), &report)?;
-
-    if a.json {
-        output::json(&stats)?;
-    } else {
-        output::line(report::table(&stats))?;
-        output::line(format!("report: {}", out_dir.join("report.md").display()))?;
+        step: Some(&e.executed.step.result),
+        targets: &e.targets,
+        chambers,
     }
-    Ok(())
 }

@@ -53,7 +53,7 @@ impl FigureData<'_> {
                 let s = &r.result.series;
                 s.t.iter()
                     .enumerate()
-                    .map(|(i, &t)| (t, row3(&s.reference_tip, i)))
+                    .map(|(i, &t)| (t, s.reference_tip.row3(i)))
                     .collect()
             })
             .unwrap_or_default()
@@ -77,11 +77,6 @@ impl FigureData<'_> {
             .find(|r| r.label.contains("hardware"))
             .or(self.runs.first())
     }
-}
-
-fn row3(rows: &softplan_sim::Rows, i: usize) -> [f64; 3] {
-    let r = rows.row(i);
-    [r[0], r[1], r[2]]
 }
 
 /// `joint0.+u` as a person writes it: `joint 0, chamber +u`.
@@ -176,7 +171,7 @@ fn tip_vs_time(d: &FigureData<'_>) -> Vec<Panel> {
         err.push(Series {
             label: r.label.clone(),
             points: (0..s.t.len())
-                .map(|i| (s.t[i], dist(row3(&s.tip, i), row3(&s.reference_tip, i))))
+                .map(|i| (s.t[i], dist(s.tip.row3(i), s.reference_tip.row3(i))))
                 .collect(),
             color: k + 1,
             style: Style::Solid,
@@ -188,7 +183,7 @@ fn tip_vs_time(d: &FigureData<'_>) -> Vec<Panel> {
             label: "step input".into(),
             points: (0..a.t.len().min(b.t.len()))
                 .take_while(|&i| (a.t[i] - b.t[i]).abs() < 1e-9)
-                .map(|i| (a.t[i], dist(row3(&a.tip, i), row3(&b.reference_tip, i))))
+                .map(|i| (a.t[i], dist(a.tip.row3(i), b.reference_tip.row3(i))))
                 .collect(),
             color: 5,
             style: Style::Dotted,

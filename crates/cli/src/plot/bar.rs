@@ -2,6 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
+use anyhow::Context;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -82,7 +83,7 @@ pub fn write_bar_chart(
         value_label,
         bars,
     )?;
-    let tmp_png = crate::files::TempBeside::new(&png);
+    let tmp_png = softplan_files::TempFile::beside(&png);
     // On error the temporary file is removed when `tmp_png` drops.
     draw(
         BitMapBackend::new(tmp_png.path(), (900, h)).into_drawing_area(),
@@ -91,6 +92,8 @@ pub fn write_bar_chart(
         bars,
     )?;
     write_bytes(&svg, text.as_bytes())?;
-    tmp_png.persist(&png)?;
+    tmp_png
+        .commit()
+        .with_context(|| format!("writing {}", png.display()))?;
     Ok([svg, png])
 }

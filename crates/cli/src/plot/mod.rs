@@ -39,7 +39,7 @@ pub fn write_figure(stem: &Path, fig: &Figure) -> anyhow::Result<[PathBuf; 2]> {
         let root = SVGBackend::with_string(&mut text, (w, h)).into_drawing_area();
         draw_figure(root, fig, false).with_context(|| format!("drawing {}", svg.display()))?;
     }
-    let tmp_png = crate::files::TempBeside::new(&png);
+    let tmp_png = softplan_files::TempFile::beside(&png);
     let drawn = draw_figure(
         BitMapBackend::new(tmp_png.path(), (w, h)).into_drawing_area(),
         fig,
@@ -49,7 +49,9 @@ pub fn write_figure(stem: &Path, fig: &Figure) -> anyhow::Result<[PathBuf; 2]> {
         return Err(e.context(format!("drawing {}", png.display())));
     }
     write_bytes(&svg, text.as_bytes())?;
-    tmp_png.persist(&png)?;
+    tmp_png
+        .commit()
+        .with_context(|| format!("writing {}", png.display()))?;
     Ok([svg, png])
 }
 

@@ -91,5 +91,5 @@ pub(super) fn dashes(style: Style) -> (i32, i32) {
 
 /// Write `bytes` to `path` atomically (temporary file in the same directory, then renamed).
 pub(super) fn write_bytes(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    softplan_sim::write_atomic(path, bytes).with_context(|| format!("writing {}", path.display()))
+    softplan_files::write_atomic(path, bytes).with_context(|| format!("writing {}", path.display()))
 }

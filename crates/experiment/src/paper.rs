@@ -1,5 +1,5 @@
 //! The seed paper's published numbers (Sanders & Killpack, Tables I and II, section V), for
-//! side-by-side comparison in reports. Each table is the simulator's own
+//! side-by-side comparison in the statistics and the report. Each table is the simulator's own
 //! [`ErrorTable`](softplan_sim::ErrorTable), known only by its rows (no window, no samples).
 
 use softplan_sim::{Axes, ErrorTable};

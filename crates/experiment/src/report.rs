@@ -1,181 +1,14 @@
-//! The experiment's statistics (the JSON of `--json` and `statistics.json`), the Markdown report
-//! and the summary table printed on stdout. Every table is the simulator's
-//! [`ErrorTable`]; in the JSON it shows its `mean`, `median` and `max` rows only.
+//! The experiment's Markdown report (`report.md`) and the summary table printed beside the
+//! paper's numbers: text built from the statistics and the runs, written by the caller.
 
 use std::path::PathBuf;
 
-use serde::Serialize;
-use serde::ser::{SerializeStruct, Serializer};
-use softplan_planner::Plan;
-use softplan_sim::{ErrorTable, SimulationResult};
+use softplan_sim::ErrorTable;
 
-use super::runs::{Baseline, Executed, Feasibility, Run, StepShape};
-use crate::paper::{self, PaperExperiment};
-
-/// An error table as the experiment's JSON holds it: its three rows, each `{x, y, z, total}`
-/// (the window and sample count are not part of the report).
-fn table_rows<S: Serializer>(t: &ErrorTable, s: S) -> Result<S::Ok, S::Error> {
-    let mut m = s.serialize_struct("ErrorTable", 3)?;
-    m.serialize_field("mean", &t.mean)?;
-    m.serialize_field("median", &t.median)?;
-    m.serialize_field("max", &t.max)?;
-    m.end()
-}
-
-/// The paper's tables for the experiment.
-#[derive(Serialize)]
-pub struct PaperRows {
-    #[serde(serialize_with = "table_rows")]
-    simulation: ErrorTable,
-    #[serde(serialize_with = "table_rows")]
-    hardware: ErrorTable,
-    planned_duration_s: f64,
-}
-
-/// The JSON printed by `--json` and written to `statistics.json`.
-#[derive(Serialize)]
-pub struct ExperimentStatistics {
-    experiment: String,
-    quick: bool,
-    #[serde(serialize_with = "table_rows")]
-    nominal: ErrorTable,
-    #[serde(serialize_with = "table_rows")]
-    hardware_like: ErrorTable,
-    #[serde(serialize_with = "table_rows")]
-    nominal_pid_only: ErrorTable,
-    #[serde(serialize_with = "table_rows")]
-    hardware_like_pid_only: ErrorTable,
-    #[serde(serialize_with = "table_rows")]
-    step_baseline: ErrorTable,
-    /// The paper's numbers: `line` and `circle` only.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    paper: Option<PaperRows>,
-    plan: softplan_planner::Summary,
-    feasibility: Feasibility,
-    commanded_pressure_range_pa: [f64; 2],
-    /// The closed-loop replanner's rows (`--controller mpc` only).
-    #[serde(skip_serializing_if = "Option::is_none", serialize_with = "opt_rows")]
-    mpc_nominal: Option<ErrorTable>,
-    /// The closed-loop replanner on the hardware-like plant.
-    #[serde(skip_serializing_if = "Option::is_none", serialize_with = "opt_rows")]
-    mpc_hardware_like: Option<ErrorTable>,
-    /// Its solve-time figures, per run.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    mpc_realtime: Vec<super::mpc::RealTime>,
-    /// The Monte-Carlo study (`--seeds N` only).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    monte_carlo: Option<super::seeds::MonteCarlo>,
-}
-
-fn opt_rows<S: Serializer>(t: &Option<ErrorTable>, s: S) -> Result<S::Ok, S::Error> {
-    match t {
-        Some(t) => table_rows(t, s),
-        None => s.serialize_none(),
-    }
-}
-
-/// Add the Monte-Carlo study (no-op without it).
-pub fn add_monte_carlo(stats: &mut ExperimentStatistics, mc: Option<super::seeds::MonteCarlo>) {
-    stats.monte_carlo = mc;
-}
-
-/// Add the closed-loop replanner's rows (no-op without them).
-pub fn add_closed_loop(stats: &mut ExperimentStatistics, runs: &[super::mpc::MpcRun]) {
-    for r in runs {
-        let s = &r.result.statistics;
-        let t = s.reference_span.as_ref().unwrap_or(&s.overall).clone();
-        match r.key {
-            "mpc_nominal" => stats.mpc_nominal = Some(t),
-            _ => stats.mpc_hardware_like = Some(t),
-        }
-        if let Some(c) = &r.result.controller {
-            stats.mpc_realtime.push(super::mpc::RealTime {
-                run: r.key,
-                mode: r.mode,
-                final_distance_to_goal_m: r.final_distance_to_goal_m,
-                realtime_factor: r.result.summary.timing.realtime_factor,
-                controller: c.clone(),
-            });
-        }
-    }
-}
-
-/// The statistics of one experiment.
-pub fn statistics(
-    name: &str,
-    quick: bool,
-    plan: &Plan,
-    feasibility: Feasibility,
-    executed: &Executed,
-    paper_numbers: Option<&PaperExperiment>,
-) -> ExperimentStatistics {
-    let table = |r: &SimulationResult| -> ErrorTable {
-        let s = &r.statistics;
-        s.reference_span.as_ref().unwrap_or(&s.overall).clone()
-    };
-    let runs = &executed.runs;
-    ExperimentStatistics {
-        experiment: name.to_string(),
-        quick,
-        nominal: table(&runs[0].result),
-        hardware_like: table(&runs[1].result),
-        nominal_pid_only: table(&runs[2].result),
-        hardware_like_pid_only: table(&runs[3].result),
-        step_baseline: step_against_plan(&executed.step, &runs[0].result),
-        paper: paper_numbers.map(|p| PaperRows {
-            simulation: p.simulation.clone(),
-            hardware: p.hardware.clone(),
-            planned_duration_s: p.planned_duration_s,
-        }),
-        plan: plan.summary().clone(),
-        feasibility,
-        commanded_pressure_range_pa: commanded_range(runs),
-        mpc_nominal: None,
-        mpc_hardware_like: None,
-        mpc_realtime: Vec::new(),
-        monte_carlo: None,
-    }
-}
-
-/// Statistics of the step run's tip against the planned reference tip (as recorded in the nominal
-/// run) at the same sample times.
-fn step_against_plan(step: &SimulationResult, nominal: &SimulationResult) -> ErrorTable {
-    let a = &step.series;
-    let b = &nominal.series;
-    let n = a.t.len().min(b.t.len());
-    let mut t = Vec::with_capacity(n);
-    let mut exe = Vec::with_capacity(n);
-    let mut refr = Vec::with_capacity(n);
-    for i in 0..n {
-        if (a.t[i] - b.t[i]).abs() > 1e-9 {
-            break;
-        }
-        t.push(a.t[i]);
-        exe.push(row3(&a.tip, i));
-        refr.push(row3(&b.reference_tip, i));
-    }
-    ErrorTable::from_tips(&t, &exe, &refr)
-}
-
-fn row3(rows: &softplan_sim::Rows, i: usize) -> [f64; 3] {
-    let r = rows.row(i);
-    [r[0], r[1], r[2]]
-}
-
-/// The range of the reference pressures the joint controller sent over all runs [Pa].
-fn commanded_range(runs: &[Run]) -> [f64; 2] {
-    let mut lo = f64::INFINITY;
-    let mut hi = f64::NEG_INFINITY;
-    for r in runs {
-        for row in r.result.series.reference_pressures.iter() {
-            for &p in row.iter() {
-                lo = lo.min(p);
-                hi = hi.max(p);
-            }
-        }
-    }
-    [lo, hi]
-}
+use crate::baseline::{Baseline, StepShape};
+use crate::paper;
+use crate::runs::Executed;
+use crate::statistics::ExperimentStatistics;
 
 fn fmt_rows(label: &str, t: &ErrorTable) -> String {
     let mut s = String::new();
@@ -223,7 +56,8 @@ pub fn table(s: &ExperimentStatistics) -> String {
 }
 
 /// `report.md`: for the paper's experiments its Table I / II beside ours; for a task file the same
-/// tables without the paper's numbers.
+/// tables without the paper's numbers. `plots` are the figures written beside it (their PNGs
+/// are shown), `wall_s` the whole experiment's wall-clock time \[s\].
 pub fn markdown(
     name: &str,
     s: &ExperimentStatistics,
@@ -232,8 +66,19 @@ pub fn markdown(
     plots: &[PathBuf],
     wall_s: f64,
 ) -> String {
-    let runs = &executed.runs;
     let mut r = String::new();
+    plan_section(&mut r, name, s);
+    pid_section(&mut r, s, executed, baseline);
+    runs_section(&mut r, executed);
+    closed_loop_section(&mut r, s);
+    monte_carlo_section(&mut r, s);
+    plots_section(&mut r, plots);
+    timing_section(&mut r, s, executed, wall_s);
+    r
+}
+
+/// The title, the plan, the checker and the main table beside the paper's.
+fn plan_section(r: &mut String, name: &str, s: &ExperimentStatistics) {
     let table_title = match (&s.paper, name) {
         (Some(_), "line") => "Table I: tip error".to_string(),
         (Some(_), _) => "Table II: tip error".to_string(),
@@ -282,6 +127,10 @@ pub fn markdown(
             "\nThis task is not one of the paper's experiments; the paper has no numbers for it.\n",
         );
     }
+}
+
+/// The paper's PID-only cascade and the step input.
+fn pid_section(r: &mut String, s: &ExperimentStatistics, executed: &Executed, baseline: Baseline) {
     r.push_str("\n## The paper's PID-only cascade (`paper-pid`) and the step input\n\n");
     r.push_str(paper::TABLE_HEADER);
     r.push_str(&fmt_rows("PID only, nominal", &s.nominal_pid_only));
@@ -291,6 +140,11 @@ pub fn markdown(
     ));
     r.push_str(&fmt_rows("Step input vs plan", &s.step_baseline));
     r.push_str(&format!("\n{}\n", step_description(baseline, executed)));
+}
+
+/// Each run's final error and saturation, and the hardware-like plant's parameters.
+fn runs_section(r: &mut String, executed: &Executed) {
+    let runs = &executed.runs;
     r.push_str("\n## Runs\n\n| run | final error (m) | saturated ticks |\n|---|---|---|\n");
     for run in runs {
         r.push_str(&format!(
@@ -311,6 +165,10 @@ pub fn markdown(
             ));
         }
     }
+}
+
+/// The closed-loop replanner's rows and solve times (`--controller mpc` only).
+fn closed_loop_section(r: &mut String, s: &ExperimentStatistics) {
     if s.mpc_nominal.is_some() || s.mpc_hardware_like.is_some() {
         r.push_str("\n## Closed-loop replanner (`--controller mpc`)\n\nThe horizon of Eq. 2 solved at every 200 Hz tick from the measured state (docs/closed-loop.md), tracking the plan above.\n\n");
         r.push_str(paper::TABLE_HEADER);
@@ -342,6 +200,10 @@ pub fn markdown(
             ));
         }
     }
+}
+
+/// The Monte-Carlo study (`--seeds N` only).
+fn monte_carlo_section(r: &mut String, s: &ExperimentStatistics) {
     if let Some(mc) = &s.monte_carlo {
         r.push_str(&format!(
             "\n## Monte Carlo ({} hardware-like draws, seeds {} to {})\n\nPer controller, the distribution across draws of each run's median and maximum tip error (reference span); figure `monte_carlo.png`.\n\n| controller | median of median [m] | p95 of median [m] | median of max [m] | p95 of max [m] |\n|---|---|---|---|---|\n",
@@ -371,6 +233,10 @@ pub fn markdown(
             ));
         }
     }
+}
+
+/// The one-column PNG figures.
+fn plots_section(r: &mut String, plots: &[PathBuf]) {
     r.push_str("\n## Plots\n\nOne-column figures (3.5 in at 300 dpi); each also exists as `<name>_wide.png` (7 in) and as SVG.\n\n");
     for p in plots.iter().filter(|p| {
         p.extension().is_some_and(|e| e == "png") && !p.to_string_lossy().ends_with("_wide.png")
@@ -380,8 +246,12 @@ pub fn markdown(
             r.push_str(&format!("![{f}]({f})\n\n"));
         }
     }
-    // Wall-clock figures last, in one section: the rest of the report is identical between
-    // identical runs.
+}
+
+/// Wall-clock figures last, in one section: the rest of the report is identical between
+/// identical runs.
+fn timing_section(r: &mut String, s: &ExperimentStatistics, executed: &Executed, wall_s: f64) {
+    let runs = &executed.runs;
     r.push_str(&format!(
         "\n## Timing\n\nWall clock (differs from run to run). Planner: {:.2} s. Whole experiment: {wall_s:.1} s.\n\n| run | real-time factor |\n|---|---|\n",
         s.plan.timing.wall_time_s
@@ -392,7 +262,6 @@ pub fn markdown(
             run.label, run.result.summary.timing.realtime_factor
         ));
     }
-    r
 }
 
 /// One sentence on what the step-input baseline was.
@@ -415,33 +284,6 @@ fn step_description(baseline: Baseline, executed: &Executed) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use softplan_sim::Axes;
-
-    #[derive(Serialize)]
-    struct One {
-        #[serde(serialize_with = "table_rows")]
-        run: ErrorTable,
-    }
-
-    #[test]
-    fn a_table_serializes_as_its_three_rows_in_the_old_layout() {
-        let mut t = ErrorTable::from_rows(
-            Axes::new(1.0, 2.0, 3.0, 4.0),
-            Axes::new(0.5, 0.25, 0.125, 0.0625),
-            Axes::new(9.0, 8.0, 7.0, 6.0),
-        );
-        t.samples = 17;
-        t.t_end = 3.5;
-        let v = serde_json::to_value(One { run: t }).unwrap();
-        assert_eq!(
-            v,
-            serde_json::json!({"run": {
-                "mean": {"x": 1.0, "y": 2.0, "z": 3.0, "total": 4.0},
-                "median": {"x": 0.5, "y": 0.25, "z": 0.125, "total": 0.0625},
-                "max": {"x": 9.0, "y": 8.0, "z": 7.0, "total": 6.0},
-            }})
-        );
-    }
 
     #[test]
     fn the_paper_rows_print_in_the_report_layout() {
