@@ -120,9 +120,13 @@ pub struct Experiment {
     pub baseline: Baseline,
 }
 
-/// A planned task as its trajectory (the plan's summary is inside it).
+/// A planned task as the planner's result: its outcome and its trajectory (with the summary).
 fn plan_of<S: serde::Serializer>(p: &PlannedTask, s: S) -> Result<S::Ok, S::Error> {
-    p.trajectory().serialize(s)
+    use serde::ser::SerializeStruct;
+    let mut m = s.serialize_struct("Plan", 2)?;
+    m.serialize_field("outcome", &p.plan.outcome)?;
+    m.serialize_field("trajectory", &p.plan.trajectory)?;
+    m.end()
 }
 
 /// Run the experiment of `spec` on `model`, reporting to `progress`.

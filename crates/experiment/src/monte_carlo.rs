@@ -28,6 +28,18 @@ pub struct MonteCarloSpec {
 }
 
 impl MonteCarloSpec {
+    /// The experiment's study: `draws` draws of the default controller (`default`), the paper's
+    /// PID-only cascade (`paper-pid`) and, when given, the closed-loop rows' controller.
+    pub fn of_experiment(draws: usize, closed_loop: Option<&crate::ClosedLoopSpec>) -> Self {
+        let registered = |name: &str| {
+            Controller::new(name, crate::ControllerOptions::default())
+                .unwrap_or_else(|_| unreachable!("`{name}` is in the registry and takes no options"))
+        };
+        let mut controllers = vec![registered("default"), registered("paper-pid")];
+        controllers.extend(closed_loop.map(|c| c.controller.clone()));
+        MonteCarloSpec { draws, controllers }
+    }
+
     /// Number of runs the study simulates.
     pub fn runs(&self) -> usize {
         self.draws * self.controllers.len()
@@ -198,4 +210,62 @@ pub(crate) fn run(
         controllers: out,
         mpc_solve_times: solve,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::controllers::ControllerOptions;
+    use softplan_model::SoftArm;
+
+    /// The first 0.6 s of the paper's line.
+    fn short_line(arm: &SoftArm) -> Trajectory {
+        let tf = softplan_planner::preset("paper-line").unwrap();
+        let (start, task, settings) = tf.resolve(arm).unwrap();
+        let planner = softplan_planner::Planner::new(arm, settings).unwrap();
+        let mut t = planner.plan(&start, &task, None).unwrap().trajectory;
+        let n = 7.min(t.t.len());
+        t.t.truncate(n);
+        t.q.truncate(n);
+        t.qd.truncate(n);
+        t.qdd.truncate(n);
+        t.pressures.truncate(n);
+        t.p_dot.truncate(n);
+        t.tip.truncate(n);
+        t
+    }
+
+    #[test]
+    fn the_parallel_study_is_the_serial_one_over_the_seeds_of_each_controller() {
+        let arm = SoftArm::default_robot();
+        let traj = short_line(&arm);
+        let model: Arc<dyn RobotModel> = Arc::new(arm);
+        let spec = MonteCarloSpec {
+            draws: 3,
+            controllers: ["default", "paper-pid", "mpc"]
+                .map(|n| Controller::new(n, ControllerOptions::default()).unwrap())
+                .to_vec(),
+        };
+        let counter = SimulationCounter::start(&(), 2 * spec.runs());
+        let par = run(&model, &traj, &spec, 3, 0.2, true, &counter).unwrap();
+        let ser = run(&model, &traj, &spec, 3, 0.2, false, &counter).unwrap();
+        assert_eq!(par.controllers.len(), 3);
+        assert_eq!(
+            par.controllers.iter().map(|c| c.controller.as_str()).collect::<Vec<_>>(),
+            ["default", "paper-pid", "mpc"]
+        );
+        for (a, b) in par.controllers.iter().zip(&ser.controllers) {
+            assert_eq!(a.draws, b.draws);
+            assert_eq!(a.draws.iter().map(|d| d.seed).collect::<Vec<_>>(), [3, 4, 5]);
+            // Different draws give different runs (the seeds are used).
+            assert_ne!(a.draws[0].max_m, a.draws[1].max_m);
+            // Nearest rank over three draws: the median is the middle draw, the p95 the largest.
+            let mut max: Vec<f64> = a.draws.iter().map(|d| d.max_m).collect();
+            max.sort_by(f64::total_cmp);
+            assert_eq!((a.median_of_max_m, a.p95_of_max_m), (max[1], max[2]));
+        }
+        let t = par.mpc_solve_times.unwrap();
+        assert!(t.solves > 0 && t.solve_time_median_of_median_s > 0.0);
+        assert!(ser.mpc_solve_times.is_some());
+    }
 }

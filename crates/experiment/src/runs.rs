@@ -209,3 +209,138 @@ pub(crate) fn execute(
         step_reference: StepShape::of(task),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::progress::Event;
+    use softplan_model::SoftArm;
+    use softplan_sim::ReferenceTrajectory;
+
+    /// A short smooth move with the model's pressures (a stand-in for a plan).
+    fn short_move(arm: &SoftArm) -> Reference {
+        let q0 = [0.3, -0.3, 0.2, 0.0, 0.1, 0.0];
+        let q1 = [0.2, -0.2, 0.3, 0.1, 0.0, 0.1];
+        Reference::Trajectory(
+            ReferenceTrajectory::minimum_jerk(&q0, &q1, 0.6, 0.1)
+                .with_model_pressures(arm)
+                .unwrap(),
+        )
+    }
+
+    /// The experiment's four plant/controller combinations and a step.
+    fn jobs<'a>(line: &'a Reference, step: &'a Reference) -> Vec<Job<'a>> {
+        let mut jobs = Vec::new();
+        for (key, plant, name) in [
+            ("n", PlantSettings::nominal(), "pid"),
+            ("h", hardware_like(7), "pid"),
+            ("np", PlantSettings::nominal(), "paper-pid"),
+            ("hp", hardware_like(7), "paper-pid"),
+        ] {
+            let c = controller(name);
+            jobs.push(Job {
+                key: key.into(),
+                label: key.into(),
+                what: "simulation",
+                reference: line,
+                settings: SimulationSettings {
+                    plant,
+                    controller: c.settings(),
+                    settle_time_s: 0.2,
+                    ..SimulationSettings::default()
+                },
+                controller: c,
+                aim: Aim::Reference,
+            });
+        }
+        let c = controller("paper-pid");
+        jobs.push(Job {
+            key: "s".into(),
+            label: "s".into(),
+            what: "step baseline",
+            reference: step,
+            settings: SimulationSettings {
+                controller: c.settings(),
+                settle_time_s: 0.5,
+                ..SimulationSettings::default()
+            },
+            controller: c,
+            aim: Aim::Reference,
+        });
+        jobs
+    }
+
+    /// The result without its wall-clock timing (the only field that may differ between runs).
+    fn untimed(mut r: SimulationResult) -> SimulationResult {
+        r.summary.timing = Default::default();
+        r
+    }
+
+    #[test]
+    fn parallel_runs_are_bit_identical_to_serial_runs_and_each_is_counted() {
+        let arm = SoftArm::default_robot();
+        let model: Arc<dyn RobotModel> = Arc::new(arm.clone());
+        let line = short_move(&arm);
+        let step = Reference::Step {
+            from: vec![0.3, -0.3, 0.2, 0.0, 0.1, 0.0],
+            to: vec![0.2, -0.2, 0.3, 0.1, 0.0, 0.1],
+        };
+        let jobs = jobs(&line, &step);
+        let events = std::sync::Mutex::new(Vec::new());
+        let record = |e: &Event<'_>| {
+            if let Event::SimulationFinished { done, total, .. } = e {
+                events.lock().unwrap().push((*done, *total));
+            }
+        };
+        let counter = SimulationCounter::start(&record, 2 * jobs.len());
+        let serial = simulate_all(&model, &jobs, false, &counter).unwrap();
+        let parallel = simulate_all(&model, &jobs, true, &counter).unwrap();
+        counter.finish();
+        let mut seen = events.into_inner().unwrap();
+        seen.sort();
+        assert_eq!(seen, (1..=10).map(|d| (d, 10)).collect::<Vec<_>>());
+        assert_eq!(serial.len(), jobs.len());
+        for (k, (a, b)) in serial.into_iter().zip(parallel).enumerate() {
+            let (a, b) = (untimed(a), untimed(b));
+            // Every number: statistics, counters, every recorded sample.
+            assert!(a == b, "job {k} differs between serial and parallel runs");
+            assert!(a.series.t.len() > 10);
+        }
+    }
+
+    #[test]
+    fn the_registry_pid_is_the_simulators_own_default_loop() {
+        let arm = SoftArm::default_robot();
+        let model: Arc<dyn RobotModel> = Arc::new(arm.clone());
+        let line = short_move(&arm);
+        for name in ["pid", "paper-pid"] {
+            let c = controller(name);
+            let settings = SimulationSettings {
+                plant: hardware_like(3),
+                controller: c.settings(),
+                settle_time_s: 0.2,
+                ..SimulationSettings::default()
+            };
+            let own = Simulation::new(Arc::clone(&model), &line, &settings)
+                .unwrap()
+                .run()
+                .unwrap();
+            let via = c.simulate(&model, &line, &settings, &Aim::Reference).unwrap();
+            assert!(untimed(own) == untimed(via), "{name}");
+        }
+    }
+
+    #[test]
+    fn a_failing_job_is_reported_with_its_label() {
+        let arm = SoftArm::default_robot();
+        let model: Arc<dyn RobotModel> = Arc::new(arm.clone());
+        let line = short_move(&arm);
+        let step = line.clone();
+        let mut jobs = jobs(&line, &step);
+        jobs[2].settings.output_rate_hz = -1.0;
+        let counter = SimulationCounter::start(&(), jobs.len());
+        let err = simulate_all(&model, &jobs, true, &counter).unwrap_err();
+        let msg = err.to_string();
+        assert!(msg.contains("(np)") && msg.contains("output_rate_hz"), "{msg}");
+    }
+}

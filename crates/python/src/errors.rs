@@ -3,7 +3,11 @@
 //! variant name (`.kind`), and where the Rust error has them `.field`, `.value` and `.file`.
 
 use pyo3::prelude::*;
+use softplan_experiment::ExperimentError;
+use softplan_files::FileError;
+use softplan_interop::InteropError;
 use softplan_model::ModelError;
+use softplan_mpc::MpcError;
 use softplan_optim::OptimError;
 use softplan_planner::PlanError;
 use softplan_sim::SimError;
@@ -264,13 +268,125 @@ pub fn sim(py: Python<'_>, e: SimError) -> PyErr {
                 ("value", s(value)),
             ],
         ),
-        SimError::NonFiniteOutput { path, field } => (
-            "NonFiniteOutput",
-            vec![("file", s(path.display())), ("field", s(field))],
-        ),
         SimError::Io { path, .. } => ("Io", vec![("file", s(path.display()))]),
         SimError::Parse { source_name, .. } => ("Parse", vec![("file", s(source_name))]),
         _ => ("Other", vec![]),
     };
     raise(py, "SimulationError", &msg, &attrs, kind)
+}
+
+/// A replanner error: its settings are the controller's (`SimulationError`).
+pub fn mpc(py: Python<'_>, e: MpcError) -> PyErr {
+    let msg = e.to_string();
+    match e {
+        MpcError::InvalidSetting { field, value, .. } => raise(
+            py,
+            "SimulationError",
+            &msg,
+            &[("field", s(field)), ("value", s(value))],
+            "InvalidSetting",
+        ),
+        MpcError::UnsupportedModel { robot, .. } => {
+            raise(py, "RobotError", &msg, &[("value", s(robot))], "UnsupportedModel")
+        }
+        MpcError::Plan(p) => plan(py, p),
+        MpcError::Optim(o) => optim(py, o),
+        _ => raise(py, "SimulationError", &msg, &[], "Mpc"),
+    }
+}
+
+/// A bag, YAML or NPZ error: a file that is not what was asked (`TrajectoryError`), a value that
+/// cannot be written (`InvalidInputError`).
+pub fn interop(py: Python<'_>, e: InteropError) -> PyErr {
+    let msg = e.to_string();
+    match e {
+        InteropError::BadValue { field, value, .. } => raise(
+            py,
+            "InvalidInputError",
+            &msg,
+            &[("field", s(field)), ("value", s(value))],
+            "BadValue",
+        ),
+        InteropError::Io { path, .. } => raise(py, "TrajectoryError", &msg, &[("file", s(path.display()))], "Io"),
+        InteropError::Bag { path, .. } => raise(py, "TrajectoryError", &msg, &[("file", s(path.display()))], "Bag"),
+        InteropError::Mcap { path, .. } => raise(py, "TrajectoryError", &msg, &[("file", s(path.display()))], "Mcap"),
+        InteropError::Refused { path, .. } => raise(py, "SoftplanError", &msg, &[("file", s(path.display()))], "Refused"),
+        InteropError::File(f) => file(py, f),
+        _ => raise(py, "TrajectoryError", &msg, &[], "Interop"),
+    }
+}
+
+/// A file-system error (writing atomically, an output directory in use): `SoftplanError`.
+pub fn file(py: Python<'_>, e: FileError) -> PyErr {
+    let msg = e.to_string();
+    match e {
+        FileError::Io { path, .. } => raise(py, "SoftplanError", &msg, &[("file", s(path.display()))], "Io"),
+        FileError::Locked { dir, .. } => raise(py, "SoftplanError", &msg, &[("file", s(dir.display()))], "Locked"),
+        _ => raise(py, "SoftplanError", &msg, &[], "File"),
+    }
+}
+
+/// The error under every stage context.
+fn root(e: ExperimentError) -> ExperimentError {
+    match e {
+        ExperimentError::Stage { source, .. } => root(*source),
+        e => e,
+    }
+}
+
+/// An experiment-library error: the exception of the library error under it (its class, kind
+/// and attributes), with the whole message, stage included.
+pub fn experiment(py: Python<'_>, e: ExperimentError) -> PyErr {
+    let msg = e.to_string();
+    let err = match root(e) {
+        ExperimentError::Model(m) => model(py, m),
+        ExperimentError::Plan(p) => plan(py, p),
+        ExperimentError::Sim(x) => sim(py, x),
+        ExperimentError::Mpc(m) => mpc(py, m),
+        ExperimentError::Optim(o) => optim(py, o),
+        ExperimentError::Interop(i) => interop(py, i),
+        ExperimentError::File(f) => file(py, f),
+        ExperimentError::UnknownController { name, .. } => raise(
+            py,
+            "SimulationError",
+            &msg,
+            &[("field", s("controller")), ("value", s(name))],
+            "UnknownController",
+        ),
+        ExperimentError::ControllerNeeds { controller, .. } => raise(
+            py,
+            "SimulationError",
+            &msg,
+            &[("field", s("controller")), ("value", s(controller))],
+            "ControllerNeeds",
+        ),
+        ExperimentError::InvalidSetting { field, value, .. } => raise(
+            py,
+            "InvalidInputError",
+            &msg,
+            &[("field", s(field)), ("value", s(value))],
+            "InvalidSetting",
+        ),
+        ExperimentError::BadInput { path, .. } => raise(
+            py,
+            "TrajectoryError",
+            &msg,
+            &[("file", s(path.display()))],
+            "BadInput",
+        ),
+        ExperimentError::Read { path, .. } => {
+            raise(py, "SoftplanError", &msg, &[("file", s(path.display()))], "Io")
+        }
+        ExperimentError::NonFiniteOutput { path, field } => raise(
+            py,
+            "SimulationError",
+            &msg,
+            &[("file", s(path.display())), ("field", s(field))],
+            "NonFiniteOutput",
+        ),
+        _ => raise(py, "SoftplanError", &msg, &[], "Other"),
+    };
+    // The message with its stage (`simulating the ... plan: ...`).
+    let _ = err.value(py).setattr("args", (msg,));
+    err
 }

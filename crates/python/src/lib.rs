@@ -1,6 +1,7 @@
 //! `softplan._native`: the thin PyO3 layer under the `softplan` Python package.
 //!
-//! Every function here is one library call: arguments arrive as Python numbers, lists and JSON
+//! Every function here is one library call (the experiment orchestration is
+//! `softplan-experiment`'s, shared with the CLI): arguments arrive as Python numbers, lists and JSON
 //! text (the library's own serde formats: task files, settings, trajectories), results leave as
 //! Python objects built from the library's serde output (`json.loads`), and the pure-Python
 //! package (`python/softplan`) turns them into numpy arrays and small classes. Long calls (plan,
@@ -9,6 +10,7 @@
 
 mod convert;
 mod errors;
+mod experiment;
 mod planning;
 mod robot;
 mod simulation;
@@ -29,14 +31,21 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(planning::trajectory_resample, m)?)?;
     m.add_function(wrap_pyfunction!(planning::trajectory_from_json, m)?)?;
     m.add_function(wrap_pyfunction!(planning::trajectory_to_csv, m)?)?;
-    m.add_function(wrap_pyfunction!(planning::read_trajectory, m)?)?;
     m.add_function(wrap_pyfunction!(planning::solvers, m)?)?;
     m.add_function(wrap_pyfunction!(planning::default_solver, m)?)?;
     m.add_function(wrap_pyfunction!(simulation::simulation_settings, m)?)?;
     m.add_function(wrap_pyfunction!(simulation::simulation_preset, m)?)?;
-    m.add_function(wrap_pyfunction!(simulation::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(simulation::error_table, m)?)?;
-    m.add_function(wrap_pyfunction!(simulation::write_simulation_files, m)?)?;
+    m.add_function(wrap_pyfunction!(experiment::controllers, m)?)?;
+    m.add_function(wrap_pyfunction!(experiment::controller_settings, m)?)?;
+    m.add_function(wrap_pyfunction!(experiment::reference_of, m)?)?;
+    m.add_function(wrap_pyfunction!(experiment::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(experiment::experiment, m)?)?;
+    m.add_function(wrap_pyfunction!(experiment::compare, m)?)?;
+    m.add_function(wrap_pyfunction!(experiment::read_trajectory, m)?)?;
+    m.add_function(wrap_pyfunction!(experiment::export, m)?)?;
+    m.add_function(wrap_pyfunction!(experiment::write_simulation_files, m)?)?;
+    m.add_function(wrap_pyfunction!(experiment::write_text, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

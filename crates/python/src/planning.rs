@@ -1,14 +1,13 @@
 //! Tasks, the receding-horizon planner, trajectories, the feasibility checker, the solver
 //! registry.
 
-use std::path::PathBuf;
 use std::sync::Arc;
 
 use pyo3::prelude::*;
 use serde_json::json;
 use softplan_optim::Control;
 use softplan_planner::{
-    CheckSettings, Planner, StepRecord, TaskFile, Trajectory, TrajectoryFormat,
+    CheckSettings, Planner, StepRecord, TaskFile, Trajectory,
 };
 
 use crate::convert::{from_json, to_py};
@@ -202,36 +201,6 @@ pub fn trajectory_from_json(py: Python<'_>, text: &str, source_name: &str) -> Py
 #[pyfunction]
 pub fn trajectory_to_csv(py: Python<'_>, trajectory_json: &str) -> PyResult<String> {
     Ok(trajectory(py, trajectory_json)?.to_csv())
-}
-
-/// Read a joint trajectory file (planner JSON, plain JSON or CSV, as `softplan check` reads
-/// it) for `robot`: `{"trajectory", "format", "qd", "qdd", "ignored"}`.
-#[pyfunction]
-#[pyo3(signature = (robot, path, format=None))]
-pub fn read_trajectory(
-    py: Python<'_>,
-    robot: &Robot,
-    path: PathBuf,
-    format: Option<&str>,
-) -> PyResult<PyObject> {
-    let format: Option<TrajectoryFormat> = format
-        .map(str::parse)
-        .transpose()
-        .map_err(|e| errors::plan(py, e))?;
-    let model = Arc::clone(&robot.model);
-    let imp = py
-        .allow_threads(move || softplan_planner::read_trajectory(&path, format, model.as_ref()))
-        .map_err(|e| errors::plan(py, e))?;
-    to_py(
-        py,
-        &json!({
-            "trajectory": imp.trajectory,
-            "format": imp.format,
-            "qd": format!("{:?}", imp.qd),
-            "qdd": format!("{:?}", imp.qdd),
-            "ignored": imp.ignored,
-        }),
-    )
 }
 
 /// Every optimizer backend in the registry (name, summary, capabilities, whether built).

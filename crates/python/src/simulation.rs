@@ -1,17 +1,14 @@
-//! The closed-loop simulator: settings and presets, runs, error statistics.
-
-use std::path::PathBuf;
-use std::sync::Arc;
+//! The closed-loop simulator's settings and presets, and its error statistics (runs are
+//! `experiment::simulate`, under a controller chosen by name).
 
 use pyo3::prelude::*;
 use softplan_sim::{
-    ControllerSettings, ErrorTable, IntegratorSettings, PlantSettings, Reference, Simulation,
-    SimulationResult, SimulationSettings, ValveSettings,
+    ControllerSettings, ErrorTable, IntegratorSettings, PlantSettings, SimulationSettings,
+    ValveSettings,
 };
 
-use crate::convert::{from_json, to_py};
+use crate::convert::to_py;
 use crate::errors;
-use crate::robot::Robot;
 
 /// The default simulation settings as a dict.
 #[pyfunction]
@@ -43,27 +40,6 @@ pub fn simulation_preset(py: Python<'_>, kind: &str, name: &str) -> PyResult<PyO
     }
 }
 
-/// Run the closed loop: `reference_json` is the simulator's `Reference` (`{"kind":
-/// "trajectory", "t": .., "q": .., "qd": .., ...}` or `{"kind": "step", "from": .., "to": ..}`),
-/// `settings_json` the `SimulationSettings` (omitted fields default). Returns the whole
-/// `SimulationResult`. Releases the GIL.
-#[pyfunction]
-pub fn simulate(
-    py: Python<'_>,
-    robot: &Robot,
-    reference_json: &str,
-    settings_json: &str,
-) -> PyResult<PyObject> {
-    let reference: Reference = from_json(py, reference_json, "reference", "SimulationError")?;
-    let settings = SimulationSettings::from_json_str(settings_json, "<simulation settings>")
-        .map_err(|e| errors::sim(py, e))?;
-    let model = Arc::clone(&robot.model);
-    let result = py
-        .allow_threads(move || Simulation::new(model, &reference, &settings)?.run())
-        .map_err(|e| errors::sim(py, e))?;
-    to_py(py, &result)
-}
-
 /// Tip error statistics (mean, median, max per axis and total) of executed against reference
 /// tips at times `t`.
 #[pyfunction]
@@ -74,19 +50,4 @@ pub fn error_table(
     reference: Vec<[f64; 3]>,
 ) -> PyResult<PyObject> {
     to_py(py, &ErrorTable::from_tips(&t, &executed, &reference))
-}
-
-/// Write a result's `simulation.json`, `statistics.json`, `statistics.csv` and `timeseries.csv`
-/// into `dir` (as `softplan simulate` does); returns the paths.
-#[pyfunction]
-pub fn write_simulation_files(
-    py: Python<'_>,
-    result_json: &str,
-    dir: PathBuf,
-) -> PyResult<Vec<String>> {
-    let r: SimulationResult = from_json(py, result_json, "simulation result", "SimulationError")?;
-    let files = py
-        .allow_threads(move || r.write_files(&dir))
-        .map_err(|e| errors::sim(py, e))?;
-    Ok(files.iter().map(|p| p.display().to_string()).collect())
 }

@@ -73,3 +73,43 @@ def test_simulation_errors(arm, line_plan):
     with pytest.raises(SimulationError) as info:
         softplan.simulate(arm, line_plan, settings={"no_such_field": 1})
     assert "no_such_field" in str(info.value)
+
+
+def test_the_controller_registry(arm, line_plan):
+    names = [c["name"] for c in softplan.controllers()]
+    assert names == ["pid", "paper-pid", "feedforward-uncompensated", "mpc"]
+    assert next(c for c in softplan.controllers() if c["name"] == "pid")["aliases"] == ["default"]
+    # `default` and `pid` are the same controller; `paper-pid` is the PID-only cascade.
+    a = softplan.simulate(arm, line_plan, controller="default", settle_s=0.2)
+    b = softplan.simulate(arm, line_plan, controller="pid", settle_s=0.2)
+    np.testing.assert_array_equal(a.tip, b.tip)
+    p = softplan.simulate(arm, line_plan, controller="paper-pid", settle_s=0.2)
+    assert p.settings["controller"]["feedforward"]["enabled"] is False
+    assert p.table["median"]["total"] > a.table["median"]["total"]
+    with pytest.raises(SimulationError) as info:
+        softplan.simulate(arm, line_plan, controller="nope")
+    assert info.value.kind == "UnknownController" and info.value.field == "controller" and info.value.value == "nope"
+
+
+def test_the_replanner_from_python(arm):
+    short = softplan.plan(arm, "paper-line", max_steps=6)
+    r = softplan.simulate(arm, short, controller="mpc", settle_s=0.2)
+    assert r.raw["controller"]["name"] == "mpc" and r.raw["controller"]["solves"] > 0
+    assert r.table["max"]["total"] < 0.05
+    g = softplan.simulate(arm, short, controller="mpc", goal=[short.trajectory.tip[-1]], settle_s=0.2, mpc_settings={"knots": 4})
+    assert g.raw["controller"]["solves"] > 0
+    with pytest.raises(SimulationError) as info:
+        softplan.simulate(arm, softplan.step_reference(np.zeros(6), np.zeros(6)), controller="mpc")
+    assert info.value.kind == "ControllerNeeds"
+    with pytest.raises(SimulationError) as info:
+        softplan.simulate(arm, short, controller="mpc", mpc_settings={"knots": 0})
+    assert info.value.field == "mpc.knots"
+
+
+def test_reference_of_is_the_plan(line_plan):
+    ref = softplan.reference_of(line_plan)
+    tr = line_plan.trajectory
+    assert ref["kind"] == "trajectory"
+    np.testing.assert_array_equal(ref["q"], tr.q)
+    np.testing.assert_array_equal(ref["pressures"], tr.pressures)
+    np.testing.assert_array_equal(ref["tip"], tr.tip)

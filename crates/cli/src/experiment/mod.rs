@@ -121,21 +121,16 @@ fn spec_of(a: &ExperimentArgs) -> anyhow::Result<ExperimentSpec> {
     spec.solver = a.solver.clone();
     spec.quick = a.quick;
     spec.seed = a.seed;
-    let mpc = (a.controller == "mpc")
+    spec.closed_loop = (a.controller == "mpc")
         .then(|| controller("mpc", a.mpc_settings.as_deref()))
-        .transpose()?;
-    if let Some(n) = a.seeds {
-        let mut controllers = vec![controller("default", None)?, controller("paper-pid", None)?];
-        controllers.extend(mpc.clone());
-        spec.monte_carlo = Some(MonteCarloSpec {
-            draws: n as usize,
-            controllers,
+        .transpose()?
+        .map(|controller| ClosedLoopSpec {
+            controller,
+            goal: a.mpc_goal,
         });
-    }
-    spec.closed_loop = mpc.map(|controller| ClosedLoopSpec {
-        controller,
-        goal: a.mpc_goal,
-    });
+    spec.monte_carlo = a
+        .seeds
+        .map(|n| MonteCarloSpec::of_experiment(n as usize, spec.closed_loop.as_ref()));
     Ok(spec)
 }
 

@@ -7,8 +7,7 @@ use softplan_model::{RobotModel, SoftArm};
 use softplan_mpc::{MpcController, MpcSettings, Target, TrackReference};
 use softplan_planner::{Planner, Trajectory};
 use softplan_sim::{
-    ControllerSettings, PlantSettings, Reference, ReferenceTrajectory, Simulation,
-    SimulationResult, SimulationSettings,
+    ControllerSettings, PlantSettings, Reference, Simulation, SimulationResult, SimulationSettings,
 };
 
 /// The default arm.
@@ -48,17 +47,9 @@ pub fn short_line() -> &'static Trajectory {
     })
 }
 
-/// The simulator's reference of a plan.
+/// The simulator's reference of a plan (the one bridge, `softplan_experiment::reference`).
 pub fn reference_of(traj: &Trajectory) -> Reference {
-    Reference::Trajectory(ReferenceTrajectory {
-        t: traj.t.clone(),
-        q: traj.q.clone(),
-        qd: traj.qd.clone(),
-        qdd: Some(traj.qdd.clone()),
-        pressures: Some(traj.pressures.clone()),
-        p_dot: Some(traj.p_dot.clone()),
-        tip: Some(traj.tip.clone()),
-    })
+    softplan_experiment::reference(traj)
 }
 
 /// Default simulation settings on `plant`.

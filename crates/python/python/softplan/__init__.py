@@ -3,9 +3,11 @@
 Bindings of the softplan Rust library (not of its CLI): load robots (TOML soft arms, URDF
 chains) and evaluate them (tip pose, Eq. 1 torques, gravity, bias, mass matrix, pressures,
 forward dynamics, exact derivatives, IK); build or load tasks and plan them with the receding
-horizon of the paper's Eq. 2; check trajectories; simulate them through the control cascade;
-list and compare the optimizer backends; run the paper's experiments; run studies on Ray
-(:mod:`softplan.study`).
+horizon of the paper's Eq. 2; check trajectories; simulate them through the control cascade
+under a controller chosen by name (the joint PID, the paper's PID-only cascade, the closed-loop
+replanner); list and compare the optimizer backends; run the paper's experiments; export plans
+and simulations for ROS 2 and numpy; run studies on Ray (:mod:`softplan.study`). Every
+orchestration (experiments, comparison, exports) is the Rust library's, the same the CLI runs.
 
 >>> import softplan
 >>> arm = softplan.Robot.default()
@@ -16,29 +18,6 @@ list and compare the optimizer backends; run the paper's experiments; run studie
 
 from . import errors
 from ._native import __version__
-from .core import (
-    CheckReport,
-    Derivatives,
-    Eval,
-    IkSolution,
-    Plan,
-    Robot,
-    SimulationResult,
-    Task,
-    Trajectory,
-    check,
-    compare,
-    default_solver,
-    error_table,
-    plan,
-    read_trajectory,
-    reference_of,
-    simulate,
-    simulation_preset,
-    simulation_settings,
-    solvers,
-    step_reference,
-)
 from .errors import (
     InfeasibleStartError,
     InvalidInputError,
@@ -51,6 +30,21 @@ from .errors import (
     TrajectoryError,
 )
 from .experiment import Experiment, experiment
+from .export import EXPORT_FORMATS, export
+from .robot import Derivatives, Eval, IkSolution, Robot
+from .simulation import (
+    SimulationResult,
+    controllers,
+    error_table,
+    reference_of,
+    simulate,
+    simulation_preset,
+    simulation_settings,
+    step_reference,
+)
+from .solvers import compare, default_solver, solvers
+from .task import Task
+from .trajectory import CheckReport, Plan, Trajectory, check, plan, read_trajectory
 
 __all__ = [
     "__version__",
@@ -68,6 +62,7 @@ __all__ = [
     "check",
     "read_trajectory",
     "simulate",
+    "controllers",
     "reference_of",
     "step_reference",
     "simulation_settings",
@@ -78,6 +73,8 @@ __all__ = [
     "compare",
     "experiment",
     "Experiment",
+    "export",
+    "EXPORT_FORMATS",
     "SoftplanError",
     "RobotError",
     "RobotFileError",

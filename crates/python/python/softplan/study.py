@@ -109,14 +109,14 @@ def grid(**axes: Any) -> List[Run]:
 
 
 def _robot(path: Optional[str]) -> Any:
-    from .core import Robot
+    from .robot import Robot
 
     return Robot.default() if path is None else Robot.load(path)
 
 
 def _plan(key: Tuple[Any, ...]) -> Dict[str, Any]:
     """Plan one distinct plan: the trajectory (JSON) and the plan's columns."""
-    from .core import plan
+    from .trajectory import plan
 
     robot_path, task, solver, max_steps = key
     robot = _robot(robot_path)
@@ -140,7 +140,8 @@ def _plan(key: Tuple[Any, ...]) -> Dict[str, Any]:
 
 def _simulate(index: int, run: Run, planned: Dict[str, Any]) -> Dict[str, Any]:
     """Simulate one run against its plan: one table row."""
-    from .core import Trajectory, simulate
+    from .simulation import simulate
+    from .trajectory import Trajectory
     from .errors import SoftplanError
 
     row: Dict[str, Any] = {c: None for c in COLUMNS}
