@@ -60,7 +60,10 @@ pub fn run(a: CompareArgs) -> anyhow::Result<()> {
     // Every backend name is checked before anything is solved or the directory is locked (the
     // registry's error lists the known ones).
     for name in a.solvers.iter().flatten() {
-        if !softplan_optim::backends().iter().any(|b| b.name == name.as_str()) {
+        if !softplan_optim::backends()
+            .iter()
+            .any(|b| b.name == name.as_str())
+        {
             softplan_optim::create(name, &Default::default())?;
         }
     }

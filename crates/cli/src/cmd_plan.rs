@@ -5,8 +5,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::bail;
 use clap::Args;
-use softplan_optim::Control;
 use softplan_experiment::{InputFormat, layout};
+use softplan_optim::Control;
 use softplan_planner::{
     CheckReport, CheckSettings, OutcomeKind, Planner, RateLimit, StepRecord, Summary, TaskFile,
 };

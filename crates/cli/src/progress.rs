@@ -163,13 +163,11 @@ impl Progress for Reporter {
             Event::SimulationsStarted { total } => Self::with(&self.simulations, |b| {
                 *b = Some(Bar::new("simulating", total));
             }),
-            Event::SimulationFinished { done, label, .. } => {
-                Self::with(&self.simulations, |b| {
-                    if let Some(bar) = b {
-                        bar.set(done, label);
-                    }
-                })
-            }
+            Event::SimulationFinished { done, label, .. } => Self::with(&self.simulations, |b| {
+                if let Some(bar) = b {
+                    bar.set(done, label);
+                }
+            }),
             Event::SimulationsFinished { total } => Self::with(&self.simulations, |b| {
                 if let Some(mut bar) = b.take() {
                     bar.finish(&format!("{total} runs"));

@@ -86,15 +86,16 @@ pub fn step_reference(
             for (k, p) in pts.iter().enumerate() {
                 let qk = match baseline {
                     Baseline::Ik => solve(*p, &prev)?.q,
-                    Baseline::StaticIk => {
-                        static_ik(model, *p, Some(&prev), &StaticIkSettings::default())
-                            .stage(|| {
-                                format!(
-                                    "step baseline: way point {k} at {p:?} has no static configuration"
-                                )
-                            })?
-                            .q
-                    }
+                    Baseline::StaticIk => static_ik(
+                        model,
+                        *p,
+                        Some(&prev),
+                        &StaticIkSettings::default(),
+                    )
+                    .stage(|| {
+                        format!("step baseline: way point {k} at {p:?} has no static configuration")
+                    })?
+                    .q,
                 };
                 let tk = dur * k as f64 / n as f64;
                 if k > 0 {

@@ -139,7 +139,13 @@ pub fn compare(
             ));
             continue;
         }
-        let (entry, wall) = plan_and_track(model, task_file, name, simulate.then_some(&tracker), progress)?;
+        let (entry, wall) = plan_and_track(
+            model,
+            task_file,
+            name,
+            simulate.then_some(&tracker),
+            progress,
+        )?;
         entries.push(entry);
         timing.extend(wall);
     }

@@ -124,7 +124,12 @@ fn mpc<'s>(
         sim.plant().pressure_dynamics().command_kind(),
         c.pressure.kp,
     );
-    Ok(Box::new(MpcController::new(model, &options.mpc, target, lag)?))
+    Ok(Box::new(MpcController::new(
+        model,
+        &options.mpc,
+        target,
+        lag,
+    )?))
 }
 
 /// Every controller, in the order [`controllers`] lists them.
@@ -204,7 +209,9 @@ pub struct Controller {
 
 impl std::fmt::Debug for Entry {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Entry").field("info", &self.info).finish_non_exhaustive()
+        f.debug_struct("Entry")
+            .field("info", &self.info)
+            .finish_non_exhaustive()
     }
 }
 
@@ -273,7 +280,10 @@ mod tests {
     #[test]
     fn names_and_aliases_resolve_and_unknown_names_list_the_known() {
         let names: Vec<&str> = controllers().map(|c| c.name).collect();
-        assert_eq!(names, ["pid", "paper-pid", "feedforward-uncompensated", "mpc"]);
+        assert_eq!(
+            names,
+            ["pid", "paper-pid", "feedforward-uncompensated", "mpc"]
+        );
         let d = Controller::new("default", ControllerOptions::default()).unwrap();
         assert_eq!((d.name(), d.info().name), ("default", "pid"));
         assert_eq!(d.settings(), ControllerSettings::default());
@@ -285,7 +295,10 @@ mod tests {
         match Controller::new("nope", ControllerOptions::default()) {
             Err(ExperimentError::UnknownController { name, known }) => {
                 assert_eq!(name, "nope");
-                assert_eq!(known, "pid, default, paper-pid, feedforward-uncompensated, mpc");
+                assert_eq!(
+                    known,
+                    "pid, default, paper-pid, feedforward-uncompensated, mpc"
+                );
             }
             other => panic!("{other:?}"),
         }

@@ -17,25 +17,25 @@ use softplan_sim::SimError;
 pub enum ExperimentError {
     /// The robot model refused something.
     #[error(transparent)]
-    Model(#[from] ModelError),
+    Model(Box<ModelError>),
     /// The planner refused a task, a setting or a trajectory.
     #[error(transparent)]
-    Plan(#[from] PlanError),
+    Plan(Box<PlanError>),
     /// The simulator refused a setting or a reference, or a run failed.
     #[error(transparent)]
-    Sim(#[from] SimError),
+    Sim(Box<SimError>),
     /// The closed-loop replanner refused its settings or the robot.
     #[error(transparent)]
-    Mpc(#[from] MpcError),
+    Mpc(Box<MpcError>),
     /// The optimizer registry refused a backend name or its settings.
     #[error(transparent)]
-    Optim(#[from] OptimError),
+    Optim(Box<OptimError>),
     /// Reading or writing a bag, YAML or NPZ file failed.
     #[error(transparent)]
-    Interop(#[from] InteropError),
+    Interop(Box<InteropError>),
     /// Writing a file atomically or locking an output directory failed.
     #[error(transparent)]
-    File(#[from] FileError),
+    File(Box<FileError>),
     /// One of the above, with the stage it happened in (`simulating hardware-like plant, PID +
     /// feedforward`, `reading the mpc settings FILE`, ...).
     #[error("{context}: {source}")]
@@ -106,6 +106,27 @@ pub enum ExperimentError {
         message: String,
     },
 }
+
+/// The library errors are boxed: an `ExperimentError` stays small on every `Result` path.
+macro_rules! boxed_from {
+    ($($variant:ident($ty:ty)),* $(,)?) => {
+        $(impl From<$ty> for ExperimentError {
+            fn from(e: $ty) -> Self {
+                ExperimentError::$variant(Box::new(e))
+            }
+        })*
+    };
+}
+
+boxed_from!(
+    Model(ModelError),
+    Plan(PlanError),
+    Sim(SimError),
+    Mpc(MpcError),
+    Optim(OptimError),
+    Interop(InteropError),
+    File(FileError),
+);
 
 impl ExperimentError {
     /// `source` with the stage it happened in.

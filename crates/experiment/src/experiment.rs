@@ -151,8 +151,8 @@ pub fn run(
     let targets = planned.targets();
 
     // 2. Feasibility at the knots and at the controller rate.
-    let feasibility = feasibility(model.as_ref(), traj, &planned.settings)
-        .stage(|| "checking the plan")?;
+    let feasibility =
+        feasibility(model.as_ref(), traj, &planned.settings).stage(|| "checking the plan")?;
 
     // 3. Execute: the four controller/plant runs and the step baseline, the closed-loop rows,
     //    the Monte-Carlo draws; one count for all of them.

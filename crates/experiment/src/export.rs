@@ -66,7 +66,11 @@ impl std::str::FromStr for ExportFormat {
             .find(|(n, _)| *n == s)
             .map(|(_, f)| *f)
             .ok_or_else(|| {
-                ExperimentError::invalid("format", s, "must be `rosbag`, `yaml`, `goal-yaml` or `npz`")
+                ExperimentError::invalid(
+                    "format",
+                    s,
+                    "must be `rosbag`, `yaml`, `goal-yaml` or `npz`",
+                )
             })
     }
 }
@@ -416,7 +420,11 @@ fn export_simulation(
             z.add_f64("qd_rad_s", &[n, nq], &flat(&s.qd))?;
             z.add_f64("reference_q_rad", &[n, nq], &flat(&s.reference_q))?;
             z.add_f64("pressure_pa", &[n, nc], &flat(&s.pressures))?;
-            z.add_f64("reference_pressure_pa", &[n, nc], &flat(&s.reference_pressures))?;
+            z.add_f64(
+                "reference_pressure_pa",
+                &[n, nc],
+                &flat(&s.reference_pressures),
+            )?;
             z.add_f64(cmd, &[n, nc], &flat(&s.valve_commands))?;
             z.add_f64("tip_m", &[n, 3], &flat(&s.tip))?;
             z.add_f64("reference_tip_m", &[n, 3], &flat(&s.reference_tip))?;

@@ -119,10 +119,7 @@ pub fn read_trajectory(
             return Err(ExperimentError::invalid(
                 "topic",
                 t,
-                format!(
-                    "is for rosbag2 bags; {} is not read as one",
-                    path.display()
-                ),
+                format!("is for rosbag2 bags; {} is not read as one", path.display()),
             ));
         }
         let imported =

@@ -49,6 +49,17 @@ pub const TRACKED_RUNS: [(&str, &str); 2] = [
 /// The step baseline's run directory.
 pub const STEP_RUN: &str = "step_baseline";
 
+/// Create `dir` and its parents.
+fn create_dir(dir: &Path, action: &'static str) -> Result<(), ExperimentError> {
+    std::fs::create_dir_all(dir).map_err(|source| {
+        ExperimentError::from(softplan_files::FileError::Io {
+            action,
+            path: dir.to_path_buf(),
+            source,
+        })
+    })
+}
+
 /// Write `text` to `path` atomically (the directory must exist).
 pub fn write_text(path: &Path, text: &str) -> Result<(), ExperimentError> {
     Ok(softplan_files::write_atomic(path, text.as_bytes())?)
@@ -67,13 +78,7 @@ pub fn write_simulation(
             field,
         });
     }
-    std::fs::create_dir_all(dir).map_err(|e| {
-        ExperimentError::File(softplan_files::FileError::Io {
-            action: "creating",
-            path: dir.to_path_buf(),
-            source: e,
-        })
-    })?;
+    create_dir(dir, "creating")?;
     let files = [
         (SIMULATION_JSON, result.to_json()?),
         (STATISTICS_JSON, to_json(&result.statistics, "statistics")?),
@@ -110,13 +115,7 @@ pub fn write_targets(dir: &Path, targets: &[[f64; 3]]) -> Result<PathBuf, Experi
 /// targets, every run's directory and the statistics (the report and the figures are the
 /// caller's, who knows which figures it drew). Returns the paths written.
 pub fn write_experiment(dir: &Path, e: &Experiment) -> Result<Vec<PathBuf>, ExperimentError> {
-    std::fs::create_dir_all(dir).map_err(|source| {
-        ExperimentError::File(softplan_files::FileError::Io {
-            action: "creating output directory",
-            path: dir.to_path_buf(),
-            source,
-        })
-    })?;
+    create_dir(dir, "creating output directory")?;
     let mut out = write_plan(dir, e.planned.trajectory())?;
     out.push(write_targets(dir, &e.targets)?);
     let runs = e

@@ -32,8 +32,9 @@ impl MonteCarloSpec {
     /// PID-only cascade (`paper-pid`) and, when given, the closed-loop rows' controller.
     pub fn of_experiment(draws: usize, closed_loop: Option<&crate::ClosedLoopSpec>) -> Self {
         let registered = |name: &str| {
-            Controller::new(name, crate::ControllerOptions::default())
-                .unwrap_or_else(|_| unreachable!("`{name}` is in the registry and takes no options"))
+            Controller::new(name, crate::ControllerOptions::default()).unwrap_or_else(|_| {
+                unreachable!("`{name}` is in the registry and takes no options")
+            })
         };
         let mut controllers = vec![registered("default"), registered("paper-pid")];
         controllers.extend(closed_loop.map(|c| c.controller.clone()));
@@ -138,7 +139,11 @@ pub(crate) fn run(
     if spec.draws == 0 || spec.controllers.is_empty() {
         return Err(ExperimentError::invalid(
             "monte_carlo",
-            format!("{} draws x {} controllers", spec.draws, spec.controllers.len()),
+            format!(
+                "{} draws x {} controllers",
+                spec.draws,
+                spec.controllers.len()
+            ),
             "needs at least one draw and one controller",
         ));
     }
@@ -251,12 +256,18 @@ mod tests {
         let ser = run(&model, &traj, &spec, 3, 0.2, false, &counter).unwrap();
         assert_eq!(par.controllers.len(), 3);
         assert_eq!(
-            par.controllers.iter().map(|c| c.controller.as_str()).collect::<Vec<_>>(),
+            par.controllers
+                .iter()
+                .map(|c| c.controller.as_str())
+                .collect::<Vec<_>>(),
             ["default", "paper-pid", "mpc"]
         );
         for (a, b) in par.controllers.iter().zip(&ser.controllers) {
             assert_eq!(a.draws, b.draws);
-            assert_eq!(a.draws.iter().map(|d| d.seed).collect::<Vec<_>>(), [3, 4, 5]);
+            assert_eq!(
+                a.draws.iter().map(|d| d.seed).collect::<Vec<_>>(),
+                [3, 4, 5]
+            );
             // Different draws give different runs (the seeds are used).
             assert_ne!(a.draws[0].max_m, a.draws[1].max_m);
             // Nearest rank over three draws: the median is the middle draw, the p95 the largest.

@@ -108,6 +108,7 @@ impl<'p> SimulationCounter<'p> {
 
     /// The stage ended.
     pub(crate) fn finish(self) {
-        self.progress.event(&Event::SimulationsFinished { total: self.total });
+        self.progress
+            .event(&Event::SimulationsFinished { total: self.total });
     }
 }

@@ -38,14 +38,15 @@ pub struct Job<'a> {
 impl Job<'_> {
     /// Run it.
     pub fn run(&self, model: &Arc<dyn RobotModel>) -> Result<SimulationResult, ExperimentError> {
-        let sim = Simulation::new(Arc::clone(model), self.reference, &self.settings).stage(|| {
-            format!(
-                "preparing the {} ({}) of robot `{}` with default settings",
-                self.what,
-                self.label,
-                model.name()
-            )
-        })?;
+        let sim =
+            Simulation::new(Arc::clone(model), self.reference, &self.settings).stage(|| {
+                format!(
+                    "preparing the {} ({}) of robot `{}` with default settings",
+                    self.what,
+                    self.label,
+                    model.name()
+                )
+            })?;
         let run = || -> Result<SimulationResult, ExperimentError> {
             let mut outer = self.controller.build(&sim, &self.aim)?;
             Ok(sim.run_with(outer.as_mut())?)
@@ -141,10 +142,30 @@ pub(crate) fn execute(
 ) -> Result<Executed, ExperimentError> {
     let planned = reference(traj);
     let configs = [
-        ("nominal", "nominal plant, PID + feedforward", PlantSettings::nominal(), "pid"),
-        ("hardware_like", "hardware-like plant, PID + feedforward", hardware_like(seed), "pid"),
-        ("nominal_pid_only", "nominal plant, PID only (paper-pid)", PlantSettings::nominal(), "paper-pid"),
-        ("hardware_like_pid_only", "hardware-like plant, PID only", hardware_like(seed), "paper-pid"),
+        (
+            "nominal",
+            "nominal plant, PID + feedforward",
+            PlantSettings::nominal(),
+            "pid",
+        ),
+        (
+            "hardware_like",
+            "hardware-like plant, PID + feedforward",
+            hardware_like(seed),
+            "pid",
+        ),
+        (
+            "nominal_pid_only",
+            "nominal plant, PID only (paper-pid)",
+            PlantSettings::nominal(),
+            "paper-pid",
+        ),
+        (
+            "hardware_like_pid_only",
+            "hardware-like plant, PID only",
+            hardware_like(seed),
+            "paper-pid",
+        ),
     ];
     // Step baseline: the same PID gains, a step (line) or a series of steps (circle).
     let step_ref = step_reference(model.as_ref(), baseline, task, traj)?;
@@ -325,7 +346,9 @@ mod tests {
                 .unwrap()
                 .run()
                 .unwrap();
-            let via = c.simulate(&model, &line, &settings, &Aim::Reference).unwrap();
+            let via = c
+                .simulate(&model, &line, &settings, &Aim::Reference)
+                .unwrap();
             assert!(untimed(own) == untimed(via), "{name}");
         }
     }
@@ -341,6 +364,9 @@ mod tests {
         let counter = SimulationCounter::start(&(), jobs.len());
         let err = simulate_all(&model, &jobs, true, &counter).unwrap_err();
         let msg = err.to_string();
-        assert!(msg.contains("(np)") && msg.contains("output_rate_hz"), "{msg}");
+        assert!(
+            msg.contains("(np)") && msg.contains("output_rate_hz"),
+            "{msg}"
+        );
     }
 }

@@ -93,9 +93,14 @@ fn a_quick_line_with_the_replanner_and_a_study_counts_and_writes_every_run() {
 
     let dir = tempfile::tempdir().unwrap();
     let written = layout::write_experiment(dir.path(), &e).unwrap();
-    let mut want: Vec<String> = ["statistics.json", "targets.json", "trajectory.csv", "trajectory.json"]
-        .map(String::from)
-        .to_vec();
+    let mut want: Vec<String> = [
+        "statistics.json",
+        "targets.json",
+        "trajectory.csv",
+        "trajectory.json",
+    ]
+    .map(String::from)
+    .to_vec();
     for run in [
         "hardware_like",
         "hardware_like_pid_only",
@@ -105,7 +110,12 @@ fn a_quick_line_with_the_replanner_and_a_study_counts_and_writes_every_run() {
         "nominal_pid_only",
         "step_baseline",
     ] {
-        for f in ["simulation.json", "statistics.csv", "statistics.json", "timeseries.csv"] {
+        for f in [
+            "simulation.json",
+            "statistics.csv",
+            "statistics.json",
+            "timeseries.csv",
+        ] {
             want.push(format!("{run}/{f}"));
         }
     }
@@ -118,7 +128,10 @@ fn a_quick_line_with_the_replanner_and_a_study_counts_and_writes_every_run() {
     .unwrap();
     assert_eq!(back, serde_json::to_value(&e.statistics).unwrap());
     let md = softplan_experiment::markdown("line", s, &e.executed, e.baseline, &[], 1.0);
-    assert!(md.contains("## Closed-loop replanner") && md.contains("## Monte Carlo (1 hardware-like draws"));
+    assert!(
+        md.contains("## Closed-loop replanner")
+            && md.contains("## Monte Carlo (1 hardware-like draws")
+    );
 }
 
 #[test]
@@ -137,5 +150,10 @@ fn goal_mode_steers_to_the_task_goal_without_the_plan() {
         let d = r.final_distance_to_goal_m.unwrap();
         assert!(d.is_finite() && d < 0.05, "{}: {d} m", r.key);
     }
-    assert!(e.statistics.mpc_realtime.iter().all(|r| r.final_distance_to_goal_m.is_some()));
+    assert!(
+        e.statistics
+            .mpc_realtime
+            .iter()
+            .all(|r| r.final_distance_to_goal_m.is_some())
+    );
 }

@@ -36,8 +36,19 @@ fn a_plan_exported_as_a_bag_reads_back_with_its_rate_limit() {
         source: json.display().to_string(),
         ..ExportOptions::default()
     };
-    let done = export(&input.source, ExportFormat::Rosbag, &bag, &options, Some(&arm)).unwrap();
-    assert!(done.description.starts_with("rosbag2 bag"), "{}", done.description);
+    let done = export(
+        &input.source,
+        ExportFormat::Rosbag,
+        &bag,
+        &options,
+        Some(&arm),
+    )
+    .unwrap();
+    assert!(
+        done.description.starts_with("rosbag2 bag"),
+        "{}",
+        done.description
+    );
     let back = read_trajectory(&bag, None, None, &arm).unwrap();
     assert_eq!(back.format, InputFormat::Rosbag);
     assert_eq!(back.rate_limit, plan.summary.as_ref().map(|s| s.rate_limit));
@@ -52,7 +63,10 @@ fn a_plan_exported_as_a_bag_reads_back_with_its_rate_limit() {
     assert_eq!((again.format, again.rate_limit), (InputFormat::Plan, None));
     let e = read_trajectory(&json, None, Some("/joint_trajectory"), &arm).unwrap_err();
     assert!(e.to_string().contains("rosbag2"), "{e}");
-    assert_eq!("rosbag".parse::<InputFormat>().unwrap(), InputFormat::Rosbag);
+    assert_eq!(
+        "rosbag".parse::<InputFormat>().unwrap(),
+        InputFormat::Rosbag
+    );
     assert!("bag".parse::<InputFormat>().is_err());
 }
 
@@ -65,12 +79,38 @@ fn a_plan_is_exported_only_with_its_robot_and_a_simulation_has_no_joint_trajecto
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/tri_chamber_arm.toml");
     let other = softplan_model::load_robot(&root, None).unwrap();
     let out = d.path().join("t.yaml");
-    let e = export(&source, ExportFormat::Yaml, &out, &ExportOptions::default(), Some(other.as_ref()))
-        .unwrap_err();
+    let e = export(
+        &source,
+        ExportFormat::Yaml,
+        &out,
+        &ExportOptions::default(),
+        Some(other.as_ref()),
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("was planned for robot"), "{e}");
-    assert!(export(&source, ExportFormat::Yaml, &out, &ExportOptions::default(), None).is_err());
-    let done = export(&source, ExportFormat::GoalYaml, &out, &ExportOptions::default(), Some(&arm)).unwrap();
-    assert!(std::fs::read_to_string(&done.path).unwrap().contains("trajectory:"));
+    assert!(
+        export(
+            &source,
+            ExportFormat::Yaml,
+            &out,
+            &ExportOptions::default(),
+            None
+        )
+        .is_err()
+    );
+    let done = export(
+        &source,
+        ExportFormat::GoalYaml,
+        &out,
+        &ExportOptions::default(),
+        Some(&arm),
+    )
+    .unwrap();
+    assert!(
+        std::fs::read_to_string(&done.path)
+            .unwrap()
+            .contains("trajectory:")
+    );
 
     let reference = softplan_experiment::reference(&plan);
     let settings = softplan_sim::SimulationSettings {
@@ -85,10 +125,27 @@ fn a_plan_is_exported_only_with_its_robot_and_a_simulation_has_no_joint_trajecto
     let sim = ExportSource::Simulation(Box::new(r));
     assert_eq!(ExportFormat::Npz.default_name(&sim), "simulation.npz");
     let npz = d.path().join("s.npz");
-    let done = export(&sim, ExportFormat::Npz, &npz, &ExportOptions::default(), None).unwrap();
-    assert_eq!(done.description.split(',').nth(1).map(str::trim), Some("11 arrays)"));
+    let done = export(
+        &sim,
+        ExportFormat::Npz,
+        &npz,
+        &ExportOptions::default(),
+        None,
+    )
+    .unwrap();
+    assert_eq!(
+        done.description.split(',').nth(1).map(str::trim),
+        Some("11 arrays)")
+    );
     assert!(std::fs::metadata(&npz).unwrap().len() > 1000);
-    let e = export(&sim, ExportFormat::Yaml, &out, &ExportOptions::default(), None).unwrap_err();
+    let e = export(
+        &sim,
+        ExportFormat::Yaml,
+        &out,
+        &ExportOptions::default(),
+        None,
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("no planned JointTrajectory"), "{e}");
     let e = export(
         &sim,
@@ -102,5 +159,8 @@ fn a_plan_is_exported_only_with_its_robot_and_a_simulation_has_no_joint_trajecto
     )
     .unwrap_err();
     assert!(e.to_string().contains("rate_hz"), "{e}");
-    assert_eq!("goal-yaml".parse::<ExportFormat>().unwrap(), ExportFormat::GoalYaml);
+    assert_eq!(
+        "goal-yaml".parse::<ExportFormat>().unwrap(),
+        ExportFormat::GoalYaml
+    );
 }

@@ -42,7 +42,12 @@ fn a_run_is_written_as_four_files_that_read_back() {
     assert_eq!(written.len(), 4);
     assert_eq!(
         names(&dir),
-        ["simulation.json", "statistics.csv", "statistics.json", "timeseries.csv"]
+        [
+            "simulation.json",
+            "statistics.csv",
+            "statistics.json",
+            "timeseries.csv"
+        ]
     );
     let back: SimulationResult =
         serde_json::from_str(&std::fs::read_to_string(dir.join("simulation.json")).unwrap())

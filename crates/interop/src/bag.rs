@@ -485,11 +485,15 @@ mod tests {
         let dest = dir.path().join("sub").join("bag");
         let mut w = BagWriter::create(&dest).unwrap();
         let t = w.add_topic("/x", MessageType::Float64MultiArray).unwrap();
-        w.write(t, 1, &Float64MultiArray::default().encode()).unwrap();
+        w.write(t, 1, &Float64MultiArray::default().encode())
+            .unwrap();
         // The caller fails here (a bad sample, say) and drops the writer.
         drop(w);
         assert!(!dest.exists());
-        assert_eq!(std::fs::read_dir(dir.path().join("sub")).unwrap().count(), 0);
+        assert_eq!(
+            std::fs::read_dir(dir.path().join("sub")).unwrap().count(),
+            0
+        );
     }
 
     #[test]

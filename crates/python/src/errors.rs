@@ -286,9 +286,13 @@ pub fn mpc(py: Python<'_>, e: MpcError) -> PyErr {
             &[("field", s(field)), ("value", s(value))],
             "InvalidSetting",
         ),
-        MpcError::UnsupportedModel { robot, .. } => {
-            raise(py, "RobotError", &msg, &[("value", s(robot))], "UnsupportedModel")
-        }
+        MpcError::UnsupportedModel { robot, .. } => raise(
+            py,
+            "RobotError",
+            &msg,
+            &[("value", s(robot))],
+            "UnsupportedModel",
+        ),
         MpcError::Plan(p) => plan(py, p),
         MpcError::Optim(o) => optim(py, o),
         _ => raise(py, "SimulationError", &msg, &[], "Mpc"),
@@ -307,10 +311,34 @@ pub fn interop(py: Python<'_>, e: InteropError) -> PyErr {
             &[("field", s(field)), ("value", s(value))],
             "BadValue",
         ),
-        InteropError::Io { path, .. } => raise(py, "TrajectoryError", &msg, &[("file", s(path.display()))], "Io"),
-        InteropError::Bag { path, .. } => raise(py, "TrajectoryError", &msg, &[("file", s(path.display()))], "Bag"),
-        InteropError::Mcap { path, .. } => raise(py, "TrajectoryError", &msg, &[("file", s(path.display()))], "Mcap"),
-        InteropError::Refused { path, .. } => raise(py, "SoftplanError", &msg, &[("file", s(path.display()))], "Refused"),
+        InteropError::Io { path, .. } => raise(
+            py,
+            "TrajectoryError",
+            &msg,
+            &[("file", s(path.display()))],
+            "Io",
+        ),
+        InteropError::Bag { path, .. } => raise(
+            py,
+            "TrajectoryError",
+            &msg,
+            &[("file", s(path.display()))],
+            "Bag",
+        ),
+        InteropError::Mcap { path, .. } => raise(
+            py,
+            "TrajectoryError",
+            &msg,
+            &[("file", s(path.display()))],
+            "Mcap",
+        ),
+        InteropError::Refused { path, .. } => raise(
+            py,
+            "SoftplanError",
+            &msg,
+            &[("file", s(path.display()))],
+            "Refused",
+        ),
         InteropError::File(f) => file(py, f),
         _ => raise(py, "TrajectoryError", &msg, &[], "Interop"),
     }
@@ -320,8 +348,20 @@ pub fn interop(py: Python<'_>, e: InteropError) -> PyErr {
 pub fn file(py: Python<'_>, e: FileError) -> PyErr {
     let msg = e.to_string();
     match e {
-        FileError::Io { path, .. } => raise(py, "SoftplanError", &msg, &[("file", s(path.display()))], "Io"),
-        FileError::Locked { dir, .. } => raise(py, "SoftplanError", &msg, &[("file", s(dir.display()))], "Locked"),
+        FileError::Io { path, .. } => raise(
+            py,
+            "SoftplanError",
+            &msg,
+            &[("file", s(path.display()))],
+            "Io",
+        ),
+        FileError::Locked { dir, .. } => raise(
+            py,
+            "SoftplanError",
+            &msg,
+            &[("file", s(dir.display()))],
+            "Locked",
+        ),
         _ => raise(py, "SoftplanError", &msg, &[], "File"),
     }
 }
@@ -339,13 +379,13 @@ fn root(e: ExperimentError) -> ExperimentError {
 pub fn experiment(py: Python<'_>, e: ExperimentError) -> PyErr {
     let msg = e.to_string();
     let err = match root(e) {
-        ExperimentError::Model(m) => model(py, m),
-        ExperimentError::Plan(p) => plan(py, p),
-        ExperimentError::Sim(x) => sim(py, x),
-        ExperimentError::Mpc(m) => mpc(py, m),
-        ExperimentError::Optim(o) => optim(py, o),
-        ExperimentError::Interop(i) => interop(py, i),
-        ExperimentError::File(f) => file(py, f),
+        ExperimentError::Model(m) => model(py, *m),
+        ExperimentError::Plan(p) => plan(py, *p),
+        ExperimentError::Sim(x) => sim(py, *x),
+        ExperimentError::Mpc(m) => mpc(py, *m),
+        ExperimentError::Optim(o) => optim(py, *o),
+        ExperimentError::Interop(i) => interop(py, *i),
+        ExperimentError::File(f) => file(py, *f),
         ExperimentError::UnknownController { name, .. } => raise(
             py,
             "SimulationError",
@@ -374,9 +414,13 @@ pub fn experiment(py: Python<'_>, e: ExperimentError) -> PyErr {
             &[("file", s(path.display()))],
             "BadInput",
         ),
-        ExperimentError::Read { path, .. } => {
-            raise(py, "SoftplanError", &msg, &[("file", s(path.display()))], "Io")
-        }
+        ExperimentError::Read { path, .. } => raise(
+            py,
+            "SoftplanError",
+            &msg,
+            &[("file", s(path.display()))],
+            "Io",
+        ),
         ExperimentError::NonFiniteOutput { path, field } => raise(
             py,
             "SimulationError",

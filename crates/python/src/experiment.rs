@@ -46,7 +46,10 @@ pub fn controller_settings(py: Python<'_>, name: &str) -> PyResult<PyObject> {
 /// The simulator's reference of a planned trajectory (the planner's JSON), as a dict.
 #[pyfunction]
 pub fn reference_of(py: Python<'_>, trajectory_json: &str) -> PyResult<PyObject> {
-    to_py(py, &softplan_experiment::reference(&trajectory(py, trajectory_json)?))
+    to_py(
+        py,
+        &softplan_experiment::reference(&trajectory(py, trajectory_json)?),
+    )
 }
 
 /// Run the closed loop: `reference_json` is the simulator's `Reference`, `settings_json` the
@@ -130,7 +133,10 @@ fn spec_of(py: Python<'_>, s: Spec) -> PyResult<ExperimentSpec> {
                     "unknown experiment `{}` (known: line, circle, or a Task)",
                     w.unwrap_or("")
                 ),
-                &[("field", Some("which".into())), ("value", w.map(String::from))],
+                &[
+                    ("field", Some("which".into())),
+                    ("value", w.map(String::from)),
+                ],
                 "UnknownPreset",
             ));
         }

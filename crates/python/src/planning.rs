@@ -6,9 +6,7 @@ use std::sync::Arc;
 use pyo3::prelude::*;
 use serde_json::json;
 use softplan_optim::Control;
-use softplan_planner::{
-    CheckSettings, Planner, StepRecord, TaskFile, Trajectory,
-};
+use softplan_planner::{CheckSettings, Planner, StepRecord, TaskFile, Trajectory};
 
 use crate::convert::{from_json, to_py};
 use crate::errors;

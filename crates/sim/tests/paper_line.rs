@@ -7,8 +7,7 @@ mod common;
 
 use softplan_model::{SoftArm, algorithms};
 use softplan_sim::{
-    ControllerSettings, PlantSettings, Reference, Simulation,
-    SimulationSettings, ValveSettings,
+    ControllerSettings, PlantSettings, Reference, Simulation, SimulationSettings, ValveSettings,
 };
 
 #[test]

@@ -35,7 +35,10 @@ pub fn paper_line_configurations(model: &dyn RobotModel) -> (Vec<f64>, Vec<f64>)
     // Mirror u <-> v per joint as the goal's seed.
     let mirror: Vec<f64> = (0..a.q.len()).map(|i| a.q[i ^ 1]).collect();
     let b = inverse_kinematics(model, &mut data, goal, Some(&mirror), &s).unwrap();
-    assert!(a.converged && b.converged, "the paper's points are reachable");
+    assert!(
+        a.converged && b.converged,
+        "the paper's points are reachable"
+    );
     (a.q, b.q)
 }
 
