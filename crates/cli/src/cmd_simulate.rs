@@ -127,33 +127,20 @@ fn settings_file(path: &std::path::Path) -> anyhow::Result<SimulationSettings> {
     )?)
 }
 
-/// Run `softplan simulate`.
-pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
-    let arm = robot::load(args.robot.as_deref(), None)?;
+/// The reference of `--trajectory FILE` (with the trajectory, for a controller that tracks it)
+/// or of `--step-to` / `--step-from`.
+fn reference_of_args(
+    args: &SimulateArgs,
+    arm: &dyn softplan_model::RobotModel,
+) -> anyhow::Result<(Reference, Option<softplan_planner::Trajectory>)> {
     let nq = arm.nq();
-    let controller = crate::experiment::controller(&args.controller, args.mpc_settings.as_deref())?;
-    if args.mpc_settings.is_some() && controller.info().name != "mpc" {
-        bail!("--mpc-settings configures the closed-loop replanner: add --controller mpc");
-    }
-    if controller.info().needs_target && args.trajectory.is_none() {
-        bail!(
-            "--controller {} tracks a planned trajectory: give --trajectory FILE",
-            args.controller
-        );
-    }
-    let mut planned = None;
-    let reference = match (&args.trajectory, &args.step_to) {
+    match (&args.trajectory, &args.step_to) {
         (Some(path), _) => {
-            let input = softplan_experiment::read_trajectory(
-                path,
-                args.format,
-                args.topic.as_deref(),
-                arm.as_ref(),
-            )
-            .with_context(|| format!("reading trajectory {}", path.display()))?;
+            let input =
+                softplan_experiment::read_trajectory(path, args.format, args.topic.as_deref(), arm)
+                    .with_context(|| format!("reading trajectory {}", path.display()))?;
             let r = softplan_experiment::reference(&input.trajectory);
-            planned = Some(input.trajectory);
-            r
+            Ok((r, Some(input.trajectory)))
         }
         (None, Some(to)) => {
             let from = args.step_from.clone().unwrap_or_else(|| vec![0.0; nq]);
@@ -166,13 +153,32 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
                     );
                 }
             }
-            Reference::Step {
-                from,
-                to: to.clone(),
-            }
+            Ok((
+                Reference::Step {
+                    from,
+                    to: to.clone(),
+                },
+                None,
+            ))
         }
         (None, None) => bail!("give --trajectory FILE or --step-to q1,q2,..."),
-    };
+    }
+}
+
+/// Run `softplan simulate`.
+pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
+    let arm = robot::load(args.robot.as_deref(), None)?;
+    let controller = crate::experiment::controller(&args.controller, args.mpc_settings.as_deref())?;
+    if args.mpc_settings.is_some() && controller.info().name != "mpc" {
+        bail!("--mpc-settings configures the closed-loop replanner: add --controller mpc");
+    }
+    if controller.info().needs_target && args.trajectory.is_none() {
+        bail!(
+            "--controller {} tracks a planned trajectory: give --trajectory FILE",
+            args.controller
+        );
+    }
+    let (reference, planned) = reference_of_args(&args, arm.as_ref())?;
     let settings = match &args.settings {
         Some(path) => settings_file(path)?,
         None => SimulationSettings {
@@ -215,6 +221,16 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
             files,
         });
     }
+    print_text(&result, plant, controller, &files)
+}
+
+/// The run in words: the timing, the error tables, saturation, the controller's figures.
+fn print_text(
+    result: &softplan_sim::SimulationResult,
+    plant: &str,
+    controller: &str,
+    files: &[String],
+) -> anyhow::Result<()> {
     let s = &result.summary;
     output::line(format!(
         "simulated {:.2} s of `{}` ({} valves, {plant} plant, {controller} controller) in {:.2} s: {:.0}x real time",

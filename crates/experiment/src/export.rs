@@ -267,46 +267,7 @@ fn export_plan(
     };
     let stamp = Time::from_nanos(i64::try_from(o.start_time_ns).unwrap_or(i64::MAX))?;
     match format {
-        ExportFormat::Rosbag => {
-            let control = knots.resample(model, o.control_rate_hz)?;
-            let mut meta = metadata("plan", &o.source, &traj.robot);
-            if let Some(s) = &traj.summary {
-                meta.insert("rate_limit".into(), to_json(&s.rate_limit, "rate_limit")?);
-            }
-            meta.insert("control_rate_hz".into(), o.control_rate_hz.to_string());
-            meta.insert(
-                "trajectory_sampling".into(),
-                match o.rate_hz {
-                    Some(r) => format!("resampled at {r} Hz"),
-                    None => "knots".into(),
-                },
-            );
-            softplan_interop::write_bag(
-                out,
-                &BagContents {
-                    start_ns: o.start_time_ns,
-                    frame_id: o.frame_id.clone(),
-                    trajectory: Some(series),
-                    pressure_reference: Some(PressureSeries {
-                        chambers: &control.chambers,
-                        t: &control.t,
-                        p: &control.pressures,
-                    }),
-                    metadata: meta,
-                    ..BagContents::default()
-                },
-            )?;
-            Ok(format!(
-                "rosbag2 bag: {} {} (1 message, {} points), {} {} ({} messages at {} Hz)",
-                softplan_interop::TOPIC_JOINT_TRAJECTORY,
-                MessageType::JointTrajectory.name(),
-                traj.len(),
-                softplan_interop::TOPIC_PRESSURE_REFERENCE,
-                MessageType::Float64MultiArray.name(),
-                control.len(),
-                o.control_rate_hz
-            ))
-        }
+        ExportFormat::Rosbag => plan_bag(model, knots, traj, series, out, o),
         ExportFormat::Yaml | ExportFormat::GoalYaml => {
             let m = softplan_interop::joint_trajectory_message(&series, stamp, &o.frame_id)?;
             let (text, what) = if format == ExportFormat::Yaml {
@@ -323,25 +284,78 @@ fn export_plan(
             write_text(out, &text)?;
             Ok(format!("{what} YAML ({} points)", m.points.len()))
         }
-        ExportFormat::Npz => {
-            let mut z = NpzWriter::new();
-            let n = traj.len();
-            let (nq, nc) = (traj.coordinates.len(), traj.chambers.len());
-            let flat = |r: &[Vec<f64>]| r.concat();
-            z.add_f64("t_s", &[n], &traj.t)?;
-            z.add_f64("q_rad", &[n, nq], &flat(&traj.q))?;
-            z.add_f64("qd_rad_s", &[n, nq], &flat(&traj.qd))?;
-            z.add_f64("qdd_rad_s2", &[n, nq], &flat(&traj.qdd))?;
-            z.add_f64("pressure_pa", &[n, nc], &flat(&traj.pressures))?;
-            z.add_f64("p_dot_pa_s", &[n, nc], &flat(&traj.p_dot))?;
-            let tip: Vec<f64> = traj.tip.iter().flatten().copied().collect();
-            z.add_f64("tip_m", &[n, 3], &tip)?;
-            z.add_strings("coordinates", &traj.coordinates)?;
-            z.add_strings("chambers", &traj.chambers)?;
-            z.write(out)?;
-            Ok(format!("NPZ ({n} samples, 9 arrays)"))
-        }
+        ExportFormat::Npz => plan_npz(traj, out),
     }
+}
+
+/// A plan's bag: its joint trajectory (knots or resampled) as one JointTrajectory message and
+/// the pressure references at the control rate, one message per tick.
+fn plan_bag(
+    model: &dyn RobotModel,
+    knots: &Trajectory,
+    traj: &Trajectory,
+    series: JointSeries<'_>,
+    out: &Path,
+    o: &ExportOptions,
+) -> Result<String, ExperimentError> {
+    let control = knots.resample(model, o.control_rate_hz)?;
+    let mut meta = metadata("plan", &o.source, &traj.robot);
+    if let Some(s) = &traj.summary {
+        meta.insert("rate_limit".into(), to_json(&s.rate_limit, "rate_limit")?);
+    }
+    meta.insert("control_rate_hz".into(), o.control_rate_hz.to_string());
+    meta.insert(
+        "trajectory_sampling".into(),
+        match o.rate_hz {
+            Some(r) => format!("resampled at {r} Hz"),
+            None => "knots".into(),
+        },
+    );
+    softplan_interop::write_bag(
+        out,
+        &BagContents {
+            start_ns: o.start_time_ns,
+            frame_id: o.frame_id.clone(),
+            trajectory: Some(series),
+            pressure_reference: Some(PressureSeries {
+                chambers: &control.chambers,
+                t: &control.t,
+                p: &control.pressures,
+            }),
+            metadata: meta,
+            ..BagContents::default()
+        },
+    )?;
+    Ok(format!(
+        "rosbag2 bag: {} {} (1 message, {} points), {} {} ({} messages at {} Hz)",
+        softplan_interop::TOPIC_JOINT_TRAJECTORY,
+        MessageType::JointTrajectory.name(),
+        traj.len(),
+        softplan_interop::TOPIC_PRESSURE_REFERENCE,
+        MessageType::Float64MultiArray.name(),
+        control.len(),
+        o.control_rate_hz
+    ))
+}
+
+/// A plan's arrays as NPZ: times, angles and derivatives, pressures and rates, tips, names.
+fn plan_npz(traj: &Trajectory, out: &Path) -> Result<String, ExperimentError> {
+    let mut z = NpzWriter::new();
+    let n = traj.len();
+    let (nq, nc) = (traj.coordinates.len(), traj.chambers.len());
+    let flat = |r: &[Vec<f64>]| r.concat();
+    z.add_f64("t_s", &[n], &traj.t)?;
+    z.add_f64("q_rad", &[n, nq], &flat(&traj.q))?;
+    z.add_f64("qd_rad_s", &[n, nq], &flat(&traj.qd))?;
+    z.add_f64("qdd_rad_s2", &[n, nq], &flat(&traj.qdd))?;
+    z.add_f64("pressure_pa", &[n, nc], &flat(&traj.pressures))?;
+    z.add_f64("p_dot_pa_s", &[n, nc], &flat(&traj.p_dot))?;
+    let tip: Vec<f64> = traj.tip.iter().flatten().copied().collect();
+    z.add_f64("tip_m", &[n, 3], &tip)?;
+    z.add_strings("coordinates", &traj.coordinates)?;
+    z.add_strings("chambers", &traj.chambers)?;
+    z.write(out)?;
+    Ok(format!("NPZ ({n} samples, 9 arrays)"))
 }
 
 fn rows(r: &Rows) -> Vec<Vec<f64>> {

@@ -13,7 +13,7 @@ def test_a_plan_as_a_bag_reads_back(arm, line_plan, tmp_path):
     back = softplan.read_trajectory(arm, tmp_path / "bag")
     np.testing.assert_allclose(back.q, line_plan.trajectory.q, atol=1e-12)
     np.testing.assert_allclose(back.t, line_plan.trajectory.t, atol=1e-9)
-    also = softplan.read_trajectory(arm, tmp_path / "bag", format="rosbag", topic="/joint_trajectory")
+    also = softplan.read_trajectory(arm, tmp_path / "bag", format="rosbag", topic="/softplan/joint_trajectory")
     np.testing.assert_array_equal(also.q, back.q)
 
 
