@@ -101,7 +101,7 @@ pub struct MonteCarlo {
     pub first_seed: u64,
     /// Per controller.
     pub controllers: Vec<ControllerDistribution>,
-    /// The replanner's solve-time figures (when the study runs it).
+    /// The solve-time figures of the study's solving controller (the replanner), when it runs one.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mpc_solve_times: Option<SolveTimes>,
 }
@@ -192,9 +192,10 @@ pub(crate) fn run(
             p95_of_max_m: quantile(&max, 0.95),
             draws: runs.iter().map(|r| r.errors.clone()).collect(),
         });
-        if c.info().name == "mpc" {
-            let cs: Vec<&ControllerSummary> =
-                runs.iter().filter_map(|r| r.controller.as_ref()).collect();
+        // A controller that solves something at every tick reports its figures (the replanner).
+        let cs: Vec<&ControllerSummary> =
+            runs.iter().filter_map(|r| r.controller.as_ref()).collect();
+        if solve.is_none() && !cs.is_empty() {
             let medians: Vec<f64> = cs.iter().map(|c| c.solve_time_median_s).collect();
             solve = Some(SolveTimes {
                 solves: cs.iter().map(|c| c.solves).sum(),
