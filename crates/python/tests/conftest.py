@@ -1,12 +1,10 @@
 """Shared fixtures of the Python suite.
 
-``SOFTPLAN_STRICT=1`` (set by ``.ci/run``) turns every "cannot run here" skip (Ray missing, the
-CLI binary missing) into a failure: CI must run everything; elsewhere those tests skip with a
-notice."""
+``SOFTPLAN_STRICT=1`` (set by ``.ci/run``) turns every "cannot run here" skip (Ray missing) into a
+failure: CI must run everything; elsewhere those tests skip with a notice."""
 
 import os
 import pathlib
-import shutil
 
 import pytest
 
@@ -36,14 +34,3 @@ def arm() -> softplan.Robot:
 @pytest.fixture(scope="session")
 def line_plan(arm):
     return softplan.plan(arm, "paper-line")
-
-
-@pytest.fixture(scope="session")
-def cli() -> str:
-    """The `softplan` binary: $SOFTPLAN_CLI, else target/release/softplan of this checkout."""
-    p = os.environ.get("SOFTPLAN_CLI") or str(ROOT / "target" / "release" / "softplan")
-    if not os.path.exists(p):
-        p = shutil.which("softplan") or ""
-    if not p:
-        missing("the softplan CLI is not built (cargo build --release -p softplan-cli)")
-    return p
