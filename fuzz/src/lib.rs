@@ -74,7 +74,7 @@ fn exercise_model(model: &dyn RobotModel) {
             let _ = algorithms::static_pressures(model, &mut data, q);
         }
     }
-    let _ = softplan_planner::task::reach(model);
+    let _ = softplan_planner::reach(model);
 }
 
 fn description_too_big(d: &RobotDescription) -> bool {

@@ -12,7 +12,7 @@ use std::sync::Arc;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use softplan_model::{RobotModel, SoftArm};
-use softplan_planner::{CheckSettings, JointTrajectory, check_trajectory};
+use softplan_planner::{CheckSettings, TrajectoryView, check_trajectory};
 use softplan_sim::{Reference, ReferenceTrajectory, Simulation, SimulationSettings};
 
 /// Largest tip error during the reference a feasible trajectory may show in the nominal plant [m].
@@ -75,7 +75,7 @@ fn run_robot(model: Arc<dyn RobotModel>, cases: u32, min_feasible: usize) {
         let qdd = r.qdd.clone().unwrap();
         let report = check_trajectory(
             m,
-            &JointTrajectory {
+            &TrajectoryView {
                 t: &r.t,
                 q: &r.q,
                 qd: Some(&r.qd),

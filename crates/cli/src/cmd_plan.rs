@@ -8,7 +8,7 @@ use clap::Args;
 use softplan_optim::Control;
 use softplan_planner::{
     CheckReport, CheckSettings, OutcomeKind, Planner, RateLimit, StepRecord, Summary, TaskFile,
-    TrajectoryFormat,
+    TrajectoryFormat, nan_min,
 };
 
 use crate::files;
@@ -223,15 +223,6 @@ pub fn run_plan(a: PlanArgs) -> anyhow::Result<()> {
         );
     }
     Ok(())
-}
-
-/// The smaller of two margins; NaN when either is (f64::min would drop it and hide a NaN margin).
-fn nan_min(a: f64, b: f64) -> f64 {
-    if a.is_nan() || b.is_nan() {
-        f64::NAN
-    } else {
-        a.min(b)
-    }
 }
 
 fn print_summary(r: &PlanReport<'_>) -> anyhow::Result<()> {

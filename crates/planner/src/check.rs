@@ -5,7 +5,7 @@
 //! Pressures at sample `j`: `p_j = alloc(ID(q_j, qd_j, qdd_j))`. Velocities and accelerations are
 //! the trajectory's own when it has them, else backward differences (`qd_0 = 0`, `qdd_0 = 0`).
 //! Rates are backward differences `p_dot_j = (p_j - p_{j-1})/(t_j - t_{j-1})`, with
-//! `p_{-1}` = [`JointTrajectory::p_initial`] (default `p_0`, so `p_dot_0 = 0`).
+//! `p_{-1}` = [`TrajectoryView::p_initial`] (default `p_0`, so `p_dot_0 = 0`).
 //! Bounds: joint limits, `p_min <= p <= p_max`, and the rate bound of [`RateLimit`]: for `lag`
 //! the command `p + tau_p p_dot` within `[p_min, p_max]`, for `constant-box` `|p_dot| <= rate`;
 //! and the torque residual `tau - K_prs p` of every coordinate within
@@ -22,7 +22,7 @@ use softplan_model::{RobotModel, algorithms};
 
 use crate::error::PlanError;
 use crate::settings::RateLimit;
-use crate::violation::{BoundKind, Margins, Quantity, Violation};
+use crate::violation::{BoundKind, Margins, Quantity, Violation, nan_min};
 
 /// Settings of [`check_trajectory`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -116,10 +116,10 @@ pub(crate) fn static_residual(
         .map(|(i, &x)| (i, x)))
 }
 
-/// A joint trajectory to check: sample times and angles, optionally velocities and accelerations
+/// The checker's borrowed view of a joint trajectory: sample times and angles, optionally velocities and accelerations
 /// (else backward differences), and the pressures before the first sample.
 #[derive(Clone, Copy, Debug)]
-pub struct JointTrajectory<'a> {
+pub struct TrajectoryView<'a> {
     /// Sample times, strictly increasing [s].
     pub t: &'a [f64],
     /// Joint angles per sample [rad].
@@ -152,7 +152,7 @@ pub struct CheckReport {
 /// Check a joint trajectory against the robot's joint, pressure and pressure-rate limits.
 pub fn check_trajectory(
     model: &dyn RobotModel,
-    traj: &JointTrajectory<'_>,
+    traj: &TrajectoryView<'_>,
     settings: &CheckSettings,
 ) -> Result<CheckReport, PlanError> {
     let act = model.pressure_actuation()?;
@@ -280,7 +280,7 @@ pub fn check_trajectory(
 }
 
 /// The sizes of every field of `traj` against the robot's, and strictly increasing times.
-fn check_shapes(traj: &JointTrajectory<'_>, nq: usize, nc: usize) -> Result<(), PlanError> {
+fn check_shapes(traj: &TrajectoryView<'_>, nq: usize, nc: usize) -> Result<(), PlanError> {
     let ns = traj.t.len();
     let dim = |what: &str, got: usize, want: usize| {
         if got == want {
@@ -337,9 +337,9 @@ fn backward_differences(t: &[f64], x: &[Vec<f64>]) -> Vec<Vec<f64>> {
 }
 
 /// Backward differences of the pressures; the first sample's rate is taken against
-/// [`JointTrajectory::p_initial`] over the first spacing (or 1 s if there is only one sample),
+/// [`TrajectoryView::p_initial`] over the first spacing (or 1 s if there is only one sample),
 /// or zero without it.
-fn pressure_rates(traj: &JointTrajectory<'_>, pressures: &[Vec<f64>]) -> Vec<Vec<f64>> {
+fn pressure_rates(traj: &TrajectoryView<'_>, pressures: &[Vec<f64>]) -> Vec<Vec<f64>> {
     let ns = pressures.len();
     (0..ns)
         .map(|j| {
@@ -360,16 +360,6 @@ fn pressure_rates(traj: &JointTrajectory<'_>, pressures: &[Vec<f64>]) -> Vec<Vec
                 .collect()
         })
         .collect()
-}
-
-/// The smaller of `a` and `b`, or NaN when either is NaN (`f64::min` would drop the NaN and hide
-/// a failed evaluation behind a finite or infinite margin).
-fn nan_min(a: f64, b: f64) -> f64 {
-    if a.is_nan() || b.is_nan() {
-        f64::NAN
-    } else {
-        a.min(b)
-    }
 }
 
 /// The violations found so far, the margins, and the sample being tested.

@@ -9,7 +9,7 @@ use softplan_model::RobotModel;
 use softplan_optim::{Control, Optimizer, Report, Status, WarmStart};
 
 use crate::error::PlanError;
-use crate::horizon::{CarriedState, HorizonProblem, Stencil};
+use crate::horizon::{CarriedState, HorizonProblem, KnotState, Stencil};
 use crate::settings::PlannerSettings;
 use crate::switching::Switching;
 use crate::task::{StartState, Task, dist};
@@ -225,15 +225,11 @@ impl<'m> Planner<'m> {
         let mut optimizer: Box<dyn Optimizer> =
             softplan_optim::create(&s.solver, &s.solver_settings)?;
         // Skip way points the start already satisfies.
-        let mut target = run.next_target(&start.tip, None, 0);
-        run.aim(&mut hp, target);
-        let mut best_remaining = run.remaining(&start.tip, target);
-        let mut best_step = 0usize;
-        let max_steps = s
-            .max_steps
-            .min((s.max_duration_s / s.dt_s + 1e-9).floor().max(1.0) as usize);
+        run.target = run.next_target(&start.tip, None, 0);
+        run.aim(&mut hp, run.target);
+        run.best = (run.remaining(&start.tip, run.target), 0);
+        let max_steps = self.max_steps();
         let mut warm = WarmStart::new(hp.hold_start());
-        let mut previous_tip = start.tip;
         for step in 1..=max_steps {
             let t_solve = Instant::now();
             let (report, cold_retry) = match run.solve(optimizer.as_mut(), &mut hp, &warm)? {
@@ -249,50 +245,19 @@ impl<'m> Planner<'m> {
                     }));
                 }
             };
-            let solve_time = t_solve.elapsed().as_secs_f64();
+            run.step_wall_time_s.push(t_solve.elapsed().as_secs_f64());
             accumulate(&mut run.totals, &mut run.solver_time_s, &report);
 
-            // Keep the first knot.
+            // Keep the first knot; tell the observer; then the stopping tests of Algorithm 1.
             let (next, knot) = hp.advance(&report.x)?;
-            let t = step as f64 * s.dt_s;
-            run.traj.push(
-                t,
-                knot.q.clone(),
-                knot.qd.clone(),
-                knot.qdd.clone(),
-                knot.p.clone(),
-                knot.p_dot.clone(),
-                knot.tip,
-            );
-            let d_goal = run.distance_to_goal(&knot.tip);
-            let new_target = run.next_target(&knot.tip, Some(&previous_tip), target);
-            previous_tip = knot.tip;
-            let rem = run.remaining(&knot.tip, new_target);
-            if rem < run.closest.0 {
-                run.closest = (rem, step, knot.tip);
-            }
-            run.step_wall_time_s.push(solve_time);
-            run.stats.push(StepStats {
-                step,
-                t_s: t,
-                status: report.status,
-                iterations: report.iterations,
-                evaluations: report.evaluations,
-                cost: report.cost,
-                max_violation: report.max_violation,
-                distance_m: dist(&knot.tip, &run.points[target]),
-                target,
-                cold_retry,
-            });
-
-            // Tell the observer; then the stopping tests of Algorithm 1.
+            let kept = run.keep(step, &knot, &report, cold_retry);
             if let Some(obs) = observer.as_deref_mut() {
                 let rec = StepRecord {
                     step,
-                    t_s: t,
+                    t_s: kept.t_s,
                     tip: knot.tip,
-                    distance_m: d_goal,
-                    target: (new_target, run.points.len()),
+                    distance_m: kept.distance_to_goal,
+                    target: (kept.target, run.points.len()),
                     max_steps,
                     report: &report,
                 };
@@ -300,26 +265,15 @@ impl<'m> Planner<'m> {
                     return Ok(run.finish(PlanOutcome::Stopped { step }));
                 }
             }
-            if new_target + 1 == run.points.len() && d_goal <= s.epsilon_m {
-                return Ok(run.finish(PlanOutcome::Reached));
-            }
-            if rem < best_remaining - s.stall_tolerance_m {
-                best_remaining = rem;
-                best_step = step;
-            } else if step - best_step >= s.stall_window {
-                let (closest_distance_m, closest_step, closest_tip) = run.closest;
-                return Ok(run.finish(PlanOutcome::Stalled {
-                    closest_distance_m,
-                    closest_step,
-                    closest_tip,
-                }));
+            if let Some(outcome) = run.stopping(step, &kept) {
+                return Ok(run.finish(outcome));
             }
 
             // Advance the horizon and warm start the next solve from the shifted solution.
             hp.set_state(next)?;
-            if new_target != target {
-                target = new_target;
-                run.aim(&mut hp, target);
+            if kept.target != run.target {
+                run.target = kept.target;
+                run.aim(&mut hp, run.target);
             }
             warm = if s.warm_start {
                 hp.shifted_warm_start(&report)
@@ -329,6 +283,22 @@ impl<'m> Planner<'m> {
         }
         Ok(run.finish(PlanOutcome::StepLimit { steps: max_steps }))
     }
+
+    /// The step limit in force: `max_steps`, or fewer when `max_duration_s / dt_s` is smaller.
+    fn max_steps(&self) -> usize {
+        let s = &self.settings;
+        s.max_steps
+            .min((s.max_duration_s / s.dt_s + 1e-9).floor().max(1.0) as usize)
+    }
+}
+
+/// What one accepted step left: the knot's time, its distance to the final goal, the target
+/// after the switching rule and the remaining distance along the targets.
+struct Kept {
+    t_s: f64,
+    distance_to_goal: f64,
+    target: usize,
+    remaining: f64,
 }
 
 /// The state of one receding-horizon run: the targets, the knots so far, per-step statistics,
@@ -353,6 +323,12 @@ struct Run<'a> {
     /// Closest approach: the smallest remaining distance along the targets (for a single goal,
     /// the distance to it), its step and tip.
     closest: (f64, usize, [f64; 3]),
+    /// The way point the horizon aims at.
+    target: usize,
+    /// The predicted tip of the last accepted knot (the start's before the first) [m].
+    previous_tip: [f64; 3],
+    /// Progress for the stall test: the best remaining distance and the step that reached it.
+    best: (f64, usize),
 }
 
 impl<'a> Run<'a> {
@@ -396,6 +372,9 @@ impl<'a> Run<'a> {
             solver_time_s: 0.0,
             step_wall_time_s: Vec::new(),
             closest: (0.0, 0, start.tip),
+            target: 0,
+            previous_tip: start.tip,
+            best: (0.0, 0),
         };
         run.closest.0 = run.remaining(&start.tip, 0);
         run
@@ -432,6 +411,66 @@ impl<'a> Run<'a> {
             .map(|p| (*p, weight))
             .collect();
         hp.set_target(self.points[target], &future);
+    }
+
+    /// Append the accepted `knot` of `step` to the trajectory and its statistics, move the
+    /// closest approach, and apply the switching rule.
+    fn keep(&mut self, step: usize, knot: &KnotState, report: &Report, cold_retry: bool) -> Kept {
+        let t = step as f64 * self.settings.dt_s;
+        self.traj.push(
+            t,
+            knot.q.clone(),
+            knot.qd.clone(),
+            knot.qdd.clone(),
+            knot.p.clone(),
+            knot.p_dot.clone(),
+            knot.tip,
+        );
+        let distance_to_goal = self.distance_to_goal(&knot.tip);
+        let target = self.next_target(&knot.tip, Some(&self.previous_tip), self.target);
+        self.previous_tip = knot.tip;
+        let remaining = self.remaining(&knot.tip, target);
+        if remaining < self.closest.0 {
+            self.closest = (remaining, step, knot.tip);
+        }
+        self.stats.push(StepStats {
+            step,
+            t_s: t,
+            status: report.status,
+            iterations: report.iterations,
+            evaluations: report.evaluations,
+            cost: report.cost,
+            max_violation: report.max_violation,
+            distance_m: dist(&knot.tip, &self.points[self.target]),
+            target: self.target,
+            cold_retry,
+        });
+        Kept {
+            t_s: t,
+            distance_to_goal,
+            target,
+            remaining,
+        }
+    }
+
+    /// The stopping tests of Algorithm 1 after `step`: the final goal within `epsilon_m`, or no
+    /// progress of `stall_tolerance_m` within `stall_window` steps.
+    fn stopping(&mut self, step: usize, kept: &Kept) -> Option<PlanOutcome> {
+        let s = self.settings;
+        if kept.target + 1 == self.points.len() && kept.distance_to_goal <= s.epsilon_m {
+            return Some(PlanOutcome::Reached);
+        }
+        if kept.remaining < self.best.0 - s.stall_tolerance_m {
+            self.best = (kept.remaining, step);
+        } else if step - self.best.1 >= s.stall_window {
+            let (closest_distance_m, closest_step, closest_tip) = self.closest;
+            return Some(PlanOutcome::Stalled {
+                closest_distance_m,
+                closest_step,
+                closest_tip,
+            });
+        }
+        None
     }
 
     /// Solve the horizon from `warm`, retrying cold once if the warm solve is not acceptable:
@@ -514,7 +553,7 @@ fn accumulate(t: &mut SolverTotals, solver_time_s: &mut f64, r: &Report) {
 }
 
 /// The carried state of a start (its knot state `(q, qd, 0)` in the settings' scheme).
-pub fn carried_from_start(s: &PlannerSettings, start: &StartState) -> CarriedState {
+fn carried_from_start(s: &PlannerSettings, start: &StartState) -> CarriedState {
     let zero = vec![0.0; start.q.len()];
     let x = Stencil::carried_from_state(s.scheme, s.dt_s, &start.q, &start.qd, &zero);
     CarriedState {

@@ -157,3 +157,13 @@ impl Default for Margins {
         }
     }
 }
+
+/// The smaller of `a` and `b`, or NaN when either is NaN (`f64::min` would drop the NaN and hide
+/// a failed evaluation behind a finite or infinite margin): how margins are combined.
+pub fn nan_min(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.min(b)
+    }
+}

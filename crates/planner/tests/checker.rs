@@ -3,7 +3,7 @@
 
 use softplan_model::SoftArm;
 use softplan_planner::{
-    BoundKind, CheckSettings, JointTrajectory, PlanError, Quantity, RateLimit, check_trajectory,
+    BoundKind, CheckSettings, TrajectoryView, PlanError, Quantity, RateLimit, check_trajectory,
 };
 
 #[test]
@@ -11,7 +11,7 @@ fn a_trajectory_at_rest_is_feasible_with_zero_rates() {
     let robot = SoftArm::default_robot();
     let t: Vec<f64> = (0..5).map(|i| 0.1 * i as f64).collect();
     let q = vec![vec![0.3, -0.4, 0.4, 0.0, 0.1, 0.0]; 5];
-    let jt = JointTrajectory {
+    let jt = TrajectoryView {
         t: &t,
         q: &q,
         qd: None,
@@ -36,7 +36,7 @@ fn every_violated_bound_is_reported_with_time_name_and_amount() {
         vec![0.3, -0.4, 0.4, 0.0, 0.1, 0.0],
     ];
     let zero = vec![vec![0.0; 6]; 3];
-    let jt = JointTrajectory {
+    let jt = TrajectoryView {
         t: &t,
         q: &q,
         qd: Some(&zero),
@@ -89,7 +89,7 @@ fn bad_input_is_an_error() {
     let robot = SoftArm::default_robot();
     let t = vec![0.0, 0.0];
     let q = vec![vec![0.0; 6]; 2];
-    let jt = JointTrajectory {
+    let jt = TrajectoryView {
         t: &t,
         q: &q,
         qd: None,
@@ -99,7 +99,7 @@ fn bad_input_is_an_error() {
     assert!(check_trajectory(&robot, &jt, &CheckSettings::default()).is_err());
     let t = vec![0.0, 0.1];
     let q = vec![vec![0.0; 5]; 2];
-    let jt = JointTrajectory {
+    let jt = TrajectoryView {
         t: &t,
         q: &q,
         qd: None,
@@ -118,7 +118,7 @@ fn non_finite_values_are_violations_and_margins_do_not_hide_them() {
     let mut qd = vec![vec![0.0; 6]; 3];
     qd[1][2] = 1e160;
     let qdd = vec![vec![0.0; 6]; 3];
-    let jt = JointTrajectory {
+    let jt = TrajectoryView {
         t: &t,
         q: &q,
         qd: Some(&qd),
@@ -151,7 +151,7 @@ fn non_finite_values_are_violations_and_margins_do_not_hide_them() {
     // A NaN angle is named as such, at its sample and coordinate.
     let mut q = q.clone();
     q[2][4] = f64::NAN;
-    let jt = JointTrajectory {
+    let jt = TrajectoryView {
         t: &t,
         q: &q,
         qd: None,
@@ -171,7 +171,7 @@ fn non_finite_values_are_violations_and_margins_do_not_hide_them() {
 #[test]
 fn an_empty_trajectory_is_refused() {
     let robot = SoftArm::default_robot();
-    let jt = JointTrajectory {
+    let jt = TrajectoryView {
         t: &[],
         q: &[],
         qd: None,

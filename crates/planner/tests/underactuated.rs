@@ -4,7 +4,7 @@
 
 use softplan_model::{RobotModel, SoftArm, description::Segment};
 use softplan_planner::{
-    BoundKind, CheckSettings, JointTrajectory, PlanError, Planner, StartState, Task,
+    BoundKind, CheckSettings, TrajectoryView, PlanError, Planner, StartState, Task,
     check_trajectory, preset,
 };
 
@@ -40,7 +40,7 @@ fn torque_no_chamber_makes_is_a_checker_violation() {
     // Held bent at joint 0: the spring torque there has no chamber to balance it.
     let t = vec![0.0, 0.1];
     let q = vec![vec![0.3, 0.0, 0.2, 0.0, 0.1, 0.0]; 2];
-    let jt = JointTrajectory {
+    let jt = TrajectoryView {
         t: &t,
         q: &q,
         qd: None,
@@ -303,7 +303,7 @@ fn issue15_static_ik_refuses_an_unbalanced_passive_joint() {
                 let t = [0.0];
                 let qs = [sol.q.clone()];
                 let z = [vec![0.0; 6]];
-                let jt = JointTrajectory {
+                let jt = TrajectoryView {
                     t: &t,
                     q: &qs,
                     qd: Some(&z),
