@@ -5,6 +5,7 @@ use std::path::PathBuf;
 /// Everything that can go wrong reading or writing an interop file. Each variant names the file
 /// (or the message, topic or field) and what was wrong with it.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum InteropError {
     /// Reading or writing a file or directory failed.
     #[error("{action} {path}: {source}")]

@@ -162,6 +162,15 @@ impl SimError {
     }
 }
 
+/// The pressure actuation of `model`, or the [`SimError::Model`] of a model without one
+/// (`NotPressureActuated`), its context saying what was being done (`"building the plant"`).
+pub(crate) fn actuation_of<'m>(
+    model: &'m dyn softplan_model::RobotModel,
+    context: &str,
+) -> Result<&'m softplan_model::PressureActuation, SimError> {
+    model.pressure_actuation().map_err(SimError::model(context))
+}
+
 /// Validation helpers for settings.
 pub(crate) mod check {
     use super::SimError;

@@ -1,19 +1,20 @@
 #![doc = include_str!("../README.md")]
 
-pub mod control;
-pub mod error;
-pub mod integrator;
-pub mod output;
-pub mod perturb;
-pub mod plant;
+// Private modules, their items re-exported below (as `softplan-optim` does).
+mod control;
+mod error;
+mod integrator;
+mod output;
+mod perturb;
+mod plant;
 mod prepare;
-pub mod reference;
-pub mod result;
-pub mod rng;
-pub mod settings;
-pub mod simulation;
-pub mod stats;
-pub mod valve;
+mod reference;
+mod result;
+mod rng;
+mod settings;
+mod simulation;
+mod stats;
+mod valve;
 
 pub use control::{
     ControllerSettings, ControllerSummary, FeedforwardSettings, JointPid, JointPidController,
@@ -29,11 +30,10 @@ pub use reference::{
     PAPER_LINE_GOAL, PAPER_LINE_START, Reference, ReferenceTrajectory, paper_line_configurations,
     paper_line_reference,
 };
+pub use result::{RunSummary, RunTiming, SimulationResult};
 pub use rng::Rng;
-pub use simulation::{
-    DivergenceSettings, MAX_JOINT_TICKS, MAX_SIMULATED_S, RunSummary, RunTiming, Simulation,
-    SimulationResult, SimulationSettings,
-};
+pub use settings::{DivergenceSettings, MAX_JOINT_TICKS, MAX_SIMULATED_S, SimulationSettings};
+pub use simulation::Simulation;
 pub use stats::{Axes, ErrorTable, TrackingStatistics};
 pub use valve::{
     CommandKind, FirstOrderLag, OrificeSettings, OrificeSizing, OrificeValves, PressureDynamics,

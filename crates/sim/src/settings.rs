@@ -9,6 +9,12 @@ use crate::integrator::IntegratorSettings;
 use crate::perturb::PlantSettings;
 use crate::valve::ValveSettings;
 
+/// Size limit: simulated time, the reference's duration plus `settle_time_s` \[s\] (one hour).
+pub const MAX_SIMULATED_S: f64 = 3600.0;
+/// Size limit: joint-controller ticks of a run (simulated time times `joint_rate_hz`; one hour at
+/// 1 kHz).
+pub const MAX_JOINT_TICKS: usize = 3_600_000;
+
 /// Bounds beyond which a run is declared diverged (the run stops with [`SimError::Diverged`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -79,13 +85,13 @@ impl SimulationSettings {
         self.plant.validate()?;
         self.controller.validate(nq)?;
         check::non_negative("settle_time_s", self.settle_time_s)?;
-        if self.settle_time_s > crate::simulation::MAX_SIMULATED_S {
+        if self.settle_time_s > MAX_SIMULATED_S {
             return Err(SimError::invalid(
                 "settle_time_s",
                 self.settle_time_s,
                 format!(
                     "must be at most {} s (the size limit of the simulated time)",
-                    crate::simulation::MAX_SIMULATED_S
+                    MAX_SIMULATED_S
                 ),
             ));
         }

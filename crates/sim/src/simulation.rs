@@ -14,24 +14,23 @@ use std::time::Instant;
 
 use softplan_model::{ModelError, PressureActuation, RobotModel, algorithms};
 
-use crate::control::{JointPidController, OuterController, PressurePid, TickInput};
-use crate::error::SimError;
+use crate::control::{
+    ControllerSettings, JointPidController, OuterController, PressurePid, TickInput,
+};
+use crate::error::{SimError, actuation_of};
 use crate::output::TimeSeries;
 use crate::perturb::Perturbation;
-use crate::plant::{Plant, PlantState};
+use crate::plant::{Plant, PlantData, PlantState};
 use crate::prepare::{Prepared, prepare};
 use crate::reference::Reference;
-pub use crate::result::{RunSummary, RunTiming, SimulationResult};
+use crate::result::{RunSummary, RunTiming, SimulationResult};
 use crate::rng::Rng;
-pub use crate::settings::{DivergenceSettings, SimulationSettings};
+use crate::settings::{DivergenceSettings, MAX_JOINT_TICKS, MAX_SIMULATED_S, SimulationSettings};
 use crate::stats::{ErrorTable, TrackingStatistics};
 use crate::valve::CommandKind;
 
-/// Size limit: simulated time, the reference's duration plus `settle_time_s` \[s\] (one hour).
-pub const MAX_SIMULATED_S: f64 = 3600.0;
-/// Size limit: joint-controller ticks of a run (simulated time times `joint_rate_hz`; one hour at
-/// 1 kHz).
-pub const MAX_JOINT_TICKS: usize = 3_600_000;
+/// What every model call of this file is doing when it fails.
+const PREPARING: &str = "preparing the simulation";
 
 /// A prepared run: the controller's model, the plant, and the resampled reference. [`Self::run`]
 /// can be called any number of times and gives bit-identical results.
@@ -48,12 +47,6 @@ pub struct Simulation {
     steps: usize,
     integral0: Vec<f64>,
     initial_state: PlantState,
-}
-
-fn actuation_of(model: &dyn RobotModel) -> Result<&PressureActuation, SimError> {
-    model
-        .pressure_actuation()
-        .map_err(SimError::model("preparing the simulation"))
 }
 
 impl Simulation {
@@ -88,7 +81,7 @@ impl Simulation {
     ) -> Result<Self, SimError> {
         let nq = model.nq();
         settings.validate(nq)?;
-        let act = actuation_of(model.as_ref())?;
+        let act = actuation_of(model.as_ref(), PREPARING)?;
         let nc = act.num_chambers();
         if plant.nq() != nq || plant.num_chambers() != nc {
             return Err(SimError::DimensionMismatch {
@@ -109,26 +102,8 @@ impl Simulation {
         let dt_j = 1.0 / c.joint_rate_hz;
         let div = c.joint_divider();
         let duration = reference.duration();
-        let total = duration + settings.settle_time_s;
         // Bounded before anything is allocated per tick.
-        if total.is_nan() || total > MAX_SIMULATED_S {
-            return Err(SimError::invalid(
-                "reference duration + settle_time_s",
-                format!("{duration:e} s + {:e} s", settings.settle_time_s),
-                format!("the simulated time must be at most {MAX_SIMULATED_S} s (the size limit)"),
-            ));
-        }
-        if total * c.joint_rate_hz > MAX_JOINT_TICKS as f64 {
-            return Err(SimError::invalid(
-                "controller.joint_rate_hz",
-                format!("{:e}", c.joint_rate_hz),
-                format!(
-                    "gives {:e} joint ticks over {total:e} s; at most {MAX_JOINT_TICKS} (the size limit)",
-                    total * c.joint_rate_hz
-                ),
-            ));
-        }
-        let joint_steps = ((total / dt_j) - 1e-9).ceil().max(0.0) as usize;
+        let joint_steps = joint_steps(duration, settings)?;
         let steps = joint_steps * div;
         let lag_scale = c
             .feedforward
@@ -142,24 +117,8 @@ impl Simulation {
             lag_scale,
         )?;
 
-        // Bumpless start: the controller has been holding the start configuration.
         let start = reference.start().to_vec();
-        let z = vec![0.0; nq];
-        let mut data = model.create_data();
-        let mut p_hold = algorithms::static_pressures(model.as_ref(), &mut data, &start)
-            .map_err(SimError::model("computing the start's static torque"))?
-            .as_slice()
-            .to_vec();
-        let tau_static = data.tau.clone();
-        if !c.feedforward.enabled {
-            act.allocate(&z, &mut p_hold);
-        }
-        for (x, ch) in p_hold.iter_mut().zip(act.chambers()) {
-            *x = x.clamp(ch.p_min, ch.p_max);
-        }
-        let mut tau_hold = vec![0.0; nq];
-        act.torque(&p_hold, &mut tau_hold);
-        let integral0: Vec<f64> = (0..nq).map(|i| tau_static[i] - tau_hold[i]).collect();
+        let integral0 = bumpless_integral(model.as_ref(), act, &start, c)?;
         let mut pd = plant.create_data();
         let initial_state = plant.rest_state(&mut pd, &start)?;
         Ok(Simulation {
@@ -209,7 +168,7 @@ impl Simulation {
 
     /// Run from an explicit initial plant state.
     pub fn run_from(&self, state: PlantState) -> Result<SimulationResult, SimError> {
-        let act = actuation_of(self.model.as_ref())?;
+        let act = actuation_of(self.model.as_ref(), PREPARING)?;
         let mut joint = self.default_controller(act);
         self.run_from_with(state, &mut joint)
     }
@@ -235,15 +194,17 @@ impl Simulation {
     }
 
     /// Run from an explicit initial plant state with `controller` as the outer loop.
+    ///
+    /// Per pressure tick `k`: on a joint tick the outer controller's tick (measure, control,
+    /// record), then the transfer of its reference pressures and the pressure loop, then one
+    /// plant step with the valve commands held and the divergence test.
     pub fn run_from_with(
         &self,
         mut state: PlantState,
         controller: &mut dyn OuterController,
     ) -> Result<SimulationResult, SimError> {
-        let s = &self.settings;
-        let c = &s.controller;
         let model = self.model.as_ref();
-        let act = actuation_of(model)?;
+        let act = actuation_of(model, PREPARING)?;
         let (nq, nc) = (model.nq(), act.num_chambers());
         if state.q.len() != nq || state.qd.len() != nq || state.p.len() != nc {
             return Err(SimError::DimensionMismatch {
@@ -252,151 +213,202 @@ impl Simulation {
                 got: state.q.len() + state.qd.len() + state.p.len(),
             });
         }
+        let c = &self.settings.controller;
         let dt_p = 1.0 / c.pressure_rate_hz;
-        let dt_j = 1.0 / c.joint_rate_hz;
         let div = c.joint_divider();
-        let out_every = ((c.joint_rate_hz / s.output_rate_hz).round() as usize).max(1);
-        let pressure_kind = self.plant.pressure_dynamics().command_kind();
-        let plant_model = self.plant.model().clone();
-
-        let mut pd = self.plant.create_data();
-        let mut ppid = PressurePid::new(&c.pressure, act, dt_p);
-        let mut noise = Rng::new(s.plant.seed, 0x0015_e000_0002);
-        // The outer controller's pressure readings: a stream of their own.
-        let mut p_noise = Rng::new(s.plant.seed, 0x0015_e000_0003);
-        let mut p_meas_joint = vec![0.0; nc];
-        let n_j = self.reference.n;
-        let n_out = n_j / out_every + 2;
-        let mut series = TimeSeries::with_capacity(nq, nc, n_out);
-        let mut tips: Vec<[f64; 3]> = Vec::with_capacity(n_j);
-        let mut times: Vec<f64> = Vec::with_capacity(n_j);
-
-        let mut q_meas = vec![0.0; nq];
-        let mut p_meas = vec![0.0; nc];
-        let mut p_ref_joint = state.p.clone();
-        let mut p_ref = state.p.clone();
-        let mut command = vec![0.0; nc];
-        let mut next_transfer = 0.0;
-        let mut saturated_ticks = 0usize;
-
+        let mut run = RunBuffers::new(self, act, &state);
         let wall = Instant::now();
         for k in 0..=self.steps {
             let t = k as f64 * dt_p;
-            if k.is_multiple_of(div) {
-                let j = k / div;
-                let sig = s.plant.joint_noise;
-                for i in 0..nq {
-                    q_meas[i] = state.q[i] + if sig > 0.0 { sig * noise.normal() } else { 0.0 };
-                }
-                let r = &self.reference;
-                let p_ff = r.p_ff.as_ref().map(|v| &v[j * nc..(j + 1) * nc]);
-                let sig_p = s.plant.pressure_noise;
-                for i in 0..nc {
-                    p_meas_joint[i] = state.p[i]
-                        + if sig_p > 0.0 {
-                            sig_p * p_noise.normal()
-                        } else {
-                            0.0
-                        };
-                }
-                let input = TickInput {
-                    tick: j,
-                    t,
-                    dt: dt_j,
-                    q_meas: &q_meas,
-                    p_meas: &p_meas_joint,
-                    q_ref: &r.q[j * nq..(j + 1) * nq],
-                    qd_ref: &r.qd[j * nq..(j + 1) * nq],
-                    p_ff,
-                    tip_ref: r.tip[j],
-                };
-                controller.tick(&input, &mut p_ref_joint)?;
-                if act
-                    .chambers()
-                    .iter()
-                    .zip(&p_ref_joint)
-                    .any(|(ch, &x)| x <= ch.p_min || x >= ch.p_max)
-                {
-                    saturated_ticks += 1;
-                }
-                let tip =
-                    algorithms::forward_kinematics(plant_model.as_ref(), pd.model_data(), &state.q)
-                        .map_err(|source| SimError::ModelAtStep {
-                            step: k,
-                            time: self.t0 + t,
-                            source,
-                        })?;
-                let tip = [tip.position[0], tip.position[1], tip.position[2]];
-                tips.push(tip);
-                times.push(self.t0 + t);
-                if j.is_multiple_of(out_every) || k == self.steps {
-                    series.t.push(self.t0 + t);
-                    series.q.push(&state.q);
-                    series.qd.push(&state.qd);
-                    series.reference_q.push(&r.q[j * nq..(j + 1) * nq]);
-                    series.pressures.push(&state.p);
-                    // The pressure loop's reference and command of this tick are pushed below.
-                    series.tip.push(&tip);
-                    series.reference_tip.push(&r.tip[j]);
-                }
+            let joint_tick = k.is_multiple_of(div);
+            let record =
+                joint_tick && ((k / div).is_multiple_of(run.out_every) || k == self.steps);
+            if joint_tick {
+                self.joint_tick(&mut run, act, controller, &state, k, t, record)?;
             }
-            // Transfer of reference pressures to the pressure controller.
-            match c.pressure_command_rate_hz {
-                None => p_ref.copy_from_slice(&p_ref_joint),
-                Some(rate) => {
-                    if t + 1e-12 >= next_transfer {
-                        p_ref.copy_from_slice(&p_ref_joint);
-                        next_transfer += 1.0 / rate;
-                    }
-                }
-            }
-            // Pressure loop.
-            match pressure_kind {
-                CommandKind::PressureCommand => command.copy_from_slice(&p_ref),
-                CommandKind::PwmDuty => {
-                    let sig = s.plant.pressure_noise;
-                    for i in 0..nc {
-                        p_meas[i] = state.p[i] + if sig > 0.0 { sig * noise.normal() } else { 0.0 };
-                    }
-                    ppid.update(&p_ref, &p_meas, &mut command);
-                }
-            }
-            if let Some((i, &x)) = command.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-                return Err(SimError::NonFinite {
-                    step: k,
-                    time: self.t0 + t,
-                    quantity: "command",
-                    index: i,
-                    value: x,
-                });
-            }
-            if k.is_multiple_of(div) && ((k / div).is_multiple_of(out_every) || k == self.steps) {
-                series.reference_pressures.push(&p_ref);
-                series.valve_commands.push(&command);
+            self.pressure_tick(&mut run, &state, k, t)?;
+            if record {
+                run.series.reference_pressures.push(&run.p_ref);
+                run.series.valve_commands.push(&run.command);
             }
             if k == self.steps {
                 break;
             }
-            self.plant
-                .step(&mut pd, &mut state, &command, t, dt_p)
-                .map_err(|source| match source {
-                    ModelError::NonFinite { what, index, value } => SimError::NonFinite {
-                        step: k,
-                        time: self.t0 + t + dt_p,
-                        quantity: what,
-                        index,
-                        value,
-                    },
-                    source => SimError::ModelAtStep {
-                        step: k,
-                        time: self.t0 + t,
-                        source,
-                    },
-                })?;
-            check_state(&state, &s.divergence, k, self.t0 + t + dt_p)?;
+            self.plant_step(&mut run.pd, &mut state, &run.command, k, t, dt_p)?;
         }
         let wall_time = wall.elapsed().as_secs_f64();
+        Ok(self.result(run, act, controller, wall_time))
+    }
 
+    /// One joint tick `j = k / div` at time `t` of the pressure clock: the measured angles and
+    /// pressures (with their noise), the outer controller's reference pressures into
+    /// `run.p_ref_joint`, the saturation count, and the tip (recorded with the state when
+    /// `record`).
+    #[allow(clippy::too_many_arguments)]
+    fn joint_tick(
+        &self,
+        run: &mut RunBuffers,
+        act: &PressureActuation,
+        controller: &mut dyn OuterController,
+        state: &PlantState,
+        k: usize,
+        t: f64,
+        record: bool,
+    ) -> Result<(), SimError> {
+        let s = &self.settings;
+        let c = &s.controller;
+        let (nq, nc) = (state.q.len(), state.p.len());
+        let j = k / c.joint_divider();
+        let sig = s.plant.joint_noise;
+        for i in 0..nq {
+            run.q_meas[i] = state.q[i] + if sig > 0.0 { sig * run.noise.normal() } else { 0.0 };
+        }
+        let r = &self.reference;
+        let p_ff = r.p_ff.as_ref().map(|v| &v[j * nc..(j + 1) * nc]);
+        let sig_p = s.plant.pressure_noise;
+        for i in 0..nc {
+            run.p_meas_joint[i] = state.p[i]
+                + if sig_p > 0.0 {
+                    sig_p * run.p_noise.normal()
+                } else {
+                    0.0
+                };
+        }
+        let input = TickInput {
+            tick: j,
+            t,
+            dt: 1.0 / c.joint_rate_hz,
+            q_meas: &run.q_meas,
+            p_meas: &run.p_meas_joint,
+            q_ref: &r.q[j * nq..(j + 1) * nq],
+            qd_ref: &r.qd[j * nq..(j + 1) * nq],
+            p_ff,
+            tip_ref: r.tip[j],
+        };
+        controller.tick(&input, &mut run.p_ref_joint)?;
+        if act
+            .chambers()
+            .iter()
+            .zip(&run.p_ref_joint)
+            .any(|(ch, &x)| x <= ch.p_min || x >= ch.p_max)
+        {
+            run.saturated_ticks += 1;
+        }
+        let tip =
+            algorithms::forward_kinematics(self.plant.model().as_ref(), run.pd.model_data(), &state.q)
+                .map_err(|source| SimError::ModelAtStep {
+                    step: k,
+                    time: self.t0 + t,
+                    source,
+                })?;
+        let tip = [tip.position[0], tip.position[1], tip.position[2]];
+        run.tips.push(tip);
+        run.times.push(self.t0 + t);
+        if record {
+            let series = &mut run.series;
+            series.t.push(self.t0 + t);
+            series.q.push(&state.q);
+            series.qd.push(&state.qd);
+            series.reference_q.push(&r.q[j * nq..(j + 1) * nq]);
+            series.pressures.push(&state.p);
+            // The pressure loop's reference and command of this tick are pushed after it.
+            series.tip.push(&tip);
+            series.reference_tip.push(&r.tip[j]);
+        }
+        Ok(())
+    }
+
+    /// One pressure tick: the transfer of the joint controller's reference pressures (every
+    /// tick, or at `pressure_command_rate_hz`), then the valve commands: the reference itself for
+    /// pressure commands, the pressure PID on the measured pressures for PWM duties.
+    fn pressure_tick(
+        &self,
+        run: &mut RunBuffers,
+        state: &PlantState,
+        k: usize,
+        t: f64,
+    ) -> Result<(), SimError> {
+        let s = &self.settings;
+        match s.controller.pressure_command_rate_hz {
+            None => run.p_ref.copy_from_slice(&run.p_ref_joint),
+            Some(rate) => {
+                if t + 1e-12 >= run.next_transfer {
+                    run.p_ref.copy_from_slice(&run.p_ref_joint);
+                    run.next_transfer += 1.0 / rate;
+                }
+            }
+        }
+        match self.plant.pressure_dynamics().command_kind() {
+            CommandKind::PressureCommand => run.command.copy_from_slice(&run.p_ref),
+            CommandKind::PwmDuty => {
+                let sig = s.plant.pressure_noise;
+                for i in 0..state.p.len() {
+                    run.p_meas[i] =
+                        state.p[i] + if sig > 0.0 { sig * run.noise.normal() } else { 0.0 };
+                }
+                run.ppid.update(&run.p_ref, &run.p_meas, &mut run.command);
+            }
+        }
+        if let Some((i, &x)) = run.command.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return Err(SimError::NonFinite {
+                step: k,
+                time: self.t0 + t,
+                quantity: "command",
+                index: i,
+                value: x,
+            });
+        }
+        Ok(())
+    }
+
+    /// One plant period from `t` with `command` held, then the divergence test of the new state.
+    fn plant_step(
+        &self,
+        pd: &mut PlantData,
+        state: &mut PlantState,
+        command: &[f64],
+        k: usize,
+        t: f64,
+        dt_p: f64,
+    ) -> Result<(), SimError> {
+        self.plant
+            .step(pd, state, command, t, dt_p)
+            .map_err(|source| match source {
+                ModelError::NonFinite { what, index, value } => SimError::NonFinite {
+                    step: k,
+                    time: self.t0 + t + dt_p,
+                    quantity: what,
+                    index,
+                    value,
+                },
+                source => SimError::ModelAtStep {
+                    step: k,
+                    time: self.t0 + t,
+                    source,
+                },
+            })?;
+        check_state(state, &self.settings.divergence, k, self.t0 + t + dt_p)
+    }
+
+    /// The result of a finished run: tracking statistics over the whole run and the reference's
+    /// span, the recorded series and the run's summary.
+    fn result(
+        &self,
+        run: RunBuffers,
+        act: &PressureActuation,
+        controller: &dyn OuterController,
+        wall_time: f64,
+    ) -> SimulationResult {
+        let model = self.model.as_ref();
+        let s = &self.settings;
+        let RunBuffers {
+            pd,
+            series,
+            tips,
+            times,
+            saturated_ticks,
+            ..
+        } = run;
         let r = &self.reference;
         let overall = ErrorTable::from_tips(&times, &tips, &r.tip);
         let reference_span = (self.duration > 0.0).then(|| {
@@ -409,13 +421,14 @@ impl Simulation {
             }
             _ => 0.0,
         };
+        let dt_p = 1.0 / s.controller.pressure_rate_hz;
         let simulated_time = self.steps as f64 * dt_p;
-        Ok(SimulationResult {
+        SimulationResult {
             robot: model.name().to_string(),
             coordinates: model.coordinate_names().to_vec(),
             chambers: act.chambers().iter().map(|c| c.name.clone()).collect(),
             valve_model: self.plant.pressure_dynamics().name().to_string(),
-            command_kind: pressure_kind,
+            command_kind: self.plant.pressure_dynamics().command_kind(),
             settings: s.clone(),
             perturbations: self.perturbations.clone(),
             valve_parameters: self.plant.pressure_dynamics().parameters(),
@@ -439,8 +452,116 @@ impl Simulation {
             },
             series,
             controller: controller.summary(),
-        })
+        }
     }
+}
+
+/// The buffers and noise streams of one run, allocated before its loop (the loop allocates
+/// only the recording).
+struct RunBuffers {
+    pd: PlantData,
+    ppid: PressurePid,
+    /// The joint angles' noise, and the pressure loop's readings of PWM valves.
+    noise: Rng,
+    /// The outer controller's pressure readings: a stream of their own.
+    p_noise: Rng,
+    q_meas: Vec<f64>,
+    p_meas: Vec<f64>,
+    p_meas_joint: Vec<f64>,
+    /// The outer controller's reference pressures, and the pressure loop's copy of them.
+    p_ref_joint: Vec<f64>,
+    p_ref: Vec<f64>,
+    command: Vec<f64>,
+    /// Time of the next transfer of reference pressures \[s\].
+    next_transfer: f64,
+    saturated_ticks: usize,
+    /// Joint ticks per recorded sample.
+    out_every: usize,
+    series: TimeSeries,
+    tips: Vec<[f64; 3]>,
+    times: Vec<f64>,
+}
+
+impl RunBuffers {
+    fn new(sim: &Simulation, act: &PressureActuation, state: &PlantState) -> Self {
+        let s = &sim.settings;
+        let c = &s.controller;
+        let (nq, nc) = (state.q.len(), state.p.len());
+        let out_every = ((c.joint_rate_hz / s.output_rate_hz).round() as usize).max(1);
+        let n_j = sim.reference.n;
+        RunBuffers {
+            pd: sim.plant.create_data(),
+            ppid: PressurePid::new(&c.pressure, act, 1.0 / c.pressure_rate_hz),
+            noise: Rng::new(s.plant.seed, 0x0015_e000_0002),
+            p_noise: Rng::new(s.plant.seed, 0x0015_e000_0003),
+            q_meas: vec![0.0; nq],
+            p_meas: vec![0.0; nc],
+            p_meas_joint: vec![0.0; nc],
+            p_ref_joint: state.p.clone(),
+            p_ref: state.p.clone(),
+            command: vec![0.0; nc],
+            next_transfer: 0.0,
+            saturated_ticks: 0,
+            out_every,
+            series: TimeSeries::with_capacity(nq, nc, n_j / out_every + 2),
+            tips: Vec::with_capacity(n_j),
+            times: Vec::with_capacity(n_j),
+        }
+    }
+}
+
+/// Joint ticks of a run of a reference lasting `duration` \[s\] plus the settling time, or the
+/// setting error when the simulated time or the number of ticks exceeds its size limit.
+fn joint_steps(duration: f64, settings: &SimulationSettings) -> Result<usize, SimError> {
+    let c = &settings.controller;
+    let total = duration + settings.settle_time_s;
+    if total.is_nan() || total > MAX_SIMULATED_S {
+        return Err(SimError::invalid(
+            "reference duration + settle_time_s",
+            format!("{duration:e} s + {:e} s", settings.settle_time_s),
+            format!("the simulated time must be at most {MAX_SIMULATED_S} s (the size limit)"),
+        ));
+    }
+    if total * c.joint_rate_hz > MAX_JOINT_TICKS as f64 {
+        return Err(SimError::invalid(
+            "controller.joint_rate_hz",
+            format!("{:e}", c.joint_rate_hz),
+            format!(
+                "gives {:e} joint ticks over {total:e} s; at most {MAX_JOINT_TICKS} (the size limit)",
+                total * c.joint_rate_hz
+            ),
+        ));
+    }
+    let dt_j = 1.0 / c.joint_rate_hz;
+    Ok(((total / dt_j) - 1e-9).ceil().max(0.0) as usize)
+}
+
+/// The joint PID's integrators for a bumpless start: the controller has been holding `start`,
+/// so they hold the static torque minus what the holding pressures (the static ones with the
+/// feedforward, the allocation's bias without, clamped to the limits) already make [N m].
+fn bumpless_integral(
+    model: &dyn RobotModel,
+    act: &PressureActuation,
+    start: &[f64],
+    c: &ControllerSettings,
+) -> Result<Vec<f64>, SimError> {
+    let nq = model.nq();
+    let z = vec![0.0; nq];
+    let mut data = model.create_data();
+    let mut p_hold = algorithms::static_pressures(model, &mut data, start)
+        .map_err(SimError::model("computing the start's static torque"))?
+        .as_slice()
+        .to_vec();
+    let tau_static = data.tau.clone();
+    if !c.feedforward.enabled {
+        act.allocate(&z, &mut p_hold);
+    }
+    for (x, ch) in p_hold.iter_mut().zip(act.chambers()) {
+        *x = x.clamp(ch.p_min, ch.p_max);
+    }
+    let mut tau_hold = vec![0.0; nq];
+    act.torque(&p_hold, &mut tau_hold);
+    Ok((0..nq).map(|i| tau_static[i] - tau_hold[i]).collect())
 }
 
 fn check_state(
