@@ -3,7 +3,8 @@
 //!
 //! Every problem provides the analytic gradient, dense Jacobians and the Hessian of the
 //! Lagrangian; wrap it in [`Masked`] to hide capabilities (e.g. to exercise the
-//! finite-difference fallbacks).
+//! finite-difference fallbacks), or in a [`Delegate`] with an [`Intercept`] of your own to
+//! change any other call (a cost that fails after some calls, ...).
 //!
 //! | case | n | m_I | m_E | what it exercises |
 //! | --- | --- | --- | --- | --- |
@@ -23,6 +24,7 @@
 //! The problems live in one module per family (`hock_schittkowski`, `rosenbrock`,
 //! `random_qp`, `planner_like`); all are re-exported at the crate root.
 
+mod delegate;
 mod fn_problem;
 mod hock_schittkowski;
 mod known_qp;
@@ -31,10 +33,11 @@ mod planner_like;
 mod random_qp;
 mod rosenbrock;
 
+pub use delegate::{Capability, Delegate, Intercept};
 pub use fn_problem::FnProblem;
 pub use hock_schittkowski::{hs6, hs7, hs21, hs35, hs71, hs76};
 pub use known_qp::{KnownQp, Shape};
-pub use masked::Masked;
+pub use masked::{Mask, Masked};
 pub use planner_like::{PLANNER_F_STAR, PLANNER_X_STAR, PlannerLike, planner_like};
 pub use random_qp::{ConvexQp, SplitMix64, random_qp200};
 pub use rosenbrock::rosenbrock20;

@@ -3,26 +3,20 @@
 //! best feasible point it saw.
 
 use softplan_optim::*;
-use softplan_optim_testproblems::{self as test_problems, TestCase};
+use softplan_optim_testproblems::{
+    self as test_problems, Capability, Delegate, Intercept, TestCase,
+};
 
-/// Wraps a problem; from call `fail_after` on, the cost is NaN or an error.
-struct Faulty<'a> {
-    inner: &'a mut dyn Problem,
+/// From call `fail_after` on, the cost is NaN or an error (gradient and Jacobians passed
+/// through, Hessians hidden).
+struct Faulty {
     calls: usize,
     fail_after: usize,
     nan: bool,
 }
 
-impl Domain for Faulty<'_> {
-    fn dim(&self) -> usize {
-        self.inner.dim()
-    }
-    fn bounds(&self) -> (&[f64], &[f64]) {
-        self.inner.bounds()
-    }
-}
-impl Cost for Faulty<'_> {
-    fn cost(&mut self, x: &[f64]) -> Result<f64, EvalError> {
+impl Intercept for Faulty {
+    fn cost(&mut self, inner: &mut dyn Problem, x: &[f64]) -> Result<f64, EvalError> {
         self.calls += 1;
         if self.calls > self.fail_after {
             if self.nan {
@@ -30,29 +24,23 @@ impl Cost for Faulty<'_> {
             }
             return Err(EvalError::new("model blew up"));
         }
-        self.inner.cost(x)
+        inner.cost(x)
     }
-}
-impl Constraints for Faulty<'_> {
-    fn num_ineq(&self) -> usize {
-        self.inner.num_ineq()
+    /// Through the failing cost (not the inner problem's fast path).
+    fn evaluate(
+        &mut self,
+        inner: &mut dyn Problem,
+        x: &[f64],
+        g: &mut [f64],
+        h: &mut [f64],
+    ) -> Result<f64, EvalError> {
+        let f = self.cost(inner, x)?;
+        inner.ineq(x, g)?;
+        inner.eq(x, h)?;
+        Ok(f)
     }
-    fn num_eq(&self) -> usize {
-        self.inner.num_eq()
-    }
-    fn ineq(&mut self, x: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
-        self.inner.ineq(x, g)
-    }
-    fn eq(&mut self, x: &[f64], h: &mut [f64]) -> Result<(), EvalError> {
-        self.inner.eq(x, h)
-    }
-}
-impl Problem for Faulty<'_> {
-    fn as_gradient(&mut self) -> Option<&mut dyn Gradient> {
-        self.inner.as_gradient()
-    }
-    fn as_jacobians(&mut self) -> Option<&mut dyn Jacobians> {
-        self.inner.as_jacobians()
+    fn exposes(&self, capability: Capability) -> bool {
+        capability != Capability::Hessians
     }
 }
 
@@ -83,12 +71,14 @@ fn nan_and_errors_stop_with_evaluation_failed() {
         for nan in [true, false] {
             let mut case = feasible_case();
             let r = {
-                let mut faulty = Faulty {
-                    inner: &mut *case.problem,
-                    calls: 0,
-                    fail_after: 3,
-                    nan,
-                };
+                let mut faulty = Delegate::new(
+                    &mut *case.problem,
+                    Faulty {
+                        calls: 0,
+                        fail_after: 3,
+                        nan,
+                    },
+                );
                 create(b.name, &SolverSettings::default())
                     .unwrap()
                     .solve(&mut faulty, &WarmStart::new(case.x0.clone()), None)
@@ -113,12 +103,14 @@ fn nan_and_errors_stop_with_evaluation_failed() {
 fn nan_on_the_first_evaluation() {
     for b in built() {
         let mut case = feasible_case();
-        let mut faulty = Faulty {
-            inner: &mut *case.problem,
-            calls: 0,
-            fail_after: 0,
-            nan: true,
-        };
+        let mut faulty = Delegate::new(
+            &mut *case.problem,
+            Faulty {
+                calls: 0,
+                fail_after: 0,
+                nan: true,
+            },
+        );
         let r = create(b.name, &SolverSettings::default())
             .unwrap()
             .solve(&mut faulty, &WarmStart::new(case.x0.clone()), None)

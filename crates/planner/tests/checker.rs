@@ -3,7 +3,7 @@
 
 use softplan_model::SoftArm;
 use softplan_planner::{
-    BoundKind, CheckSettings, TrajectoryView, PlanError, Quantity, RateLimit, check_trajectory,
+    BoundKind, CheckSettings, PlanError, Quantity, RateLimit, TrajectoryView, check_trajectory,
 };
 
 #[test]

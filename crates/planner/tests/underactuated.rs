@@ -4,7 +4,7 @@
 
 use softplan_model::{RobotModel, SoftArm, description::Segment};
 use softplan_planner::{
-    BoundKind, CheckSettings, TrajectoryView, PlanError, Planner, StartState, Task,
+    BoundKind, CheckSettings, PlanError, Planner, StartState, Task, TrajectoryView,
     check_trajectory, preset,
 };
 

@@ -50,9 +50,8 @@ pub(crate) fn prepare(
 
     let ff = &settings.controller.feedforward;
     let p_ff = if ff.enabled {
-        let (mut out, rate) = planned_or_model_pressures(
-            model, &mut data, reference, &samples, &ticks, &p_end,
-        )?;
+        let (mut out, rate) =
+            planned_or_model_pressures(model, &mut data, reference, &samples, &ticks, &p_end)?;
         for j in 0..n {
             for (i, ch) in act.chambers().iter().enumerate() {
                 let x = &mut out[j * ticks.nc + i];

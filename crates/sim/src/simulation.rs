@@ -221,8 +221,7 @@ impl Simulation {
         for k in 0..=self.steps {
             let t = k as f64 * dt_p;
             let joint_tick = k.is_multiple_of(div);
-            let record =
-                joint_tick && ((k / div).is_multiple_of(run.out_every) || k == self.steps);
+            let record = joint_tick && ((k / div).is_multiple_of(run.out_every) || k == self.steps);
             if joint_tick {
                 self.joint_tick(&mut run, act, controller, &state, k, t, record)?;
             }
@@ -261,7 +260,12 @@ impl Simulation {
         let j = k / c.joint_divider();
         let sig = s.plant.joint_noise;
         for i in 0..nq {
-            run.q_meas[i] = state.q[i] + if sig > 0.0 { sig * run.noise.normal() } else { 0.0 };
+            run.q_meas[i] = state.q[i]
+                + if sig > 0.0 {
+                    sig * run.noise.normal()
+                } else {
+                    0.0
+                };
         }
         let r = &self.reference;
         let p_ff = r.p_ff.as_ref().map(|v| &v[j * nc..(j + 1) * nc]);
@@ -294,13 +298,16 @@ impl Simulation {
         {
             run.saturated_ticks += 1;
         }
-        let tip =
-            algorithms::forward_kinematics(self.plant.model().as_ref(), run.pd.model_data(), &state.q)
-                .map_err(|source| SimError::ModelAtStep {
-                    step: k,
-                    time: self.t0 + t,
-                    source,
-                })?;
+        let tip = algorithms::forward_kinematics(
+            self.plant.model().as_ref(),
+            run.pd.model_data(),
+            &state.q,
+        )
+        .map_err(|source| SimError::ModelAtStep {
+            step: k,
+            time: self.t0 + t,
+            source,
+        })?;
         let tip = [tip.position[0], tip.position[1], tip.position[2]];
         run.tips.push(tip);
         run.times.push(self.t0 + t);
@@ -343,8 +350,12 @@ impl Simulation {
             CommandKind::PwmDuty => {
                 let sig = s.plant.pressure_noise;
                 for i in 0..state.p.len() {
-                    run.p_meas[i] =
-                        state.p[i] + if sig > 0.0 { sig * run.noise.normal() } else { 0.0 };
+                    run.p_meas[i] = state.p[i]
+                        + if sig > 0.0 {
+                            sig * run.noise.normal()
+                        } else {
+                            0.0
+                        };
                 }
                 run.ppid.update(&run.p_ref, &run.p_meas, &mut run.command);
             }

@@ -127,4 +127,3 @@ impl JointSeries<'_> {
         Ok(ns)
     }
 }
-

@@ -334,7 +334,9 @@ impl JointSamples {
 mod tests {
     use super::*;
     use crate::bag::read_bag;
-    use crate::joints::topics::{TOPIC_JOINT_STATES, TOPIC_JOINT_TRAJECTORY, TOPIC_PRESSURE_REFERENCE};
+    use crate::joints::topics::{
+        TOPIC_JOINT_STATES, TOPIC_JOINT_TRAJECTORY, TOPIC_PRESSURE_REFERENCE,
+    };
     use crate::joints::{BagContents, JointSeries, PressureSeries, write_bag};
 
     fn names() -> Vec<String> {

@@ -10,4 +10,3 @@ pub const TOPIC_CHAMBER_PRESSURE: &str = "/softplan/chamber_pressure";
 pub const TOPIC_JOINT_STATES: &str = "/joint_states";
 /// Name of the MCAP metadata record softplan writes (what made the bag, robot, rate limit).
 pub const METADATA_RECORD: &str = "softplan";
-

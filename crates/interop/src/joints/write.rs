@@ -153,7 +153,6 @@ pub fn write_bag(dest: &Path, c: &BagContents<'_>) -> Result<PathBuf, InteropErr
     w.finish()
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;

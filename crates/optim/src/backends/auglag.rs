@@ -25,7 +25,7 @@ use argmin::solver::quasinewton::LBFGS;
 
 use softplan_dense::inf_norm;
 
-use crate::eval::{BackendResult, EvalOptions, Evaluator};
+use crate::eval::{BackendResult, EvalLimits, Evaluator};
 use crate::{AugLagSettings, Observer, OptimError, Optimizer, Problem, Report, Status, WarmStart};
 
 /// Registry name of this backend.
@@ -196,18 +196,7 @@ impl Optimizer for AugLag {
         observer: Option<&mut dyn Observer>,
     ) -> Result<Report, OptimError> {
         let s = self.settings.clone();
-        let ev = Evaluator::new(
-            problem,
-            start,
-            observer,
-            EvalOptions {
-                max_evaluations: Some(s.max_evaluations),
-                max_time_s: s.max_time_s,
-                feasibility_tol: s.feasibility_tol,
-                finite_difference: s.finite_difference,
-                fd_step: s.fd_step,
-            },
-        )?;
+        let ev = Evaluator::new(problem, start, observer, s.eval_options())?;
         let (n, mi, me) = (ev.n, ev.mi, ev.me);
         let up: Vec<usize> = (0..n).filter(|&j| ev.ub[j].is_finite()).collect();
         let lo: Vec<usize> = (0..n).filter(|&j| ev.lb[j].is_finite()).collect();

@@ -7,11 +7,8 @@ use std::panic::{AssertUnwindSafe, catch_unwind, resume_unwind};
 
 use cobyla::{FailStatus, RhoBeg, StopTols, SuccessStatus};
 
-use crate::eval::{Abort, BackendResult, EvalOptions, Evaluator};
-use crate::{
-    CobylaSettings, FiniteDifference, Observer, OptimError, Optimizer, Problem, Report, Status,
-    WarmStart,
-};
+use crate::eval::{Abort, BackendResult, EvalLimits, Evaluator};
+use crate::{CobylaSettings, Observer, OptimError, Optimizer, Problem, Report, Status, WarmStart};
 
 /// Registry name of this backend.
 pub const NAME: &str = "cobyla";
@@ -111,18 +108,7 @@ impl Optimizer for Cobyla {
         observer: Option<&mut dyn Observer>,
     ) -> Result<Report, OptimError> {
         let s = &self.settings;
-        let ev = Evaluator::new(
-            problem,
-            start,
-            observer,
-            EvalOptions {
-                max_evaluations: None,
-                max_time_s: s.max_time_s,
-                feasibility_tol: s.constraint_tol,
-                finite_difference: FiniteDifference::Forward,
-                fd_step: None,
-            },
-        )?;
+        let ev = Evaluator::new(problem, start, observer, s.eval_options())?;
         let (n, mi, me) = (ev.n, ev.mi, ev.me);
         let bounds: Vec<(f64, f64)> = ev.lb.iter().copied().zip(ev.ub.iter().copied()).collect();
         let state = RefCell::new(State {

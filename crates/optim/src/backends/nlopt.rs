@@ -21,10 +21,10 @@ use std::cell::RefCell;
 
 use nlopt::{Algorithm, FailState, Nlopt as NloptC, SuccessState, Target};
 
-use crate::eval::{BackendResult, EvalOptions, Evaluator};
+use crate::eval::{BackendResult, EvalLimits, Evaluator};
 use crate::{
-    CobylaSettings, FiniteDifference, NloptLocal, NloptSettings, Observer, OptimError, Optimizer,
-    Problem, Report, Status, WarmStart,
+    CobylaSettings, NloptLocal, NloptSettings, Observer, OptimError, Optimizer, Problem, Report,
+    Status, WarmStart,
 };
 
 /// Cost value returned after a stop was triggered.
@@ -246,34 +246,12 @@ impl Optimizer for Nlopt {
                 reason: "equality constraints are not supported (use nlopt-slsqp, nlopt-auglag, sqp or cobyla)".into(),
             });
         }
-        let (max_time, feas_tol, fd, fd_step) = if is_cobyla {
-            (
-                self.cobyla.max_time_s,
-                self.cobyla.constraint_tol,
-                FiniteDifference::Forward,
-                None,
-            )
+        let options = if is_cobyla {
+            self.cobyla.eval_options()
         } else {
-            let s = &self.settings;
-            (
-                s.max_time_s,
-                s.constraint_tol,
-                s.finite_difference,
-                s.fd_step,
-            )
+            self.settings.eval_options()
         };
-        let ev = Evaluator::new(
-            problem,
-            start,
-            observer,
-            EvalOptions {
-                max_evaluations: None,
-                max_time_s: max_time,
-                feasibility_tol: feas_tol,
-                finite_difference: fd,
-                fd_step,
-            },
-        )?;
+        let ev = Evaluator::new(problem, start, observer, options)?;
         let (n, mi, me) = (ev.n, ev.mi, ev.me);
         let (lb, ub) = (ev.lb.clone(), ev.ub.clone());
         let state = RefCell::new(State {

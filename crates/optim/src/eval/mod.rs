@@ -3,8 +3,10 @@
 //! calls, best-point tracking, and assembling the [`Report`].
 
 mod finite_diff;
+mod options;
 mod validate;
 
+pub(crate) use options::EvalLimits;
 pub(crate) use validate::validate_input;
 
 use std::collections::VecDeque;
@@ -442,25 +444,22 @@ impl<'p, 'o> Evaluator<'p, 'o> {
             .or(self.least_infeasible.as_ref())
     }
 
-    /// Builds the report. Applies the crate-wide rules: an aborted solve reports the abort
-    /// status and the best point seen; a backend's "converged" at an infeasible point gives way to
-    /// the best feasible point seen (the status stays converged, the message says so), or, when
-    /// no feasible point was seen, becomes [`Status::Infeasible`]; a non-converged solve reports
-    /// the best point seen.
-    pub(crate) fn finish(mut self, backend: &str, mut out: BackendResult) -> Report {
-        let mut status = out.status;
-        let mut message = std::mem::take(&mut out.message);
-        let mut x = std::mem::take(&mut out.x);
-        for i in 0..self.n.min(x.len()) {
-            x[i] = x[i].clamp(self.lb[i], self.ub[i]);
-        }
+    /// Cost and violation of the backend's final point `x` (looked up, or evaluated once more
+    /// with the limits lifted when it never was exactly); an abort or a failing evaluation sets
+    /// `status` and extends `message`.
+    fn final_values(
+        &mut self,
+        x: &[f64],
+        status: &mut Status,
+        message: &mut String,
+    ) -> Option<(f64, f64)> {
         let mut values = if x.len() == self.n {
-            self.lookup(&x)
+            self.lookup(x)
         } else {
             None
         };
         if let Some(a) = self.abort.clone() {
-            status = a.status();
+            *status = a.status();
             if !message.is_empty() {
                 message.push_str("; ");
             }
@@ -472,15 +471,23 @@ impl<'p, 'o> Evaluator<'p, 'o> {
             // Lift the evaluation limit for this one check.
             self.max_evals = None;
             self.max_time = None;
-            match self.eval(&x, &mut g, &mut h) {
-                Ok(f) => values = Some((f, self.violation(&x, &g, &h))),
+            match self.eval(x, &mut g, &mut h) {
+                Ok(f) => values = Some((f, self.violation(x, &g, &h))),
                 Err(a) => {
-                    status = a.status();
+                    *status = a.status();
                     message.push_str(&a.message());
                 }
             }
         }
-        let use_best = match (
+        values
+    }
+
+    /// Whether the report takes the best point seen instead of the backend's final one (with
+    /// its `values`): after an abort or a failed evaluation, without values, for a "converged"
+    /// point that violates the constraints when a feasible one was seen, and for an unconverged
+    /// point worse than the best seen.
+    fn use_best(&self, values: Option<(f64, f64)>, status: Status) -> bool {
+        match (
             values,
             self.abort.is_some() || status == Status::EvaluationFailed,
         ) {
@@ -502,7 +509,23 @@ impl<'p, 'o> Evaluator<'p, 'o> {
                     }
                 }
             }
-        };
+        }
+    }
+
+    /// Builds the report. Applies the crate-wide rules: an aborted solve reports the abort
+    /// status and the best point seen; a backend's "converged" at an infeasible point gives way to
+    /// the best feasible point seen (the status stays converged, the message says so), or, when
+    /// no feasible point was seen, becomes [`Status::Infeasible`]; a non-converged solve reports
+    /// the best point seen.
+    pub(crate) fn finish(mut self, backend: &str, mut out: BackendResult) -> Report {
+        let mut status = out.status;
+        let mut message = std::mem::take(&mut out.message);
+        let mut x = std::mem::take(&mut out.x);
+        for i in 0..self.n.min(x.len()) {
+            x[i] = x[i].clamp(self.lb[i], self.ub[i]);
+        }
+        let values = self.final_values(&x, &mut status, &mut message);
+        let use_best = self.use_best(values, status);
         if use_best
             && status == Status::Converged
             && let (Some((_, viol)), Some(b)) = (values, self.best_feasible.as_ref())
@@ -559,101 +582,4 @@ impl<'p, 'o> Evaluator<'p, 'o> {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::{Constraints, Cost, Domain, EvalError, Problem};
-
-    /// min x0 + x1 subject to 1 - x0 <= 0 (optimum (1, 0) on the box [0, 2]^2).
-    struct HalfPlane;
-    impl Domain for HalfPlane {
-        fn dim(&self) -> usize {
-            2
-        }
-        fn bounds(&self) -> (&[f64], &[f64]) {
-            (&[0.0, 0.0], &[2.0, 2.0])
-        }
-    }
-    impl Cost for HalfPlane {
-        fn cost(&mut self, x: &[f64]) -> Result<f64, EvalError> {
-            Ok(x[0] + x[1])
-        }
-    }
-    impl Constraints for HalfPlane {
-        fn num_ineq(&self) -> usize {
-            1
-        }
-        fn num_eq(&self) -> usize {
-            0
-        }
-        fn ineq(&mut self, x: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
-            g[0] = 1.0 - x[0];
-            Ok(())
-        }
-        fn eq(&mut self, _: &[f64], _: &mut [f64]) -> Result<(), EvalError> {
-            Ok(())
-        }
-    }
-    impl Problem for HalfPlane {}
-
-    fn evaluator<'p>(p: &'p mut HalfPlane) -> Evaluator<'p, 'static> {
-        Evaluator::new(
-            p,
-            &WarmStart::new(vec![1.5, 0.5]),
-            None,
-            EvalOptions {
-                max_evaluations: None,
-                max_time_s: None,
-                feasibility_tol: 1e-6,
-                finite_difference: FiniteDifference::Forward,
-                fd_step: None,
-            },
-        )
-        .unwrap()
-    }
-
-    /// A backend that reports convergence at an infeasible point after it saw feasible ones
-    /// (NLopt's CCSAQ stepping out once its convergence tests fail by rounding) gets the best
-    /// feasible point it saw, still converged, with the reason in the message.
-    #[test]
-    fn converged_at_an_infeasible_point_gives_the_best_feasible_one() {
-        let mut p = HalfPlane;
-        let mut ev = evaluator(&mut p);
-        let (mut g, mut h) = (vec![0.0], vec![]);
-        for x in [[1.5, 0.5], [1.1, 0.2], [1.3, 0.0]] {
-            ev.eval(&x, &mut g, &mut h).unwrap();
-        }
-        // The final point: cheaper, but it violates 1 - x0 <= 0 by 0.5.
-        ev.eval(&[0.5, 0.0], &mut g, &mut h).unwrap();
-        let r = ev.finish(
-            "test",
-            BackendResult::new(Status::Converged, vec![0.5, 0.0], 4, "XtolReached".into()),
-        );
-        assert_eq!(r.status, Status::Converged, "{r:?}");
-        assert_eq!(r.x, vec![1.1, 0.2]);
-        assert!(
-            (r.cost - 1.3).abs() < 1e-15 && r.max_violation == 0.0,
-            "{r:?}"
-        );
-        assert!(
-            r.message.contains("best feasible point seen"),
-            "{}",
-            r.message
-        );
-    }
-
-    /// With no feasible point seen, a converged-but-infeasible point is reported infeasible.
-    #[test]
-    fn converged_at_an_infeasible_point_with_none_feasible_is_infeasible() {
-        let mut p = HalfPlane;
-        let mut ev = evaluator(&mut p);
-        let (mut g, mut h) = (vec![0.0], vec![]);
-        ev.eval(&[0.5, 0.0], &mut g, &mut h).unwrap();
-        let r = ev.finish(
-            "test",
-            BackendResult::new(Status::Converged, vec![0.5, 0.0], 1, "XtolReached".into()),
-        );
-        assert_eq!(r.status, Status::Infeasible, "{r:?}");
-        assert_eq!(r.x, vec![0.5, 0.0]);
-        assert!((r.max_violation - 0.5).abs() < 1e-15);
-    }
-}
+mod tests;

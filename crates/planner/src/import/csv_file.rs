@@ -77,7 +77,11 @@ fn strip<'a>(name: &'a str, pre: &str) -> Option<&'a str> {
 }
 
 /// Read a CSV trajectory for `model` (whose coordinate names the columns may use).
-pub(super) fn parse(text: &str, source_name: &str, model: &dyn RobotModel) -> Result<Raw, PlanError> {
+pub(super) fn parse(
+    text: &str,
+    source_name: &str,
+    model: &dyn RobotModel,
+) -> Result<Raw, PlanError> {
     let mut reader = csv::ReaderBuilder::new()
         .flexible(true)
         .trim(csv::Trim::All)

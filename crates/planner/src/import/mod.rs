@@ -135,7 +135,6 @@ struct Raw {
     ignored: Vec<String>,
 }
 
-
 /// Read the trajectory file `path` for `model`: the format from `format`, else from the file's
 /// extension and content (module documentation).
 pub fn read_trajectory(
@@ -191,7 +190,6 @@ fn parse_error(source_name: &str, e: impl std::fmt::Display) -> PlanError {
         message: e.to_string(),
     }
 }
-
 
 fn bad(
     source_name: &str,

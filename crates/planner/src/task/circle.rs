@@ -6,7 +6,6 @@ use softplan_model::serde_util as strict;
 use super::MAX_WAYPOINTS;
 use crate::error::PlanError;
 
-
 /// A circle of way points: `count` points evenly spaced on the circle through `start`, going
 /// counter-clockwise about `normal`, the last one back at `start`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

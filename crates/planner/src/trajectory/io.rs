@@ -206,5 +206,4 @@ mod tests {
         assert_eq!(&rows[0][4], "1000");
         assert!(rows.iter().all(|row| row.len() == header.len()));
     }
-
 }

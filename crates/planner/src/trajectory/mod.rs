@@ -19,7 +19,6 @@ use crate::error::PlanError;
 pub use resample::MAX_RESAMPLED_SAMPLES;
 pub use summary::{OutcomeKind, PlanTiming, SolverTotals, StepStats, Summary};
 
-
 /// Version of the trajectory JSON schema written by this build. Version 2 gathers the
 /// wall-clock fields into `summary.timing` ([`PlanTiming`]); files of version 1 (wall times in
 /// `summary.wall_time_s`, `summary.totals.solver_time_s` and each `per_step[i].wall_time_s`) are
@@ -40,8 +39,6 @@ pub enum Sampling {
     /// Read from a plain joint trajectory (JSON or CSV, [`crate::import`]).
     Imported,
 }
-
-
 
 /// A joint trajectory with its pressures (one row per sample).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -154,5 +151,4 @@ impl Trajectory {
     ) -> Result<CheckReport, PlanError> {
         check_trajectory(model, &self.view(), settings)
     }
-
 }

@@ -104,7 +104,6 @@ impl Trajectory {
     }
 }
 
-
 /// Quintic Hermite on an interval of length `dt` at fraction `s`: value, first and second time
 /// derivatives from `(y, v, a)` at both ends.
 fn quintic(dt: f64, s: f64, l: [f64; 3], r: [f64; 3]) -> (f64, f64, f64) {

@@ -339,7 +339,6 @@ impl Plant {
         Ok(())
     }
 
-
     /// The chambers' linearly implicit step at the old `(q, qd)`:
     /// `p' = p + h f / (1 - theta h min(df/dp, 0))` (`theta` 1: Euler, 0.5: trapezoidal). Only
     /// the damping direction of `df/dp` is implicit (a positive slope would make the denominator
@@ -352,7 +351,6 @@ impl Plant {
             state.p[i] = p + h * f / (1.0 - theta * h * df.min(0.0));
         }
     }
-
 }
 
 /// The state a sub-step starts from is finite (pressures, angles, velocities).

@@ -89,5 +89,4 @@ impl Plant {
         }
         Ok(())
     }
-
 }

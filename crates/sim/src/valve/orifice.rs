@@ -3,7 +3,9 @@
 use softplan_model::{JointKind, RobotModel};
 
 use super::nozzle::Nozzle;
-use super::{CommandKind, OrificeSettings, OrificeSizing, PressureDynamics, PwmMode, ValveParameter};
+use super::{
+    CommandKind, OrificeSettings, OrificeSizing, PressureDynamics, PwmMode, ValveParameter,
+};
 use crate::error::{SimError, actuation_of};
 
 /// Geometry and valves of one chamber of the orifice model.

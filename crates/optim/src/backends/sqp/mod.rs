@@ -47,7 +47,7 @@ mod qp_set;
 mod state;
 mod subproblem;
 
-use crate::eval::{EvalOptions, Evaluator};
+use crate::eval::{EvalLimits, Evaluator};
 use crate::{
     HessianMode, Observer, OptimError, Optimizer, Problem, Report, SqpSettings, WarmStart,
 };
@@ -102,18 +102,7 @@ impl Optimizer for Sqp {
             }
             _ => {}
         }
-        let mut ev = Evaluator::new(
-            problem,
-            start,
-            observer,
-            EvalOptions {
-                max_evaluations: Some(s.max_evaluations),
-                max_time_s: s.max_time_s,
-                feasibility_tol: s.feasibility_tol,
-                finite_difference: s.finite_difference,
-                fd_step: s.fd_step,
-            },
-        )?;
+        let mut ev = Evaluator::new(problem, start, observer, s.eval_options())?;
         let mut state = SqpState::new(&s, &ev, start);
         let out = state.iterate(&mut ev)?;
         Ok(ev.finish(NAME, out))
