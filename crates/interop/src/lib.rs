@@ -23,11 +23,13 @@ pub mod yaml;
 
 pub use bag::{Bag, BagWriter, read_bag};
 pub use error::InteropError;
-pub use joints::{
-    BagContents, JointSamples, JointSeries, METADATA_RECORD, PressureSeries,
-    TOPIC_CHAMBER_PRESSURE, TOPIC_JOINT_STATES, TOPIC_JOINT_TRAJECTORY, TOPIC_PRESSURE_REFERENCE,
-    joint_samples, joint_trajectory_message, write_bag,
+pub use joints::read::{JointSamples, joint_samples};
+pub use joints::topics::{
+    METADATA_RECORD, TOPIC_CHAMBER_PRESSURE, TOPIC_JOINT_STATES, TOPIC_JOINT_TRAJECTORY,
+    TOPIC_PRESSURE_REFERENCE,
 };
+pub use joints::write::{BagContents, joint_trajectory_message, write_bag};
+pub use joints::{JointSeries, PressureSeries};
 pub use msg::{JointTrajectory, MessageType, Time};
 pub use npz::NpzWriter;
 pub use yaml::{follow_joint_trajectory_goal_yaml, joint_trajectory_yaml};

@@ -21,10 +21,10 @@ mod warning;
 pub use check::{CheckReport, CheckSettings, TrajectoryView, check_trajectory};
 pub use error::PlanError;
 pub use horizon::HorizonProblem;
-pub use import::{
-    DerivativeSource, ImportedTrajectory, RawSamples, TrajectoryFormat, import_samples,
-    parse_trajectory, read_trajectory,
-};
+pub use import::build::{DerivativeSource, ImportedTrajectory};
+pub use import::format::TrajectoryFormat;
+pub use import::samples::{RawSamples, import_samples};
+pub use import::{parse_trajectory, read_trajectory};
 pub use receding::{Plan, PlanObserver, PlanOutcome, Planner, StepRecord};
 pub use settings::{
     MAX_DT_S, MAX_DURATION_S, MAX_EPSILON_M, MAX_KNOTS, MAX_STEPS, MAX_WEIGHT, PlannerSettings,
@@ -34,13 +34,13 @@ pub use statics::{
     StaticIkSettings, StaticMargin, StaticProblem, StaticSolution, StaticSource, static_ik,
 };
 pub use stencil::{CarriedState, KnotState, Stencil};
-pub use task::{
-    Circle, MAX_WAYPOINTS, PRESETS, StartSpec, StartState, Task, TaskFile, TaskSpec, Waypoints,
-    paper_settings, preset, reach,
-};
-pub use trajectory::{
-    MAX_RESAMPLED_SAMPLES, OLDEST_SCHEMA_VERSION, OutcomeKind, PlanTiming, SCHEMA_VERSION,
-    Sampling, SolverTotals, StepStats, Summary, Trajectory,
-};
+pub use task::circle::Circle;
+pub use task::presets::{PRESETS, paper_settings, preset};
+pub use task::spec::{TaskFile, TaskSpec};
+pub use task::start::{StartSpec, StartState};
+pub use task::{MAX_WAYPOINTS, Task, Waypoints, reach};
+pub use trajectory::resample::MAX_RESAMPLED_SAMPLES;
+pub use trajectory::summary::{OutcomeKind, PlanTiming, SolverTotals, StepStats, Summary};
+pub use trajectory::{OLDEST_SCHEMA_VERSION, SCHEMA_VERSION, Sampling, Trajectory};
 pub use violation::{BoundKind, Margins, Quantity, Violation, nan_min};
 pub use warning::{PlanWarning, plan_warnings};

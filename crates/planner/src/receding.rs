@@ -12,10 +12,10 @@ use crate::error::PlanError;
 use crate::horizon::{CarriedState, HorizonProblem, KnotState, Stencil};
 use crate::settings::PlannerSettings;
 use crate::switching::Switching;
-use crate::task::{StartState, Task, dist};
-use crate::trajectory::{
-    OutcomeKind, PlanTiming, Sampling, SolverTotals, StepStats, Summary, Trajectory,
-};
+use crate::task::start::StartState;
+use crate::task::{Task, dist};
+use crate::trajectory::summary::{OutcomeKind, PlanTiming, SolverTotals, StepStats, Summary};
+use crate::trajectory::{Sampling, Trajectory};
 use crate::violation::Margins;
 use crate::warning::{PlanWarning, plan_warnings};
 

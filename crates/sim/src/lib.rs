@@ -16,11 +16,11 @@ mod simulation;
 mod stats;
 mod valve;
 
-pub use control::{
-    ControllerSettings, ControllerSummary, FeedforwardSettings, JointPid, JointPidController,
-    JointPidSettings, OuterController, PressurePid, PressurePidSettings, TickInput,
-    derive_joint_gains,
-};
+pub use control::feedforward::FeedforwardSettings;
+pub use control::joint_pid::{JointPid, JointPidController, JointPidSettings, derive_joint_gains};
+pub use control::presets::ControllerSettings;
+pub use control::pressure_pid::{PressurePid, PressurePidSettings};
+pub use control::{ControllerSummary, OuterController, TickInput};
 pub use error::SimError;
 pub use integrator::{IntegratorMethod, IntegratorSettings};
 pub use output::{Rows, TimeSeries, write_atomic};
@@ -35,7 +35,8 @@ pub use rng::Rng;
 pub use settings::{DivergenceSettings, MAX_JOINT_TICKS, MAX_SIMULATED_S, SimulationSettings};
 pub use simulation::Simulation;
 pub use stats::{Axes, ErrorTable, TrackingStatistics};
-pub use valve::{
-    CommandKind, FirstOrderLag, OrificeSettings, OrificeSizing, OrificeValves, PressureDynamics,
-    PwmMode, ValveParameter, ValveSettings,
-};
+pub use valve::lag::FirstOrderLag;
+pub use valve::orifice::OrificeValves;
+pub use valve::orifice_settings::{OrificeSettings, OrificeSizing, PwmMode};
+pub use valve::presets::ValveSettings;
+pub use valve::{CommandKind, PressureDynamics, ValveParameter};

@@ -3,11 +3,11 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::control::ControllerSettings;
+use crate::control::presets::ControllerSettings;
 use crate::error::{SimError, check};
 use crate::integrator::IntegratorSettings;
 use crate::perturb::PlantSettings;
-use crate::valve::ValveSettings;
+use crate::valve::presets::ValveSettings;
 
 /// Size limit: simulated time, the reference's duration plus `settle_time_s` \[s\] (one hour).
 pub const MAX_SIMULATED_S: f64 = 3600.0;

@@ -14,9 +14,10 @@ use std::time::Instant;
 
 use softplan_model::{ModelError, PressureActuation, RobotModel, algorithms};
 
-use crate::control::{
-    ControllerSettings, JointPidController, OuterController, PressurePid, TickInput,
-};
+use crate::control::joint_pid::JointPidController;
+use crate::control::presets::ControllerSettings;
+use crate::control::pressure_pid::PressurePid;
+use crate::control::{OuterController, TickInput};
 use crate::error::{SimError, actuation_of};
 use crate::output::TimeSeries;
 use crate::perturb::Perturbation;

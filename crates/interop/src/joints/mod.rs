@@ -9,18 +9,11 @@
 //! recorded bag becomes samples again in `read.rs`; this file holds the plain series both
 //! directions share and their checks.
 
-mod read;
-mod topics;
-mod write;
+pub mod read;
+pub mod topics;
+pub mod write;
 
 use crate::error::InteropError;
-
-pub use read::{JointSamples, joint_samples};
-pub use topics::{
-    METADATA_RECORD, TOPIC_CHAMBER_PRESSURE, TOPIC_JOINT_STATES, TOPIC_JOINT_TRAJECTORY,
-    TOPIC_PRESSURE_REFERENCE,
-};
-pub use write::{BagContents, joint_trajectory_message, pressure_label, write_bag};
 
 /// Joint samples in plain form: `t` [s], `q` [rad], `qd` [rad/s], `qdd` [rad/s^2], one row
 /// per sample, one column per name.

@@ -337,7 +337,8 @@ mod tests {
     use crate::joints::topics::{
         TOPIC_JOINT_STATES, TOPIC_JOINT_TRAJECTORY, TOPIC_PRESSURE_REFERENCE,
     };
-    use crate::joints::{BagContents, JointSeries, PressureSeries, write_bag};
+    use crate::joints::write::{BagContents, write_bag};
+    use crate::joints::{JointSeries, PressureSeries};
 
     fn names() -> Vec<String> {
         vec!["a".into(), "b".into()]

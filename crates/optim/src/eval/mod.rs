@@ -6,7 +6,7 @@ mod finite_diff;
 mod options;
 mod validate;
 
-pub(crate) use options::EvalLimits;
+pub(crate) use options::{EvalLimits, EvalOptions};
 pub(crate) use validate::validate_input;
 
 use std::collections::VecDeque;
@@ -55,16 +55,6 @@ struct Point {
     x: Vec<f64>,
     f: f64,
     viol: f64,
-}
-
-/// Limits and derivative options the evaluation layer enforces for a backend.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct EvalOptions {
-    pub max_evaluations: Option<usize>,
-    pub max_time_s: Option<f64>,
-    pub feasibility_tol: f64,
-    pub finite_difference: FiniteDifference,
-    pub fd_step: Option<f64>,
 }
 
 /// What a backend hands back to [`Evaluator::finish`].

@@ -4,8 +4,17 @@
 //! themselves); the finite-difference scheme for derivatives the problem lacks (forward
 //! differences for COBYLA, which asks for none).
 
-use super::EvalOptions;
 use crate::{AugLagSettings, CobylaSettings, FiniteDifference, NloptSettings, SqpSettings};
+
+/// Limits and derivative options the evaluation layer enforces for a backend.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct EvalOptions {
+    pub max_evaluations: Option<usize>,
+    pub max_time_s: Option<f64>,
+    pub feasibility_tol: f64,
+    pub finite_difference: FiniteDifference,
+    pub fd_step: Option<f64>,
+}
 
 /// Settings that say what the evaluation layer enforces for their backend.
 pub(crate) trait EvalLimits {

@@ -2,12 +2,39 @@
 //! shapes), spline derivatives where the file has none, and pressures, rates and tips from the
 //! model.
 
+use serde::{Deserialize, Serialize};
 use softplan_model::{RobotModel, algorithms};
 
-use super::{DerivativeSource, ImportedTrajectory, Raw, TrajectoryFormat, bad};
+use super::format::TrajectoryFormat;
+use super::raw::{Raw, bad};
 use crate::error::PlanError;
 use crate::spline::spline_derivatives;
 use crate::trajectory::{Sampling, Trajectory};
+
+/// Where a derivative of an imported trajectory came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DerivativeSource {
+    /// Read from the file.
+    File,
+    /// From the not-a-knot cubic spline through the samples (`crate::import` documentation).
+    CubicSpline,
+}
+
+/// A trajectory read from a file, with how it was read.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ImportedTrajectory {
+    /// The trajectory; its pressures, rates and tips are computed from the model.
+    pub trajectory: Trajectory,
+    /// The format it was read as.
+    pub format: TrajectoryFormat,
+    /// Where the velocities came from.
+    pub qd: DerivativeSource,
+    /// Where the accelerations came from.
+    pub qdd: DerivativeSource,
+    /// Columns or keys of the file that were ignored (pressures, rates, tips: recomputed).
+    pub ignored: Vec<String>,
+}
 
 /// Check the rows of `what` (`n` rows of `nq` finite values).
 fn check_rows(

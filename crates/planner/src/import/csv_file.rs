@@ -3,7 +3,7 @@
 
 use softplan_model::RobotModel;
 
-use super::{Raw, bad, parse_error};
+use super::raw::{Raw, bad, parse_error};
 use crate::error::PlanError;
 
 /// What a CSV column holds.

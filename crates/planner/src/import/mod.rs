@@ -33,107 +33,26 @@
 //! coordinates) is refused naming both ([`PlanError::RobotMismatch`]).
 //!
 //! One reader per file format: `plan_json.rs`, `plain_json.rs`, `csv_file.rs`; joint samples
-//! read elsewhere enter through `samples.rs`; every reader hands its samples to `build.rs`,
-//! which checks them and computes the model's pressures.
+//! read elsewhere enter through `samples.rs`; every reader hands its samples (`raw.rs`) to
+//! `build.rs`, which checks them and computes the model's pressures. The formats by name are
+//! `format.rs`; this file chooses the reader.
 
-mod build;
+pub(crate) mod build;
 mod csv_file;
+pub(crate) mod format;
 mod plain_json;
 mod plan_json;
-mod samples;
+mod raw;
+pub(crate) mod samples;
 
 use std::path::Path;
 
-use serde::{Deserialize, Serialize};
 use softplan_model::RobotModel;
 
+use build::ImportedTrajectory;
+use format::TrajectoryFormat;
+
 use crate::error::PlanError;
-use crate::trajectory::{Sampling, Summary, Trajectory};
-
-pub use samples::{RawSamples, import_samples};
-
-/// How a trajectory file is read.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum TrajectoryFormat {
-    /// A plain JSON object: `t`, `q` and optional `qd`, `qdd`, `robot`, `dof`, `coordinates`.
-    Json,
-    /// CSV with a header row (`t,<coordinates...>` or `t,q0,q1,...`, optional `qd_*`, `qdd_*`).
-    Csv,
-    /// The planner's trajectory JSON (`schema_version` 1).
-    Plan,
-    /// A rosbag2 bag (MCAP): binary, so not parsed here; `softplan-interop` reads its joint
-    /// samples and [`import_samples`] builds the trajectory.
-    Rosbag,
-}
-
-impl std::str::FromStr for TrajectoryFormat {
-    type Err = PlanError;
-    fn from_str(s: &str) -> Result<Self, PlanError> {
-        match s {
-            "json" => Ok(TrajectoryFormat::Json),
-            "csv" => Ok(TrajectoryFormat::Csv),
-            "plan" => Ok(TrajectoryFormat::Plan),
-            "rosbag" => Ok(TrajectoryFormat::Rosbag),
-            _ => Err(PlanError::setting(
-                "format",
-                s,
-                "must be `json`, `csv`, `plan` or `rosbag`",
-            )),
-        }
-    }
-}
-
-impl std::fmt::Display for TrajectoryFormat {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            TrajectoryFormat::Json => "json",
-            TrajectoryFormat::Csv => "csv",
-            TrajectoryFormat::Plan => "plan",
-            TrajectoryFormat::Rosbag => "rosbag",
-        })
-    }
-}
-
-/// Where a derivative of an imported trajectory came from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum DerivativeSource {
-    /// Read from the file.
-    File,
-    /// From the not-a-knot cubic spline through the samples (module documentation).
-    CubicSpline,
-}
-
-/// A trajectory read from a file, with how it was read.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ImportedTrajectory {
-    /// The trajectory; its pressures, rates and tips are computed from the model.
-    pub trajectory: Trajectory,
-    /// The format it was read as.
-    pub format: TrajectoryFormat,
-    /// Where the velocities came from.
-    pub qd: DerivativeSource,
-    /// Where the accelerations came from.
-    pub qdd: DerivativeSource,
-    /// Columns or keys of the file that were ignored (pressures, rates, tips: recomputed).
-    pub ignored: Vec<String>,
-}
-
-/// The joint samples as read, before the model is applied.
-struct Raw {
-    robot: Option<String>,
-    dof: Option<usize>,
-    /// The coordinate and chamber names the file was recorded with (the planner's format).
-    names: Option<(Vec<String>, Vec<String>)>,
-    t: Vec<f64>,
-    q: Vec<Vec<f64>>,
-    qd: Option<Vec<Vec<f64>>>,
-    qdd: Option<Vec<Vec<f64>>>,
-    summary: Option<Summary>,
-    sampling: Option<Sampling>,
-    ignored: Vec<String>,
-}
 
 /// Read the trajectory file `path` for `model`: the format from `format`, else from the file's
 /// extension and content (module documentation).
@@ -182,27 +101,4 @@ pub fn parse_trajectory(
         }
     };
     build::build(raw, source_name, format, model)
-}
-
-fn parse_error(source_name: &str, e: impl std::fmt::Display) -> PlanError {
-    PlanError::Parse {
-        source_name: source_name.into(),
-        message: e.to_string(),
-    }
-}
-
-fn bad(
-    source_name: &str,
-    field: &str,
-    sample: Option<usize>,
-    value: impl std::fmt::Display,
-    reason: &str,
-) -> PlanError {
-    PlanError::BadTrajectory {
-        source_name: source_name.into(),
-        field: field.into(),
-        sample,
-        value: value.to_string(),
-        reason: reason.into(),
-    }
 }

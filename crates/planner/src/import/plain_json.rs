@@ -3,7 +3,7 @@
 
 use serde::Deserialize;
 
-use super::{Raw, bad, parse_error};
+use super::raw::{Raw, bad, parse_error};
 use crate::error::PlanError;
 
 /// Read a plain JSON trajectory.

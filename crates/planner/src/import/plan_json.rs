@@ -3,7 +3,7 @@
 
 use serde::Deserialize;
 
-use super::{Raw, bad};
+use super::raw::{Raw, bad};
 use crate::error::PlanError;
 use crate::trajectory::Trajectory;
 

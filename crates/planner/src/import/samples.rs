@@ -2,7 +2,9 @@
 
 use softplan_model::RobotModel;
 
-use super::{ImportedTrajectory, Raw, TrajectoryFormat, build::build};
+use super::build::{ImportedTrajectory, build};
+use super::format::TrajectoryFormat;
+use super::raw::Raw;
 use crate::error::PlanError;
 
 /// Joint samples read elsewhere (a ROS 2 bag, ...), columns in the model's coordinate order.

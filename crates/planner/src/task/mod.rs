@@ -16,21 +16,16 @@
 //! dt_s = 0.1
 //! ```
 
-mod circle;
-mod presets;
-mod spec;
-mod start;
+pub(crate) mod circle;
+pub(crate) mod presets;
+pub(crate) mod spec;
+pub(crate) mod start;
 
 use serde::{Deserialize, Serialize};
 use softplan_model::serde_util as strict;
 use softplan_model::{RobotModel, algorithms};
 
 use crate::error::PlanError;
-
-pub use circle::Circle;
-pub use presets::{PRESETS, paper_settings, preset};
-pub use spec::{TaskFile, TaskSpec};
-pub use start::{StartSpec, StartState};
 
 /// What the tip should do.
 #[derive(Clone, Debug, PartialEq)]

@@ -1,6 +1,7 @@
 //! The built-in task presets: the seed paper's two experiments with its horizon and weights.
 
-use super::{StartSpec, TaskFile, TaskSpec};
+use super::spec::{TaskFile, TaskSpec};
+use super::start::StartSpec;
 use crate::error::PlanError;
 use crate::settings::{PlannerSettings, Weights};
 

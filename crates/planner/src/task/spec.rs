@@ -8,7 +8,9 @@ use serde::{Deserialize, Serialize};
 use softplan_model::RobotModel;
 use softplan_model::serde_util as strict;
 
-use super::{Circle, StartSpec, StartState, Task, Waypoints};
+use super::circle::Circle;
+use super::start::{StartSpec, StartState};
+use super::{Task, Waypoints};
 use crate::error::PlanError;
 use crate::settings::PlannerSettings;
 

@@ -7,8 +7,8 @@
 //! See `docs/planner.md` ("Trajectory schema") for every key.
 
 mod io;
-mod resample;
-mod summary;
+pub(crate) mod resample;
+pub(crate) mod summary;
 
 use serde::{Deserialize, Serialize};
 use softplan_model::RobotModel;
@@ -16,11 +16,10 @@ use softplan_model::RobotModel;
 use crate::check::{CheckReport, CheckSettings, TrajectoryView, check_trajectory};
 use crate::error::PlanError;
 
-pub use resample::MAX_RESAMPLED_SAMPLES;
-pub use summary::{OutcomeKind, PlanTiming, SolverTotals, StepStats, Summary};
+use summary::Summary;
 
 /// Version of the trajectory JSON schema written by this build. Version 2 gathers the
-/// wall-clock fields into `summary.timing` ([`PlanTiming`]); files of version 1 (wall times in
+/// wall-clock fields into `summary.timing` ([`PlanTiming`](crate::PlanTiming)); files of version 1 (wall times in
 /// `summary.wall_time_s`, `summary.totals.solver_time_s` and each `per_step[i].wall_time_s`) are
 /// still read, their wall times moved into `timing`.
 pub const SCHEMA_VERSION: u32 = 2;

@@ -78,8 +78,8 @@ impl JointPidSettings {
 /// The rule distils the step-response tuning of the default arm (docs/simulation.md §4: the
 /// grid `a in {0.25..4}`, `T_i in {0.5..4} s`, `kd = c kp`), and reproduces its tuned gains
 /// exactly at the paper's start configuration (rho = 1.6 / 1.4, 3.8 / 3.7 and 72 for the three
-/// joints). For a new robot it is a starting point; `cargo run --release -p softplan-sim
-/// --example tune_joint_pid` tunes it properly. A coordinate without stiffness (a rigid joint)
+/// joints). For a new robot it is a starting point; `cargo run --release -p softplan-tools
+/// --bin tune_joint_pid` tunes it properly. A coordinate without stiffness (a rigid joint)
 /// gets `kp = 4 M_ii / tau^2` (a closed-loop bandwidth of half the lag's corner), one without
 /// chambers zero gains.
 pub fn derive_joint_gains(

@@ -13,19 +13,14 @@
 //! feedforward (`feedforward.rs`) and the whole cascade's settings and presets (`presets.rs`);
 //! this file holds the outer-controller plug-in point.
 
-mod feedforward;
-mod joint_pid;
-mod presets;
-mod pressure_pid;
+pub(crate) mod feedforward;
+pub(crate) mod joint_pid;
+pub(crate) mod presets;
+pub(crate) mod pressure_pid;
 
 use serde::{Deserialize, Serialize};
 
 use crate::error::SimError;
-
-pub use feedforward::FeedforwardSettings;
-pub use joint_pid::{JointPid, JointPidController, JointPidSettings, derive_joint_gains};
-pub use presets::ControllerSettings;
-pub use pressure_pid::{PressurePid, PressurePidSettings};
 
 /// What the outer (joint-level) controller sees at one joint tick: the measurements and the
 /// resampled reference of this tick. Times are relative to the reference's start.

@@ -3,7 +3,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{FeedforwardSettings, JointPidSettings, PressurePidSettings};
+use super::feedforward::FeedforwardSettings;
+use super::joint_pid::JointPidSettings;
+use super::pressure_pid::PressurePidSettings;
 use crate::error::{SimError, check};
 
 /// The whole cascade: rates and gains.

@@ -14,18 +14,13 @@
 //! (their settings `orifice_settings.rs`, the orifice flow `nozzle.rs`), and the choice of
 //! model by name `presets.rs`.
 
-mod lag;
+pub(crate) mod lag;
 mod nozzle;
-mod orifice;
-mod orifice_settings;
-mod presets;
+pub(crate) mod orifice;
+pub(crate) mod orifice_settings;
+pub(crate) mod presets;
 
 use serde::{Deserialize, Serialize};
-
-pub use lag::FirstOrderLag;
-pub use orifice::OrificeValves;
-pub use orifice_settings::{OrificeSettings, OrificeSizing, PwmMode};
-pub use presets::ValveSettings;
 
 /// What a pressure model takes as its per-chamber input.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

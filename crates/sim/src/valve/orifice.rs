@@ -3,9 +3,8 @@
 use softplan_model::{JointKind, RobotModel};
 
 use super::nozzle::Nozzle;
-use super::{
-    CommandKind, OrificeSettings, OrificeSizing, PressureDynamics, PwmMode, ValveParameter,
-};
+use super::orifice_settings::{OrificeSettings, OrificeSizing, PwmMode};
+use super::{CommandKind, PressureDynamics, ValveParameter};
 use crate::error::{SimError, actuation_of};
 
 /// Geometry and valves of one chamber of the orifice model.
@@ -244,7 +243,7 @@ impl PressureDynamics for OrificeValves {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::valve::FirstOrderLag;
+    use crate::valve::lag::FirstOrderLag;
     use softplan_model::SoftArm;
 
     #[test]

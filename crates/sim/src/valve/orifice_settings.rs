@@ -38,7 +38,7 @@ pub enum OrificeSizing {
     },
 }
 
-/// Settings of the [`super::OrificeValves`] model. Pressures: `supply_pressure_pa` is gauge,
+/// Settings of the [`OrificeValves`](crate::OrificeValves) model. Pressures: `supply_pressure_pa` is gauge,
 /// `atmospheric_pressure_pa` absolute.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]

@@ -4,7 +4,10 @@
 use serde::{Deserialize, Serialize};
 use softplan_model::RobotModel;
 
-use super::{FirstOrderLag, OrificeSettings, OrificeValves, PressureDynamics, PwmMode};
+use super::PressureDynamics;
+use super::lag::FirstOrderLag;
+use super::orifice::OrificeValves;
+use super::orifice_settings::{OrificeSettings, PwmMode};
 use crate::error::{SimError, check};
 
 /// Which pressure model the plant uses, with its settings.

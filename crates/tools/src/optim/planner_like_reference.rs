@@ -1,4 +1,5 @@
-//! Recomputes the planner-like reference optimum (printed as Rust constants).
+//! Recomputes the planner-like reference optimum (printed as Rust constants):
+//! `cargo run --release -p softplan-tools --bin planner_like_reference`.
 #![allow(clippy::print_stdout)]
 use softplan_optim::*;
 use softplan_optim_testproblems as test_problems;

@@ -5,7 +5,7 @@
 //! nominal and hardware-like plants, with both valve models. Prints the median / max tip error
 //! during the reference [m].
 //!
-//! `cargo run --release -p softplan-sim --example calibration`
+//! `cargo run --release -p softplan-tools --bin calibration`
 #![allow(clippy::print_stdout, missing_docs)]
 use softplan_model::SoftArm;
 use softplan_sim::*;

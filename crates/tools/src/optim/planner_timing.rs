@@ -1,5 +1,5 @@
 //! Times cold solves of the planner-shaped problem (18 variables, 180 inequalities): minimum and
-//! median over 200 solves, per backend. `cargo run --release -p softplan-optim --example
+//! median over 200 solves, per backend. `cargo run --release -p softplan-tools --bin
 //! planner_timing [--features nlopt]`.
 #![allow(clippy::print_stdout)]
 use std::time::Instant;

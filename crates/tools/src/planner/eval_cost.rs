@@ -1,4 +1,5 @@
-//! Time one horizon evaluation (values, derivatives).
+//! Time one horizon evaluation (values, derivatives):
+//! `cargo run --release -p softplan-tools --bin eval_cost`.
 #![allow(clippy::print_stdout)]
 use softplan_model::{RobotModel, SoftArm, algorithms};
 use softplan_optim::{Constraints, Gradient, Jacobians, Problem};

@@ -1,5 +1,5 @@
 //! Runs every built backend (or those named on the command line) on every test problem and
-//! prints one line per run: `cargo run --release -p softplan-optim --example solver_table [--features nlopt] [names…]`.
+//! prints one line per run: `cargo run --release -p softplan-tools --bin solver_table [--features nlopt] -- [names…]`.
 #![allow(clippy::print_stdout)]
 use softplan_optim::*;
 use softplan_optim_testproblems as test_problems;

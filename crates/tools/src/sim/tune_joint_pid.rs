@@ -5,7 +5,7 @@
 //! shortest 5 % settling time whose overshoot stays below 10 % is printed, then
 //! the step responses of the default gains.
 //!
-//! `cargo run --release -p softplan-sim --example tune_joint_pid [lag|orifice]`
+//! `cargo run --release -p softplan-tools --bin tune_joint_pid -- [lag|orifice]`
 #![allow(clippy::print_stdout, missing_docs)]
 use softplan_model::{RobotModel, SoftArm};
 use softplan_sim::*;
@@ -83,7 +83,9 @@ fn main() {
     };
     let (q0, _) = paper_line_configurations(&arm).unwrap();
     let k = arm.passive().unwrap().stiffness.clone();
-    let base = JointPidSettings::default();
+    // The default gains as the simulator resolves them on this arm (the settings' default
+    // leaves them empty, to be derived from the robot).
+    let base = derive_joint_gains(&arm, &q0).unwrap();
     println!("default gains: {base:?}");
     for joint in 0..3 {
         let mut best: Option<(f64, f64, f64, f64, f64, f64)> = None;

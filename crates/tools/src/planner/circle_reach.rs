@@ -5,7 +5,7 @@
 //! at the pressures), which is not evidence of infeasibility.
 //!
 //! ```text
-//! cargo run --release -p softplan-planner --example circle_reach -- [preset | task.toml]
+//! cargo run --release -p softplan-tools --bin circle_reach -- [preset | task.toml]
 //! ```
 //!
 //! Default: the `paper-circle` preset.

@@ -3,7 +3,7 @@
 //! (default settings, nominal plant), over a grid of `(kp, ki)`; printed: the worst overshoot
 //! and the worst 2 % settling time over the 12 chambers.
 //!
-//! `cargo run --release -p softplan-sim --example tune_pressure_pid`
+//! `cargo run --release -p softplan-tools --bin tune_pressure_pid`
 #![allow(clippy::print_stdout, missing_docs)]
 use std::sync::Arc;
 

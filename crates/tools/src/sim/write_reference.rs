@@ -2,7 +2,7 @@
 //! `softplan simulate --trajectory` reads: a minimum-jerk blend between the IK configurations of
 //! the paper's start and goal, with the model's pressures and pressure rates.
 //!
-//! `cargo run -p softplan-sim --example write_reference -- [OUT.json] [DURATION_S]`
+//! `cargo run -p softplan-tools --bin write_reference -- [OUT.json] [DURATION_S]`
 #![allow(missing_docs)]
 use softplan_model::SoftArm;
 use softplan_sim::{SimError, paper_line_reference, write_atomic};
