@@ -18,9 +18,9 @@ use crate::error::PlanError;
 
 use summary::Summary;
 
-/// Version of the trajectory JSON schema written by this build. Version 2 gathers the
-/// wall-clock fields into `summary.timing` ([`PlanTiming`](crate::PlanTiming)); files of version 1 (wall times in
-/// `summary.wall_time_s`, `summary.totals.solver_time_s` and each `per_step[i].wall_time_s`) are
+/// Version of the trajectory JSON schema written by this build. Version 2 gathers the wall-clock
+/// fields into `summary.timing` ([`PlanTiming`](crate::PlanTiming)); files of version 1 (wall times
+/// in `summary.wall_time_s`, `summary.totals.solver_time_s` and each `per_step[i].wall_time_s`) are
 /// still read, their wall times moved into `timing`.
 pub const SCHEMA_VERSION: u32 = 2;
 
@@ -35,7 +35,7 @@ pub enum Sampling {
     Knots,
     /// Resampled at a fixed rate by quintic Hermite interpolation of the knots' `(q, qd, qdd)`.
     QuinticHermite,
-    /// Read from a plain joint trajectory (JSON or CSV, [`crate::import`]).
+    /// Read from a plain joint trajectory (JSON or CSV, [`crate::read_trajectory`]).
     Imported,
 }
 

@@ -10,12 +10,12 @@ use crate::error::PlanError;
 pub const MAX_RESAMPLED_SAMPLES: usize = 1_000_000;
 
 impl Trajectory {
-    /// Resample at `rate_hz` by quintic Hermite interpolation: on each interval the unique
-    /// quintic matching `q`, `qd`, `qdd` at both ends (C2, exact for the cubic B-spline plans
-    /// of [`Scheme::Bspline`], whose motion is cubic between knots). Samples at `t = j / rate_hz`
-    /// up to the last sample time, which is always included. Pressures come from inverse
-    /// dynamics of the interpolated state, rates from backward differences, tips from forward
-    /// kinematics. The summary is kept.
+    /// Resample at `rate_hz` by quintic Hermite interpolation: on each interval the unique quintic
+    /// matching `q`, `qd`, `qdd` at both ends (C2, exact for the cubic B-spline plans of
+    /// [`Scheme::Bspline`](crate::Scheme::Bspline), whose motion is cubic between knots). Samples
+    /// at `t = j / rate_hz` up to the last sample time, which is always included. Pressures come
+    /// from inverse dynamics of the interpolated state, rates from backward differences, tips from
+    /// forward kinematics. The summary is kept.
     pub fn resample(&self, model: &dyn RobotModel, rate_hz: f64) -> Result<Trajectory, PlanError> {
         if !(rate_hz.is_finite() && rate_hz > 0.0) {
             return Err(PlanError::setting(

@@ -74,10 +74,10 @@ pub struct ControllerSummary {
 }
 
 /// The outer loop of the cascade: at every joint tick, the measured state and the reference in,
-/// reference pressures for the pressure loop out. [`JointPidController`] (the paper's joint PID
-/// with the planned-pressure feedforward) is the simulator's own; the closed-loop replanner of
-/// `softplan-mpc` is another. The sim crate knows no planner: a controller that needs one is
-/// built outside and passed to [`crate::Simulation::run_with`].
+/// reference pressures for the pressure loop out. [`JointPidController`](crate::JointPidController)
+/// (the paper's joint PID with the planned-pressure feedforward) is the simulator's own; the
+/// closed-loop replanner of `softplan-mpc` is another. The sim crate knows no planner: a controller
+/// that needs one is built outside and passed to [`crate::Simulation::run_with`].
 pub trait OuterController {
     /// One joint tick: write the reference pressures \[Pa\] (saturated at the chamber limits)
     /// into `p_ref`.
