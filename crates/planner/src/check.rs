@@ -18,7 +18,7 @@
 //! is refused with [`PlanError::EmptyTrajectory`].
 
 use serde::{Deserialize, Serialize};
-use softplan_model::{RobotModel, algorithms};
+use softplan_model::{Chamber, RobotModel, algorithms};
 
 use crate::error::PlanError;
 use crate::settings::RateLimit;
@@ -208,60 +208,17 @@ pub fn check_trajectory(
                 bounds.finite(quantity, i, &names[i], v);
             }
         }
-        // Torque the chambers cannot make: the residual of the allocation.
         let ttol = settings.torque_tolerance(&torques[j]);
-        for (i, &r) in residuals[j].iter().enumerate() {
-            if r.is_finite() && r.abs() > ttol {
-                bounds.violations.push(Violation {
-                    t: bounds.t,
-                    sample: j,
-                    kind: BoundKind::TorqueResidual,
-                    index: i,
-                    name: names[i].clone(),
-                    value: r,
-                    bound: ttol,
-                    amount: r.abs() - ttol,
-                });
-            }
-        }
-        let tol = settings.joint_tol_rad;
-        for (i, &q) in traj.q[j].iter().enumerate() {
-            let name = &names[i];
-            let lo = bounds.lower(BoundKind::JointLower, i, name, q, lim.lower[i], tol);
-            let hi = bounds.upper(BoundKind::JointUpper, i, name, q, lim.upper[i], tol);
-            bounds.margins.joint_rad = nan_min(nan_min(bounds.margins.joint_rad, lo), hi);
-        }
+        bounds.torque_residuals(&residuals[j], names, ttol);
+        bounds.joint_limits(
+            &traj.q[j],
+            &lim.lower,
+            &lim.upper,
+            names,
+            settings.joint_tol_rad,
+        );
         for (c, ch) in act.chambers().iter().enumerate() {
-            let (p, pd, name) = (pressures[j][c], p_dot[j][c], &ch.name);
-            bounds.finite(Quantity::Pressure, c, name, p);
-            bounds.finite(Quantity::PressureRate, c, name, pd);
-            let tol = settings.pressure_tol_pa;
-            let lo = bounds.lower(BoundKind::PressureMin, c, name, p, ch.p_min, tol);
-            let hi = bounds.upper(BoundKind::PressureMax, c, name, p, ch.p_max, tol);
-            bounds.margins.pressure_min_pa = nan_min(bounds.margins.pressure_min_pa, lo);
-            bounds.margins.pressure_max_pa = nan_min(bounds.margins.pressure_max_pa, hi);
-            let (lo, hi) = match settings.rate_limit {
-                RateLimit::Lag => {
-                    let u = p + ch.tau_p * pd;
-                    if p.is_finite() && pd.is_finite() {
-                        bounds.finite(Quantity::Command, c, name, u);
-                    }
-                    (
-                        bounds.lower(BoundKind::CommandMin, c, name, u, ch.p_min, tol),
-                        bounds.upper(BoundKind::CommandMax, c, name, u, ch.p_max, tol),
-                    )
-                }
-                RateLimit::ConstantBox { rate_pa_s } => {
-                    let r = rate_pa_s.unwrap_or((ch.p_max - ch.p_min) / ch.tau_p);
-                    let tol = settings.rate_tol_pa_s;
-                    (
-                        bounds.lower(BoundKind::RateMin, c, name, pd, -r, tol),
-                        bounds.upper(BoundKind::RateMax, c, name, pd, r, tol),
-                    )
-                }
-            };
-            bounds.margins.rate_lower = nan_min(bounds.margins.rate_lower, lo);
-            bounds.margins.rate_upper = nan_min(bounds.margins.rate_upper, hi);
+            bounds.chamber(c, ch, pressures[j][c], p_dot[j][c], settings);
         }
     }
     let Bounds {
@@ -372,6 +329,78 @@ struct Bounds {
 }
 
 impl Bounds {
+    /// Torque the chambers cannot make: every finite residual of the allocation beyond `ttol`
+    /// [N m].
+    fn torque_residuals(&mut self, residuals: &[f64], names: &[String], ttol: f64) {
+        for (i, &r) in residuals.iter().enumerate() {
+            if r.is_finite() && r.abs() > ttol {
+                self.violations.push(Violation {
+                    t: self.t,
+                    sample: self.sample,
+                    kind: BoundKind::TorqueResidual,
+                    index: i,
+                    name: names[i].clone(),
+                    value: r,
+                    bound: ttol,
+                    amount: r.abs() - ttol,
+                });
+            }
+        }
+    }
+
+    /// The joint limits `lower <= q <= upper` within `tol` [rad].
+    fn joint_limits(
+        &mut self,
+        q: &[f64],
+        lower: &[f64],
+        upper: &[f64],
+        names: &[String],
+        tol: f64,
+    ) {
+        for (i, &q) in q.iter().enumerate() {
+            let name = &names[i];
+            let lo = self.lower(BoundKind::JointLower, i, name, q, lower[i], tol);
+            let hi = self.upper(BoundKind::JointUpper, i, name, q, upper[i], tol);
+            self.margins.joint_rad = nan_min(nan_min(self.margins.joint_rad, lo), hi);
+        }
+    }
+
+    /// Chamber `c` at pressure `p` [Pa] and rate `pd` [Pa/s]: both finite, the pressure limits,
+    /// and the rate bound of the settings (the lag command `p + tau_p p_dot` within the limits,
+    /// or `|p_dot|` within the constant box).
+    fn chamber(&mut self, c: usize, ch: &Chamber, p: f64, pd: f64, settings: &CheckSettings) {
+        let name = &ch.name;
+        self.finite(Quantity::Pressure, c, name, p);
+        self.finite(Quantity::PressureRate, c, name, pd);
+        let tol = settings.pressure_tol_pa;
+        let lo = self.lower(BoundKind::PressureMin, c, name, p, ch.p_min, tol);
+        let hi = self.upper(BoundKind::PressureMax, c, name, p, ch.p_max, tol);
+        self.margins.pressure_min_pa = nan_min(self.margins.pressure_min_pa, lo);
+        self.margins.pressure_max_pa = nan_min(self.margins.pressure_max_pa, hi);
+        let (lo, hi) = match settings.rate_limit {
+            RateLimit::Lag => {
+                let u = p + ch.tau_p * pd;
+                if p.is_finite() && pd.is_finite() {
+                    self.finite(Quantity::Command, c, name, u);
+                }
+                (
+                    self.lower(BoundKind::CommandMin, c, name, u, ch.p_min, tol),
+                    self.upper(BoundKind::CommandMax, c, name, u, ch.p_max, tol),
+                )
+            }
+            RateLimit::ConstantBox { rate_pa_s } => {
+                let r = rate_pa_s.unwrap_or((ch.p_max - ch.p_min) / ch.tau_p);
+                let tol = settings.rate_tol_pa_s;
+                (
+                    self.lower(BoundKind::RateMin, c, name, pd, -r, tol),
+                    self.upper(BoundKind::RateMax, c, name, pd, r, tol),
+                )
+            }
+        };
+        self.margins.rate_lower = nan_min(self.margins.rate_lower, lo);
+        self.margins.rate_upper = nan_min(self.margins.rate_upper, hi);
+    }
+
     /// Test the bounds of sample `sample` at time `t` next.
     fn at(&mut self, t: f64, sample: usize) {
         self.t = t;

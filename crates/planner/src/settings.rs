@@ -256,13 +256,17 @@ impl PlannerSettings {
 
     /// Checks every field; the error names the first bad one.
     pub fn validate(&self, nq: usize) -> Result<(), PlanError> {
-        let pos = |f: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(PlanError::setting(f, v, "must be finite and > 0"))
-            }
-        };
+        self.validate_horizon()?;
+        self.validate_weights(nq)?;
+        self.validate_rows()?;
+        self.validate_stopping()?;
+        self.validate_solver()
+    }
+
+    /// The knot spacing and the horizon: positive, within the size limits, a whole number of
+    /// knots.
+    fn validate_horizon(&self) -> Result<(), PlanError> {
+        let pos = positive;
         pos("dt_s", self.dt_s)?;
         pos("horizon_s", self.horizon_s)?;
         if self.dt_s > MAX_DT_S {
@@ -290,6 +294,12 @@ impl PlannerSettings {
                 "must be a whole (>= 1) multiple of dt_s",
             ));
         }
+        Ok(())
+    }
+
+    /// The weights: finite, non-negative, within the size limit, `r` one or one per
+    /// coordinate, some tip weight positive.
+    fn validate_weights(&self, nq: usize) -> Result<(), PlanError> {
         let w = &self.weights;
         for (name, v) in [
             ("weights.q", &w.q[..]),
@@ -333,6 +343,12 @@ impl PlannerSettings {
                 "at least one entry must be > 0 (nothing would drive the tip to the goal)",
             ));
         }
+        Ok(())
+    }
+
+    /// What shapes the constraint rows: the rate bound, the samples per interval and the
+    /// scheme, the pressure margin.
+    fn validate_rows(&self) -> Result<(), PlanError> {
         if let RateLimit::ConstantBox { rate_pa_s: Some(r) } = self.rate_limit
             && !(r.is_finite() && r > 0.0)
         {
@@ -363,6 +379,13 @@ impl PlannerSettings {
                 "must be in [0, 0.5)",
             ));
         }
+        Ok(())
+    }
+
+    /// The stopping rules of Algorithm 1: goal tolerance, accepted violation, duration and
+    /// step limits, stall window and tolerance.
+    fn validate_stopping(&self) -> Result<(), PlanError> {
+        let pos = positive;
         pos("epsilon_m", self.epsilon_m)?;
         if self.epsilon_m > MAX_EPSILON_M {
             return Err(PlanError::setting(
@@ -408,6 +431,11 @@ impl PlannerSettings {
                 "must be finite and >= 0",
             ));
         }
+        Ok(())
+    }
+
+    /// The backend: known to the registry, built, and its settings valid.
+    fn validate_solver(&self) -> Result<(), PlanError> {
         match softplan_optim::backend_info(&self.solver) {
             None => {
                 return Err(PlanError::Optim(
@@ -432,5 +460,14 @@ impl PlannerSettings {
         }
         self.solver_settings.validate()?;
         Ok(())
+    }
+}
+
+/// `v` finite and > 0, or the setting error naming `field`.
+fn positive(field: &str, v: f64) -> Result<(), PlanError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(PlanError::setting(field, v, "must be finite and > 0"))
     }
 }

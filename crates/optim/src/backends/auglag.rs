@@ -73,7 +73,105 @@ struct Inner<'p, 'o> {
     best_x: Vec<f64>,
 }
 
-impl Inner<'_, '_> {
+impl<'p, 'o> Inner<'p, 'o> {
+    /// The state of a solve from `start`: its multipliers (inequalities clipped at 0) or zeros,
+    /// the bound multipliers zero, the penalty `rho`.
+    fn new(ev: Evaluator<'p, 'o>, start: &WarmStart, rho: f64) -> Self {
+        let (n, mi, me) = (ev.n, ev.mi, ev.me);
+        let up: Vec<usize> = (0..n).filter(|&j| ev.ub[j].is_finite()).collect();
+        let lo: Vec<usize> = (0..n).filter(|&j| ev.lb[j].is_finite()).collect();
+        let lambda = start
+            .multipliers_ineq
+            .clone()
+            .map(|l| l.into_iter().map(|v| v.max(0.0)).collect())
+            .unwrap_or_else(|| vec![0.0; mi]);
+        let mu = start
+            .multipliers_eq
+            .clone()
+            .unwrap_or_else(|| vec![0.0; me]);
+        Inner {
+            ev,
+            rho,
+            lambda,
+            mu,
+            lam_up: vec![0.0; up.len()],
+            lam_lo: vec![0.0; lo.len()],
+            up,
+            lo,
+            xc: vec![0.0; n],
+            g: vec![0.0; mi],
+            h: vec![0.0; me],
+            grad: vec![0.0; n],
+            jg: vec![0.0; mi * n],
+            jh: vec![0.0; me * n],
+            best_l: f64::INFINITY,
+            best_x: Vec::new(),
+        }
+    }
+
+    /// The first-order multiplier update at `x` with constraint values `g`, `h`
+    /// (`λ ← max(0, λ + ρg)`, `μ ← μ + ρh`, the same for the finite bounds); returns the
+    /// complementarity-aware infeasibility before the update.
+    fn update_multipliers(&mut self, x: &[f64], g: &[f64], h: &[f64]) -> f64 {
+        let rho = self.rho;
+        let mut infeas = 0.0f64;
+        for i in 0..g.len() {
+            infeas = infeas.max(g[i].max(-self.lambda[i] / rho).abs());
+            self.lambda[i] = (self.lambda[i] + rho * g[i]).max(0.0);
+        }
+        for j in 0..h.len() {
+            infeas = infeas.max(h[j].abs());
+            self.mu[j] += rho * h[j];
+        }
+        for k in 0..self.up.len() {
+            let j = self.up[k];
+            self.lam_up[k] = (self.lam_up[k] + rho * (x[j] - self.ev.ub[j])).max(0.0);
+        }
+        for k in 0..self.lo.len() {
+            let j = self.lo[k];
+            self.lam_lo[k] = (self.lam_lo[k] + rho * (self.ev.lb[j] - x[j])).max(0.0);
+        }
+        infeas
+    }
+
+    /// The projected KKT stationarity `‖∇f + Jgᵀλ + Jhᵀμ‖∞` at `x` (components pushing out of
+    /// an active bound dropped) with the updated multipliers, and the gradient's scale
+    /// `max(1, ‖∇f‖∞)`; `None` when the derivatives fail.
+    fn stationarity(&mut self, x: &[f64], f: f64, g: &[f64], h: &[f64]) -> Option<(f64, f64)> {
+        let (n, mi, me) = (x.len(), g.len(), h.len());
+        let mut grad = vec![0.0; n];
+        let mut jg = vec![0.0; mi * n];
+        let mut jh = vec![0.0; me * n];
+        if self
+            .ev
+            .derivatives(x, f, g, h, &mut grad, &mut jg, &mut jh)
+            .is_err()
+        {
+            return None;
+        }
+        let gscale = inf_norm(&grad).max(1.0);
+        let mut r = grad.clone();
+        for i in 0..mi {
+            for c in 0..n {
+                r[c] += self.lambda[i] * jg[i * n + c];
+            }
+        }
+        for j in 0..me {
+            for c in 0..n {
+                r[c] += self.mu[j] * jh[j * n + c];
+            }
+        }
+        for c in 0..n {
+            if x[c] <= self.ev.lb[c] {
+                r[c] = r[c].min(0.0);
+            }
+            if x[c] >= self.ev.ub[c] {
+                r[c] = r[c].max(0.0);
+            }
+        }
+        Some((inf_norm(&r), gscale))
+    }
+
     fn clamp_into(&mut self, x: &[f64]) {
         for j in 0..x.len() {
             self.xc[j] = x[j].clamp(self.ev.lb[j], self.ev.ub[j]);
@@ -184,6 +282,46 @@ impl Gradient for AlProblem<'_, '_, '_> {
     }
 }
 
+/// The inner solve of outer iteration `outer`: argmin's L-BFGS on the augmented Lagrangian from
+/// `x`, to the gradient tolerance `max(0.1^outer, stationarity_tol / 10)`; its best point, or
+/// `None` when argmin stopped without one (then the best point the evaluations saw is used).
+fn inner_solve(
+    inner: &RefCell<Inner<'_, '_>>,
+    x: &[f64],
+    s: &AugLagSettings,
+    outer: usize,
+) -> Result<Option<Vec<f64>>, OptimError> {
+    let eps = (0.1f64.powi(outer as i32)).max(s.stationarity_tol * 0.1);
+    {
+        let mut st = inner.borrow_mut();
+        st.best_l = f64::INFINITY;
+        st.best_x.clear();
+    }
+    let solver = match LBFGS::new(MoreThuenteLineSearch::new(), s.lbfgs_memory)
+        .with_tolerance_grad(eps)
+        .and_then(|l| l.with_tolerance_cost(0.0))
+    {
+        Ok(l) => l,
+        Err(e) => {
+            return Err(OptimError::Backend {
+                backend: NAME,
+                message: format!("argmin rejected the L-BFGS settings: {e}"),
+            });
+        }
+    };
+    let res = Executor::new(AlProblem(inner), solver)
+        .configure(|c| c.param(x.to_vec()).max_iters(s.max_inner_iterations))
+        .run();
+    Ok(match res {
+        Ok(r) => r
+            .state
+            .get_best_param()
+            .cloned()
+            .or_else(|| r.state.get_param().cloned()),
+        Err(_) => None,
+    })
+}
+
 impl Optimizer for AugLag {
     fn name(&self) -> &str {
         NAME
@@ -197,36 +335,8 @@ impl Optimizer for AugLag {
     ) -> Result<Report, OptimError> {
         let s = self.settings.clone();
         let ev = Evaluator::new(problem, start, observer, s.eval_options())?;
-        let (n, mi, me) = (ev.n, ev.mi, ev.me);
-        let up: Vec<usize> = (0..n).filter(|&j| ev.ub[j].is_finite()).collect();
-        let lo: Vec<usize> = (0..n).filter(|&j| ev.lb[j].is_finite()).collect();
-        let lambda = start
-            .multipliers_ineq
-            .clone()
-            .map(|l| l.into_iter().map(|v| v.max(0.0)).collect())
-            .unwrap_or_else(|| vec![0.0; mi]);
-        let mu = start
-            .multipliers_eq
-            .clone()
-            .unwrap_or_else(|| vec![0.0; me]);
-        let inner = RefCell::new(Inner {
-            ev,
-            rho: s.penalty_initial,
-            lambda,
-            mu,
-            lam_up: vec![0.0; up.len()],
-            lam_lo: vec![0.0; lo.len()],
-            up,
-            lo,
-            xc: vec![0.0; n],
-            g: vec![0.0; mi],
-            h: vec![0.0; me],
-            grad: vec![0.0; n],
-            jg: vec![0.0; mi * n],
-            jh: vec![0.0; me * n],
-            best_l: f64::INFINITY,
-            best_x: Vec::new(),
-        });
+        let n = ev.n;
+        let inner = RefCell::new(Inner::new(ev, start, s.penalty_initial));
         let mut x = start.x.clone();
         let mut prev_infeas = f64::INFINITY;
         let mut status = Status::MaxIterations;
@@ -235,35 +345,7 @@ impl Optimizer for AugLag {
         let mut iterations = 0;
         for outer in 1..=s.max_outer_iterations {
             iterations = outer;
-            let eps = (0.1f64.powi(outer as i32)).max(s.stationarity_tol * 0.1);
-            {
-                let mut st = inner.borrow_mut();
-                st.best_l = f64::INFINITY;
-                st.best_x.clear();
-            }
-            let solver = match LBFGS::new(MoreThuenteLineSearch::new(), s.lbfgs_memory)
-                .with_tolerance_grad(eps)
-                .and_then(|l| l.with_tolerance_cost(0.0))
-            {
-                Ok(l) => l,
-                Err(e) => {
-                    return Err(OptimError::Backend {
-                        backend: NAME,
-                        message: format!("argmin rejected the L-BFGS settings: {e}"),
-                    });
-                }
-            };
-            let res = Executor::new(AlProblem(&inner), solver)
-                .configure(|c| c.param(x.clone()).max_iters(s.max_inner_iterations))
-                .run();
-            let inner_x = match res {
-                Ok(r) => r
-                    .state
-                    .get_best_param()
-                    .cloned()
-                    .or_else(|| r.state.get_param().cloned()),
-                Err(_) => None,
-            };
+            let inner_x = inner_solve(&inner, &x, &s, outer)?;
             let mut st = inner.borrow_mut();
             if st.ev.aborted().is_some() {
                 text = "stopped".into();
@@ -277,62 +359,15 @@ impl Optimizer for AugLag {
             for j in 0..n {
                 x[j] = x[j].clamp(st.ev.lb[j], st.ev.ub[j]);
             }
-            let mut g = vec![0.0; mi];
-            let mut h = vec![0.0; me];
+            let (mut g, mut h) = (vec![0.0; st.ev.mi], vec![0.0; st.ev.me]);
             let f = match st.ev.eval(&x, &mut g, &mut h) {
                 Ok(f) => f,
                 Err(_) => break,
             };
-            let rho = st.rho;
-            let mut infeas = 0.0f64;
-            for i in 0..mi {
-                infeas = infeas.max(g[i].max(-st.lambda[i] / rho).abs());
-                st.lambda[i] = (st.lambda[i] + rho * g[i]).max(0.0);
-            }
-            for j in 0..me {
-                infeas = infeas.max(h[j].abs());
-                st.mu[j] += rho * h[j];
-            }
-            for k in 0..st.up.len() {
-                let j = st.up[k];
-                st.lam_up[k] = (st.lam_up[k] + rho * (x[j] - st.ev.ub[j])).max(0.0);
-            }
-            for k in 0..st.lo.len() {
-                let j = st.lo[k];
-                st.lam_lo[k] = (st.lam_lo[k] + rho * (st.ev.lb[j] - x[j])).max(0.0);
-            }
-            // projected KKT stationarity with the updated multipliers
-            let mut grad = vec![0.0; n];
-            let mut jg = vec![0.0; mi * n];
-            let mut jh = vec![0.0; me * n];
-            if st
-                .ev
-                .derivatives(&x, f, &g, &h, &mut grad, &mut jg, &mut jh)
-                .is_err()
-            {
+            let infeas = st.update_multipliers(&x, &g, &h);
+            let Some((stat, gscale)) = st.stationarity(&x, f, &g, &h) else {
                 break;
-            }
-            let gscale = inf_norm(&grad).max(1.0);
-            let mut r = grad.clone();
-            for i in 0..mi {
-                for c in 0..n {
-                    r[c] += st.lambda[i] * jg[i * n + c];
-                }
-            }
-            for j in 0..me {
-                for c in 0..n {
-                    r[c] += st.mu[j] * jh[j * n + c];
-                }
-            }
-            for c in 0..n {
-                if x[c] <= st.ev.lb[c] {
-                    r[c] = r[c].min(0.0);
-                }
-                if x[c] >= st.ev.ub[c] {
-                    r[c] = r[c].max(0.0);
-                }
-            }
-            let stat = inf_norm(&r);
+            };
             kkt = Some(stat);
             let viol = st.ev.violation(&x, &g, &h);
             if st.ev.observe(outer, &x, f, viol, None, Some(stat)).is_err() {
