@@ -2,14 +2,14 @@
 //! draws (seeds `first_seed, first_seed + 1, ...`) by every controller of the study, on every
 //! core (each draw is independent and deterministic, so the result is the serial one), with the
 //! distribution of the per-run median and maximum tip errors (nearest-rank quantiles,
-//! [`softplan_sim::stats::quantile`]).
+//! [`softplan_sim::quantile`]).
 
 use std::sync::Arc;
 
 use serde::Serialize;
 use softplan_model::RobotModel;
 use softplan_planner::Trajectory;
-use softplan_sim::stats::quantile;
+use softplan_sim::quantile;
 use softplan_sim::{ControllerSummary, SimulationResult, SimulationSettings};
 
 use crate::bridge::reference;

@@ -21,7 +21,7 @@ use std::time::Instant;
 use softplan_model::{Data, PressureActuation, RobotModel, algorithms};
 use softplan_optim::{Optimizer, Status, WarmStart};
 use softplan_planner::{Scheme, Stencil};
-use softplan_sim::stats::quantile_of_sorted as quantile;
+use softplan_sim::quantile_of_sorted as quantile;
 use softplan_sim::{ControllerSummary, OuterController, SimError, TickInput};
 
 use crate::error::MpcError;

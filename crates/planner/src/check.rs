@@ -5,7 +5,7 @@
 //! Pressures at sample `j`: `p_j = alloc(ID(q_j, qd_j, qdd_j))`. Velocities and accelerations are
 //! the trajectory's own when it has them, else backward differences (`qd_0 = 0`, `qdd_0 = 0`).
 //! Rates are backward differences `p_dot_j = (p_j - p_{j-1})/(t_j - t_{j-1})`, with
-//! `p_{-1}` = [`JointTrajectory::p_initial`] (default `p_0`, so `p_dot_0 = 0`).
+//! `p_{-1}` = [`TrajectoryView::p_initial`] (default `p_0`, so `p_dot_0 = 0`).
 //! Bounds: joint limits, `p_min <= p <= p_max`, and the rate bound of [`RateLimit`]: for `lag`
 //! the command `p + tau_p p_dot` within `[p_min, p_max]`, for `constant-box` `|p_dot| <= rate`;
 //! and the torque residual `tau - K_prs p` of every coordinate within
@@ -18,11 +18,11 @@
 //! is refused with [`PlanError::EmptyTrajectory`].
 
 use serde::{Deserialize, Serialize};
-use softplan_model::{RobotModel, algorithms};
+use softplan_model::{Chamber, RobotModel, algorithms};
 
 use crate::error::PlanError;
 use crate::settings::RateLimit;
-use crate::violation::{BoundKind, Margins, Quantity, Violation};
+use crate::violation::{BoundKind, Margins, Quantity, Violation, nan_min};
 
 /// Settings of [`check_trajectory`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -116,10 +116,10 @@ pub(crate) fn static_residual(
         .map(|(i, &x)| (i, x)))
 }
 
-/// A joint trajectory to check: sample times and angles, optionally velocities and accelerations
+/// The checker's borrowed view of a joint trajectory: sample times and angles, optionally velocities and accelerations
 /// (else backward differences), and the pressures before the first sample.
 #[derive(Clone, Copy, Debug)]
-pub struct JointTrajectory<'a> {
+pub struct TrajectoryView<'a> {
     /// Sample times, strictly increasing [s].
     pub t: &'a [f64],
     /// Joint angles per sample [rad].
@@ -152,7 +152,7 @@ pub struct CheckReport {
 /// Check a joint trajectory against the robot's joint, pressure and pressure-rate limits.
 pub fn check_trajectory(
     model: &dyn RobotModel,
-    traj: &JointTrajectory<'_>,
+    traj: &TrajectoryView<'_>,
     settings: &CheckSettings,
 ) -> Result<CheckReport, PlanError> {
     let act = model.pressure_actuation()?;
@@ -208,60 +208,17 @@ pub fn check_trajectory(
                 bounds.finite(quantity, i, &names[i], v);
             }
         }
-        // Torque the chambers cannot make: the residual of the allocation.
         let ttol = settings.torque_tolerance(&torques[j]);
-        for (i, &r) in residuals[j].iter().enumerate() {
-            if r.is_finite() && r.abs() > ttol {
-                bounds.violations.push(Violation {
-                    t: bounds.t,
-                    sample: j,
-                    kind: BoundKind::TorqueResidual,
-                    index: i,
-                    name: names[i].clone(),
-                    value: r,
-                    bound: ttol,
-                    amount: r.abs() - ttol,
-                });
-            }
-        }
-        let tol = settings.joint_tol_rad;
-        for (i, &q) in traj.q[j].iter().enumerate() {
-            let name = &names[i];
-            let lo = bounds.lower(BoundKind::JointLower, i, name, q, lim.lower[i], tol);
-            let hi = bounds.upper(BoundKind::JointUpper, i, name, q, lim.upper[i], tol);
-            bounds.margins.joint_rad = nan_min(nan_min(bounds.margins.joint_rad, lo), hi);
-        }
+        bounds.torque_residuals(&residuals[j], names, ttol);
+        bounds.joint_limits(
+            &traj.q[j],
+            &lim.lower,
+            &lim.upper,
+            names,
+            settings.joint_tol_rad,
+        );
         for (c, ch) in act.chambers().iter().enumerate() {
-            let (p, pd, name) = (pressures[j][c], p_dot[j][c], &ch.name);
-            bounds.finite(Quantity::Pressure, c, name, p);
-            bounds.finite(Quantity::PressureRate, c, name, pd);
-            let tol = settings.pressure_tol_pa;
-            let lo = bounds.lower(BoundKind::PressureMin, c, name, p, ch.p_min, tol);
-            let hi = bounds.upper(BoundKind::PressureMax, c, name, p, ch.p_max, tol);
-            bounds.margins.pressure_min_pa = nan_min(bounds.margins.pressure_min_pa, lo);
-            bounds.margins.pressure_max_pa = nan_min(bounds.margins.pressure_max_pa, hi);
-            let (lo, hi) = match settings.rate_limit {
-                RateLimit::Lag => {
-                    let u = p + ch.tau_p * pd;
-                    if p.is_finite() && pd.is_finite() {
-                        bounds.finite(Quantity::Command, c, name, u);
-                    }
-                    (
-                        bounds.lower(BoundKind::CommandMin, c, name, u, ch.p_min, tol),
-                        bounds.upper(BoundKind::CommandMax, c, name, u, ch.p_max, tol),
-                    )
-                }
-                RateLimit::ConstantBox { rate_pa_s } => {
-                    let r = rate_pa_s.unwrap_or((ch.p_max - ch.p_min) / ch.tau_p);
-                    let tol = settings.rate_tol_pa_s;
-                    (
-                        bounds.lower(BoundKind::RateMin, c, name, pd, -r, tol),
-                        bounds.upper(BoundKind::RateMax, c, name, pd, r, tol),
-                    )
-                }
-            };
-            bounds.margins.rate_lower = nan_min(bounds.margins.rate_lower, lo);
-            bounds.margins.rate_upper = nan_min(bounds.margins.rate_upper, hi);
+            bounds.chamber(c, ch, pressures[j][c], p_dot[j][c], settings);
         }
     }
     let Bounds {
@@ -280,7 +237,7 @@ pub fn check_trajectory(
 }
 
 /// The sizes of every field of `traj` against the robot's, and strictly increasing times.
-fn check_shapes(traj: &JointTrajectory<'_>, nq: usize, nc: usize) -> Result<(), PlanError> {
+fn check_shapes(traj: &TrajectoryView<'_>, nq: usize, nc: usize) -> Result<(), PlanError> {
     let ns = traj.t.len();
     let dim = |what: &str, got: usize, want: usize| {
         if got == want {
@@ -337,9 +294,9 @@ fn backward_differences(t: &[f64], x: &[Vec<f64>]) -> Vec<Vec<f64>> {
 }
 
 /// Backward differences of the pressures; the first sample's rate is taken against
-/// [`JointTrajectory::p_initial`] over the first spacing (or 1 s if there is only one sample),
+/// [`TrajectoryView::p_initial`] over the first spacing (or 1 s if there is only one sample),
 /// or zero without it.
-fn pressure_rates(traj: &JointTrajectory<'_>, pressures: &[Vec<f64>]) -> Vec<Vec<f64>> {
+fn pressure_rates(traj: &TrajectoryView<'_>, pressures: &[Vec<f64>]) -> Vec<Vec<f64>> {
     let ns = pressures.len();
     (0..ns)
         .map(|j| {
@@ -362,16 +319,6 @@ fn pressure_rates(traj: &JointTrajectory<'_>, pressures: &[Vec<f64>]) -> Vec<Vec
         .collect()
 }
 
-/// The smaller of `a` and `b`, or NaN when either is NaN (`f64::min` would drop the NaN and hide
-/// a failed evaluation behind a finite or infinite margin).
-fn nan_min(a: f64, b: f64) -> f64 {
-    if a.is_nan() || b.is_nan() {
-        f64::NAN
-    } else {
-        a.min(b)
-    }
-}
-
 /// The violations found so far, the margins, and the sample being tested.
 #[derive(Default)]
 struct Bounds {
@@ -382,6 +329,78 @@ struct Bounds {
 }
 
 impl Bounds {
+    /// Torque the chambers cannot make: every finite residual of the allocation beyond `ttol`
+    /// [N m].
+    fn torque_residuals(&mut self, residuals: &[f64], names: &[String], ttol: f64) {
+        for (i, &r) in residuals.iter().enumerate() {
+            if r.is_finite() && r.abs() > ttol {
+                self.violations.push(Violation {
+                    t: self.t,
+                    sample: self.sample,
+                    kind: BoundKind::TorqueResidual,
+                    index: i,
+                    name: names[i].clone(),
+                    value: r,
+                    bound: ttol,
+                    amount: r.abs() - ttol,
+                });
+            }
+        }
+    }
+
+    /// The joint limits `lower <= q <= upper` within `tol` [rad].
+    fn joint_limits(
+        &mut self,
+        q: &[f64],
+        lower: &[f64],
+        upper: &[f64],
+        names: &[String],
+        tol: f64,
+    ) {
+        for (i, &q) in q.iter().enumerate() {
+            let name = &names[i];
+            let lo = self.lower(BoundKind::JointLower, i, name, q, lower[i], tol);
+            let hi = self.upper(BoundKind::JointUpper, i, name, q, upper[i], tol);
+            self.margins.joint_rad = nan_min(nan_min(self.margins.joint_rad, lo), hi);
+        }
+    }
+
+    /// Chamber `c` at pressure `p` [Pa] and rate `pd` [Pa/s]: both finite, the pressure limits,
+    /// and the rate bound of the settings (the lag command `p + tau_p p_dot` within the limits,
+    /// or `|p_dot|` within the constant box).
+    fn chamber(&mut self, c: usize, ch: &Chamber, p: f64, pd: f64, settings: &CheckSettings) {
+        let name = &ch.name;
+        self.finite(Quantity::Pressure, c, name, p);
+        self.finite(Quantity::PressureRate, c, name, pd);
+        let tol = settings.pressure_tol_pa;
+        let lo = self.lower(BoundKind::PressureMin, c, name, p, ch.p_min, tol);
+        let hi = self.upper(BoundKind::PressureMax, c, name, p, ch.p_max, tol);
+        self.margins.pressure_min_pa = nan_min(self.margins.pressure_min_pa, lo);
+        self.margins.pressure_max_pa = nan_min(self.margins.pressure_max_pa, hi);
+        let (lo, hi) = match settings.rate_limit {
+            RateLimit::Lag => {
+                let u = p + ch.tau_p * pd;
+                if p.is_finite() && pd.is_finite() {
+                    self.finite(Quantity::Command, c, name, u);
+                }
+                (
+                    self.lower(BoundKind::CommandMin, c, name, u, ch.p_min, tol),
+                    self.upper(BoundKind::CommandMax, c, name, u, ch.p_max, tol),
+                )
+            }
+            RateLimit::ConstantBox { rate_pa_s } => {
+                let r = rate_pa_s.unwrap_or((ch.p_max - ch.p_min) / ch.tau_p);
+                let tol = settings.rate_tol_pa_s;
+                (
+                    self.lower(BoundKind::RateMin, c, name, pd, -r, tol),
+                    self.upper(BoundKind::RateMax, c, name, pd, r, tol),
+                )
+            }
+        };
+        self.margins.rate_lower = nan_min(self.margins.rate_lower, lo);
+        self.margins.rate_upper = nan_min(self.margins.rate_upper, hi);
+    }
+
     /// Test the bounds of sample `sample` at time `t` next.
     fn at(&mut self, t: f64, sample: usize) {
         self.t = t;

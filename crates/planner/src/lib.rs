@@ -1,44 +1,46 @@
 #![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
 
-pub mod check;
+// Private modules, their items re-exported below (as `softplan-optim` does); `horizon`,
+// `spline` and `switching` stay public for the items they do not re-export.
+mod check;
 mod error;
 pub mod horizon;
-pub mod import;
-pub mod receding;
-pub mod settings;
+mod import;
+mod receding;
+mod settings;
 pub mod spline;
-pub mod statics;
-pub mod stencil;
+mod statics;
+mod stencil;
 pub mod switching;
-pub mod task;
-pub mod trajectory;
-pub mod violation;
-pub mod warning;
+mod task;
+mod trajectory;
+mod violation;
+mod warning;
 
-pub use check::{CheckReport, CheckSettings, JointTrajectory, check_trajectory};
+pub use check::{CheckReport, CheckSettings, TrajectoryView, check_trajectory};
 pub use error::PlanError;
 pub use horizon::HorizonProblem;
-pub use import::{
-    DerivativeSource, ImportedTrajectory, RawSamples, TrajectoryFormat, import_samples,
-    parse_trajectory, read_trajectory,
-};
+pub use import::build::{DerivativeSource, ImportedTrajectory};
+pub use import::format::TrajectoryFormat;
+pub use import::samples::{RawSamples, import_samples};
+pub use import::{parse_trajectory, read_trajectory};
 pub use receding::{Plan, PlanObserver, PlanOutcome, Planner, StepRecord};
 pub use settings::{
     MAX_DT_S, MAX_DURATION_S, MAX_EPSILON_M, MAX_KNOTS, MAX_STEPS, MAX_WEIGHT, PlannerSettings,
-    RateLimit, Scheme, Weights, default_solver,
+    RateLimit, Scheme, Weights, default_solver, default_solver_settings,
 };
 pub use statics::{
     StaticIkSettings, StaticMargin, StaticProblem, StaticSolution, StaticSource, static_ik,
 };
 pub use stencil::{CarriedState, KnotState, Stencil};
-pub use task::{
-    Circle, MAX_WAYPOINTS, PRESETS, StartSpec, StartState, Task, TaskFile, TaskSpec, Waypoints,
-    preset,
-};
-pub use trajectory::{
-    MAX_RESAMPLED_SAMPLES, OLDEST_SCHEMA_VERSION, OutcomeKind, PlanTiming, SCHEMA_VERSION,
-    Sampling, StepStats, Summary, Trajectory,
-};
-pub use violation::{BoundKind, Margins, Quantity, Violation};
+pub use task::circle::Circle;
+pub use task::presets::{PRESETS, paper_settings, preset};
+pub use task::spec::{TaskFile, TaskSpec};
+pub use task::start::{StartSpec, StartState};
+pub use task::{MAX_WAYPOINTS, Task, Waypoints, reach};
+pub use trajectory::resample::MAX_RESAMPLED_SAMPLES;
+pub use trajectory::summary::{OutcomeKind, PlanTiming, SolverTotals, StepStats, Summary};
+pub use trajectory::{OLDEST_SCHEMA_VERSION, SCHEMA_VERSION, Sampling, Trajectory};
+pub use violation::{BoundKind, Margins, Quantity, Violation, nan_min};
 pub use warning::{PlanWarning, plan_warnings};
