@@ -19,6 +19,7 @@ use crate::rnea::{carry_to_root, rnea_pass, rnea_pass_from};
 use crate::spatial::{V6, cross, mv};
 
 pub use crate::energy::{energy, energy_at_last_configuration};
+pub use crate::subframe::partial_frame_pose;
 
 fn check_len(what: &'static str, expected: usize, got: usize) -> Result<(), ModelError> {
     if expected == got {

@@ -18,6 +18,7 @@ pub mod scalar;
 pub mod serde_util;
 pub mod soft_arm;
 pub mod spatial;
+mod subframe;
 pub mod urdf;
 
 pub use actuation::{Bias, Chamber, PressureActuation, TorqueFeasibility};
