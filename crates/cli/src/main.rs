@@ -10,6 +10,7 @@ mod cmd_plan;
 mod cmd_plot;
 mod cmd_simulate;
 mod cmd_solvers;
+mod cmd_view;
 mod experiment;
 mod files;
 mod output;
@@ -51,6 +52,9 @@ enum Command {
     /// Export a plan or a simulation for ROS 2 (rosbag2 MCAP bag, JointTrajectory YAML) or
     /// numpy (NPZ).
     Export(cmd_export::ExportArgs),
+    /// A 3-D view of the arm: one self-contained HTML page (and still images) of a robot file,
+    /// a plan, a simulation or an experiment.
+    View(cmd_view::ViewArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -65,6 +69,7 @@ fn main() -> std::process::ExitCode {
         Command::Compare(a) => cmd_compare::run(a),
         Command::Simulate(a) => cmd_simulate::run(a),
         Command::Export(a) => cmd_export::run(a),
+        Command::View(a) => cmd_view::run(a),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
