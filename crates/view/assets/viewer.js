@@ -177,7 +177,7 @@
     var ghost = this.ghost;
     this.chambers.forEach(function (t, c) {
       t.update(tr, k, n);
-      if (!ghost && pk) {
+      if (!ghost && pk && !t.highlighted) {
         var range = scene.pressure_range_kpa;
         var f = (pk[k * nc + c] - range[0]) / (range[1] - range[0]);
         t.mesh.material.color.copy(srgb(mapColour(scene.colormap, f)));
@@ -380,10 +380,8 @@
       slider.value = String(k);
       text();
       renderer.render(world, camera);
-      var px = arm.tip.clone().project(camera);
       statusEl.setAttribute('data-sample', String(k));
       statusEl.setAttribute('data-time', String(time(k)));
-      statusEl.setAttribute('data-tip-px', fmt((px.x + 1) / 2 * window.innerWidth, 2) + ',' + fmt((1 - px.y) / 2 * window.innerHeight, 2));
     }
 
     var playing = false, last = null, clock = 0;

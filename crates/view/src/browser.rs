@@ -28,8 +28,6 @@ pub struct PageStatus {
     pub errors: String,
     /// The time sample shown.
     pub sample: Option<usize>,
-    /// The shown arm's tip in pixels as three.js projected it (`x,y`).
-    pub tip_px: Option<[f64; 2]>,
 }
 
 fn on_path(name: &str) -> Option<PathBuf> {
@@ -206,15 +204,10 @@ impl PageStatus {
         let start = dom[..i].rfind('<')?;
         let end = i + dom[i..].find('>')?;
         let tag = &dom[start..end];
-        let tip_px = attribute(tag, "data-tip-px").and_then(|s| {
-            let v: Vec<f64> = s.split(',').filter_map(|x| x.parse().ok()).collect();
-            (v.len() == 2).then(|| [v[0], v[1]])
-        });
         Some(PageStatus {
             state: attribute(tag, "data-state").unwrap_or_default(),
             errors: attribute(tag, "data-errors").unwrap_or_default(),
             sample: attribute(tag, "data-sample").and_then(|s| s.parse().ok()),
-            tip_px,
         })
     }
 }
@@ -225,11 +218,10 @@ mod tests {
 
     #[test]
     fn the_status_element_is_read() {
-        let dom = r#"<html><body><div id="status" hidden="" data-state="rendered" data-errors="" data-sample="12" data-time="0.24" data-tip-px="401.25,299.50"></div></body></html>"#;
+        let dom = r#"<html><body><div id="status" hidden="" data-state="rendered" data-errors="" data-sample="12" data-time="0.24"></div></body></html>"#;
         let s = PageStatus::from_dom(dom).unwrap();
         assert_eq!(s.state, "rendered");
         assert_eq!(s.sample, Some(12));
-        assert_eq!(s.tip_px, Some([401.25, 299.5]));
         assert!(PageStatus::from_dom("<html></html>").is_none());
     }
 }

@@ -35,7 +35,7 @@ pub fn pack_i16(values: impl IntoIterator<Item = f64>, scale: f64) -> Packed {
     }
 }
 
-/// `values * (1 / scale)` as `f32`.
+/// `values / scale` as `f32`.
 pub fn pack_f32(values: impl IntoIterator<Item = f64>, scale: f64) -> Packed {
     let mut bytes = Vec::new();
     let mut len = 0;

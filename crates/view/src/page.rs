@@ -56,13 +56,12 @@ pub fn scene_json(scene: &Scene) -> Result<String, ViewError> {
                 colour: format!("#{:02x}{:02x}{:02x}", t.colour[0], t.colour[1], t.colour[2]),
                 positions: pack_i16(t.poses.iter().flat_map(|p| p.p), scale),
                 rotations: pack_i16(t.poses.iter().flat_map(|p| p.quaternion()), 1.0 / 32767.0),
-                pressures_kpa: has_p.then(|| {
-                    pack_f32(t.pressures_pa.iter().flatten().copied(), 1e3)
-                }),
+                pressures_kpa: has_p
+                    .then(|| pack_f32(t.pressures_pa.iter().flatten().map(|p| p / 1e3), 1.0)),
                 tip_error_mm: t
                     .tip_error_m
                     .as_ref()
-                    .map(|e| pack_f32(e.iter().copied(), 1e-3)),
+                    .map(|e| pack_f32(e.iter().map(|x| x * 1e3), 1.0)),
             }
         })
         .collect();

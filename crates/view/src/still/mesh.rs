@@ -119,22 +119,24 @@ fn rod(out: &mut Vec<Piece>, a: [f64; 3], b: [f64; 3], radius: f64, fill: [u8; 3
     tube(out, &[a, b], &[(x, y), (x, y)], radius, 10, fill, alpha);
 }
 
-/// A disk of `radius` in the slot's xy plane.
+/// A disk of `radius` in the slot's xy plane, as wedges (small pieces sort well among the
+/// chamber tubes that pass through the disk).
 fn disk(out: &mut Vec<Piece>, pose: &SlotPose, radius: f64, fill: [u8; 3], alpha: f64) {
+    const WEDGES: usize = 24;
     let (x, y) = ring_axes(pose);
-    let pts = (0..28)
-        .map(|s| {
-            let th = 2.0 * std::f64::consts::PI * s as f64 / 28.0;
-            add(pose.p, scale(add(scale(x, th.cos()), scale(y, th.sin())), radius))
-        })
-        .collect();
-    out.push(Piece::Face {
-        pts,
-        normal: [pose.r[0][2], pose.r[1][2], pose.r[2][2]],
-        fill,
-        alpha,
-        two_sided: true,
-    });
+    let rim = |s: usize| {
+        let th = 2.0 * std::f64::consts::PI * s as f64 / WEDGES as f64;
+        add(pose.p, scale(add(scale(x, th.cos()), scale(y, th.sin())), radius))
+    };
+    for s in 0..WEDGES {
+        out.push(Piece::Face {
+            pts: vec![pose.p, rim(s), rim(s + 1)],
+            normal: [pose.r[0][2], pose.r[1][2], pose.r[2][2]],
+            fill,
+            alpha,
+            two_sided: true,
+        });
+    }
 }
 
 /// The pieces of one track's arm at sample `k`.
