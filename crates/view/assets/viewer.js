@@ -260,6 +260,7 @@
     grid.position.set(gr.centre_m[0], gr.centre_m[1], gr.z_m);
     world.add(grid);
     var axes = new THREE.AxesHelper(2 * gr.spacing_m);
+    axes.setColors(new THREE.Color(0xd62728), new THREE.Color(0x2ca02c), new THREE.Color(0x1f77b4));
     world.add(axes);
 
     // Arms: the ghost and the shown arm.

@@ -166,15 +166,16 @@ impl Scene {
     }
 }
 
-/// Tip-path colours of the arms, in order (none is the test markers' magenta or cyan).
+/// Tip-path colours of the arms, in order (none is the test markers' magenta or cyan, nor the
+/// targets' red).
 const PALETTE: [[u8; 3]; 7] = [
     [31, 119, 180],
-    [214, 39, 40],
+    [255, 127, 14],
     [44, 160, 44],
     [148, 103, 189],
-    [255, 127, 14],
     [140, 86, 75],
     [188, 189, 34],
+    [0, 128, 128],
 ];
 /// The ghost's tip path.
 const GHOST_COLOUR: [u8; 3] = [60, 60, 60];
@@ -391,7 +392,8 @@ fn bounds_of(skeleton: &Skeleton, tracks: &[Track], targets: &[[f64; 3]]) -> [[f
 /// horizontal extent with 6 to 30 cells of a round size.
 fn grid_of(bounds: &[[f64; 3]; 2]) -> Grid {
     let [lo, hi] = bounds;
-    let span = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-3) * 1.3;
+    // At least half the height, so an upright arm stands on a grid of its size.
+    let span = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(0.5 * (hi[2] - lo[2])).max(1e-3) * 1.3;
     let spacing = [0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0]
         .into_iter()
         .find(|s| span / s <= 20.0)
