@@ -83,7 +83,9 @@ fn parse_size(s: &str) -> anyhow::Result<(u32, u32)> {
         .and_then(|(w, h)| Some((w.trim().parse::<u32>().ok()?, h.trim().parse::<u32>().ok()?)));
     match parsed {
         Some((w, h)) if (16..=8192).contains(&w) && (16..=8192).contains(&h) => Ok((w, h)),
-        _ => bail!("--size {s}: expected WIDTHxHEIGHT in pixels, each in 16..=8192 (e.g. 1200x900)"),
+        _ => {
+            bail!("--size {s}: expected WIDTHxHEIGHT in pixels, each in 16..=8192 (e.g. 1200x900)")
+        }
     }
 }
 

@@ -43,7 +43,10 @@ fn assert_page(path: &Path) {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     assert!(text.starts_with("<!doctype html>"), "{}", path.display());
     assert!(text.contains("id=\"scene-data\"") && text.contains("OrbitControls"));
-    assert!(!text.contains("<script src") && !text.contains("<link "), "nothing is fetched");
+    assert!(
+        !text.contains("<script src") && !text.contains("<link "),
+        "nothing is fetched"
+    );
 }
 
 fn assert_image(path: &Path, magic: &[u8]) {
@@ -71,8 +74,22 @@ fn every_shipped_robot_is_viewed() {
         assert_image(&png, b"\x89PNG");
     }
     // A configuration, checked against the robot.
-    ok(&["view", "robots/tri_chamber_arm.toml", "--q", "0.3,-0.2,0.4,0.1", "--out", &s(&dir.join("q.html"))]);
-    let (good, _, err) = run(&["view", "robots/tri_chamber_arm.toml", "--q", "0.3,0.2", "--out", &s(&dir.join("bad.html"))]);
+    ok(&[
+        "view",
+        "robots/tri_chamber_arm.toml",
+        "--q",
+        "0.3,-0.2,0.4,0.1",
+        "--out",
+        &s(&dir.join("q.html")),
+    ]);
+    let (good, _, err) = run(&[
+        "view",
+        "robots/tri_chamber_arm.toml",
+        "--q",
+        "0.3,0.2",
+        "--out",
+        &s(&dir.join("bad.html")),
+    ]);
     assert!(!good && err.contains("q"), "{err}");
 }
 
@@ -87,37 +104,118 @@ fn plan_simulation_and_experiment_directories_are_viewed() {
     assert_eq!(v["samples"], 251);
     assert_page(&plan.join("view.html"));
     // Still images at a time and camera, and a GIF.
-    ok(&["view", &s(&plan), "--png", &s(&dir.join("plan.png")), "--t", "2.5", "--camera", "30,20", "--size", "320x240"]);
+    ok(&[
+        "view",
+        &s(&plan),
+        "--png",
+        &s(&dir.join("plan.png")),
+        "--t",
+        "2.5",
+        "--camera",
+        "30,20",
+        "--size",
+        "320x240",
+    ]);
     assert_image(&dir.join("plan.png"), b"\x89PNG");
-    ok(&["view", &s(&plan), "--gif", &s(&dir.join("plan.gif")), "--fps", "2", "--size", "200x150"]);
+    ok(&[
+        "view",
+        &s(&plan),
+        "--gif",
+        &s(&dir.join("plan.gif")),
+        "--fps",
+        "2",
+        "--size",
+        "200x150",
+    ]);
     assert_image(&dir.join("plan.gif"), b"GIF89a");
 
     let sim = dir.join("sim");
-    ok(&["simulate", "--trajectory", &s(&plan.join("trajectory.json")), "--out", &s(&sim)]);
+    ok(&[
+        "simulate",
+        "--trajectory",
+        &s(&plan.join("trajectory.json")),
+        "--out",
+        &s(&sim),
+    ]);
     let v: serde_json::Value = serde_json::from_str(&ok(&["view", &s(&sim), "--json"])).unwrap();
     assert_eq!(v["kind"], "simulation");
     assert_eq!(v["arms"], serde_json::json!(["simulation"]));
     assert_page(&sim.join("view.html"));
 
     let exp = dir.join("exp");
-    ok(&["experiment", "line", "--quick", "--controller", "mpc", "--out", &s(&exp)]);
+    ok(&[
+        "experiment",
+        "line",
+        "--quick",
+        "--controller",
+        "mpc",
+        "--out",
+        &s(&exp),
+    ]);
     let html = dir.join("exp.html");
     let v: serde_json::Value =
         serde_json::from_str(&ok(&["view", &s(&exp), "--out", &s(&html), "--json"])).unwrap();
     assert_eq!(v["kind"], "experiment");
-    let arms: Vec<&str> = v["arms"].as_array().unwrap().iter().map(|a| a.as_str().unwrap()).collect();
-    for run in ["nominal", "hardware_like", "mpc_nominal", "mpc_hardware_like", "step_baseline"] {
+    let arms: Vec<&str> = v["arms"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a.as_str().unwrap())
+        .collect();
+    for run in [
+        "nominal",
+        "hardware_like",
+        "mpc_nominal",
+        "mpc_hardware_like",
+        "step_baseline",
+    ] {
         assert!(arms.contains(&run), "{run} in {arms:?}");
     }
     assert_page(&html);
-    ok(&["view", &s(&exp), "--png", &s(&dir.join("mpc.png")), "--arm", "mpc_nominal", "--size", "320x240"]);
+    ok(&[
+        "view",
+        &s(&exp),
+        "--png",
+        &s(&dir.join("mpc.png")),
+        "--arm",
+        "mpc_nominal",
+        "--size",
+        "320x240",
+    ]);
     assert_image(&dir.join("mpc.png"), b"\x89PNG");
-    let (good, _, err) = run(&["view", &s(&exp), "--png", &s(&dir.join("x.png")), "--arm", "nope"]);
-    assert!(!good && err.contains("nope") && err.contains("mpc_nominal"), "{err}");
+    let (good, _, err) = run(&[
+        "view",
+        &s(&exp),
+        "--png",
+        &s(&dir.join("x.png")),
+        "--arm",
+        "nope",
+    ]);
+    assert!(
+        !good && err.contains("nope") && err.contains("mpc_nominal"),
+        "{err}"
+    );
     // A directory's data checked against the robot.
-    let (good, _, err) = run(&["view", &s(&plan), "--robot", "robots/tri_chamber_arm.toml", "--out", &s(&dir.join("y.html"))]);
-    assert!(!good && err.contains("bellows_arm") && err.contains("tri_chamber_arm"), "{err}");
-    let (good, _, err) = run(&["view", &s(&plan), "--q", "0,0,0,0,0,0", "--out", &s(&dir.join("z.html"))]);
+    let (good, _, err) = run(&[
+        "view",
+        &s(&plan),
+        "--robot",
+        "robots/tri_chamber_arm.toml",
+        "--out",
+        &s(&dir.join("y.html")),
+    ]);
+    assert!(
+        !good && err.contains("bellows_arm") && err.contains("tri_chamber_arm"),
+        "{err}"
+    );
+    let (good, _, err) = run(&[
+        "view",
+        &s(&plan),
+        "--q",
+        "0,0,0,0,0,0",
+        "--out",
+        &s(&dir.join("z.html")),
+    ]);
     assert!(!good && err.contains("robot file"), "{err}");
 }
 
@@ -126,9 +224,24 @@ fn a_directory_that_is_none_of_them_is_refused() {
     let dir = tmp("none");
     let (good, _, err) = run(&["view", &s(&dir)]);
     assert!(!good, "an empty directory was viewed");
-    assert!(err.contains(&s(&dir)) && err.contains("trajectory.json") && err.contains("simulation.json"), "{err}");
+    assert!(
+        err.contains(&s(&dir))
+            && err.contains("trajectory.json")
+            && err.contains("simulation.json"),
+        "{err}"
+    );
     let (good, _, err) = run(&["view", "README.md"]);
-    assert!(!good && err.contains("README.md") && err.contains(".toml"), "{err}");
-    let (good, _, err) = run(&["view", "robots/bellows_arm.toml", "--camera", "1,95", "--png", &s(&dir.join("a.png"))]);
+    assert!(
+        !good && err.contains("README.md") && err.contains(".toml"),
+        "{err}"
+    );
+    let (good, _, err) = run(&[
+        "view",
+        "robots/bellows_arm.toml",
+        "--camera",
+        "1,95",
+        "--png",
+        &s(&dir.join("a.png")),
+    ]);
     assert!(!good && err.contains("camera"), "{err}");
 }

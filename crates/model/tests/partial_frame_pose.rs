@@ -20,13 +20,19 @@ fn ends_are_the_frame_and_its_proximal_side() {
     let poses: Vec<_> = frame_poses(&d).collect();
     for (i, (r, p)) in poses.iter().enumerate() {
         let (r1, p1) = partial_frame_pose(&m, &d, &q, i, 1.0).unwrap();
-        assert!((r1 - r).amax() < 1e-13 && (p1 - p).amax() < 1e-13, "frame {i}");
+        assert!(
+            (r1 - r).amax() < 1e-13 && (p1 - p).amax() < 1e-13,
+            "frame {i}"
+        );
         let (r0, p0) = partial_frame_pose(&m, &d, &q, i, 0.0).unwrap();
         let fr = &m.chain().frames()[i];
         if fr.placement.p == [0.0; 3] && i > 0 && !matches!(fr.joint, JointKind::Fixed) {
             // No placement: s = 0 is the parent's pose.
             let (rp, pp) = &poses[i - 1];
-            assert!((r0 - rp).amax() < 1e-13 && (p0 - pp).amax() < 1e-13, "frame {i}");
+            assert!(
+                (r0 - rp).amax() < 1e-13 && (p0 - pp).amax() < 1e-13,
+                "frame {i}"
+            );
         }
     }
 }
@@ -66,7 +72,10 @@ fn arc_points_keep_constant_curvature() {
 
 #[test]
 fn revolute_joints_turn_part_of_the_way() {
-    let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/double_pendulum.urdf");
+    let urdf = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/double_pendulum.urdf"
+    );
     let m = UrdfChain::from_path(std::path::Path::new(urdf), None).unwrap();
     let q = vec![0.8; m.nq()];
     let mut d = m.create_data();
@@ -76,7 +85,10 @@ fn revolute_joints_turn_part_of_the_way() {
         if let JointKind::Revolute { axis, .. } = fr.joint {
             let (r1, _) = &poses[i];
             let (rh, ph) = partial_frame_pose(&m, &d, &q, i, 0.5).unwrap();
-            assert!((ph - poses[i].1).amax() < 1e-13, "a revolute joint does not move its origin");
+            assert!(
+                (ph - poses[i].1).amax() < 1e-13,
+                "a revolute joint does not move its origin"
+            );
             // Half-way, the remaining turn about the axis is q/2.
             let rel = rh.transpose() * r1;
             let angle = ((rel.trace() - 1.0) / 2.0).clamp(-1.0, 1.0).acos();

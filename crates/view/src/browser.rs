@@ -65,10 +65,15 @@ impl Chromium {
             let p = PathBuf::from(p);
             return p.is_file().then_some(Chromium { program: p });
         }
-        ["chromium", "chromium-browser", "google-chrome", "google-chrome-stable"]
-            .iter()
-            .find_map(|n| on_path(n))
-            .map(|program| Chromium { program })
+        [
+            "chromium",
+            "chromium-browser",
+            "google-chrome",
+            "google-chrome-stable",
+        ]
+        .iter()
+        .find_map(|n| on_path(n))
+        .map(|program| Chromium { program })
     }
 
     /// The program.
@@ -86,11 +91,19 @@ impl Chromium {
     /// Run headless with a fresh profile: a `width` x `height` window at device scale 1, WebGL
     /// through SwiftShader (no GPU needed), no network services; `extra` adds the action.
     /// Returns stdout and stderr.
-    fn run(&self, url: &str, size: (u32, u32), extra: &[String]) -> Result<(String, String), ViewError> {
-        let profile = tempfile::tempdir().map_err(|e| self.err(format!("temporary profile: {e}")))?;
+    fn run(
+        &self,
+        url: &str,
+        size: (u32, u32),
+        extra: &[String],
+    ) -> Result<(String, String), ViewError> {
+        let profile =
+            tempfile::tempdir().map_err(|e| self.err(format!("temporary profile: {e}")))?;
         let out_path = profile.path().join("stdout.txt");
         let err_path = profile.path().join("stderr.txt");
-        let open = |p: &Path| std::fs::File::create(p).map_err(|e| self.err(format!("{}: {e}", p.display())));
+        let open = |p: &Path| {
+            std::fs::File::create(p).map_err(|e| self.err(format!("{}: {e}", p.display())))
+        };
         let mut args: Vec<String> = [
             "--headless",
             "--no-sandbox",
@@ -112,7 +125,10 @@ impl Chromium {
         ]
         .map(String::from)
         .to_vec();
-        args.push(format!("--user-data-dir={}", profile.path().join("profile").display()));
+        args.push(format!(
+            "--user-data-dir={}",
+            profile.path().join("profile").display()
+        ));
         args.push(format!("--window-size={},{}", size.0, size.1));
         args.extend_from_slice(extra);
         args.push(url.to_string());
@@ -130,7 +146,10 @@ impl Chromium {
                 Ok(None) if start.elapsed() > TIMEOUT => {
                     let _ = child.kill();
                     let _ = child.wait();
-                    return Err(self.err(format!("still running after {} s: stopped", TIMEOUT.as_secs())));
+                    return Err(self.err(format!(
+                        "still running after {} s: stopped",
+                        TIMEOUT.as_secs()
+                    )));
                 }
                 Ok(None) => std::thread::sleep(Duration::from_millis(50)),
                 Err(e) => return Err(self.err(format!("waiting: {e}"))),
@@ -167,13 +186,22 @@ impl Chromium {
         let _ = std::fs::remove_file(&target);
         let (_, log) = self.run(&url, size, &[format!("--screenshot={}", target.display())])?;
         if !target.is_file() {
-            return Err(self.err(format!("wrote no screenshot {}: {}", target.display(), tail(&log))));
+            return Err(self.err(format!(
+                "wrote no screenshot {}: {}",
+                target.display(),
+                tail(&log)
+            )));
         }
         Ok(log)
     }
 
     /// The DOM of `page` with `fragment` after its scripts ran, and the browser's log.
-    pub fn dump_dom(&self, page: &Path, fragment: &str, size: (u32, u32)) -> Result<(String, String), ViewError> {
+    pub fn dump_dom(
+        &self,
+        page: &Path,
+        fragment: &str,
+        size: (u32, u32),
+    ) -> Result<(String, String), ViewError> {
         let url = file_url(page, fragment)?;
         self.run(&url, size, &["--dump-dom".to_string()])
     }

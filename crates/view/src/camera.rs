@@ -144,7 +144,10 @@ impl Camera {
     /// The eye's position \[m\]:
     /// `target + dist (cos el cos az, cos el sin az, sin el)`.
     pub fn eye(&self) -> [f64; 3] {
-        let (az, el) = (self.azimuth_deg.to_radians(), self.elevation_deg.to_radians());
+        let (az, el) = (
+            self.azimuth_deg.to_radians(),
+            self.elevation_deg.to_radians(),
+        );
         let d = self.distance_m;
         [
             self.target[0] + d * el.cos() * az.cos(),
@@ -200,7 +203,11 @@ impl Camera {
             self.fov_deg,
         ];
         if all.iter().any(|x| !x.is_finite()) {
-            return Err(ViewError::setting("camera", format!("{self:?}"), "not finite"));
+            return Err(ViewError::setting(
+                "camera",
+                format!("{self:?}"),
+                "not finite",
+            ));
         }
         if self.elevation_deg.abs() >= 90.0 {
             return Err(ViewError::setting(
@@ -250,7 +257,10 @@ mod tests {
         let s: CameraSpec = "iso".parse().unwrap();
         assert_eq!(s.distance_m, None);
         let s: CameraSpec = "10, 20, 3".parse().unwrap();
-        assert_eq!((s.azimuth_deg, s.elevation_deg, s.distance_m), (10.0, 20.0, Some(3.0)));
+        assert_eq!(
+            (s.azimuth_deg, s.elevation_deg, s.distance_m),
+            (10.0, 20.0, Some(3.0))
+        );
         for bad in ["", "1", "1,2,3,4", "a,b", "0,90", "0,10,-1", "nan,1"] {
             assert!(bad.parse::<CameraSpec>().is_err(), "{bad}");
         }

@@ -19,7 +19,11 @@ pub const VIRIDIS: [[u8; 3]; 9] = [
 /// The colour of `x` in `[lo, hi]` (clamped to the ends; the middle of the map when the range
 /// is empty).
 pub fn colour(x: f64, lo: f64, hi: f64) -> [u8; 3] {
-    let f = if hi > lo { ((x - lo) / (hi - lo)).clamp(0.0, 1.0) } else { 0.5 };
+    let f = if hi > lo {
+        ((x - lo) / (hi - lo)).clamp(0.0, 1.0)
+    } else {
+        0.5
+    };
     let f = if f.is_nan() { 0.5 } else { f };
     let s = f * (VIRIDIS.len() - 1) as f64;
     let i = (s.floor() as usize).min(VIRIDIS.len() - 2);

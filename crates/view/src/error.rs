@@ -105,7 +105,11 @@ pub enum ViewError {
 }
 
 impl ViewError {
-    pub(crate) fn setting(field: &'static str, value: impl ToString, reason: impl Into<String>) -> Self {
+    pub(crate) fn setting(
+        field: &'static str,
+        value: impl ToString,
+        reason: impl Into<String>,
+    ) -> Self {
         ViewError::Setting {
             field,
             value: value.to_string(),

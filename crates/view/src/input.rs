@@ -55,7 +55,10 @@ fn runs_in(dir: &Path) -> Result<Vec<(String, PathBuf)>, ViewError> {
     }
     found.sort_by_key(|(name, _)| {
         (
-            RUN_ORDER.iter().position(|r| r == name).unwrap_or(RUN_ORDER.len()),
+            RUN_ORDER
+                .iter()
+                .position(|r| r == name)
+                .unwrap_or(RUN_ORDER.len()),
             name.clone(),
         )
     });
@@ -127,7 +130,11 @@ impl Input {
             return Err(ViewError::setting(
                 "q",
                 "given",
-                format!("a configuration is shown for a robot file only; {} is a {} directory", self.path().display(), self.kind()),
+                format!(
+                    "a configuration is shown for a robot file only; {} is a {} directory",
+                    self.path().display(),
+                    self.kind()
+                ),
             ));
         }
         let source = format!("{} ({})", self.path().display(), self.kind());
@@ -201,7 +208,9 @@ fn recorded_note(r: &SimulationResult) -> String {
     } else {
         0.0
     };
-    format!("Runs recorded at {rate:.0} Hz; arms drawn with the robot file's geometry at the recorded joint angles.")
+    format!(
+        "Runs recorded at {rate:.0} Hz; arms drawn with the robot file's geometry at the recorded joint angles."
+    )
 }
 
 /// Read a plan directory's trajectory (`trajectory.json`, else `trajectory.csv`) and check it
@@ -212,7 +221,10 @@ pub fn read_plan(dir: &Path, model: &dyn RobotModel) -> Result<Trajectory, ViewE
         (Trajectory::read_json(&json)?, json)
     } else {
         let csv = dir.join("trajectory.csv");
-        (softplan_planner::read_trajectory(&csv, None, model)?.trajectory, csv)
+        (
+            softplan_planner::read_trajectory(&csv, None, model)?.trajectory,
+            csv,
+        )
     };
     if traj.robot != model.name() {
         return Err(ViewError::RobotMismatch {

@@ -80,12 +80,7 @@ impl Motion {
 
     /// Check the shape against a robot of `nq` coordinates and `nc` chambers: one row of each
     /// per time, increasing finite times, finite values. `what` names the source in errors.
-    pub(crate) fn validate(
-        &self,
-        nq: usize,
-        nc: usize,
-        what: &str,
-    ) -> Result<(), ViewError> {
+    pub(crate) fn validate(&self, nq: usize, nc: usize, what: &str) -> Result<(), ViewError> {
         let bad = |reason: String| ViewError::setting("motion", what, reason);
         if self.t.is_empty() {
             return Err(bad("has no samples".into()));
@@ -100,15 +95,25 @@ impl Motion {
         }
         for (k, w) in self.t.windows(2).enumerate() {
             if !(w[1] >= w[0]) {
-                return Err(bad(format!("time {} at sample {} does not increase", w[1], k + 1)));
+                return Err(bad(format!(
+                    "time {} at sample {} does not increase",
+                    w[1],
+                    k + 1
+                )));
             }
         }
         for (k, (q, p)) in self.q.iter().zip(&self.pressures).enumerate() {
             if q.len() != nq {
-                return Err(bad(format!("sample {k} has {} coordinates, the robot {nq}", q.len())));
+                return Err(bad(format!(
+                    "sample {k} has {} coordinates, the robot {nq}",
+                    q.len()
+                )));
             }
             if !p.is_empty() && p.len() != nc {
-                return Err(bad(format!("sample {k} has {} pressures, the robot {nc} chambers", p.len())));
+                return Err(bad(format!(
+                    "sample {k} has {} pressures, the robot {nc} chambers",
+                    p.len()
+                )));
             }
             if !self.t[k].is_finite() || q.iter().chain(p).any(|x| !x.is_finite()) {
                 return Err(bad(format!("sample {k} holds a non-finite number")));
@@ -169,7 +174,10 @@ mod tests {
             (9.0, 3.0, 30.0),
         ] {
             m.sample(t, &mut h, &mut q, &mut p);
-            assert!((q[0] - want_q).abs() < 1e-12 && (p[0] - want_p).abs() < 1e-12, "t = {t}");
+            assert!(
+                (q[0] - want_q).abs() < 1e-12 && (p[0] - want_p).abs() < 1e-12,
+                "t = {t}"
+            );
         }
         // Asking an earlier time after a later one still works.
         m.sample(0.25, &mut h, &mut q, &mut p);

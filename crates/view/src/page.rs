@@ -104,7 +104,8 @@ fn html_escape(s: &str) -> String {
 pub fn html(scene: &Scene) -> Result<String, ViewError> {
     let json = script_safe(&scene_json(scene)?);
     let title = html_escape(&scene.title);
-    let mut out = String::with_capacity(TEMPLATE.len() + THREE_BUNDLE.len() + json.len() + VIEWER.len());
+    let mut out =
+        String::with_capacity(TEMPLATE.len() + THREE_BUNDLE.len() + json.len() + VIEWER.len());
     let mut rest = TEMPLATE;
     while let Some(i) = rest.find("{{") {
         out.push_str(&rest[..i]);

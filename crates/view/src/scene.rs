@@ -250,7 +250,11 @@ impl<'m> SceneBuilder<'m> {
         let nq = model.nq();
         let nc = model.actuation().map_or(0, |a| a.num_chambers());
         if self.arms.is_empty() {
-            return Err(ViewError::setting("arms", 0, "a scene needs at least one arm"));
+            return Err(ViewError::setting(
+                "arms",
+                0,
+                "a scene needs at least one arm",
+            ));
         }
         let all: Vec<(&String, &Motion, Role)> = self
             .ghost
@@ -309,8 +313,9 @@ impl<'m> SceneBuilder<'m> {
         let tip = skeleton.tip_slot();
         let n = skeleton.slots;
         if tracks[0].role == Role::Ghost {
-            let ghost_tips: Vec<[f64; 3]> =
-                (0..samples).map(|k| tracks[0].poses[k * n + tip].p).collect();
+            let ghost_tips: Vec<[f64; 3]> = (0..samples)
+                .map(|k| tracks[0].poses[k * n + tip].p)
+                .collect();
             for tr in tracks.iter_mut().skip(1) {
                 tr.tip_error_m = Some(
                     (0..samples)
@@ -331,8 +336,16 @@ impl<'m> SceneBuilder<'m> {
         let pressure_range_kpa = if skeleton.chambers.is_empty() {
             None
         } else {
-            let lo = skeleton.chambers.iter().map(|c| c.range_kpa[0]).fold(f64::INFINITY, f64::min);
-            let hi = skeleton.chambers.iter().map(|c| c.range_kpa[1]).fold(f64::NEG_INFINITY, f64::max);
+            let lo = skeleton
+                .chambers
+                .iter()
+                .map(|c| c.range_kpa[0])
+                .fold(f64::INFINITY, f64::min);
+            let hi = skeleton
+                .chambers
+                .iter()
+                .map(|c| c.range_kpa[1])
+                .fold(f64::NEG_INFINITY, f64::max);
             Some([lo, hi])
         };
         let mut notes = self.notes;
@@ -393,7 +406,11 @@ fn bounds_of(skeleton: &Skeleton, tracks: &[Track], targets: &[[f64; 3]]) -> [[f
 fn grid_of(bounds: &[[f64; 3]; 2]) -> Grid {
     let [lo, hi] = bounds;
     // At least half the height, so an upright arm stands on a grid of its size.
-    let span = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(0.5 * (hi[2] - lo[2])).max(1e-3) * 1.3;
+    let span = (hi[0] - lo[0])
+        .max(hi[1] - lo[1])
+        .max(0.5 * (hi[2] - lo[2]))
+        .max(1e-3)
+        * 1.3;
     let spacing = [0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0]
         .into_iter()
         .find(|s| span / s <= 20.0)
@@ -401,7 +418,11 @@ fn grid_of(bounds: &[[f64; 3]; 2]) -> Grid {
     let cells = ((span / spacing).ceil() as u32).max(6);
     let cells = cells + cells % 2;
     let snap = |x: f64| (x / spacing).round() * spacing;
-    let z = if lo[2] < 0.0 { (lo[2] / spacing).floor() * spacing } else { 0.0 };
+    let z = if lo[2] < 0.0 {
+        (lo[2] / spacing).floor() * spacing
+    } else {
+        0.0
+    };
     Grid {
         z_m: z,
         centre_m: [snap(0.5 * (lo[0] + hi[0])), snap(0.5 * (lo[1] + hi[1]))],

@@ -154,7 +154,10 @@ impl Skeleton {
         let runs = soft_runs(model);
         let radii = described_radii(model);
         let link_names = described_links(model);
-        let chambers = model.actuation().map(|a| a.chambers().to_vec()).unwrap_or_default();
+        let chambers = model
+            .actuation()
+            .map(|a| a.chambers().to_vec())
+            .unwrap_or_default();
         let mut sources = vec![SlotSource::Base];
         let mut soft = Vec::new();
         let mut links = Vec::new();
@@ -277,8 +280,15 @@ impl Skeleton {
         let chamber_parts = chambers
             .iter()
             .map(|c| {
-                let segment = soft.iter().position(|(coord, _)| *coord == c.coord).unwrap_or(0);
-                let n = chambers.iter().filter(|o| o.coord == c.coord).count().max(2) as f64;
+                let segment = soft
+                    .iter()
+                    .position(|(coord, _)| *coord == c.coord)
+                    .unwrap_or(0);
+                let n = chambers
+                    .iter()
+                    .filter(|o| o.coord == c.coord)
+                    .count()
+                    .max(2) as f64;
                 let radius = soft.get(segment).map_or(c.moment_arm, |s| s.1.radius_m);
                 let area = f64::from(c.count) * c.area;
                 let tube = (area / std::f64::consts::PI)

@@ -34,7 +34,9 @@ fn browser() -> Option<Chromium> {
     match Chromium::find() {
         Some(b) => Some(b),
         None if std::env::var("SOFTPLAN_REQUIRE_BROWSER").is_ok_and(|v| v == "1") => {
-            panic!("SOFTPLAN_REQUIRE_BROWSER=1 but no Chromium was found (apt-get install chromium)")
+            panic!(
+                "SOFTPLAN_REQUIRE_BROWSER=1 but no Chromium was found (apt-get install chromium)"
+            )
         }
         None => {
             #[allow(clippy::print_stderr)]
@@ -65,8 +67,16 @@ fn fragment(cam: &Camera, extra: &str) -> String {
 fn shoot(b: &Chromium, page: &Path, frag: &str, out: &Path) -> (image::RgbImage, PageStatus) {
     let (dom, log) = b.dump_dom(page, frag, SIZE).expect("dump the DOM");
     let status = PageStatus::from_dom(&dom).expect("the page has a status element");
-    assert_eq!(status.state, "rendered", "page state; errors: {}", status.errors);
-    assert!(status.errors.is_empty(), "the page logged errors: {}", status.errors);
+    assert_eq!(
+        status.state, "rendered",
+        "page state; errors: {}",
+        status.errors
+    );
+    assert!(
+        status.errors.is_empty(),
+        "the page logged errors: {}",
+        status.errors
+    );
     for line in log.lines() {
         assert!(
             !(line.contains("CONSOLE") && (line.contains("Uncaught") || line.contains("Error"))),
@@ -80,7 +90,10 @@ fn shoot(b: &Chromium, page: &Path, frag: &str, out: &Path) -> (image::RgbImage,
 }
 
 /// Centroid (pixel centres) and count of the pixels that `is` accepts.
-fn centroid(img: &image::RgbImage, is: impl Fn(&image::Rgb<u8>) -> bool) -> Option<([f64; 2], usize)> {
+fn centroid(
+    img: &image::RgbImage,
+    is: impl Fn(&image::Rgb<u8>) -> bool,
+) -> Option<([f64; 2], usize)> {
     let (mut sx, mut sy, mut n) = (0.0, 0.0, 0usize);
     for (x, y, p) in img.enumerate_pixels() {
         if is(p) {
@@ -117,7 +130,10 @@ fn a_plan_is_drawn_where_the_model_puts_it() {
     let plan = paper_line(&arm);
     let settings = ViewSettings::default();
     let scene = SceneBuilder::new(&arm, settings.clone(), "paper-line", "browser test")
-        .arm("plan", Motion::from_plan(&arm, &plan, settings.rate_hz).unwrap())
+        .arm(
+            "plan",
+            Motion::from_plan(&arm, &plan, settings.rate_hz).unwrap(),
+        )
         .build()
         .unwrap();
     let dir = tempfile::tempdir().unwrap();
@@ -143,14 +159,22 @@ fn a_plan_is_drawn_where_the_model_puts_it() {
             &fragment(&cam, &format!("t={t}&marker=1")),
             &dir.path().join(format!("plan_{t}.png")),
         );
-        assert_eq!(status.sample, Some(k), "the page shows sample {k} at t = {t}");
+        assert_eq!(
+            status.sample,
+            Some(k),
+            "the page shows sample {k} at t = {t}"
+        );
         let ks = fine
             .t
             .iter()
             .position(|x| (x - scene.time(k)).abs() < 1e-9)
             .expect("the grid time is a resampled time");
-        let tip = forward_kinematics(&arm, &mut data, &fine.q[ks]).unwrap().position;
-        let want = cam.project([tip[0], tip[1], tip[2]], SIZE.0, SIZE.1).unwrap();
+        let tip = forward_kinematics(&arm, &mut data, &fine.q[ks])
+            .unwrap()
+            .position;
+        let want = cam
+            .project([tip[0], tip[1], tip[2]], SIZE.0, SIZE.1)
+            .unwrap();
         let (got, n) = centroid(&img, magenta).expect("the tip marker is drawn");
         assert!(n >= 50, "the marker covers {n} pixels");
         let err = distance(got, want);
@@ -161,7 +185,10 @@ fn a_plan_is_drawn_where_the_model_puts_it() {
                 got[0], got[1], want[0], want[1]
             );
         }
-        assert!(err <= TOLERANCE_PX, "t = {t}: the tip is drawn {err:.2} px from the model's tip");
+        assert!(
+            err <= TOLERANCE_PX,
+            "t = {t}: the tip is drawn {err:.2} px from the model's tip"
+        );
         frames.push((img, got));
     }
     let (a, b2) = (&frames[0].0, &frames[1].0);
@@ -174,7 +201,10 @@ fn a_plan_is_drawn_where_the_model_puts_it() {
         changed > (SIZE.0 * SIZE.1 / 100) as usize,
         "the frames at t = 1 s and 4 s differ in only {changed} pixels"
     );
-    assert!(distance(frames[0].1, frames[1].1) > 20.0, "the tip moved on the screen");
+    assert!(
+        distance(frames[0].1, frames[1].1) > 20.0,
+        "the tip moved on the screen"
+    );
 }
 
 /// The mid-point of chamber `index`'s axis at `q = 0` in the world, from its angle and moment
@@ -186,16 +216,28 @@ fn chamber_mid(arm: &SoftArm, index: usize) -> [f64; 3] {
         softplan_model::description::Segment::RigidLink(_) => unreachable!(),
     };
     let b = arm.chain().base();
-    let local = [c.moment_arm * c.angle.cos(), c.moment_arm * c.angle.sin(), 0.5 * h];
+    let local = [
+        c.moment_arm * c.angle.cos(),
+        c.moment_arm * c.angle.sin(),
+        0.5 * h,
+    ];
     b.transform_point(&local)
 }
 
 #[test]
 fn a_wrong_chamber_angle_is_drawn_elsewhere() {
     let Some(b) = browser() else { return };
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/bellows_arm.toml")).unwrap();
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../robots/bellows_arm.toml"
+    ))
+    .unwrap();
     // The first chamber (joint0's +u, at +y) moved to 45 degrees.
-    let edited = text.replacen("angle = 1.5707963267948966", "angle = 0.7853981633974483", 1);
+    let edited = text.replacen(
+        "angle = 1.5707963267948966",
+        "angle = 0.7853981633974483",
+        1,
+    );
     assert_ne!(edited, text);
     let dir = tempfile::tempdir().unwrap();
     let cam = Camera::fit(
@@ -212,7 +254,12 @@ fn a_wrong_chamber_angle_is_drawn_elsewhere() {
             .unwrap();
         let page = dir.path().join(format!("{name}.html"));
         write_html(&scene, &page).unwrap();
-        let (img, _) = shoot(&b, &page, &fragment(&cam, "highlight=0"), &dir.path().join(format!("{name}.png")));
+        let (img, _) = shoot(
+            &b,
+            &page,
+            &fragment(&cam, "highlight=0"),
+            &dir.path().join(format!("{name}.png")),
+        );
         let (got, n) = centroid(&img, cyan).expect("the highlighted chamber is drawn");
         let want = cam.project(chamber_mid(&arm, 0), SIZE.0, SIZE.1).unwrap();
         let err = distance(got, want);
@@ -224,11 +271,17 @@ fn a_wrong_chamber_angle_is_drawn_elsewhere() {
             );
         }
         assert!(n >= 200, "the chamber covers {n} pixels");
-        assert!(err <= CHAMBER_TOLERANCE_PX, "{name}: the chamber is drawn {err:.2} px from where its angle puts it");
+        assert!(
+            err <= CHAMBER_TOLERANCE_PX,
+            "{name}: the chamber is drawn {err:.2} px from where its angle puts it"
+        );
         seen.push((got, want));
     }
     let moved = distance(seen[0].0, seen[1].0);
-    assert!(moved > 15.0, "the edited chamber moved only {moved:.1} px on the screen");
+    assert!(
+        moved > 15.0,
+        "the edited chamber moved only {moved:.1} px on the screen"
+    );
     let got = [seen[1].0[0] - seen[0].0[0], seen[1].0[1] - seen[0].0[1]];
     let want = [seen[1].1[0] - seen[0].1[0], seen[1].1[1] - seen[0].1[1]];
     let err = distance(got, want);
@@ -239,5 +292,8 @@ fn a_wrong_chamber_angle_is_drawn_elsewhere() {
             got[0], got[1], want[0], want[1]
         );
     }
-    assert!(err <= MOVE_TOLERANCE_PX, "the chamber moved {err:.2} px otherwise than its angle says");
+    assert!(
+        err <= MOVE_TOLERANCE_PX,
+        "the chamber moved {err:.2} px otherwise than its angle says"
+    );
 }

@@ -7,7 +7,9 @@ use std::path::{Path, PathBuf};
 use base64::Engine;
 use softplan_model::algorithms::{forward_kinematics, frame_poses};
 use softplan_model::{RobotModel, SoftArm};
-use softplan_view::{CameraSpec, Input, Motion, SceneBuilder, ViewError, ViewSettings, html, scene_json};
+use softplan_view::{
+    CameraSpec, Input, Motion, SceneBuilder, ViewError, ViewSettings, html, scene_json,
+};
 
 fn robots() -> Vec<PathBuf> {
     let dir = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots"));
@@ -42,11 +44,20 @@ fn slots_are_the_models_poses_for_every_shipped_robot() {
         let mut data = arm.create_data();
         let tip = forward_kinematics(&arm, &mut data, &q).unwrap().position;
         let t = poses[scene.skeleton.tip_slot()].p;
-        assert!((0..3).all(|i| (t[i] - tip[i]).abs() < 1e-12), "{}", path.display());
+        assert!(
+            (0..3).all(|i| (t[i] - tip[i]).abs() < 1e-12),
+            "{}",
+            path.display()
+        );
         let frames: Vec<_> = frame_poses(&data).collect();
         let sk = &scene.skeleton;
         let disks: usize = sk.soft.iter().map(|s| s.disks.len()).sum();
-        let model_disks = arm.chain().frames().iter().filter(|f| f.name.contains("/disk")).count();
+        let model_disks = arm
+            .chain()
+            .frames()
+            .iter()
+            .filter(|f| f.name.contains("/disk"))
+            .count();
         assert_eq!(disks, model_disks, "{}", path.display());
         // Each disk slot is one of the model's disk frames, in order.
         let disk_frames: Vec<usize> = arm
@@ -60,7 +71,11 @@ fn slots_are_the_models_poses_for_every_shipped_robot() {
         for (slot, frame) in sk.soft.iter().flat_map(|s| s.disks.iter()).zip(disk_frames) {
             let (_, p) = &frames[frame];
             let s = poses[*slot].p;
-            assert!((0..3).all(|i| (s[i] - p[i]).abs() < 1e-12), "{}", path.display());
+            assert!(
+                (0..3).all(|i| (s[i] - p[i]).abs() < 1e-12),
+                "{}",
+                path.display()
+            );
         }
         // Backbone samples: unit-speed along the arc, every piece of one sub-joint the same chord.
         for seg in &sk.soft {
@@ -85,9 +100,15 @@ fn slots_are_the_models_poses_for_every_shipped_robot() {
                 assert!(cos > 1.0 - 1e-9, "{}", path.display());
             }
         }
-        assert_eq!(sk.chambers.len(), arm.pressure_actuation().unwrap().num_chambers());
+        assert_eq!(
+            sk.chambers.len(),
+            arm.pressure_actuation().unwrap().num_chambers()
+        );
         let page = html(&scene).unwrap();
-        assert!(!page.contains("<script src") && !page.contains("<link"), "the page loads nothing");
+        assert!(
+            !page.contains("<script src") && !page.contains("<link"),
+            "the page loads nothing"
+        );
     }
 }
 
@@ -126,7 +147,10 @@ fn bad_inputs_are_typed_errors() {
     assert!(e.to_string().contains("trajectory.json"), "{e}");
     let txt = dir.path().join("notes.txt");
     std::fs::write(&txt, "x").unwrap();
-    assert!(matches!(Input::classify(&txt), Err(ViewError::NotAnInput { .. })));
+    assert!(matches!(
+        Input::classify(&txt),
+        Err(ViewError::NotAnInput { .. })
+    ));
     assert!(matches!(
         Input::classify(&dir.path().join("missing")),
         Err(ViewError::NotAnInput { .. })
@@ -136,7 +160,15 @@ fn bad_inputs_are_typed_errors() {
     let plan = dir.path().join("plan");
     std::fs::create_dir(&plan).unwrap();
     let mut traj = softplan_planner::Trajectory::new(&arm, softplan_planner::Sampling::Knots);
-    traj.push(0.0, vec![0.0; 6], vec![0.0; 6], vec![0.0; 6], vec![0.0; 12], vec![0.0; 12], [0.0; 3]);
+    traj.push(
+        0.0,
+        vec![0.0; 6],
+        vec![0.0; 6],
+        vec![0.0; 6],
+        vec![0.0; 12],
+        vec![0.0; 12],
+        [0.0; 3],
+    );
     traj.robot = "another_arm".into();
     std::fs::write(plan.join("trajectory.json"), traj.to_json().unwrap()).unwrap();
     let input = Input::classify(&plan).unwrap();
@@ -155,5 +187,14 @@ fn bad_inputs_are_typed_errors() {
         .arm("rest", Motion::at_rest(&arm, &[0.0; 6]).unwrap())
         .build()
         .unwrap_err();
-    assert!(matches!(e, ViewError::Setting { field: "rate_hz", .. }), "{e}");
+    assert!(
+        matches!(
+            e,
+            ViewError::Setting {
+                field: "rate_hz",
+                ..
+            }
+        ),
+        "{e}"
+    );
 }

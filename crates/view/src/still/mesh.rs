@@ -112,7 +112,11 @@ fn rod(out: &mut Vec<Piece>, a: [f64; 3], b: [f64; 3], radius: f64, fill: [u8; 3
         return;
     }
     let z = scale(d, 1.0 / len);
-    let helper = if z[2].abs() < 0.9 { [0.0, 0.0, 1.0] } else { [1.0, 0.0, 0.0] };
+    let helper = if z[2].abs() < 0.9 {
+        [0.0, 0.0, 1.0]
+    } else {
+        [1.0, 0.0, 0.0]
+    };
     let x = cross(helper, z);
     let x = scale(x, 1.0 / norm(x));
     let y = cross(z, x);
@@ -126,7 +130,10 @@ fn disk(out: &mut Vec<Piece>, pose: &SlotPose, radius: f64, fill: [u8; 3], alpha
     let (x, y) = ring_axes(pose);
     let rim = |s: usize| {
         let th = 2.0 * std::f64::consts::PI * s as f64 / WEDGES as f64;
-        add(pose.p, scale(add(scale(x, th.cos()), scale(y, th.sin())), radius))
+        add(
+            pose.p,
+            scale(add(scale(x, th.cos()), scale(y, th.sin())), radius),
+        )
     };
     for s in 0..WEDGES {
         out.push(Piece::Face {
@@ -145,7 +152,11 @@ pub(crate) fn arm(scene: &Scene, track: usize, k: usize, out: &mut Vec<Piece>) {
     let tr = &scene.tracks[track];
     let ghost = tr.role == Role::Ghost;
     let poses = scene.poses(track, k);
-    let (alpha, tint) = if ghost { (0.22, Some(GHOST)) } else { (1.0, None) };
+    let (alpha, tint) = if ghost {
+        (0.22, Some(GHOST))
+    } else {
+        (1.0, None)
+    };
     let c = |rgb: [u8; 3]| tint.unwrap_or(rgb);
     for seg in &sk.soft {
         let centres: Vec<[f64; 3]> = seg.slots.iter().map(|&s| poses[s].p).collect();
@@ -153,13 +164,22 @@ pub(crate) fn arm(scene: &Scene, track: usize, k: usize, out: &mut Vec<Piece>) {
         tube(out, &centres, &axes, seg.spine_radius_m, 8, c(SPINE), alpha);
         let plates = [seg.slots[0], seg.slots[seg.slots.len() - 1]];
         for (i, &slot) in plates.iter().chain(&seg.disks).enumerate() {
-            disk(out, &poses[slot], seg.radius_m, c(if i < 2 { PLATE } else { DISK }), alpha);
+            disk(
+                out,
+                &poses[slot],
+                seg.radius_m,
+                c(if i < 2 { PLATE } else { DISK }),
+                alpha,
+            );
         }
     }
     let pressures = tr.pressures_pa.get(k).filter(|p| !p.is_empty());
     for (ci, ch) in sk.chambers.iter().enumerate() {
         let seg = &sk.soft[ch.segment];
-        let (ox, oy) = (ch.offset_m * ch.angle_rad.cos(), ch.offset_m * ch.angle_rad.sin());
+        let (ox, oy) = (
+            ch.offset_m * ch.angle_rad.cos(),
+            ch.offset_m * ch.angle_rad.sin(),
+        );
         let centres: Vec<[f64; 3]> = seg
             .slots
             .iter()
@@ -173,13 +193,27 @@ pub(crate) fn arm(scene: &Scene, track: usize, k: usize, out: &mut Vec<Piece>) {
         tube(out, &centres, &axes, ch.tube_radius_m, 10, fill, alpha);
     }
     for l in &sk.links {
-        rod(out, poses[l.from].p, poses[l.to].p, l.radius_m, c(LINK), alpha);
+        rod(
+            out,
+            poses[l.from].p,
+            poses[l.to].p,
+            l.radius_m,
+            c(LINK),
+            alpha,
+        );
     }
     for j in &sk.joints {
         let pose = &poses[j.slot];
         let ax = sub(pose.apply(j.axis), pose.p);
         let r = 1.6 * sk.link_radius_m;
-        rod(out, add(pose.p, scale(ax, -r)), add(pose.p, scale(ax, r)), r, c(JOINT), alpha);
+        rod(
+            out,
+            add(pose.p, scale(ax, -r)),
+            add(pose.p, scale(ax, r)),
+            r,
+            c(JOINT),
+            alpha,
+        );
     }
     let (a, b) = (poses[sk.tool[0]].p, poses[sk.tool[1]].p);
     rod(out, a, b, 0.5 * sk.link_radius_m, c(TOOL), alpha);

@@ -56,7 +56,11 @@ impl StillSettings {
 pub fn render(scene: &Scene, k: usize, s: &StillSettings) -> Result<Vec<u8>, ViewError> {
     s.validate(scene)?;
     if k >= scene.samples {
-        return Err(ViewError::setting("sample", k, format!("the scene has {} samples", scene.samples)));
+        return Err(ViewError::setting(
+            "sample",
+            k,
+            format!("the scene has {} samples", scene.samples),
+        ));
     }
     paint::register_font();
     let (w, h) = (s.width * SUPERSAMPLE, s.height * SUPERSAMPLE);
@@ -110,7 +114,12 @@ pub fn write_png(scene: &Scene, k: usize, s: &StillSettings, path: &Path) -> Res
 
 /// The whole motion as an animated GIF, `fps` frames per second of the motion's time (the
 /// last frame held for a second). Returns the number of frames.
-pub fn write_gif(scene: &Scene, s: &StillSettings, fps: f64, path: &Path) -> Result<usize, ViewError> {
+pub fn write_gif(
+    scene: &Scene,
+    s: &StillSettings,
+    fps: f64,
+    path: &Path,
+) -> Result<usize, ViewError> {
     if !(fps.is_finite() && fps > 0.0 && fps <= 60.0) {
         return Err(ViewError::setting("fps", fps, "must be in (0, 60]"));
     }
@@ -119,7 +128,10 @@ pub fn write_gif(scene: &Scene, s: &StillSettings, fps: f64, path: &Path) -> Res
         return Err(ViewError::setting(
             "fps",
             fps,
-            format!("gives {frames} frames over {} s; at most {MAX_GIF_FRAMES}", scene.duration_s),
+            format!(
+                "gives {frames} frames over {} s; at most {MAX_GIF_FRAMES}",
+                scene.duration_s
+            ),
         ));
     }
     let draw_err = |e: &dyn std::fmt::Display| ViewError::Draw {
@@ -133,13 +145,18 @@ pub fn write_gif(scene: &Scene, s: &StillSettings, fps: f64, path: &Path) -> Res
             u16::try_from(s.height).map_err(|e| draw_err(&e))?,
         );
         let mut enc = gif::Encoder::new(&mut bytes, w, h, &[]).map_err(|e| draw_err(&e))?;
-        enc.set_repeat(gif::Repeat::Infinite).map_err(|e| draw_err(&e))?;
+        enc.set_repeat(gif::Repeat::Infinite)
+            .map_err(|e| draw_err(&e))?;
         let delay = (100.0 / fps).round() as u16;
         for i in 0..frames {
             let k = scene.sample_at(i as f64 / fps)?;
             let rgb = render(scene, k, s)?;
             let mut frame = gif::Frame::from_rgb_speed(w, h, &rgb, 10);
-            frame.delay = if i + 1 == frames { delay.max(100) } else { delay };
+            frame.delay = if i + 1 == frames {
+                delay.max(100)
+            } else {
+                delay
+            };
             enc.write_frame(&frame).map_err(|e| draw_err(&e))?;
         }
     }

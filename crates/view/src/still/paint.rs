@@ -41,7 +41,10 @@ pub(crate) fn draw(root: &Area<'_>, scene: &Scene, k: usize, s: &StillSettings, 
     root.fill(&BACKGROUND).map_err(err)?;
     let cam = &s.camera;
     let (w, h) = (s.width * ss, s.height * ss);
-    let px = |p: [f64; 3]| cam.project(p, w, h).map(|q| (q[0].round() as i32, q[1].round() as i32));
+    let px = |p: [f64; 3]| {
+        cam.project(p, w, h)
+            .map(|q| (q[0].round() as i32, q[1].round() as i32))
+    };
     let f = f64::from(ss);
     ground(root, scene, cam, &px, f)?;
     let mut pieces = Vec::new();
@@ -52,7 +55,10 @@ pub(crate) fn draw(root: &Area<'_>, scene: &Scene, k: usize, s: &StillSettings, 
     }
     mesh::paths(scene, s.arm, &mut pieces);
     let axis = 2.0 * scene.grid.spacing_m;
-    for (i, c) in [[214u8, 39, 40], [44, 160, 44], [31, 119, 180]].into_iter().enumerate() {
+    for (i, c) in [[214u8, 39, 40], [44, 160, 44], [31, 119, 180]]
+        .into_iter()
+        .enumerate()
+    {
         let mut b = [0.0; 3];
         b[i] = axis;
         pieces.push(Piece::Segment {
@@ -71,26 +77,46 @@ pub(crate) fn draw(root: &Area<'_>, scene: &Scene, k: usize, s: &StillSettings, 
         l.map(|x| x / n)
     };
     let depth = |p: &Piece| match p {
-        Piece::Face { pts, .. } => pts.iter().map(|q| cam.depth(*q)).sum::<f64>() / pts.len() as f64,
+        Piece::Face { pts, .. } => {
+            pts.iter().map(|q| cam.depth(*q)).sum::<f64>() / pts.len() as f64
+        }
         Piece::Segment { a, b, .. } => cam.depth(std::array::from_fn(|i| 0.5 * (a[i] + b[i]))),
         Piece::Dot { p, .. } => cam.depth(*p) - 0.01,
     };
-    let mut order: Vec<(f64, usize)> = pieces.iter().enumerate().map(|(i, p)| (depth(p), i)).collect();
+    let mut order: Vec<(f64, usize)> = pieces
+        .iter()
+        .enumerate()
+        .map(|(i, p)| (depth(p), i))
+        .collect();
     order.sort_by(|a, b| b.0.total_cmp(&a.0));
     for (d, i) in order {
         if d <= 0.0 {
             continue;
         }
         match &pieces[i] {
-            Piece::Face { pts, normal, fill, alpha, two_sided } => {
-                let c: [f64; 3] = std::array::from_fn(|j| pts.iter().map(|p| p[j]).sum::<f64>() / pts.len() as f64);
+            Piece::Face {
+                pts,
+                normal,
+                fill,
+                alpha,
+                two_sided,
+            } => {
+                let c: [f64; 3] = std::array::from_fn(|j| {
+                    pts.iter().map(|p| p[j]).sum::<f64>() / pts.len() as f64
+                });
                 let to_eye: [f64; 3] = std::array::from_fn(|j| eye[j] - c[j]);
                 let facing = dot(*normal, to_eye);
                 if !two_sided && facing < 0.0 {
                     continue;
                 }
                 let lambert = dot(*normal, light);
-                let lit = 0.42 + 0.58 * if *two_sided { lambert.abs() } else { lambert.max(0.0) };
+                let lit = 0.42
+                    + 0.58
+                        * if *two_sided {
+                            lambert.abs()
+                        } else {
+                            lambert.max(0.0)
+                        };
                 let rgb = fill.map(|x| (f64::from(x) * lit).round().clamp(0.0, 255.0) as u8);
                 let poly: Option<Vec<(i32, i32)>> = pts.iter().map(|p| px(*p)).collect();
                 if let Some(poly) = poly {
@@ -98,18 +124,30 @@ pub(crate) fn draw(root: &Area<'_>, scene: &Scene, k: usize, s: &StillSettings, 
                     root.draw(&Polygon::new(poly, style)).map_err(err)?;
                 }
             }
-            Piece::Segment { a, b, colour, width_px, alpha } => {
+            Piece::Segment {
+                a,
+                b,
+                colour,
+                width_px,
+                alpha,
+            } => {
                 if let (Some(a), Some(b)) = (px(*a), px(*b)) {
                     let style = RGBColor(colour[0], colour[1], colour[2])
                         .mix(*alpha)
                         .stroke_width((width_px * f).round().max(1.0) as u32);
-                    root.draw(&PathElement::new(vec![a, b], style)).map_err(err)?;
+                    root.draw(&PathElement::new(vec![a, b], style))
+                        .map_err(err)?;
                 }
             }
-            Piece::Dot { p, radius_px, colour } => {
+            Piece::Dot {
+                p,
+                radius_px,
+                colour,
+            } => {
                 if let Some(c) = px(*p) {
                     let style = RGBColor(colour[0], colour[1], colour[2]).filled();
-                    root.draw(&Circle::new(c, (radius_px * f).round() as i32, style)).map_err(err)?;
+                    root.draw(&Circle::new(c, (radius_px * f).round() as i32, style))
+                        .map_err(err)?;
                 }
             }
         }
@@ -131,7 +169,11 @@ fn ground(
     for i in 0..=g.cells {
         let o = -half + f64::from(i) * g.spacing_m;
         let major = i % 2 == 0;
-        let colour = if major { RGBColor(175, 175, 175) } else { RGBColor(214, 214, 214) };
+        let colour = if major {
+            RGBColor(175, 175, 175)
+        } else {
+            RGBColor(214, 214, 214)
+        };
         for (a, b) in [
             ([cx + o, cy - half, g.z_m], [cx + o, cy + half, g.z_m]),
             ([cx - half, cy + o, g.z_m], [cx + half, cy + o, g.z_m]),
@@ -152,8 +194,11 @@ fn ground(
             };
             let (a2, b2) = (clip(a, b, da, db), clip(b, a, db, da));
             if let (Some(p), Some(q)) = (px(a2), px(b2)) {
-                root.draw(&PathElement::new(vec![p, q], colour.stroke_width(f.round() as u32)))
-                    .map_err(err)?;
+                root.draw(&PathElement::new(
+                    vec![p, q],
+                    colour.stroke_width(f.round() as u32),
+                ))
+                .map_err(err)?;
             }
         }
     }
@@ -164,9 +209,15 @@ fn ground(
 fn overlay(root: &Area<'_>, scene: &Scene, k: usize, s: &StillSettings, f: f64) -> Res {
     let tr = &scene.tracks[s.arm];
     let size = (14.0 * f).round() as u32;
-    let font = ("sans-serif", size).into_font().color(&RGBColor(34, 34, 34));
+    let font = ("sans-serif", size)
+        .into_font()
+        .color(&RGBColor(34, 34, 34));
     let mut lines = vec![format!("{}: {}", scene.title, tr.label)];
-    lines.push(format!("t = {:.2} s of {:.2} s", scene.time(k), scene.duration_s));
+    lines.push(format!(
+        "t = {:.2} s of {:.2} s",
+        scene.time(k),
+        scene.duration_s
+    ));
     if let (Some(e), Some(g)) = (&tr.tip_error_m, scene.tracks.first()) {
         let max = e.iter().copied().fold(0.0, f64::max);
         lines.push(format!(
@@ -176,7 +227,10 @@ fn overlay(root: &Area<'_>, scene: &Scene, k: usize, s: &StillSettings, f: f64) 
             1e3 * max
         ));
     }
-    if let (Some(p), Some(r)) = (tr.pressures_pa.get(k).filter(|p| !p.is_empty()), scene.pressure_range_kpa) {
+    if let (Some(p), Some(r)) = (
+        tr.pressures_pa.get(k).filter(|p| !p.is_empty()),
+        scene.pressure_range_kpa,
+    ) {
         let lo = p.iter().copied().fold(f64::INFINITY, f64::min) / 1e3;
         let hi = p.iter().copied().fold(f64::NEG_INFINITY, f64::max) / 1e3;
         lines.push(format!(
@@ -187,7 +241,8 @@ fn overlay(root: &Area<'_>, scene: &Scene, k: usize, s: &StillSettings, f: f64) 
     let x0 = (10.0 * f) as i32;
     for (i, l) in lines.iter().enumerate() {
         let y = (10.0 * f + i as f64 * 19.0 * f) as i32;
-        root.draw(&Text::new(l.clone(), (x0, y), font.clone())).map_err(err)?;
+        root.draw(&Text::new(l.clone(), (x0, y), font.clone()))
+            .map_err(err)?;
     }
     if let Some([lo, hi]) = scene.pressure_range_kpa {
         let (bw, bh) = ((18.0 * f) as i32, (200.0 * f) as i32);
@@ -195,16 +250,31 @@ fn overlay(root: &Area<'_>, scene: &Scene, k: usize, s: &StillSettings, f: f64) 
         let y = (12.0 * f) as i32;
         for j in 0..bh {
             let c = colour(hi - (hi - lo) * f64::from(j) / f64::from(bh - 1), lo, hi);
-            root.draw(&Rectangle::new([(x, y + j), (x + bw, y + j + 1)], RGBColor(c[0], c[1], c[2]).filled()))
-                .map_err(err)?;
-        }
-        root.draw(&Rectangle::new([(x, y), (x + bw, y + bh)], RGBColor(120, 120, 120).stroke_width(f as u32)))
+            root.draw(&Rectangle::new(
+                [(x, y + j), (x + bw, y + j + 1)],
+                RGBColor(c[0], c[1], c[2]).filled(),
+            ))
             .map_err(err)?;
+        }
+        root.draw(&Rectangle::new(
+            [(x, y), (x + bw, y + bh)],
+            RGBColor(120, 120, 120).stroke_width(f as u32),
+        ))
+        .map_err(err)?;
         for i in 0..=4 {
             let v = lo + (hi - lo) * f64::from(i) / 4.0;
             let yy = y + bh - (f64::from(bh) * f64::from(i) / 4.0) as i32 - (7.0 * f) as i32;
-            let label = if i == 4 { format!("{v:.0} kPa") } else { format!("{v:.0}") };
-            root.draw(&Text::new(label, (x + bw + (5.0 * f) as i32, yy), font.clone())).map_err(err)?;
+            let label = if i == 4 {
+                format!("{v:.0} kPa")
+            } else {
+                format!("{v:.0}")
+            };
+            root.draw(&Text::new(
+                label,
+                (x + bw + (5.0 * f) as i32, yy),
+                font.clone(),
+            ))
+            .map_err(err)?;
         }
     }
     let note = format!(
