@@ -94,7 +94,7 @@ impl Motion {
             )));
         }
         for (k, w) in self.t.windows(2).enumerate() {
-            if !(w[1] >= w[0]) {
+            if w[1].partial_cmp(&w[0]).is_none_or(|o| o.is_lt()) {
                 return Err(bad(format!(
                     "time {} at sample {} does not increase",
                     w[1],
