@@ -279,20 +279,9 @@ impl<'m> SceneBuilder<'m> {
         }
         let samples = samples as usize;
         let skeleton = Skeleton::new(model, self.settings.pieces_per_disk);
-        let mut data = model.create_data();
         let mut tracks = Vec::new();
         let mut arm_index = 0;
         for (label, motion, role) in &all {
-            let mut poses = Vec::with_capacity(samples * skeleton.slots);
-            let mut pressures = Vec::with_capacity(samples);
-            let (mut q, mut p, mut hint, mut buf) = (Vec::new(), Vec::new(), 0, Vec::new());
-            for k in 0..samples {
-                let t = (k as f64 / rate).min(duration);
-                motion.sample(t, &mut hint, &mut q, &mut p);
-                skeleton.poses(model, &mut data, &q, &mut buf)?;
-                poses.extend_from_slice(&buf);
-                pressures.push(p.clone());
-            }
             let colour = match role {
                 Role::Ghost => GHOST_COLOUR,
                 Role::Arm => {
@@ -300,54 +289,34 @@ impl<'m> SceneBuilder<'m> {
                     PALETTE[(arm_index - 1) % PALETTE.len()]
                 }
             };
+            let (poses, pressures_pa) =
+                sample_track(model, &skeleton, motion, samples, rate, duration)?;
             tracks.push(Track {
                 label: (*label).clone(),
                 role: *role,
                 end_s: motion.end(),
                 colour,
                 poses,
-                pressures_pa: pressures,
+                pressures_pa,
                 tip_error_m: None,
             });
         }
-        let tip = skeleton.tip_slot();
-        let n = skeleton.slots;
-        if tracks[0].role == Role::Ghost {
-            let ghost_tips: Vec<[f64; 3]> = (0..samples)
-                .map(|k| tracks[0].poses[k * n + tip].p)
-                .collect();
-            for tr in tracks.iter_mut().skip(1) {
-                tr.tip_error_m = Some(
-                    (0..samples)
-                        .map(|k| {
-                            let a = tr.poses[k * n + tip].p;
-                            let b = ghost_tips[k];
-                            ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2))
-                                .sqrt()
-                        })
-                        .collect(),
-                );
-            }
-        }
+        tip_errors(&skeleton, samples, &mut tracks);
         let bounds = bounds_of(&skeleton, &tracks, &self.targets);
         let grid = grid_of(&bounds);
         let camera = Camera::fit(&self.camera, bounds[0], bounds[1]);
         camera.validate()?;
-        let pressure_range_kpa = if skeleton.chambers.is_empty() {
-            None
-        } else {
-            let lo = skeleton
-                .chambers
-                .iter()
-                .map(|c| c.range_kpa[0])
-                .fold(f64::INFINITY, f64::min);
-            let hi = skeleton
-                .chambers
-                .iter()
-                .map(|c| c.range_kpa[1])
-                .fold(f64::NEG_INFINITY, f64::max);
-            Some([lo, hi])
-        };
+        let pressure_range_kpa = (!skeleton.chambers.is_empty()).then(|| {
+            let c = &skeleton.chambers;
+            [
+                c.iter()
+                    .map(|c| c.range_kpa[0])
+                    .fold(f64::INFINITY, f64::min),
+                c.iter()
+                    .map(|c| c.range_kpa[1])
+                    .fold(f64::NEG_INFINITY, f64::max),
+            ]
+        });
         let mut notes = self.notes;
         if samples > 1 {
             notes.push(format!(
@@ -370,6 +339,52 @@ impl<'m> SceneBuilder<'m> {
             grid,
             camera,
         })
+    }
+}
+
+/// A motion's slot poses (`samples x slots`) and pressures on the grid `k / rate` (the last
+/// at `duration`).
+fn sample_track(
+    model: &dyn RobotModel,
+    skeleton: &Skeleton,
+    motion: &Motion,
+    samples: usize,
+    rate: f64,
+    duration: f64,
+) -> Result<(Vec<SlotPose>, Vec<Vec<f64>>), ViewError> {
+    let mut data = model.create_data();
+    let mut poses = Vec::with_capacity(samples * skeleton.slots);
+    let mut pressures = Vec::with_capacity(samples);
+    let (mut q, mut p, mut hint, mut buf) = (Vec::new(), Vec::new(), 0, Vec::new());
+    for k in 0..samples {
+        let t = (k as f64 / rate).min(duration);
+        motion.sample(t, &mut hint, &mut q, &mut p);
+        skeleton.poses(model, &mut data, &q, &mut buf)?;
+        poses.extend_from_slice(&buf);
+        pressures.push(p.clone());
+    }
+    Ok((poses, pressures))
+}
+
+/// With a ghost first, every arm's tip distance to the ghost's tip per sample \[m\].
+fn tip_errors(skeleton: &Skeleton, samples: usize, tracks: &mut [Track]) {
+    let Some((ghost, arms)) = tracks.split_first_mut() else {
+        return;
+    };
+    if ghost.role != Role::Ghost {
+        return;
+    }
+    let (tip, n) = (skeleton.tip_slot(), skeleton.slots);
+    for tr in arms {
+        tr.tip_error_m = Some(
+            (0..samples)
+                .map(|k| {
+                    let a = tr.poses[k * n + tip].p;
+                    let b = ghost.poses[k * n + tip].p;
+                    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+                })
+                .collect(),
+        );
     }
 }
 

@@ -144,6 +144,72 @@ fn described_links(model: &dyn RobotModel) -> Vec<String> {
         .unwrap_or_default()
 }
 
+/// The chambers in pressure order, each on its soft segment (`soft` holds `(coord, part)`).
+fn chamber_parts(
+    chambers: &[softplan_model::Chamber],
+    soft: &[(usize, SoftPart)],
+) -> Vec<ChamberPart> {
+    chambers
+        .iter()
+        .map(|c| {
+            let segment = soft
+                .iter()
+                .position(|(coord, _)| *coord == c.coord)
+                .unwrap_or(0);
+            let n = chambers
+                .iter()
+                .filter(|o| o.coord == c.coord)
+                .count()
+                .max(2) as f64;
+            let radius = soft.get(segment).map_or(c.moment_arm, |s| s.1.radius_m);
+            let area = f64::from(c.count) * c.area;
+            let tube = (area / std::f64::consts::PI)
+                .sqrt()
+                .min(0.9 * c.moment_arm * (std::f64::consts::PI / n).sin())
+                .min((radius - c.moment_arm).max(0.3 * c.moment_arm));
+            ChamberPart {
+                name: c.name.clone(),
+                segment,
+                angle_rad: c.angle,
+                offset_m: c.moment_arm,
+                tube_radius_m: tube,
+                range_kpa: [c.p_min / 1e3, c.p_max / 1e3],
+            }
+        })
+        .collect()
+}
+
+/// The slots along a soft run (frames `first..=last`) after its bottom slot `bottom`: each
+/// sub-joint in pieces proportional to its fraction; returns the run's slots and its disks'.
+fn arc_slots(
+    frames: &[softplan_model::Frame],
+    first: usize,
+    last: usize,
+    bottom: usize,
+    pieces_per_disk: u32,
+    sources: &mut Vec<SlotSource>,
+) -> (Vec<usize>, Vec<usize>) {
+    let disks_n = last - first;
+    let mut slots = vec![bottom];
+    let mut disk_slots = Vec::new();
+    for f in first..=last {
+        let fraction = frames[f].joint.fraction();
+        let pieces =
+            ((fraction * disks_n as f64 * f64::from(pieces_per_disk)).round() as usize).max(1);
+        for j in 1..=pieces {
+            slots.push(sources.len());
+            sources.push(SlotSource::Frame {
+                frame: f,
+                s: j as f64 / pieces as f64,
+            });
+        }
+        if f < last {
+            disk_slots.push(sources.len() - 1);
+        }
+    }
+    (slots, disk_slots)
+}
+
 impl Skeleton {
     /// The structure of `model`, with each full sub-joint of a soft segment (the arc between
     /// two disks) sampled in `pieces_per_disk` pieces (the half sub-joints at the plates in
@@ -180,7 +246,6 @@ impl Skeleton {
         };
         while frame < frames.len() {
             if let Some(&(first, last, coord)) = runs.get(run_index).filter(|r| r.0 == frame) {
-                let disks_n = last - first;
                 let bottom = sources.len();
                 sources.push(SlotSource::Frame {
                     frame: first,
@@ -189,24 +254,8 @@ impl Skeleton {
                 if frames[first].placement.p != [0.0; 3] {
                     add_link(&mut links, anchor, bottom);
                 }
-                let mut slots = vec![bottom];
-                let mut disk_slots = Vec::new();
-                for f in first..=last {
-                    let fraction = frames[f].joint.fraction();
-                    let pieces = ((fraction * disks_n as f64 * f64::from(pieces_per_disk)).round()
-                        as usize)
-                        .max(1);
-                    for j in 1..=pieces {
-                        slots.push(sources.len());
-                        sources.push(SlotSource::Frame {
-                            frame: f,
-                            s: j as f64 / pieces as f64,
-                        });
-                    }
-                    if f < last {
-                        disk_slots.push(sources.len() - 1);
-                    }
-                }
+                let (slots, disk_slots) =
+                    arc_slots(frames, first, last, bottom, pieces_per_disk, &mut sources);
                 let name = frames[first]
                     .name
                     .split('/')
@@ -277,34 +326,7 @@ impl Skeleton {
         for l in &mut links {
             l.radius_m = link_radius;
         }
-        let chamber_parts = chambers
-            .iter()
-            .map(|c| {
-                let segment = soft
-                    .iter()
-                    .position(|(coord, _)| *coord == c.coord)
-                    .unwrap_or(0);
-                let n = chambers
-                    .iter()
-                    .filter(|o| o.coord == c.coord)
-                    .count()
-                    .max(2) as f64;
-                let radius = soft.get(segment).map_or(c.moment_arm, |s| s.1.radius_m);
-                let area = f64::from(c.count) * c.area;
-                let tube = (area / std::f64::consts::PI)
-                    .sqrt()
-                    .min(0.9 * c.moment_arm * (std::f64::consts::PI / n).sin())
-                    .min((radius - c.moment_arm).max(0.3 * c.moment_arm));
-                ChamberPart {
-                    name: c.name.clone(),
-                    segment,
-                    angle_rad: c.angle,
-                    offset_m: c.moment_arm,
-                    tube_radius_m: tube,
-                    range_kpa: [c.p_min / 1e3, c.p_max / 1e3],
-                }
-            })
-            .collect();
+        let chamber_parts = chamber_parts(&chambers, &soft);
         Skeleton {
             slots: sources.len(),
             soft: soft.into_iter().map(|(_, s)| s).collect(),
