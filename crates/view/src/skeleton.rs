@@ -210,6 +210,39 @@ fn arc_slots(
     (slots, disk_slots)
 }
 
+/// A soft run's name (its first frame's, up to `/`) and drawn radius: the description's,
+/// else 1.25 times its largest chamber moment arm, else a tenth of its length \[m\].
+fn segment_radius(
+    frames: &[softplan_model::Frame],
+    first: usize,
+    coord: usize,
+    radii: &[(String, f64)],
+    chambers: &[softplan_model::Chamber],
+) -> (String, f64) {
+    let name = frames[first]
+        .name
+        .split('/')
+        .next()
+        .unwrap_or("segment")
+        .to_string();
+    let arm = chambers
+        .iter()
+        .filter(|c| c.coord == coord)
+        .map(|c| c.moment_arm)
+        .reduce(f64::max);
+    let length = match frames[first].joint {
+        JointKind::ConstantCurvature { length, .. } => length,
+        _ => 0.0,
+    };
+    let radius = radii
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|r| r.1)
+        .or_else(|| arm.map(|a| 1.25 * a))
+        .unwrap_or(0.1 * length);
+    (name, radius)
+}
+
 impl Skeleton {
     /// The structure of `model`, with each full sub-joint of a soft segment (the arc between
     /// two disks) sampled in `pieces_per_disk` pieces (the half sub-joints at the plates in
@@ -256,27 +289,7 @@ impl Skeleton {
                 }
                 let (slots, disk_slots) =
                     arc_slots(frames, first, last, bottom, pieces_per_disk, &mut sources);
-                let name = frames[first]
-                    .name
-                    .split('/')
-                    .next()
-                    .unwrap_or("segment")
-                    .to_string();
-                let arms: Vec<f64> = chambers
-                    .iter()
-                    .filter(|c| c.coord == coord)
-                    .map(|c| c.moment_arm)
-                    .collect();
-                let length = match frames[first].joint {
-                    JointKind::ConstantCurvature { length, .. } => length,
-                    _ => 0.0,
-                };
-                let radius = radii
-                    .iter()
-                    .find(|(n, _)| *n == name)
-                    .map(|r| r.1)
-                    .or_else(|| arms.iter().copied().reduce(f64::max).map(|a| 1.25 * a))
-                    .unwrap_or(0.1 * length);
+                let (name, radius) = segment_radius(frames, first, coord, &radii, &chambers);
                 anchor = *slots.last().unwrap_or(&bottom);
                 soft.push((
                     coord,
