@@ -217,7 +217,7 @@ fn screenshot(
     if let Some(a) = arm {
         fragment.push_str(&format!("&arm={a}"));
     }
-    let (dom, _) = browser.dump_dom(&page, &fragment, size)?;
+    let (dom, _) = browser.dump_dom(&page, &fragment, size, None)?;
     let status = softplan_view::browser::PageStatus::from_dom(&dom).unwrap_or_default();
     if status.state != "rendered" || !status.errors.is_empty() {
         bail!(

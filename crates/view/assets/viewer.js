@@ -5,6 +5,7 @@
 //   t=SECONDS  camera=AZ,EL[,DIST] (deg, deg, m)  target=X,Y,Z  fov=DEG  arm=INDEX|LABEL
 //   ui=full|still|none  marker=1 (a magenta square at the shown arm's tip, drawn on top)
 //   highlight=CHAMBER (that chamber of the shown arm in cyan, drawn on top)
+//   play=1 (start playing)  speed=0.1|0.25|0.5|1|2
 (function () {
   'use strict';
 
@@ -419,8 +420,15 @@
       render();
     });
 
+    if (opt.speed !== undefined) {
+      if (!Array.prototype.some.call(speedSel.options, function (o) { return o.value === opt.speed; })) {
+        throw new Error('option speed=' + opt.speed + ': one of 0.1, 0.25, 0.5, 1, 2');
+      }
+      speedSel.value = opt.speed;
+    }
     render();
     statusEl.setAttribute('data-state', errors.length || (window.softplanErrors || []).length ? 'failed' : 'rendered');
+    if (opt.play === '1' && scene.samples > 1) { setPlaying(true); }
   }
 
   function drawColourBar(scene) {

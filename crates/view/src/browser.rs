@@ -195,15 +195,23 @@ impl Chromium {
         Ok(log)
     }
 
-    /// The DOM of `page` with `fragment` after its scripts ran, and the browser's log.
+    /// The DOM of `page` with `fragment` after its scripts ran, and the browser's log. With
+    /// `virtual_time_ms`, the page first runs that long in virtual time (timers and animation
+    /// frames as fast as they compute; for a page that plays, a budget of at least 1 ms: a
+    /// budget of 0 never ends).
     pub fn dump_dom(
         &self,
         page: &Path,
         fragment: &str,
         size: (u32, u32),
+        virtual_time_ms: Option<u32>,
     ) -> Result<(String, String), ViewError> {
         let url = file_url(page, fragment)?;
-        self.run(&url, size, &["--dump-dom".to_string()])
+        let mut extra = vec!["--dump-dom".to_string()];
+        if let Some(ms) = virtual_time_ms {
+            extra.push(format!("--virtual-time-budget={}", ms.max(1)));
+        }
+        self.run(&url, size, &extra)
     }
 }
 

@@ -4,7 +4,8 @@
 //! - A plan of `paper-line` at two times: the page draws a magenta marker at the arm's tip; its
 //!   pixel centroid must be where the model's tip (forward kinematics at the plan's
 //!   configuration of that time) projects through the same camera ([`Camera::project`]), within
-//!   [`TOLERANCE_PX`]; the two frames must differ; the page must render with no error.
+//!   [`TOLERANCE_PX`]; the two frames must differ; the page must render with no error; played
+//!   (in virtual time) it must reach the last sample without error.
 //! - A robot file with one chamber's angle changed: that chamber, drawn in cyan on top, must sit
 //!   where its angle puts it (its axis's mid-point projected) in both files, and so at another
 //!   pixel place in the edited one.
@@ -65,7 +66,19 @@ fn fragment(cam: &Camera, extra: &str) -> String {
 
 /// Screenshot the page and check that it rendered without error; the RGB pixels.
 fn shoot(b: &Chromium, page: &Path, frag: &str, out: &Path) -> (image::RgbImage, PageStatus) {
-    let (dom, log) = b.dump_dom(page, frag, SIZE).expect("dump the DOM");
+    let status = page_status(b, page, frag, None);
+    b.screenshot(page, frag, SIZE, out).expect("screenshot");
+    let img = image::open(out).expect("read the screenshot").to_rgb8();
+    assert_eq!((img.width(), img.height()), SIZE);
+    (img, status)
+}
+
+/// The page's status after it ran (in `virtual_ms` of virtual time), checked: rendered, no
+/// error in the page or in the browser's console log.
+fn page_status(b: &Chromium, page: &Path, frag: &str, virtual_ms: Option<u32>) -> PageStatus {
+    let (dom, log) = b
+        .dump_dom(page, frag, SIZE, virtual_ms)
+        .expect("dump the DOM");
     let status = PageStatus::from_dom(&dom).expect("the page has a status element");
     assert_eq!(
         status.state, "rendered",
@@ -83,10 +96,7 @@ fn shoot(b: &Chromium, page: &Path, frag: &str, out: &Path) -> (image::RgbImage,
             "the browser logged a page error: {line}"
         );
     }
-    b.screenshot(page, frag, SIZE, out).expect("screenshot");
-    let img = image::open(out).expect("read the screenshot").to_rgb8();
-    assert_eq!((img.width(), img.height()), SIZE);
-    (img, status)
+    status
 }
 
 /// Centroid (pixel centres) and count of the pixels that `is` accepts.
@@ -204,6 +214,13 @@ fn a_plan_is_drawn_where_the_model_puts_it() {
     assert!(
         distance(frames[0].1, frames[1].1) > 20.0,
         "the tip moved on the screen"
+    );
+    // Playing at twice the speed reaches the end of the 5 s plan within 4 s of virtual time.
+    let status = page_status(&b, &page, "play=1&speed=2&ui=full", Some(4000));
+    assert_eq!(
+        status.sample,
+        Some(scene.samples - 1),
+        "playing reached the last sample"
     );
 }
 
