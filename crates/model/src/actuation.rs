@@ -39,6 +39,46 @@ impl Chamber {
         let k = f64::from(self.count) * self.area * self.moment_arm;
         [k * self.angle.sin(), -k * self.angle.cos()]
     }
+
+    /// The commandable range `p_max - p_min` \[Pa\].
+    pub fn range(&self) -> f64 {
+        self.p_max - self.p_min
+    }
+
+    /// The band `(p_min + m r, p_max - m r)` \[Pa\]: the limits moved inwards by the fraction
+    /// `margin` (`m`) of the range `r` (see [`Self::range`]).
+    pub fn band(&self, margin: f64) -> (f64, f64) {
+        let r = self.range();
+        (self.p_min + margin * r, self.p_max - margin * r)
+    }
+
+    /// The fastest rate of the first-order lag, `(p_max - p_min) / tau_p` \[Pa/s\]: the default
+    /// of a constant pressure-rate box.
+    pub fn default_box_rate(&self) -> f64 {
+        self.range() / self.tau_p
+    }
+
+    /// The lag-compensating command over a step `h` \[s\]: the pressure `u` whose first-order
+    /// lag `tau_p p_dot = u - p` moves the chamber from `p_prev` to `p` in `h`,
+    /// `u = p + tau_p (p - p_prev) / h` \[Pa\], evaluated as `a p + b p_prev` with the
+    /// coefficients of [`Self::lag_coefficients`].
+    pub fn lag_command(&self, p: f64, p_prev: f64, h: f64) -> f64 {
+        let (a, b) = self.lag_coefficients(h);
+        a * p + b * p_prev
+    }
+
+    /// The derivatives `(d u / d p, d u / d p_prev) = (1 + tau_p / h, -tau_p / h)` of
+    /// [`Self::lag_command`] over a step `h` \[s\].
+    pub fn lag_coefficients(&self, h: f64) -> (f64, f64) {
+        let r = self.tau_p / h;
+        (1.0 + r, -r)
+    }
+
+    /// The lag-compensating command at a pressure rate `p_dot` \[Pa/s\]:
+    /// `u = p + tau_p p_dot` \[Pa\] (the continuous form of [`Self::lag_command`]).
+    pub fn lag_command_at_rate(&self, p: f64, p_dot: f64) -> f64 {
+        p + self.tau_p * p_dot
+    }
 }
 
 /// How the null space (common-mode pressure) of the allocation is chosen.
@@ -334,5 +374,24 @@ mod tests {
         assert!((out.torque_miss[0] - 0.1 * edge).abs() < 1e-6 * edge);
         assert!(out.torque_miss[1].abs() < 1e-9);
         assert!(out.pressure_violation[0] > 0.0 && out.pressure_violation[1] > 0.0);
+    }
+
+    #[test]
+    fn chamber_band_rate_and_lag_command() {
+        let c = &pair_joint()[0];
+        assert_eq!(c.range(), 310e3);
+        assert_eq!(c.band(0.0), (0.0, 310e3));
+        let (lo, hi) = c.band(0.1);
+        assert!((lo - 31e3).abs() < 1e-9 && (hi - 279e3).abs() < 1e-9);
+        assert_eq!(c.default_box_rate(), 310e3 / 0.5);
+        // The lag `tau_p p_dot = u - p`, stepped backward over `h`, reaches `p` from `p_prev`
+        // under the command.
+        let (p_prev, p, h) = (100e3, 104e3, 0.01);
+        let u = c.lag_command(p, p_prev, h);
+        assert!((c.tau_p * (p - p_prev) / h - (u - p)).abs() < 1e-6);
+        let (a, b) = c.lag_coefficients(h);
+        assert_eq!((a, b), (1.0 + 50.0, -50.0));
+        let pd = (p - p_prev) / h;
+        assert!((c.lag_command_at_rate(p, pd) - u).abs() < 1e-6);
     }
 }

@@ -118,11 +118,18 @@ pub enum OptimError {
 /// [`Status::EvaluationFailed`](crate::Status::EvaluationFailed), the message is kept in
 /// [`Report::message`](crate::Report::message), and the report carries the best feasible point
 /// seen so far.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+///
+/// An error of the problem's own layer (a robot model's, say) travels as the typed
+/// [`source`](std::error::Error::source) of [`EvalError::from_source`]: a caller that gets the
+/// `EvalError` back can downcast it instead of parsing the message.
+#[derive(Debug, thiserror::Error)]
 #[error("{message}")]
 pub struct EvalError {
-    /// Human-readable reason.
+    /// Human-readable reason (for [`EvalError::from_source`], the source's own text).
     pub message: String,
+    /// The typed error behind it, when there is one.
+    #[source]
+    source: Option<Box<dyn std::error::Error + Send + Sync>>,
 }
 
 impl EvalError {
@@ -130,11 +137,41 @@ impl EvalError {
     pub fn new(message: impl Into<String>) -> Self {
         Self {
             message: message.into(),
+            source: None,
+        }
+    }
+
+    /// An evaluation error caused by `source`: its text is the message, and the error itself is
+    /// kept as the [`source`](std::error::Error::source).
+    pub fn from_source(source: impl std::error::Error + Send + Sync + 'static) -> Self {
+        Self {
+            message: source.to_string(),
+            source: Some(Box::new(source)),
         }
     }
 
     /// The error returned by default implementations of optional capabilities.
     pub fn not_provided(capability: &'static str) -> Self {
         Self::new(format!("the problem does not provide `{capability}`"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::EvalError;
+    use std::error::Error;
+
+    #[derive(Debug, thiserror::Error)]
+    #[error("joint 3 is not finite")]
+    struct ModelFault;
+
+    #[test]
+    fn a_typed_source_travels_with_its_text() {
+        let e = EvalError::from_source(ModelFault);
+        assert_eq!(e.to_string(), "joint 3 is not finite");
+        assert!(e.source().is_some_and(|s| s.is::<ModelFault>()));
+        let plain = EvalError::new("blew up");
+        assert_eq!(plain.message, "blew up");
+        assert!(plain.source().is_none());
     }
 }

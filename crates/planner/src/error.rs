@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use softplan_model::ModelError;
-use softplan_optim::OptimError;
+use softplan_optim::{EvalError, OptimError};
 
 /// Everything that can go wrong in `softplan-planner`.
 #[derive(Debug, thiserror::Error)]
@@ -17,6 +17,10 @@ pub enum PlanError {
     /// The optimizer layer rejected a backend name, its settings or a start point.
     #[error("optimizer: {0}")]
     Optim(#[from] OptimError),
+    /// Evaluating a horizon at a point failed: the robot model rejected a sampled state. The
+    /// model's own error is the source ([`PlanError::model_error`]).
+    #[error("evaluating the horizon: {0}")]
+    Evaluation(#[from] EvalError),
     /// A planner setting is invalid.
     #[error("invalid planner setting `{field}` = {value}: {reason}")]
     InvalidSetting {
@@ -197,6 +201,16 @@ fn describe(v: &[crate::violation::Violation]) -> String {
 use softplan_model::serde_util::ErrorValue;
 
 impl PlanError {
+    /// The robot model's error behind this one, when there is one: a
+    /// [`PlanError::Model`], or the typed source of a [`PlanError::Evaluation`].
+    pub fn model_error(&self) -> Option<&ModelError> {
+        match self {
+            PlanError::Model(e) => Some(e),
+            PlanError::Evaluation(e) => std::error::Error::source(e)?.downcast_ref(),
+            _ => None,
+        }
+    }
+
     pub(crate) fn setting(field: &str, value: impl ErrorValue, reason: &str) -> Self {
         PlanError::InvalidSetting {
             field: field.to_string(),

@@ -18,15 +18,18 @@ pub mod warning;
 
 pub use check::{CheckReport, CheckSettings, JointTrajectory, check_trajectory};
 pub use error::PlanError;
-pub use horizon::HorizonProblem;
+pub use horizon::{
+    CartesianSmoothness, CostSum, CostTerm, Goal, HorizonProblem, JointSmoothness, Tracking,
+    TrackingTarget, offset_pressures,
+};
 pub use import::{
     DerivativeSource, ImportedTrajectory, RawSamples, TrajectoryFormat, import_samples,
     parse_trajectory, read_trajectory,
 };
 pub use receding::{Plan, PlanObserver, PlanOutcome, Planner, StepRecord};
 pub use settings::{
-    MAX_DT_S, MAX_DURATION_S, MAX_EPSILON_M, MAX_KNOTS, MAX_STEPS, MAX_WEIGHT, PlannerSettings,
-    RateLimit, Scheme, Weights, default_solver,
+    HorizonSettings, MAX_DT_S, MAX_DURATION_S, MAX_EPSILON_M, MAX_KNOTS, MAX_STEPS, MAX_WEIGHT,
+    PlannerSettings, RateLimit, RowLayout, Scheme, Weights, default_solver,
 };
 pub use statics::{
     StaticIkSettings, StaticMargin, StaticProblem, StaticSolution, StaticSource, static_ik,

@@ -185,12 +185,7 @@ impl<'m> Planner<'m> {
         target: [f64; 3],
     ) -> Result<HorizonProblem<'m>, PlanError> {
         let s = &self.settings;
-        let mut hp = HorizonProblem::with_state(
-            self.model,
-            s,
-            carried_from_start(s, start),
-            s.merged_rows(),
-        )?;
+        let mut hp = HorizonProblem::for_planner(self.model, s, carried_from_start(s, start))?;
         hp.set_target(target, &[]);
         Ok(hp)
     }
@@ -216,12 +211,7 @@ impl<'m> Planner<'m> {
             return Ok(run.finish(PlanOutcome::Reached));
         }
 
-        let mut hp = HorizonProblem::with_state(
-            self.model,
-            s,
-            carried_from_start(s, start),
-            s.merged_rows(),
-        )?;
+        let mut hp = HorizonProblem::for_planner(self.model, s, carried_from_start(s, start))?;
         let mut optimizer: Box<dyn Optimizer> =
             softplan_optim::create(&s.solver, &s.solver_settings)?;
         // Skip way points the start already satisfies.

@@ -55,9 +55,9 @@ pub enum RateLimit {
 #[serde(deny_unknown_fields, default)]
 pub struct Weights {
     /// `diag(Q)`: tip distance to the target [1/m^2]; in a file, three values or one for all
-    /// axes (`q = 5.0`).
-    #[serde(deserialize_with = "broadcast::axes")]
-    pub q: [f64; 3],
+    /// axes (`tip = 5.0`; files written before the rename say `q`, which still reads).
+    #[serde(alias = "q", deserialize_with = "broadcast::axes")]
+    pub tip: [f64; 3],
     /// `diag(R)`: joint-space smoothness, one per coordinate or a single value for all [1/rad^2];
     /// in a file, a list or a number (`r = 10.0`).
     #[serde(deserialize_with = "broadcast::list")]
@@ -72,7 +72,7 @@ impl Default for Weights {
     /// coordinate of whatever robot), `H = diag(5,5,5)`.
     fn default() -> Self {
         Weights {
-            q: [5.0; 3],
+            tip: [5.0; 3],
             r: vec![10.0],
             h: [5.0; 3],
         }
@@ -254,6 +254,22 @@ impl PlannerSettings {
         (self.horizon_s / self.dt_s).round() as usize
     }
 
+    /// What one horizon of this planner is built from: `knots()` knots of `dt_s`, the scheme,
+    /// sub-steps, rate bound and margin as set, the planner's row layout
+    /// ([`RowLayout::Knots`]), and the row merging of [`Self::merged_rows`].
+    pub fn horizon(&self) -> HorizonSettings {
+        HorizonSettings {
+            knots: self.knots(),
+            dt_s: self.dt_s,
+            scheme: self.scheme,
+            substeps: self.substeps,
+            rate_limit: self.rate_limit,
+            rows: RowLayout::Knots,
+            pressure_margin: self.pressure_margin,
+            merge_two_sided: self.merged_rows(),
+        }
+    }
+
     /// Checks every field; the error names the first bad one.
     pub fn validate(&self, nq: usize) -> Result<(), PlanError> {
         let pos = |f: &str, v: f64| {
@@ -292,7 +308,7 @@ impl PlannerSettings {
         }
         let w = &self.weights;
         for (name, v) in [
-            ("weights.q", &w.q[..]),
+            ("weights.tip", &w.tip[..]),
             ("weights.h", &w.h[..]),
             ("weights.r", &w.r[..]),
         ] {
@@ -326,43 +342,19 @@ impl PlannerSettings {
                 "must be finite and >= 0",
             ));
         }
-        if w.q.iter().all(|&x| x == 0.0) {
+        if w.tip.iter().all(|&x| x == 0.0) {
             return Err(PlanError::setting(
-                "weights.q",
-                w.q,
+                "weights.tip",
+                w.tip,
                 "at least one entry must be > 0 (nothing would drive the tip to the goal)",
             ));
         }
-        if let RateLimit::ConstantBox { rate_pa_s: Some(r) } = self.rate_limit
-            && !(r.is_finite() && r > 0.0)
-        {
-            return Err(PlanError::setting(
-                "rate_limit.rate_pa_s",
-                r,
-                "must be finite and > 0",
-            ));
-        }
-        if self.substeps == 0 || self.substeps > 50 {
-            return Err(PlanError::setting(
-                "substeps",
-                self.substeps,
-                "must be in 1..=50",
-            ));
-        }
-        if self.scheme == Scheme::BackwardDifference && self.substeps != 1 {
-            return Err(PlanError::setting(
-                "substeps",
-                self.substeps,
-                "the backward-difference scheme defines the motion only at the knots: use substeps = 1",
-            ));
-        }
-        if !(0.0..0.5).contains(&self.pressure_margin) {
-            return Err(PlanError::setting(
-                "pressure_margin",
-                self.pressure_margin,
-                "must be in [0, 0.5)",
-            ));
-        }
+        check_sampling(
+            self.scheme,
+            self.substeps,
+            &self.rate_limit,
+            self.pressure_margin,
+        )?;
         pos("epsilon_m", self.epsilon_m)?;
         if self.epsilon_m > MAX_EPSILON_M {
             return Err(PlanError::setting(
@@ -432,5 +424,129 @@ impl PlannerSettings {
         }
         self.solver_settings.validate()?;
         Ok(())
+    }
+}
+
+/// The rate bound, sub-steps and margin of a horizon: the checks that [`PlannerSettings`] and
+/// [`HorizonSettings`] share (the field names are the same in both).
+fn check_sampling(
+    scheme: Scheme,
+    substeps: usize,
+    rate_limit: &RateLimit,
+    pressure_margin: f64,
+) -> Result<(), PlanError> {
+    if let RateLimit::ConstantBox { rate_pa_s: Some(r) } = *rate_limit
+        && !(r.is_finite() && r > 0.0)
+    {
+        return Err(PlanError::setting(
+            "rate_limit.rate_pa_s",
+            r,
+            "must be finite and > 0",
+        ));
+    }
+    if substeps == 0 || substeps > 50 {
+        return Err(PlanError::setting(
+            "substeps",
+            substeps,
+            "must be in 1..=50",
+        ));
+    }
+    if scheme == Scheme::BackwardDifference && substeps != 1 {
+        return Err(PlanError::setting(
+            "substeps",
+            substeps,
+            "the backward-difference scheme defines the motion only at the knots: use substeps = 1",
+        ));
+    }
+    if !(0.0..0.5).contains(&pressure_margin) {
+        return Err(PlanError::setting(
+            "pressure_margin",
+            pressure_margin,
+            "must be in [0, 0.5)",
+        ));
+    }
+    Ok(())
+}
+
+/// Which rows bound the pressures of a horizon (the rate rows' spacing and where the pressure
+/// box is imposed).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum RowLayout {
+    /// The planner's: at every knot the pressure box and the rate bound across the knot interval
+    /// (`dt`), and with `substeps > 1` the rate bound at every sample point of the interval
+    /// from the polynomial through the interval's samples (`4 nc + 2 nc (substeps + 1)` rows per
+    /// knot).
+    #[default]
+    Knots,
+    /// The closed-loop replanner's: at every sample the pressure box and the rate bound as the
+    /// backward difference over the sample spacing `dt / substeps` (`4 nc substeps` rows per
+    /// knot).
+    Samples,
+}
+
+/// What one horizon ([`crate::HorizonProblem`]) is built from: its size, knot scheme and rows.
+/// The planner makes it from its settings ([`PlannerSettings::horizon`]), the closed-loop
+/// replanner from its own; the cost terms are given beside it. Units: SI, margin as a fraction.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HorizonSettings {
+    /// Knots `N` (the design blocks); knot `k` lies `(k + 1) dt_s` after the horizon's start.
+    pub knots: usize,
+    /// Knot spacing `dt` \[s\].
+    pub dt_s: f64,
+    /// Knot scheme.
+    pub scheme: Scheme,
+    /// Pressure samples per knot interval (1 for the backward-difference scheme).
+    pub substeps: usize,
+    /// Pressure-rate bound.
+    pub rate_limit: RateLimit,
+    /// Which rows impose the pressure box and the rate bound.
+    pub rows: RowLayout,
+    /// Safety margin kept from every pressure bound, a fraction of each chamber's range (of the
+    /// rate for the constant box).
+    pub pressure_margin: f64,
+    /// One row `max(upper, lower)` per two-sided bound instead of two rows.
+    pub merge_two_sided: bool,
+}
+
+impl Default for HorizonSettings {
+    /// The paper's horizon as the planner builds it with its default settings (3 knots of
+    /// 0.1 s, B-spline, 4 sub-steps, the lag bound, 1 % margin), two rows per bound.
+    fn default() -> Self {
+        HorizonSettings {
+            knots: 3,
+            dt_s: 0.1,
+            scheme: Scheme::Bspline,
+            substeps: 4,
+            rate_limit: RateLimit::Lag,
+            rows: RowLayout::Knots,
+            pressure_margin: 0.01,
+            merge_two_sided: false,
+        }
+    }
+}
+
+impl HorizonSettings {
+    /// Checks every field; the error names the first bad one.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        if self.knots == 0 || self.knots > MAX_KNOTS {
+            return Err(PlanError::setting(
+                "knots",
+                self.knots,
+                &format!("must be in 1..={MAX_KNOTS}"),
+            ));
+        }
+        if !(self.dt_s.is_finite() && self.dt_s > 0.0 && self.dt_s <= MAX_DT_S) {
+            return Err(PlanError::setting(
+                "dt_s",
+                self.dt_s,
+                &format!("must be finite, > 0 and at most {MAX_DT_S} s"),
+            ));
+        }
+        check_sampling(
+            self.scheme,
+            self.substeps,
+            &self.rate_limit,
+            self.pressure_margin,
+        )
     }
 }

@@ -61,27 +61,71 @@ impl Stencil {
         qd: &[f64],
         qdd: &[f64],
     ) -> [Vec<f64>; 3] {
+        let mut out = [vec![0.0; q.len()], vec![0.0; q.len()], vec![0.0; q.len()]];
+        Self::carried_from_state_into(scheme, dt, q, qd, qdd, &mut out);
+        out
+    }
+
+    /// [`Self::carried_from_state`] into `out` (three blocks of `q.len()` entries), without
+    /// allocating.
+    pub fn carried_from_state_into(
+        scheme: Scheme,
+        dt: f64,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        out: &mut [Vec<f64>; 3],
+    ) {
+        let [x1, x2, x3] = out;
         match scheme {
             Scheme::BackwardDifference => {
-                let x2: Vec<f64> = q.iter().zip(qd).map(|(q, v)| q - dt * v).collect();
-                let x3 = x2.iter().zip(qd).map(|(q, v)| q - dt * v).collect();
-                [q.to_vec(), x2, x3]
+                for i in 0..q.len() {
+                    x1[i] = q[i];
+                    x2[i] = q[i] - dt * qd[i];
+                    x3[i] = x2[i] - dt * qd[i];
+                }
             }
             Scheme::Bspline => {
                 // centre P = q - a dt^2/6; neighbours P +- dt v + a dt^2/2.
-                let c: Vec<f64> = q
-                    .iter()
-                    .zip(qdd)
-                    .map(|(q, a)| q - a * dt * dt / 6.0)
-                    .collect();
-                let side = |sign: f64| -> Vec<f64> {
-                    c.iter()
-                        .zip(qd.iter().zip(qdd))
-                        .map(|(c, (v, a))| c + sign * dt * v + a * dt * dt / 2.0)
-                        .collect()
-                };
-                [side(1.0), c.clone(), side(-1.0)]
+                for i in 0..q.len() {
+                    let (v, a) = (qd[i], qdd[i]);
+                    let c = q[i] - a * dt * dt / 6.0;
+                    x1[i] = c + dt * v + a * dt * dt / 2.0;
+                    x2[i] = c;
+                    x3[i] = c + -dt * v + a * dt * dt / 2.0;
+                }
             }
+        }
+    }
+
+    /// The angles, velocities and accelerations (`nq` each, into `q`, `qd`, `qdd`) of knot
+    /// interval `k` at this stencil's fraction, from the blocks `X_k, ..., X_{k-3}` of the design
+    /// variables `x` after the carried `state` (see [`CarriedState::block`]). Columns whose three
+    /// weights are zero are skipped.
+    pub fn apply(
+        &self,
+        state: &CarriedState,
+        x: &[f64],
+        k: usize,
+        q: &mut [f64],
+        qd: &mut [f64],
+        qdd: &mut [f64],
+    ) {
+        let nq = q.len();
+        for i in 0..nq {
+            let (mut a, mut v, mut acc) = (0.0, 0.0, 0.0);
+            for s in 0..4 {
+                if self.cq[s] == 0.0 && self.cv[s] == 0.0 && self.ca[s] == 0.0 {
+                    continue;
+                }
+                let xv = state.block(x, nq, k as isize - s as isize)[i];
+                a += self.cq[s] * xv;
+                v += self.cv[s] * xv;
+                acc += self.ca[s] * xv;
+            }
+            q[i] = a;
+            qd[i] = v;
+            qdd[i] = acc;
         }
     }
 }
@@ -98,6 +142,29 @@ pub struct CarriedState {
     pub p: Vec<f64>,
     /// Its tip position `c_{-1}` [m].
     pub tip: [f64; 3],
+}
+
+impl CarriedState {
+    /// A state of `nq` angles and `nc` pressures, all zero (to be set before a solve).
+    pub fn zeros(nq: usize, nc: usize) -> Self {
+        CarriedState {
+            x: [vec![0.0; nq], vec![0.0; nq], vec![0.0; nq]],
+            q: vec![0.0; nq],
+            p: vec![0.0; nc],
+            tip: [0.0; 3],
+        }
+    }
+
+    /// Block `j` (`nq` values) of a horizon with design variables `x`: `X_j` of `x` for
+    /// `j >= 0`, the carried `X_{-1}, X_{-2}, X_{-3}` for `j = -1, -2, -3`.
+    #[inline]
+    pub fn block<'a>(&'a self, x: &'a [f64], nq: usize, j: isize) -> &'a [f64] {
+        if j < 0 {
+            &self.x[(-j - 1) as usize]
+        } else {
+            &x[j as usize * nq..(j as usize + 1) * nq]
+        }
+    }
 }
 
 /// The state at one knot.

@@ -772,7 +772,7 @@ pub fn paper_settings() -> PlannerSettings {
         horizon_s: 0.3,
         dt_s: 0.1,
         weights: Weights {
-            q: [5.0; 3],
+            tip: [5.0; 3],
             r: vec![10.0],
             h: [5.0; 3],
         },

@@ -186,14 +186,14 @@ fn issue15_partial_weights_keep_their_defaults() {
     );
     let f = softplan_planner::TaskFile::from_toml_str(&text, "task.toml").unwrap();
     let d = softplan_planner::Weights::default();
-    assert_eq!(f.planner.weights.q, [7.0; 3]);
+    assert_eq!(f.planner.weights.tip, [7.0; 3]);
     assert_eq!(f.planner.weights.r, d.r);
     assert_eq!(f.planner.weights.h, d.h);
     let text = format!(
         "{START}[task]\nkind = \"goal\"\ngoal = [-0.075, 0.769, 0.541]\n[planner.weights]\nr = [1, 2, 3, 4, 5, 6]\n"
     );
     let f = softplan_planner::TaskFile::from_toml_str(&text, "task.toml").unwrap();
-    assert_eq!(f.planner.weights.q, d.q);
+    assert_eq!(f.planner.weights.tip, d.tip);
     assert_eq!(f.planner.weights.h, d.h);
     assert_eq!(f.planner.weights.r.len(), 6);
     // The way points and circles of the shipped examples still read and round-trip.
@@ -256,7 +256,7 @@ fn issue15_huge_weights_and_start_velocities_are_refused() {
     let robot = SoftArm::default_robot();
     let e = f.resolve(&robot).unwrap_err().to_string();
     assert!(
-        e.contains("weights.q") && e.contains("1e300") && e.contains("1e12"),
+        e.contains("weights.tip") && e.contains("1e300") && e.contains("1e12"),
         "{e}"
     );
     let text = "name = \"x\"\n[start]\nq = [0, 0, 0, 0, 0, 0]\nqd = [1e300, 0, 0, 0, 0, 0]\n\

@@ -15,7 +15,7 @@ fn presets_have_the_papers_numbers_and_round_trip_through_toml() {
     );
     let p = &line.planner;
     assert_eq!((p.horizon_s, p.dt_s, p.knots()), (0.3, 0.1, 3));
-    assert_eq!(p.weights.q, [5.0; 3]);
+    assert_eq!(p.weights.tip, [5.0; 3]);
     assert_eq!(p.weights.r_diag(6), vec![10.0; 6]);
     assert_eq!(p.weights.h, [5.0; 3]);
     for name in PRESETS {
@@ -213,7 +213,7 @@ h = [5.0, 5.0, 5.0]
         "<scalar>",
     )
     .unwrap();
-    assert_eq!(f.planner.weights.q, [5.0; 3]);
+    assert_eq!(f.planner.weights.tip, [5.0; 3]);
     assert_eq!(f.planner.weights.r_diag(4), vec![10.0; 4]);
     let bad = softplan_planner::TaskFile::from_toml_str(
         "name = \"x\"\n[start]\nq = [0.0]\n[task]\nkind = \"goal\"\ngoal = [0.0, 0.0, 1.0]\n[planner.weights]\nq = [1.0, 2.0]\nr = 1.0\nh = 1.0\n",
