@@ -18,25 +18,31 @@
 use std::collections::VecDeque;
 use std::time::Instant;
 
-use softplan_model::{Data, PressureActuation, RobotModel, algorithms};
-use softplan_optim::{Optimizer, Status, WarmStart};
-use softplan_planner::{Scheme, Stencil};
+use softplan_model::{Data, PressureActuation, RobotModel};
+use softplan_optim::{Optimizer, Report, Status, WarmStart};
+use softplan_planner::{
+    CarriedState, CostSum, HorizonProblem, Scheme, Stencil, Tracking, offset_pressures,
+};
 use softplan_sim::{ControllerSummary, OuterController, SimError, TickInput};
 
 use crate::error::MpcError;
-use crate::horizon::Horizon;
-use crate::observer::{MomentumObserver, VelocityFilter};
+use crate::estimator::{MomentumObserver, VelocityFilter};
 use crate::settings::MpcSettings;
 use crate::target::Target;
 
-/// The accepted solution the commands come from.
+/// The accepted solution the commands come from (buffers of the horizon's sizes, filled in
+/// place).
 #[derive(Clone, Debug)]
 struct Solution {
+    /// Whether a solve has converged yet.
+    valid: bool,
     /// Its `now` \[s\].
     origin: f64,
     x: Vec<f64>,
-    carried: [Vec<f64>; 3],
-    ad: Vec<f64>,
+    /// The carried state it was solved from.
+    state: CarriedState,
+    /// Its pressure offset `A d` \[Pa\].
+    offset: Vec<f64>,
 }
 
 /// The closed-loop replanner (see the module docs). Build one per run.
@@ -47,19 +53,32 @@ pub struct MpcController<'m> {
     target: Target,
     waypoint: usize,
     lag_t: Vec<f64>,
-    horizon: Horizon<'m>,
+    horizon: HorizonProblem<'m>,
     optimizer: Box<dyn Optimizer>,
+    /// The next solve's start (the last converged report's point and multipliers, or the
+    /// previous start after a fallback); `None` before the first solve.
     warm: Option<WarmStart>,
-    solution: Option<Solution>,
+    solution: Solution,
     filter: Option<VelocityFilter>,
     observer: MomentumObserver,
     data: Data,
+    /// The commands on their way to the pressure loop (`latency_ticks` of them between ticks).
     queue: VecDeque<Vec<f64>>,
+    /// The buffer the next command is written into (it then joins the queue).
+    spare: Vec<f64>,
     applied: Vec<f64>,
     last: Vec<f64>,
+    /// The predicted state `(q0, v0, a0)` at `now`, the solution's state at a time, the
+    /// pressure offset and the solution's pressures at `now` and `now + dt`.
+    q0: Vec<f64>,
+    v0: Vec<f64>,
+    a0: Vec<f64>,
     buf_q: Vec<f64>,
     buf_v: Vec<f64>,
     buf_a: Vec<f64>,
+    offset: Vec<f64>,
+    pa: Vec<f64>,
+    pb: Vec<f64>,
     times: Vec<f64>,
     iterations: Vec<usize>,
     fallbacks: usize,
@@ -125,7 +144,24 @@ impl<'m> MpcController<'m> {
             ));
         }
         let (nq, nc) = (model.nq(), act.num_chambers());
+        let w = &settings.weights;
+        let mut cost = CostSum::new();
+        cost.add(Tracking::new(
+            w.tip,
+            w.joint,
+            w.velocity,
+            settings.knots,
+            nq,
+        ));
+        let horizon = HorizonProblem::with_terms(
+            model,
+            &settings.horizon_settings(),
+            cost,
+            CarriedState::zeros(nq, nc),
+        )
+        .map_err(MpcError::horizon("building the horizon"))?;
         let optimizer = softplan_optim::create("sqp", &settings.solver_settings())?;
+        let latency = settings.latency_ticks;
         Ok(MpcController {
             model,
             act,
@@ -137,19 +173,36 @@ impl<'m> MpcController<'m> {
                 .iter()
                 .map(|c| lag_scale * settings.lag_factor * c.tau_p)
                 .collect(),
-            horizon: Horizon::new(model, act, settings),
+            solution: Solution {
+                valid: false,
+                origin: 0.0,
+                x: vec![0.0; horizon.knots() * nq],
+                state: CarriedState::zeros(nq, nc),
+                offset: vec![0.0; nc],
+            },
+            horizon,
             optimizer,
             warm: None,
-            solution: None,
             filter: None,
             observer: MomentumObserver::new(nq, settings.observer.bandwidth_hz),
             data: model.create_data(),
-            queue: VecDeque::with_capacity(settings.latency_ticks + 1),
+            queue: {
+                let mut q = VecDeque::with_capacity(latency + 1);
+                q.extend((0..latency).map(|_| vec![0.0; nc]));
+                q
+            },
+            spare: vec![0.0; nc],
             applied: vec![0.0; nc],
             last: vec![0.0; nc],
+            q0: vec![0.0; nq],
+            v0: vec![0.0; nq],
+            a0: vec![0.0; nq],
             buf_q: vec![0.0; nq],
             buf_v: vec![0.0; nq],
             buf_a: vec![0.0; nq],
+            offset: vec![0.0; nc],
+            pa: vec![0.0; nc],
+            pb: vec![0.0; nc],
             times: Vec::new(),
             iterations: Vec::new(),
             fallbacks: 0,
@@ -192,26 +245,26 @@ impl<'m> MpcController<'m> {
     /// The state of the accepted solution at time `t` into the buffers; `false` when there is no
     /// solution or `t` is past its horizon.
     fn solution_state(&mut self, t: f64) -> bool {
-        let Some(sol) = self.solution.as_ref() else {
+        let sol = &self.solution;
+        if !sol.valid {
             return false;
-        };
-        let h = self.horizon.h;
+        }
+        let (h, nk) = (self.horizon.dt(), self.horizon.knots());
         let s = (t - sol.origin) / h;
-        if s > self.horizon.nk as f64 + 1e-9 {
+        if s > nk as f64 + 1e-9 {
             return false;
         }
         // Knot -1 (the solution's `now`) is the limit `u -> 0` of interval 0.
         let (k, u) = if s <= 1e-12 {
             (0usize, 1e-12)
         } else {
-            let k = ((s - 1e-12).floor() as usize).min(self.horizon.nk - 1);
+            let k = ((s - 1e-12).floor() as usize).min(nk - 1);
             (k, s - k as f64)
         };
-        self.horizon.state_at_with(
-            &sol.carried,
+        Stencil::new(Scheme::Bspline, h, u).apply(
+            &sol.state,
             &sol.x,
             k,
-            u,
             &mut self.buf_q,
             &mut self.buf_v,
             &mut self.buf_a,
@@ -224,31 +277,40 @@ impl<'m> MpcController<'m> {
         if !self.solution_state(t) {
             return Ok(false);
         }
-        let ad = self
-            .solution
-            .as_ref()
-            .map(|s| s.ad.clone())
-            .unwrap_or_default();
-        self.horizon
-            .pressures_with(&self.buf_q, &self.buf_v, &self.buf_a, &ad, out)
-            .map_err(MpcError::model("pressures of the solution"))?;
+        offset_pressures(
+            self.model,
+            &mut self.data,
+            &self.buf_q,
+            &self.buf_v,
+            &self.buf_a,
+            &self.solution.offset,
+            out,
+        )
+        .map_err(MpcError::model("pressures of the solution"))?;
         Ok(true)
     }
 
     fn step(&mut self, input: &TickInput<'_>, p_ref: &mut [f64]) -> Result<(), MpcError> {
-        let dt = input.dt;
-        let (nq, nc) = (self.horizon.nq, self.act.num_chambers());
         self.ticks += 1;
-        // 1. Estimation: filtered angles and velocities, the disturbance.
+        self.estimate(input)?;
+        let now = self.predict(input);
+        self.solve(now)?;
+        self.command(now, input.dt, p_ref)
+    }
+
+    /// 1. Estimation: filtered angles and velocities into `q0`, `v0`, and the disturbance.
+    fn estimate(&mut self, input: &TickInput<'_>) -> Result<(), MpcError> {
+        let dt = input.dt;
         if self.filter.is_none() {
+            let nq = self.q0.len();
             self.filter = Some(VelocityFilter::new(
                 nq,
                 self.settings.filter.bandwidth_hz,
                 dt,
             ));
             self.applied.copy_from_slice(input.p_meas);
-            for _ in 0..self.settings.latency_ticks {
-                self.queue.push_back(input.p_meas.to_vec());
+            for queued in self.queue.iter_mut() {
+                queued.copy_from_slice(input.p_meas);
             }
         }
         // The acceleration the accepted solution commanded over the last tick (its middle).
@@ -260,67 +322,74 @@ impl<'m> MpcController<'m> {
             .as_mut()
             .unwrap_or_else(|| unreachable!("set above"));
         filter.update(input.q_meas, planned.then_some(self.buf_a.as_slice()), dt);
-        let mut q0 = filter.angles().to_vec();
-        let mut v0 = filter.velocities().to_vec();
+        self.q0.copy_from_slice(filter.angles());
+        self.v0.copy_from_slice(filter.velocities());
         self.observer
             .update(
                 self.model,
                 self.act,
                 &mut self.data,
-                &q0,
-                &v0,
+                &self.q0,
+                &self.v0,
                 input.p_meas,
                 dt,
             )
-            .map_err(MpcError::model("updating the disturbance observer"))?;
+            .map_err(MpcError::model("updating the disturbance observer"))
+    }
 
-        // 2. Prediction to `now`, when the command computed now starts to act, with the
-        // accepted solution's acceleration (the motion the committed commands were made for).
-        let lat = self.queue.len() as f64 * dt;
+    /// 2. Prediction to `now`, when the command computed now starts to act, with the accepted
+    /// solution's acceleration (the motion the committed commands were made for): `q0`, `v0`,
+    /// `a0` at `now`, which is returned.
+    fn predict(&mut self, input: &TickInput<'_>) -> f64 {
+        let lat = self.queue.len() as f64 * input.dt;
         let now = input.t + lat;
-        let mut a0 = vec![0.0; nq];
+        self.a0.fill(0.0);
         if self.solution_state(input.t) {
-            a0.copy_from_slice(&self.buf_a);
+            self.a0.copy_from_slice(&self.buf_a);
         }
-        for i in 0..nq {
-            q0[i] += v0[i] * lat + 0.5 * a0[i] * lat * lat;
-            v0[i] += a0[i] * lat;
+        for i in 0..self.q0.len() {
+            self.q0[i] += self.v0[i] * lat + 0.5 * self.a0[i] * lat * lat;
+            self.v0[i] += self.a0[i] * lat;
         }
         if self.solution_state(now) {
-            a0.copy_from_slice(&self.buf_a);
+            self.a0.copy_from_slice(&self.buf_a);
         }
+        now
+    }
 
-        // 3. The horizon from `now`.
-        let h = self.horizon.h;
-        self.horizon.carried = Stencil::carried_from_state(Scheme::Bspline, h, &q0, &v0, &a0);
+    /// 3. The horizon from `now`: the disturbance as the pressure offset, the predicted state
+    /// (its pressures are what the committed commands were computed to produce), the knots'
+    /// targets; solved warm within the budget. A solve that does not converge keeps the previous
+    /// solution in force (it still covers `now` unless the fallbacks outlast its horizon).
+    fn solve(&mut self, now: f64) -> Result<(), MpcError> {
         let a_mat = self.act.allocation_matrix();
-        for c in 0..nc {
-            self.horizon.ad[c] = if self.settings.observer.enabled {
-                (0..nq)
+        for c in 0..self.offset.len() {
+            self.offset[c] = if self.settings.observer.enabled {
+                (0..self.q0.len())
                     .map(|i| a_mat[(c, i)] * self.observer.disturbance()[i])
                     .sum()
             } else {
                 0.0
             };
         }
-        // The rows' pressure at `now`: the inverse dynamics of the predicted state (the
-        // pressures the committed commands were computed to produce).
-        let ad = self.horizon.ad.clone();
-        let mut pn = vec![0.0; nc];
         self.horizon
-            .pressures_with(&q0, &v0, &a0, &ad, &mut pn)
-            .map_err(MpcError::model("pressures at the predicted state"))?;
-        self.horizon.p_now = pn;
-        self.aim(now, &q0)?;
-        self.horizon.invalidate();
+            .set_pressure_offset(&self.offset)
+            .map_err(MpcError::horizon("the disturbance offset"))?;
+        self.horizon
+            .set_state_from_prediction(&self.q0, &self.v0, &self.a0)
+            .map_err(MpcError::horizon("the predicted state"))?;
+        self.aim(now);
         let mut warm = match self.warm.take() {
             Some(w) => w,
             None => {
-                let mut x = Vec::with_capacity(self.horizon.nk * nq);
-                for r in &self.horizon.refs {
-                    x.extend_from_slice(&r.q);
-                }
-                WarmStart::new(x)
+                let tracking = self.tracking();
+                WarmStart::new(
+                    tracking
+                        .targets()
+                        .iter()
+                        .flat_map(|r| r.q.iter().copied())
+                        .collect(),
+                )
             }
         };
         self.horizon.clamp(&mut warm.x);
@@ -329,26 +398,28 @@ impl<'m> MpcController<'m> {
         self.times.push(t_solve.elapsed().as_secs_f64());
         self.iterations.push(report.iterations);
         if report.status == Status::Converged {
-            self.solution = Some(Solution {
-                origin: now,
-                x: report.x.clone(),
-                carried: self.horizon.carried.clone(),
-                ad: self.horizon.ad.clone(),
-            });
-            self.warm = Some(WarmStart::from_report(&report));
+            let sol = &mut self.solution;
+            sol.valid = true;
+            sol.origin = now;
+            sol.x.copy_from_slice(&report.x);
+            sol.state.clone_from(self.horizon.state());
+            sol.offset.copy_from_slice(&self.offset);
+            self.warm = Some(warm_from(report));
         } else {
-            // Fallback: the previous solution stays in force (it still covers `now` unless
-            // the fallbacks outlast its horizon).
             self.fallbacks += 1;
             self.warm = Some(warm);
         }
+        Ok(())
+    }
 
-        // 4. The command for [now, now + dt]: the lag's exact inverse over one tick.
-        let (mut pa, mut pb) = (vec![0.0; nc], vec![0.0; nc]);
+    /// 4. The command for `[now, now + dt]`: the lag's exact inverse over one tick between the
+    /// solution's pressures at `now` and at `now + dt`, clamped to the limits (or the last
+    /// command held when no solution covers them); queued, and the one due leaves into `p_ref`.
+    fn command(&mut self, now: f64, dt: f64, p_ref: &mut [f64]) -> Result<(), MpcError> {
+        let (mut pa, mut pb) = (std::mem::take(&mut self.pa), std::mem::take(&mut self.pb));
         let covered =
             self.solution_pressures(now, &mut pa)? && self.solution_pressures(now + dt, &mut pb)?;
-        let command = if covered {
-            let mut u = vec![0.0; nc];
+        if covered {
             for (c, ch) in self.act.chambers().iter().enumerate() {
                 let t = self.lag_t[c];
                 let x = if self.settings.lag_compensation && t > 0.0 {
@@ -356,41 +427,50 @@ impl<'m> MpcController<'m> {
                 } else {
                     pb[c]
                 };
-                u[c] = x.clamp(ch.p_min, ch.p_max);
+                self.spare[c] = x.clamp(ch.p_min, ch.p_max);
             }
-            u
         } else {
             self.holds += 1;
-            self.queue
-                .back()
-                .cloned()
-                .unwrap_or_else(|| self.applied.clone())
-        };
-        self.last.copy_from_slice(&command);
-        self.queue.push_back(command);
+            let held = self.queue.back().unwrap_or(&self.applied);
+            self.spare.copy_from_slice(held);
+        }
+        (self.pa, self.pb) = (pa, pb);
+        self.last.copy_from_slice(&self.spare);
+        self.queue.push_back(std::mem::take(&mut self.spare));
         let out = self
             .queue
             .pop_front()
             .unwrap_or_else(|| unreachable!("pushed above"));
         p_ref.copy_from_slice(&out);
         self.applied.copy_from_slice(&out);
+        self.spare = out;
         Ok(())
     }
 
-    /// Set the knots' targets for a horizon starting at `now`.
-    fn aim(&mut self, now: f64, q0: &[f64]) -> Result<(), MpcError> {
-        let h = self.horizon.h;
+    /// The horizon's tracking term.
+    fn tracking(&mut self) -> &mut Tracking {
+        self.horizon.term_mut::<Tracking>().unwrap_or_else(|| {
+            unreachable!("the replanner's horizon is built with a tracking term")
+        })
+    }
+
+    /// Set the knots' targets for a horizon starting at `now` (the predicted state is the
+    /// horizon's carried state).
+    fn aim(&mut self, now: f64) {
+        let h = self.horizon.dt();
         match &self.target {
             Target::Track(r) => {
-                for (k, kr) in self.horizon.refs.iter_mut().enumerate() {
+                let tracking = self
+                    .horizon
+                    .term_mut::<Tracking>()
+                    .unwrap_or_else(|| unreachable!("built with a tracking term"));
+                for (k, kr) in tracking.targets_mut().iter_mut().enumerate() {
                     r.sample(now + (k + 1) as f64 * h, kr);
                 }
             }
             Target::Goal { points } => {
                 // Advance past the way points the (filtered) tip has reached.
-                let tip = algorithms::forward_kinematics(self.model, &mut self.data, q0)
-                    .map_err(MpcError::model("the tip of the predicted state"))?;
-                let tip = [tip.position[0], tip.position[1], tip.position[2]];
+                let tip = self.horizon.state().tip;
                 while self.waypoint + 1 < points.len() {
                     let p = points[self.waypoint];
                     let d = ((tip[0] - p[0]).powi(2)
@@ -403,14 +483,28 @@ impl<'m> MpcController<'m> {
                     self.waypoint += 1;
                 }
                 let p = points[self.waypoint];
-                for kr in self.horizon.refs.iter_mut() {
+                let tracking = self
+                    .horizon
+                    .term_mut::<Tracking>()
+                    .unwrap_or_else(|| unreachable!("built with a tracking term"));
+                for kr in tracking.targets_mut() {
                     kr.tip = p;
-                    kr.q.copy_from_slice(q0);
-                    kr.qd.iter_mut().for_each(|v| *v = 0.0);
+                    kr.q.copy_from_slice(&self.q0);
+                    kr.qd.fill(0.0);
                 }
             }
         }
-        Ok(())
+    }
+}
+
+/// The next solve's start from a converged report: its point, multipliers and Hessian (moved,
+/// not copied).
+fn warm_from(report: Report) -> WarmStart {
+    WarmStart {
+        x: report.x,
+        multipliers_ineq: report.multipliers_ineq,
+        multipliers_eq: report.multipliers_eq,
+        hessian: report.hessian,
     }
 }
 

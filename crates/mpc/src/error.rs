@@ -4,6 +4,7 @@ use thiserror::Error;
 
 /// What can go wrong building or running the closed-loop replanner.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum MpcError {
     /// A setting is out of range; `field` is its dotted path (e.g. `mpc.knots`).
     #[error("invalid setting `{field}` = {value}: {reason}")]
@@ -34,6 +35,15 @@ pub enum MpcError {
     /// The reference could not be prepared.
     #[error("preparing the reference: {0}")]
     Plan(#[from] softplan_planner::PlanError),
+    /// The horizon refused its settings or a state (a model error at the predicted state is
+    /// its source: [`softplan_planner::PlanError::model_error`]).
+    #[error("{context}: {source}")]
+    Horizon {
+        /// What was being set.
+        context: &'static str,
+        /// The horizon's error.
+        source: softplan_planner::PlanError,
+    },
     /// The optimizer could not be created or refused the problem.
     #[error("optimizer: {0}")]
     Optim(#[from] softplan_optim::OptimError),
@@ -49,5 +59,10 @@ impl MpcError {
     }
     pub(crate) fn model(context: &'static str) -> impl FnOnce(softplan_model::ModelError) -> Self {
         move |source| MpcError::Model { context, source }
+    }
+    pub(crate) fn horizon(
+        context: &'static str,
+    ) -> impl FnOnce(softplan_planner::PlanError) -> Self {
+        move |source| MpcError::Horizon { context, source }
     }
 }

@@ -2,13 +2,12 @@
 
 mod controller;
 mod error;
-mod horizon;
-pub mod observer;
+pub mod estimator;
 pub mod settings;
 mod target;
 
 pub use controller::MpcController;
 pub use error::MpcError;
-pub use observer::{MomentumObserver, VelocityFilter};
+pub use estimator::{MomentumObserver, VelocityFilter};
 pub use settings::{FilterSettings, MpcSettings, MpcWeights, ObserverSettings};
 pub use target::{Target, TrackReference};

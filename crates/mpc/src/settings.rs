@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 use softplan_optim::{HessianMode, SolverSettings};
+use softplan_planner::{HorizonSettings, RateLimit, RowLayout, Scheme};
 
 use crate::error::MpcError;
 
@@ -71,6 +72,9 @@ impl Default for ObserverSettings {
         }
     }
 }
+
+/// Pressure samples per knot interval of the replanner's horizon: the middle and the end.
+pub const SUBSTEPS: usize = 2;
 
 /// Everything that configures [`crate::MpcController`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -194,6 +198,23 @@ impl MpcSettings {
         positive("mpc.observer.bandwidth_hz", self.observer.bandwidth_hz)?;
         positive("mpc.goal_epsilon_m", self.goal_epsilon_m)?;
         Ok(())
+    }
+
+    /// The horizon the replanner solves: `knots` knots of `knot_dt_s` (relative to the current
+    /// time), B-spline control points, [`SUBSTEPS`] pressure samples per knot interval each
+    /// with the pressure box and the lag bound over the sample spacing
+    /// ([`RowLayout::Samples`]), the margin, two rows per bound.
+    pub fn horizon_settings(&self) -> HorizonSettings {
+        HorizonSettings {
+            knots: self.knots,
+            dt_s: self.knot_dt_s,
+            scheme: Scheme::Bspline,
+            substeps: SUBSTEPS,
+            rate_limit: RateLimit::Lag,
+            rows: RowLayout::Samples,
+            pressure_margin: self.pressure_margin,
+            merge_two_sided: false,
+        }
     }
 
     /// The `sqp` settings of a solve: the Gauss-Newton Hessian of the least-squares cost, the

@@ -2,10 +2,9 @@
 //! and way points from the measured state (the paper's Algorithm 1 run online).
 
 use softplan_model::RobotModel;
-use softplan_planner::Trajectory;
+use softplan_planner::{TrackingTarget, Trajectory};
 
 use crate::error::MpcError;
-use crate::horizon::KnotRef;
 
 /// Rate of the resampled offline plan the horizon interpolates \[Hz\].
 const TRACK_RATE_HZ: f64 = 1000.0;
@@ -56,7 +55,7 @@ impl TrackReference {
 
     /// The targets at time `t` \[s, from the plan's start\] into `out` (linear between the
     /// 1 kHz samples).
-    pub(crate) fn sample(&self, t: f64, out: &mut KnotRef) {
+    pub(crate) fn sample(&self, t: f64, out: &mut TrackingTarget) {
         let last = self.q.len() - 1;
         let x = ((t - self.t0) * TRACK_RATE_HZ).max(0.0);
         let i = (x.floor() as usize).min(last);
