@@ -242,7 +242,7 @@ pub fn check_trajectory(
             bounds.margins.pressure_max_pa = nan_min(bounds.margins.pressure_max_pa, hi);
             let (lo, hi) = match settings.rate_limit {
                 RateLimit::Lag => {
-                    let u = p + ch.tau_p * pd;
+                    let u = ch.lag_command_at_rate(p, pd);
                     if p.is_finite() && pd.is_finite() {
                         bounds.finite(Quantity::Command, c, name, u);
                     }
@@ -252,7 +252,7 @@ pub fn check_trajectory(
                     )
                 }
                 RateLimit::ConstantBox { rate_pa_s } => {
-                    let r = rate_pa_s.unwrap_or((ch.p_max - ch.p_min) / ch.tau_p);
+                    let r = rate_pa_s.unwrap_or(ch.default_box_rate());
                     let tol = settings.rate_tol_pa_s;
                     (
                         bounds.lower(BoundKind::RateMin, c, name, pd, -r, tol),

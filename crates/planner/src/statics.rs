@@ -148,7 +148,7 @@ impl StaticMargin {
         for (c, ch) in act.chambers().iter().enumerate() {
             let slack = (p[c] - ch.p_min).min(ch.p_max - p[c]);
             margin_pa = margin_pa.min(slack);
-            margin_fraction = margin_fraction.min(slack / (ch.p_max - ch.p_min));
+            margin_fraction = margin_fraction.min(slack / ch.range());
         }
         Ok(StaticMargin {
             pressures: p,
@@ -392,19 +392,12 @@ impl<'m> StaticProblem<'m> {
             ));
         }
         let nc = act.num_chambers();
-        let range: Vec<f64> = act.chambers().iter().map(|c| c.p_max - c.p_min).collect();
-        let p_lo = act
+        let range: Vec<f64> = act.chambers().iter().map(|c| c.range()).collect();
+        let (p_lo, p_hi) = act
             .chambers()
             .iter()
-            .zip(&range)
-            .map(|(c, r)| c.p_min + pressure_margin * r)
-            .collect();
-        let p_hi = act
-            .chambers()
-            .iter()
-            .zip(&range)
-            .map(|(c, r)| c.p_max - pressure_margin * r)
-            .collect();
+            .map(|c| c.band(pressure_margin))
+            .unzip();
         let lim = model.limits();
         Ok(StaticProblem {
             model,
@@ -445,10 +438,11 @@ impl<'m> StaticProblem<'m> {
             return Ok(());
         }
         let m = self.model;
-        let err = |e: softplan_model::ModelError| EvalError::new(e.to_string());
-        let tip = algorithms::forward_kinematics(m, &mut self.data, x).map_err(err)?;
+        let tip =
+            algorithms::forward_kinematics(m, &mut self.data, x).map_err(EvalError::from_source)?;
         self.tip = [tip.position[0], tip.position[1], tip.position[2]];
-        let p = algorithms::static_pressures(m, &mut self.data, x).map_err(err)?;
+        let p =
+            algorithms::static_pressures(m, &mut self.data, x).map_err(EvalError::from_source)?;
         self.p.copy_from_slice(p.as_slice());
         self.values_at_x = true;
         Ok(())
@@ -461,8 +455,7 @@ impl<'m> StaticProblem<'m> {
         }
         let m = self.model;
         let nq = x.len();
-        let err = |e: softplan_model::ModelError| EvalError::new(e.to_string());
-        let tip = algorithms::tip_jacobian(m, &mut self.data, x).map_err(err)?;
+        let tip = algorithms::tip_jacobian(m, &mut self.data, x).map_err(EvalError::from_source)?;
         self.tip = [tip.position[0], tip.position[1], tip.position[2]];
         for r in 0..3 {
             for j in 0..nq {
@@ -471,7 +464,7 @@ impl<'m> StaticProblem<'m> {
         }
         let zero = vec![0.0; nq];
         let p = algorithms::pressures_and_derivatives(m, &mut self.data, x, &zero, &zero)
-            .map_err(err)?;
+            .map_err(EvalError::from_source)?;
         self.p.copy_from_slice(p.as_slice());
         let dp = &self.alloc * &self.data.dtau_dq;
         for c in 0..self.nc() {

@@ -486,7 +486,7 @@ impl OrificeValves {
             let v0 = area * length + s.dead_volume_m3;
             let (fill_area, vent_area) = match &s.sizing {
                 OrificeSizing::MatchLag { factor } => {
-                    let rate = factor * (c.p_max - c.p_min) / c.tau_p;
+                    let rate = factor * c.default_box_rate();
                     let p_lo = c.p_min + s.atmospheric_pressure_pa;
                     let p_hi = c.p_max + s.atmospheric_pressure_pa;
                     // P_dot = n R T mdot / V0 at rest.

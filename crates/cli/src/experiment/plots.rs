@@ -388,7 +388,7 @@ fn pressure_rates(d: &FigureData<'_>) -> Option<Vec<Panel>> {
                 Vec::new(),
             ),
             RateLimit::ConstantBox { rate_pa_s } => {
-                let r = rate_pa_s.unwrap_or((c.p_max - c.p_min) / c.tau_p) / 1e3;
+                let r = rate_pa_s.unwrap_or(c.default_box_rate()) / 1e3;
                 (
                     Vec::new(),
                     vec![
