@@ -17,9 +17,11 @@ use softplan_model::{RobotModel, SoftArm, algorithms, description::Segment};
 use softplan_optim::{
     Constraints, Cost, Domain, GaussNewtonHessian, Gradient, Jacobians, Problem, WarmStart,
 };
+use softplan_planner::horizon::{Component, KnotQuantity, KnotView, Residual, Residuals};
 use softplan_planner::{
-    CarriedState, HorizonProblem, KnotState, PlannerSettings, RateLimit, Scheme, StartState,
-    Stencil, Weights,
+    CarriedState, CartesianSmoothness, CostSum, CostTerm, Goal, HorizonProblem, HorizonSettings,
+    JointSmoothness, KnotState, PlanError, PlannerSettings, RateLimit, RowLayout, Scheme,
+    StartState, Stencil, Tracking, Weights,
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -46,13 +48,15 @@ fn robots() -> Vec<(&'static str, SoftArm)> {
     ]
 }
 
-/// One row layout: knot scheme, sub-steps, rate bound, merging.
+/// One row layout: knot scheme, sub-steps, rate bound, merging, and where the rows sit (the
+/// planner's knots, the replanner's samples).
 #[derive(Clone, Copy, Debug)]
 struct Layout {
     scheme: Scheme,
     substeps: usize,
     rate: RateLimit,
     merge: bool,
+    rows: RowLayout,
 }
 
 fn layouts() -> Vec<Layout> {
@@ -63,6 +67,14 @@ fn layouts() -> Vec<Layout> {
         substeps,
         rate,
         merge,
+        rows: RowLayout::Knots,
+    };
+    let samples = |substeps, rate, merge| Layout {
+        scheme: Bspline,
+        substeps,
+        rate,
+        merge,
+        rows: RowLayout::Samples,
     };
     vec![
         l(Bspline, 4, Lag, false),
@@ -86,7 +98,31 @@ fn layouts() -> Vec<Layout> {
             },
             false,
         ),
+        // The closed-loop replanner's rows (its horizon: B-spline, 2 samples, the lag bound).
+        samples(2, Lag, false),
+        samples(2, Lag, true),
+        samples(3, ConstantBox { rate_pa_s: None }, false),
     ]
+}
+
+/// The layouts the cost-term and shift checks run on: the planner's default, merged rows, the
+/// backward scheme, the replanner's.
+fn some_layouts() -> Vec<Layout> {
+    let all = layouts();
+    vec![all[0], all[1], all[5], all[7]]
+}
+
+fn horizon_settings(layout: &Layout) -> HorizonSettings {
+    HorizonSettings {
+        knots: 3,
+        dt_s: 0.1,
+        scheme: layout.scheme,
+        substeps: layout.substeps,
+        rate_limit: layout.rate,
+        rows: layout.rows,
+        pressure_margin: MARGIN,
+        merge_two_sided: layout.merge,
+    }
 }
 
 const MARGIN: f64 = 0.02;
@@ -133,12 +169,22 @@ fn moving_state(robot: &SoftArm, scheme: Scheme, dt: f64) -> CarriedState {
 const TARGET: [f64; 3] = [-0.1, 0.5, 0.45];
 const FUTURE: [([f64; 3], f64); 2] = [([-0.2, 0.4, 0.4], 0.1), ([0.0, 0.5, 0.5], 0.05)];
 
-/// A horizon of `robot` in `layout` with `weights` (TOML), its moving state and the target with
-/// two future way points.
+/// A horizon of `robot` in `layout` with the planner's cost of `weights` (TOML), its moving
+/// state and the target with two future way points: built by the planner's constructor for its
+/// own rows, from the horizon settings and the planner's cost sum for the replanner's.
 fn horizon<'m>(robot: &'m SoftArm, layout: &Layout, weights: &str) -> HorizonProblem<'m> {
     let s = settings(layout, weights);
     let state = moving_state(robot, layout.scheme, s.dt_s);
-    let mut hp = HorizonProblem::new(robot, &s, state).unwrap();
+    let mut hp = match layout.rows {
+        RowLayout::Knots => HorizonProblem::new(robot, &s, state).unwrap(),
+        RowLayout::Samples => HorizonProblem::with_terms(
+            robot,
+            &horizon_settings(layout),
+            CostSum::planner(&s.weights, robot.nq()),
+            state,
+        )
+        .unwrap(),
+    };
     hp.set_target(TARGET, &FUTURE);
     hp
 }
@@ -200,10 +246,14 @@ fn row_counts_per_knot_follow_the_layout() {
         for layout in layouts() {
             let hp = horizon(&robot, &layout, ALL_TERMS);
             let m = layout.substeps;
-            let full = 4 * nc + if m > 1 { 2 * nc * (m + 1) } else { 0 };
+            let full = match layout.rows {
+                RowLayout::Knots => 4 * nc + if m > 1 { 2 * nc * (m + 1) } else { 0 },
+                RowLayout::Samples => 4 * nc * m,
+            };
             let want = if layout.merge { full / 2 } else { full };
             assert_eq!(hp.substeps(), m);
             assert_eq!(hp.merged_rows(), layout.merge);
+            assert_eq!(hp.row_layout(), layout.rows);
             assert_eq!(hp.rows_per_knot(), want, "{name} {layout:?}");
             assert_eq!(hp.num_ineq(), hp.knots() * want, "{name} {layout:?}");
             assert_eq!(hp.eq_rows_per_knot(), ne, "{name} {layout:?}");
@@ -238,12 +288,13 @@ fn chamber_bounds(robot: &SoftArm, layout: &Layout, c: usize) -> (f64, f64, f64,
 }
 
 /// The pressures at the points `0..=m` of segment `k` of `x` (point 0 is the previous knot, or
-/// the carried pressure), from the stencil and the model's inverse dynamics directly.
+/// the carried pressure), from the stencil and the model's inverse dynamics directly, less the
+/// horizon's pressure offset.
 fn segment_pressures(
     robot: &SoftArm,
     layout: &Layout,
     dt: f64,
-    state: &CarriedState,
+    (state, offset): (&CarriedState, &[f64]),
     x: &[f64],
     k: usize,
 ) -> Vec<Vec<f64>> {
@@ -268,10 +319,11 @@ fn segment_pressures(
                 a[i] += st.ca[s] * b[i];
             }
         }
-        algorithms::pressures(robot, data, &q, &v, &a)
-            .unwrap()
-            .as_slice()
-            .to_vec()
+        let p = algorithms::pressures(robot, data, &q, &v, &a).unwrap();
+        p.iter()
+            .zip(offset)
+            .map(|(p, o)| p - o)
+            .collect::<Vec<f64>>()
     };
     let mut out = Vec::with_capacity(m + 1);
     out.push(if k == 0 {
@@ -300,6 +352,24 @@ fn poly_rate(values: &[f64], j: usize, h: f64) -> f64 {
         .sum()
 }
 
+/// The upper and lower rate rows of chamber `c` at pressure `p` with rate `pd`.
+fn rate_rows(robot: &SoftArm, layout: &Layout, c: usize, p: f64, pd: f64) -> (f64, f64) {
+    let (lo, hi, range, tau, rate) = chamber_bounds(robot, layout, c);
+    match layout.rate {
+        RateLimit::Lag => {
+            let u = p + tau * pd;
+            ((u - hi) / range, (lo - u) / range)
+        }
+        RateLimit::ConstantBox { .. } => ((pd - rate) / rate, (-rate - pd) / rate),
+    }
+}
+
+/// The upper and lower box rows of chamber `c` at pressure `p`.
+fn box_rows(robot: &SoftArm, layout: &Layout, c: usize, p: f64) -> (f64, f64) {
+    let (lo, hi, range, _, _) = chamber_bounds(robot, layout, c);
+    ((p - hi) / range, (lo - p) / range)
+}
+
 /// The full (unmerged) inequality rows of `x`, derived from the knot states and the model.
 fn expected_rows(
     robot: &SoftArm,
@@ -312,54 +382,59 @@ fn expected_rows(
     let m = layout.substeps;
     let knots: Vec<KnotState> = hp.knots_at(x).unwrap();
     let state = hp.state().clone();
+    let offset = hp.pressure_offset().to_vec();
     let mut rows = Vec::new();
+    let push = |rows: &mut Vec<f64>, pairs: &[(f64, f64)]| {
+        rows.extend(pairs.iter().map(|p| p.0));
+        rows.extend(pairs.iter().map(|p| p.1));
+    };
     for k in 0..hp.knots() {
+        let seg = segment_pressures(robot, layout, dt, (&state, &offset), x, k);
+        if layout.rows == RowLayout::Samples {
+            // Every sample: its box, and its rate as the backward difference over dt / m.
+            let h = dt / m as f64;
+            for j in 1..=m {
+                let bx: Vec<_> = (0..nc)
+                    .map(|c| box_rows(robot, layout, c, seg[j][c]))
+                    .collect();
+                push(&mut rows, &bx);
+                let rt: Vec<_> = (0..nc)
+                    .map(|c| {
+                        let pd = (seg[j][c] - seg[j - 1][c]) / h;
+                        rate_rows(robot, layout, c, seg[j][c], pd)
+                    })
+                    .collect();
+                push(&mut rows, &rt);
+            }
+            continue;
+        }
         let p_prev = if k == 0 { &state.p } else { &knots[k - 1].p };
-        let mut block = vec![0.0; 4 * nc];
+        let mut bx = Vec::new();
+        let mut rt = Vec::new();
         for c in 0..nc {
-            let (lo, hi, range, tau, rate) = chamber_bounds(robot, layout, c);
             let p = knots[k].p[c];
+            assert!(
+                (p - seg[m][c]).abs() < 1e-9,
+                "knot pressure {p} vs {}",
+                seg[m][c]
+            );
             let pd = (p - p_prev[c]) / dt;
             assert!(rel_err(pd, knots[k].p_dot[c]) < 1e-12);
-            block[c] = (p - hi) / range;
-            block[nc + c] = (lo - p) / range;
-            match layout.rate {
-                RateLimit::Lag => {
-                    let u = p + tau * pd;
-                    block[2 * nc + c] = (u - hi) / range;
-                    block[3 * nc + c] = (lo - u) / range;
-                }
-                RateLimit::ConstantBox { .. } => {
-                    block[2 * nc + c] = (pd - rate) / rate;
-                    block[3 * nc + c] = (-rate - pd) / rate;
-                }
-            }
+            bx.push(box_rows(robot, layout, c, p));
+            rt.push(rate_rows(robot, layout, c, p, pd));
         }
-        rows.extend_from_slice(&block);
+        push(&mut rows, &bx);
+        push(&mut rows, &rt);
         if m > 1 {
-            let seg = segment_pressures(robot, layout, dt, &state, x, k);
             let h = dt / m as f64;
             for j in 0..=m {
-                let mut hi_rows = vec![0.0; nc];
-                let mut lo_rows = vec![0.0; nc];
-                for c in 0..nc {
-                    let (lo, hi, range, tau, rate) = chamber_bounds(robot, layout, c);
-                    let series: Vec<f64> = seg.iter().map(|p| p[c]).collect();
-                    let pd = poly_rate(&series, j, h);
-                    match layout.rate {
-                        RateLimit::Lag => {
-                            let u = series[j] + tau * pd;
-                            hi_rows[c] = (u - hi) / range;
-                            lo_rows[c] = (lo - u) / range;
-                        }
-                        RateLimit::ConstantBox { .. } => {
-                            hi_rows[c] = (pd - rate) / rate;
-                            lo_rows[c] = (-rate - pd) / rate;
-                        }
-                    }
-                }
-                rows.extend_from_slice(&hi_rows);
-                rows.extend_from_slice(&lo_rows);
+                let sub: Vec<_> = (0..nc)
+                    .map(|c| {
+                        let series: Vec<f64> = seg.iter().map(|p| p[c]).collect();
+                        rate_rows(robot, layout, c, series[j], poly_rate(&series, j, h))
+                    })
+                    .collect();
+                push(&mut rows, &sub);
             }
         }
     }
@@ -424,8 +499,16 @@ fn constraint_rows_match_an_independent_derivation() {
 // Constraint Jacobians against finite differences, kind by kind.
 
 /// The kind of row `i` of a knot's block.
-fn row_kind(i: usize, nc: usize, merged: bool) -> &'static str {
+fn row_kind(i: usize, nc: usize, merged: bool, layout: RowLayout) -> &'static str {
     let box_rows = if merged { nc } else { 2 * nc };
+    if layout == RowLayout::Samples {
+        // Per sample: the box rows, then the rate rows.
+        return if i % (2 * box_rows) < box_rows {
+            "pressure box"
+        } else {
+            "sample rate"
+        };
+    }
     if i < box_rows {
         "pressure box"
     } else if i < 2 * box_rows {
@@ -467,7 +550,7 @@ fn constraint_jacobians_match_finite_differences_for_every_kind() {
                 if kink[i] {
                     continue;
                 }
-                let kind = row_kind(i % rows, nc, layout.merge);
+                let kind = row_kind(i % rows, nc, layout.merge, layout.rows);
                 let e = (0..n)
                     .map(|j| rel_err(jac[i * n + j], fd[i * n + j]))
                     .fold(0.0, f64::max);
@@ -475,9 +558,15 @@ fn constraint_jacobians_match_finite_differences_for_every_kind() {
                 w.0 = w.0.max(e);
                 w.1 += 1;
             }
-            let mut kinds = vec!["pressure box", "knot rate"];
-            if layout.substeps > 1 {
-                kinds.push("sub-step rate");
+            let mut kinds = vec!["pressure box"];
+            match layout.rows {
+                RowLayout::Knots => {
+                    kinds.push("knot rate");
+                    if layout.substeps > 1 {
+                        kinds.push("sub-step rate");
+                    }
+                }
+                RowLayout::Samples => kinds.push("sample rate"),
             }
             for kind in kinds {
                 let (e, count) = worst.get(kind).copied().unwrap_or((0.0, 0));
@@ -683,7 +772,7 @@ fn the_whole_cost_is_the_sum_of_its_terms_and_one_model_pass_serves_a_point() {
 #[test]
 fn the_warm_start_shift_moves_every_block_one_knot_and_keeps_the_knots() {
     for (name, robot) in robots() {
-        for layout in [layouts()[0], layouts()[1], layouts()[5]] {
+        for layout in some_layouts() {
             let mut hp = horizon(&robot, &layout, ALL_TERMS);
             let (nq, nk, rows, ne) = (
                 hp.nq(),
@@ -771,4 +860,348 @@ fn the_warm_start_shift_moves_every_block_one_knot_and_keeps_the_knots() {
             }
         }
     }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Every term alone, through `HorizonProblem::with_terms`: the shipped ones and two defined
+// here (what a new term is: one `CostTerm` impl), which measure the accelerations and the
+// differences of angles, velocities and accelerations.
+
+/// `sum_k w |qdd_k|^2`: an acceleration effort (test-only term).
+#[derive(Debug)]
+struct Effort(f64);
+
+impl CostTerm for Effort {
+    fn name(&self) -> &'static str {
+        "effort"
+    }
+    fn measures(&self, quantity: KnotQuantity) -> bool {
+        quantity == KnotQuantity::Acceleration
+    }
+    fn residuals(&self, knots: &KnotView<'_>, k: usize, c: Component, out: &mut Residuals<'_>) {
+        out.push(Residual::of(knots.value(k, c), self.0));
+    }
+}
+
+/// Differences of the angles, velocities and accelerations from knot to knot (test-only term;
+/// the angles' first against the carried angles, the others from knot 1 on).
+#[derive(Debug)]
+struct Steps([f64; 3]);
+
+impl CostTerm for Steps {
+    fn name(&self) -> &'static str {
+        "steps"
+    }
+    fn measures(&self, quantity: KnotQuantity) -> bool {
+        matches!(
+            quantity,
+            KnotQuantity::Angle | KnotQuantity::Velocity | KnotQuantity::Acceleration
+        )
+    }
+    fn residuals(&self, knots: &KnotView<'_>, k: usize, c: Component, out: &mut Residuals<'_>) {
+        let w = match c {
+            Component::Angle(_) => self.0[0],
+            Component::Velocity(_) => self.0[1],
+            _ => self.0[2],
+        };
+        if let Some(prev) = knots.previous(k, c) {
+            out.push(Residual::difference(knots.value(k, c) - prev, w));
+        }
+    }
+}
+
+/// The tracking targets of the suite: knot `k` aims near the carried angles, at a tip near the
+/// target, at a small velocity.
+fn set_tracking_targets(hp: &mut HorizonProblem<'_>) {
+    let q0 = hp.state().q.clone();
+    let t = hp.term_mut::<Tracking>().unwrap();
+    for (k, r) in t.targets_mut().iter_mut().enumerate() {
+        r.tip = [TARGET[0] + 0.01 * k as f64, TARGET[1], TARGET[2] - 0.02];
+        for (i, q) in r.q.iter_mut().enumerate() {
+            *q = q0[i] + 0.02 * (k as f64 + 1.0) - 0.01 * i as f64;
+        }
+        for (i, v) in r.qd.iter_mut().enumerate() {
+            *v = 0.05 * (i as f64 - 1.0);
+        }
+    }
+}
+
+/// One term alone: its name, how to build it, and its residuals `(r, w)` from the knot states,
+/// the design point and the carried state (the independent derivation).
+type Independent = fn(&[KnotState], &[f64], &CarriedState, &HorizonProblem<'_>) -> Vec<(f64, f64)>;
+
+/// A sum of one term.
+fn alone(term: impl CostTerm) -> CostSum {
+    let mut s = CostSum::new();
+    s.add(term);
+    s
+}
+
+fn lone_terms(nq: usize) -> Vec<(&'static str, CostSum, Independent)> {
+    vec![
+        ("goal", alone(Goal::new(WQ)), |kn, _, _, _| {
+            let mut out = Vec::new();
+            for k in kn {
+                for d in 0..3 {
+                    out.push((k.tip[d] - TARGET[d], WQ[d]));
+                    for (wp, w) in FUTURE {
+                        out.push((k.tip[d] - wp[d], w * WQ[d]));
+                    }
+                }
+            }
+            out
+        }),
+        (
+            "cartesian-smoothness",
+            alone(CartesianSmoothness::new(WH)),
+            |kn, _, st, _| {
+                let mut out = Vec::new();
+                for (k, kk) in kn.iter().enumerate() {
+                    let prev = if k == 0 { st.tip } else { kn[k - 1].tip };
+                    for d in 0..3 {
+                        out.push((kk.tip[d] - prev[d], WH[d]));
+                    }
+                }
+                out
+            },
+        ),
+        (
+            "joint-smoothness",
+            alone(JointSmoothness::new(vec![WR; nq])),
+            |kn, x, st, _| {
+                let nq = st.q.len();
+                let mut out = Vec::new();
+                for k in 0..kn.len() {
+                    for i in 0..nq {
+                        let prev = if k == 0 {
+                            st.x[0][i]
+                        } else {
+                            x[(k - 1) * nq + i]
+                        };
+                        out.push((x[k * nq + i] - prev, WR));
+                    }
+                }
+                out
+            },
+        ),
+        (
+            "tracking",
+            alone(Tracking::new(1e4, 1e2, 1.0, 3, nq)),
+            |kn, _, _, hp| {
+                let t = hp.cost_terms().get::<Tracking>().unwrap();
+                let mut out = Vec::new();
+                for (k, r) in t.targets().iter().enumerate() {
+                    for d in 0..3 {
+                        out.push((kn[k].tip[d] - r.tip[d], 1e4));
+                    }
+                    for i in 0..r.q.len() {
+                        out.push((kn[k].q[i] - r.q[i], 1e2));
+                    }
+                    for i in 0..r.qd.len() {
+                        out.push((kn[k].qd[i] - r.qd[i], 1.0));
+                    }
+                }
+                out
+            },
+        ),
+        ("effort", alone(Effort(0.5)), |kn, _, _, _| {
+            kn.iter()
+                .flat_map(|k| k.qdd.iter().map(|a| (*a, 0.5)))
+                .collect()
+        }),
+        ("steps", alone(Steps([3.0, 0.2, 0.01])), |kn, _, st, _| {
+            let mut out = Vec::new();
+            for (k, kk) in kn.iter().enumerate() {
+                let prev_q = if k == 0 { &st.q } else { &kn[k - 1].q };
+                out.extend(kk.q.iter().zip(prev_q).map(|(a, b)| (a - b, 3.0)));
+                if k > 0 {
+                    out.extend(kk.qd.iter().zip(&kn[k - 1].qd).map(|(a, b)| (a - b, 0.2)));
+                    out.extend(
+                        kk.qdd
+                            .iter()
+                            .zip(&kn[k - 1].qdd)
+                            .map(|(a, b)| (a - b, 0.01)),
+                    );
+                }
+            }
+            out
+        }),
+    ]
+}
+
+#[test]
+fn every_term_alone_has_its_value_gradient_and_gauss_newton_hessian() {
+    for (name, robot) in robots() {
+        let nq = robot.nq();
+        for layout in some_layouts() {
+            for (term, cost, independent) in lone_terms(nq) {
+                let what = format!("{name} {layout:?} {term}");
+                let state = moving_state(&robot, layout.scheme, 0.1);
+                let mut hp =
+                    HorizonProblem::with_terms(&robot, &horizon_settings(&layout), cost, state)
+                        .unwrap();
+                assert_eq!(hp.cost_terms().names().collect::<Vec<_>>(), [term]);
+                hp.set_target(TARGET, &FUTURE);
+                if term == "tracking" {
+                    set_tracking_targets(&mut hp);
+                }
+                let x = point(&hp);
+                let n = hp.dim();
+                let (f, grad, hess) = derivatives(&mut hp, &x);
+                let res_at = |hp: &mut HorizonProblem<'_>, x: &[f64]| {
+                    let kn = hp.knots_at(x).unwrap();
+                    let st = hp.state().clone();
+                    independent(&kn, x, &st, hp)
+                };
+                let res = res_at(&mut hp, &x);
+                let want: f64 = res.iter().map(|(r, w)| w * r * r).sum();
+                assert!(rel_err(f, want) < 1e-10, "{what}: cost {f} vs {want}");
+                assert!(want > 1e-8, "{what}: the term is not exercised ({want})");
+                let fd = fd_jacobian(&x, 1, |x, out| out[0] = hp.cost(x).unwrap());
+                for j in 0..n {
+                    assert!(
+                        rel_err(grad[j], fd[j]) < 1e-6,
+                        "{what}: gradient {j}: {} vs {}",
+                        grad[j],
+                        fd[j]
+                    );
+                }
+                let nr = res.len();
+                let jr = fd_jacobian(&x, nr, |x, out| {
+                    for (o, (r, _)) in out.iter_mut().zip(res_at(&mut hp, x)) {
+                        *o = r;
+                    }
+                });
+                let scale = hess.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
+                let mut worst: f64 = 0.0;
+                for i in 0..n {
+                    for j in 0..n {
+                        let want: f64 = (0..nr)
+                            .map(|r| 2.0 * res[r].1 * jr[r * n + i] * jr[r * n + j])
+                            .sum();
+                        worst = worst.max((hess[i * n + j] - want).abs() / (1.0 + scale));
+                    }
+                }
+                assert!(worst < 1e-6, "{what}: Gauss-Newton Hessian error {worst:e}");
+            }
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The pressure offset and the predicted state.
+
+#[test]
+fn the_pressure_offset_moves_every_pressure_and_no_derivative() {
+    for (name, robot) in robots() {
+        for layout in some_layouts() {
+            let mut a = horizon(&robot, &layout, ALL_TERMS);
+            let mut b = horizon(&robot, &layout, ALL_TERMS);
+            let nc = b.nc();
+            let offset: Vec<f64> = (0..nc).map(|c| 4e3 * (c as f64 - 1.5)).collect();
+            b.set_pressure_offset(&offset).unwrap();
+            assert_eq!(b.pressure_offset(), offset.as_slice());
+            let x = point(&a);
+            let (ka, kb) = (a.knots_at(&x).unwrap(), b.knots_at(&x).unwrap());
+            for (u, v) in ka.iter().zip(&kb) {
+                for c in 0..nc {
+                    assert_eq!(v.p[c], u.p[c] - offset[c], "{name} {layout:?}");
+                }
+            }
+            // The rows of the offset horizon are the independent derivation's with the offset.
+            let mut g = vec![0.0; b.num_ineq()];
+            b.ineq(&x, &mut g).unwrap();
+            let mut full = expected_rows(&robot, &layout, &mut b, &x);
+            if layout.merge {
+                full = (0..g.len())
+                    .map(|i| {
+                        let (k, c) = (i / nc, i % nc);
+                        full[2 * k * nc + c].max(full[2 * k * nc + nc + c])
+                    })
+                    .collect();
+            }
+            for (i, (v, w)) in g.iter().zip(&full).enumerate() {
+                assert!(
+                    (v - w).abs() < 1e-9,
+                    "{name} {layout:?} row {i}: {v} vs {w}"
+                );
+            }
+            // Cost and derivatives do not depend on it.
+            let (n, mi) = (a.dim(), a.num_ineq());
+            let (mut ja, mut jb) = (vec![0.0; mi * n], vec![0.0; mi * n]);
+            a.ineq_jacobian(&x, &mut ja).unwrap();
+            b.ineq_jacobian(&x, &mut jb).unwrap();
+            if !layout.merge {
+                assert_eq!(ja, jb, "{name} {layout:?}");
+            }
+            assert_eq!(derivatives(&mut a, &x), derivatives(&mut b, &x));
+        }
+    }
+}
+
+#[test]
+fn a_predicted_state_is_carried_exactly_with_its_offset_pressures() {
+    for (name, robot) in robots() {
+        let layout = layouts()[7];
+        let mut hp = horizon(&robot, &layout, ALL_TERMS);
+        let nq = robot.nq();
+        let q: Vec<f64> = (0..nq).map(|i| 0.1 - 0.03 * i as f64).collect();
+        let qd: Vec<f64> = (0..nq).map(|i| 0.2 * (i as f64).cos()).collect();
+        let qdd: Vec<f64> = (0..nq).map(|i| -0.3 + 0.1 * i as f64).collect();
+        let offset: Vec<f64> = (0..hp.nc()).map(|c| 1e3 * c as f64).collect();
+        hp.set_pressure_offset(&offset).unwrap();
+        let x = point(&hp);
+        let before = hp.knots_at(&x).unwrap();
+        hp.set_state_from_prediction(&q, &qd, &qdd).unwrap();
+        let st = hp.state().clone();
+        assert_eq!(
+            st.x,
+            Stencil::carried_from_state(Scheme::Bspline, 0.1, &q, &qd, &qdd)
+        );
+        assert_eq!(st.q, q);
+        let mut data = robot.create_data();
+        let p = algorithms::pressures(&robot, &mut data, &q, &qd, &qdd).unwrap();
+        for c in 0..hp.nc() {
+            assert_eq!(st.p[c], p[c] - offset[c], "{name}");
+        }
+        let tip = algorithms::forward_kinematics(&robot, &mut data, &q).unwrap();
+        assert_eq!(st.tip, [tip.position[0], tip.position[1], tip.position[2]]);
+        // The carried blocks reproduce the state at the knot before the horizon.
+        let kn = Stencil::new(Scheme::Bspline, 0.1, 1.0);
+        for i in 0..nq {
+            let at = |w: &[f64; 4]| (0..3).map(|s| w[s] * st.x[s][i]).sum::<f64>();
+            assert!((at(&kn.cq) - q[i]).abs() < 1e-12);
+            assert!((at(&kn.cv) - qd[i]).abs() < 1e-12);
+            assert!((at(&kn.ca) - qdd[i]).abs() < 1e-9);
+        }
+        // The caches followed the new state.
+        assert_ne!(hp.knots_at(&x).unwrap(), before, "{name}");
+    }
+}
+
+#[test]
+fn bad_offsets_and_predictions_are_refused_with_the_field() {
+    let robot = SoftArm::default_robot();
+    let mut hp = horizon(&robot, &layouts()[7], ALL_TERMS);
+    let nc = hp.nc();
+    let e = hp.set_pressure_offset(&vec![0.0; nc + 1]).unwrap_err();
+    assert!(
+        matches!(&e, PlanError::InvalidSetting { field, .. } if field == "pressure_offset"),
+        "{e}"
+    );
+    let mut bad = vec![0.0; nc];
+    bad[1] = f64::NAN;
+    assert!(hp.set_pressure_offset(&bad).is_err());
+    let e = hp
+        .set_state_from_prediction(&[0.0; 5], &[0.0; 6], &[0.0; 6])
+        .unwrap_err();
+    assert!(
+        matches!(&e, PlanError::InvalidSetting { field, .. } if field == "q"),
+        "{e}"
+    );
+    let e = hp.knots_at(&[0.0; 3]).unwrap_err();
+    assert!(
+        matches!(&e, PlanError::InvalidSetting { field, .. } if field == "x"),
+        "{e}"
+    );
 }
