@@ -67,11 +67,9 @@ fn bench(c: &mut Criterion) {
     let mut w = WarmStart::new(hp.hold_start());
     for _ in 0..20 {
         let rep = opt.solve(&mut hp, &w, None).unwrap();
-        let (next, _) = hp.advance(&rep.x).unwrap();
+        let next = hp.advance(&rep.x).unwrap().0;
         hp.set_state(next).unwrap();
-        w = WarmStart::from_report(&rep);
-        w.shift(hp.nq(), hp.rows_per_knot(), 0);
-        hp.clamp(&mut w.x);
+        w = hp.shifted_warm_start(&rep);
     }
     g.bench_function("planner_horizon_solve_warm_step21", |b| {
         b.iter(|| {

@@ -153,13 +153,8 @@ impl<'m> MpcController<'m> {
             settings.knots,
             nq,
         ));
-        let horizon = HorizonProblem::with_terms(
-            model,
-            &settings.horizon_settings(),
-            cost,
-            CarriedState::zeros(nq, nc),
-        )
-        .map_err(MpcError::horizon("building the horizon"))?;
+        let horizon = HorizonProblem::with_terms(model, &settings.horizon_settings(), cost)
+            .map_err(MpcError::horizon("building the horizon"))?;
         let optimizer = softplan_optim::create("sqp", &settings.solver_settings())?;
         let latency = settings.latency_ticks;
         Ok(MpcController {

@@ -19,8 +19,7 @@ pub mod warning;
 pub use check::{CheckReport, CheckSettings, JointTrajectory, check_trajectory};
 pub use error::PlanError;
 pub use horizon::{
-    CartesianSmoothness, CostSum, CostTerm, Goal, HorizonProblem, JointSmoothness, Tracking,
-    TrackingTarget, offset_pressures,
+    CostSum, CostTerm, Goal, HorizonProblem, Smoothness, Tracking, TrackingTarget, offset_pressures,
 };
 pub use import::{
     DerivativeSource, ImportedTrajectory, RawSamples, TrajectoryFormat, import_samples,

@@ -19,9 +19,9 @@ use softplan_optim::{
 };
 use softplan_planner::horizon::{Component, KnotQuantity, KnotView, Residual, Residuals};
 use softplan_planner::{
-    CarriedState, CartesianSmoothness, CostSum, CostTerm, Goal, HorizonProblem, HorizonSettings,
-    JointSmoothness, KnotState, PlanError, PlannerSettings, RateLimit, RowLayout, Scheme,
-    StartState, Stencil, Tracking, Weights,
+    CarriedState, CostSum, CostTerm, Goal, HorizonProblem, HorizonSettings, KnotState, PlanError,
+    PlannerSettings, RateLimit, RowLayout, Scheme, Smoothness, StartState, Stencil, Tracking,
+    Weights,
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -177,13 +177,13 @@ fn horizon<'m>(robot: &'m SoftArm, layout: &Layout, weights: &str) -> HorizonPro
     let state = moving_state(robot, layout.scheme, s.dt_s);
     let mut hp = match layout.rows {
         RowLayout::Knots => HorizonProblem::new(robot, &s, state).unwrap(),
-        RowLayout::Samples => HorizonProblem::with_terms(
-            robot,
-            &horizon_settings(layout),
-            CostSum::planner(&s.weights, robot.nq()),
-            state,
-        )
-        .unwrap(),
+        RowLayout::Samples => {
+            let cost = CostSum::planner(&s.weights, robot.nq());
+            let mut hp =
+                HorizonProblem::with_terms(robot, &horizon_settings(layout), cost).unwrap();
+            hp.set_state(state).unwrap();
+            hp
+        }
     };
     hp.set_target(TARGET, &FUTURE);
     hp
@@ -953,7 +953,7 @@ fn lone_terms(nq: usize) -> Vec<(&'static str, CostSum, Independent)> {
         }),
         (
             "cartesian-smoothness",
-            alone(CartesianSmoothness::new(WH)),
+            alone(Smoothness::tip(WH)),
             |kn, _, st, _| {
                 let mut out = Vec::new();
                 for (k, kk) in kn.iter().enumerate() {
@@ -967,7 +967,7 @@ fn lone_terms(nq: usize) -> Vec<(&'static str, CostSum, Independent)> {
         ),
         (
             "joint-smoothness",
-            alone(JointSmoothness::new(vec![WR; nq])),
+            alone(Smoothness::blocks(vec![WR; nq])),
             |kn, x, st, _| {
                 let nq = st.q.len();
                 let mut out = Vec::new();
@@ -1038,8 +1038,8 @@ fn every_term_alone_has_its_value_gradient_and_gauss_newton_hessian() {
                 let what = format!("{name} {layout:?} {term}");
                 let state = moving_state(&robot, layout.scheme, 0.1);
                 let mut hp =
-                    HorizonProblem::with_terms(&robot, &horizon_settings(&layout), cost, state)
-                        .unwrap();
+                    HorizonProblem::with_terms(&robot, &horizon_settings(&layout), cost).unwrap();
+                hp.set_state(state).unwrap();
                 assert_eq!(hp.cost_terms().names().collect::<Vec<_>>(), [term]);
                 hp.set_target(TARGET, &FUTURE);
                 if term == "tracking" {

@@ -38,12 +38,16 @@ pub fn short_line() -> &'static Trajectory {
         let mut t = line().clone();
         let n = 7.min(t.t.len());
         t.t.truncate(n);
-        t.q.truncate(n);
-        t.qd.truncate(n);
-        t.qdd.truncate(n);
-        t.pressures.truncate(n);
-        t.p_dot.truncate(n);
         t.tip.truncate(n);
+        for v in [
+            &mut t.q,
+            &mut t.qd,
+            &mut t.qdd,
+            &mut t.pressures,
+            &mut t.p_dot,
+        ] {
+            v.truncate(n);
+        }
         t
     })
 }

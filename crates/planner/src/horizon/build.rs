@@ -54,15 +54,16 @@ impl<'m> HorizonProblem<'m> {
     }
 
     /// A horizon for `model` (which must be pressure driven) of the size, scheme and rows of
-    /// `settings` (validated here), with the cost terms `cost`, from the carried `state`.
+    /// `settings` (validated here), with the cost terms `cost`. Its carried state is zero: set
+    /// it ([`Self::set_state`], [`Self::set_state_from_prediction`]) before solving.
     pub fn with_terms(
         model: &'m dyn RobotModel,
         settings: &HorizonSettings,
         cost: CostSum,
-        state: CarriedState,
     ) -> Result<Self, PlanError> {
         settings.validate()?;
-        Self::build(model, settings, cost, state)
+        let nc = model.pressure_actuation()?.num_chambers();
+        Self::build(model, settings, cost, CarriedState::zeros(model.nq(), nc))
     }
 
     fn build(

@@ -81,39 +81,11 @@ impl HorizonProblem<'_> {
             self.data.speculative = false;
         }
         if self.data.eager {
-            self.derivative_pass(x)?;
+            self.model_pass(x, true)?;
             self.data.speculative = true;
             return Ok(());
         }
-        self.begin_pass(x)?;
-        let (nq, nc, m) = (self.model.nq, self.model.nc, self.model.substeps);
-        let robot = self.model.robot;
-        for smp in 0..self.model.nk * m {
-            let r = smp * nq..(smp + 1) * nq;
-            let d = &mut self.data;
-            if smp % m == m - 1 {
-                let tip = algorithms::forward_kinematics(robot, &mut d.model, &d.q[r.clone()])
-                    .map_err(EvalError::from_source)?;
-                d.tips[smp / m] = [tip.position[0], tip.position[1], tip.position[2]];
-            }
-            let p = algorithms::pressures(
-                robot,
-                &mut d.model,
-                &d.q[r.clone()],
-                &d.qd[r.clone()],
-                &d.qdd[r],
-            )
-            .map_err(EvalError::from_source)?;
-            subtract(
-                p.as_slice(),
-                &self.offset,
-                &mut d.p[smp * nc..(smp + 1) * nc],
-            );
-            self.torque_rows(smp);
-        }
-        self.data.evaluations += 1;
-        self.data.values_ok = true;
-        Ok(())
+        self.model_pass(x, false)
     }
 
     pub(super) fn ensure_derivatives(&mut self, x: &[f64]) -> Result<(), EvalError> {
@@ -124,7 +96,7 @@ impl HorizonProblem<'_> {
         // A value pass at this very point followed by this request: make both at once next time.
         self.data.eager = self.data.values_ok && self.data.cx == x;
         self.data.speculative = false;
-        self.derivative_pass(x)
+        self.model_pass(x, true)
     }
 
     /// Start a pass at `x`: check it, drop the caches, sample the states.
@@ -138,8 +110,9 @@ impl HorizonProblem<'_> {
         Ok(())
     }
 
-    /// One model pass over the horizon for values and derivatives at `x`.
-    fn derivative_pass(&mut self, x: &[f64]) -> Result<(), EvalError> {
+    /// One model pass over the horizon at `x`: per sample the pressures (and at a knot the tip
+    /// and the equality rows), with `derivs` their derivatives (and the tip Jacobian) too.
+    fn model_pass(&mut self, x: &[f64], derivs: bool) -> Result<(), EvalError> {
         self.begin_pass(x)?;
         let (nq, nc, m) = (self.model.nq, self.model.nc, self.model.substeps);
         let robot = self.model.robot;
@@ -150,22 +123,28 @@ impl HorizonProblem<'_> {
             let r = smp * nq..(smp + 1) * nq;
             let d = &mut self.data;
             if j == m - 1 {
-                let tip = algorithms::tip_jacobian(robot, &mut d.model, &d.q[r.clone()])
-                    .map_err(EvalError::from_source)?;
+                let q = &d.q[r.clone()];
+                let tip = if derivs {
+                    algorithms::tip_jacobian(robot, &mut d.model, q)
+                } else {
+                    algorithms::forward_kinematics(robot, &mut d.model, q)
+                }
+                .map_err(EvalError::from_source)?;
                 d.tips[k] = [tip.position[0], tip.position[1], tip.position[2]];
-                for row in 0..3 {
-                    for col in 0..nq {
-                        d.tip_jac[(k * 3 + row) * nq + col] = d.model.tip_jacobian[(row, col)];
+                if derivs {
+                    for row in 0..3 {
+                        for col in 0..nq {
+                            d.tip_jac[(k * 3 + row) * nq + col] = d.model.tip_jacobian[(row, col)];
+                        }
                     }
                 }
             }
-            let p = algorithms::pressures_and_derivatives(
-                robot,
-                &mut d.model,
-                &d.q[r.clone()],
-                &d.qd[r.clone()],
-                &d.qdd[r],
-            )
+            let (q, qd, qdd) = (&d.q[r.clone()], &d.qd[r.clone()], &d.qdd[r]);
+            let p = if derivs {
+                algorithms::pressures_and_derivatives(robot, &mut d.model, q, qd, qdd)
+            } else {
+                algorithms::pressures(robot, &mut d.model, q, qd, qdd)
+            }
             .map_err(EvalError::from_source)?;
             subtract(
                 p.as_slice(),
@@ -173,11 +152,13 @@ impl HorizonProblem<'_> {
                 &mut d.p[smp * nc..(smp + 1) * nc],
             );
             self.torque_rows(smp);
-            self.sample_derivatives(k, j);
+            if derivs {
+                self.sample_derivatives(k, j);
+            }
         }
         self.data.evaluations += 1;
         self.data.values_ok = true;
-        self.data.derivs_ok = true;
+        self.data.derivs_ok = derivs;
         Ok(())
     }
 

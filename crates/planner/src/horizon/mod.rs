@@ -66,8 +66,8 @@ use crate::error::PlanError;
 pub use crate::settings::{HorizonSettings, RowLayout};
 pub use crate::stencil::{CarriedState, KnotState, Stencil};
 pub use cost::{
-    CartesianSmoothness, Component, CostSum, CostTerm, Goal, JointSmoothness, KnotQuantity,
-    KnotView, Residual, Residuals, Tracking, TrackingTarget,
+    Component, CostSum, CostTerm, Goal, KnotQuantity, KnotView, Residual, Residuals, Smoothness,
+    Tracking, TrackingTarget,
 };
 pub use eval::offset_pressures;
 

@@ -53,17 +53,11 @@ impl CostTerm for Goal {
         quantity == KnotQuantity::Tip
     }
 
-    fn residuals(
-        &self,
-        knots: &KnotView<'_>,
-        k: usize,
-        component: Component,
-        out: &mut Residuals<'_>,
-    ) {
-        let Component::Tip(d) = component else {
+    fn residuals(&self, knots: &KnotView<'_>, k: usize, c: Component, out: &mut Residuals<'_>) {
+        let Component::Tip(d) = c else {
             return;
         };
-        let c = knots.value(k, component);
+        let c = knots.value(k, c);
         out.push(Residual::of(c - self.target[d], self.weights[d]));
         for (wp, w) in &self.future {
             out.push(Residual::of(c - wp[d], w * self.weights[d]));

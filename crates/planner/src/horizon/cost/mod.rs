@@ -20,17 +20,15 @@
 //! Adding a term: one file here implementing [`CostTerm`] and its `mod`/`pub use` line below;
 //! the planner's sum is [`CostSum::planner`], any other is built with [`CostSum::add`].
 
-mod cartesian_smoothness;
 mod goal;
-mod joint_smoothness;
+mod smoothness;
 mod tracking;
 
 use std::any::Any;
 use std::fmt;
 
-pub use cartesian_smoothness::CartesianSmoothness;
 pub use goal::Goal;
-pub use joint_smoothness::JointSmoothness;
+pub use smoothness::Smoothness;
 pub use tracking::{Tracking, TrackingTarget};
 
 use crate::settings::Weights;
@@ -91,6 +89,17 @@ impl KnotQuantity {
 }
 
 impl Component {
+    /// Its index within its quantity (the tip's axis, the coordinate).
+    pub fn index(self) -> usize {
+        match self {
+            Component::Tip(i)
+            | Component::Angle(i)
+            | Component::Velocity(i)
+            | Component::Acceleration(i)
+            | Component::Block(i) => i,
+        }
+    }
+
     /// Its kind.
     pub fn quantity(self) -> KnotQuantity {
         match self {
@@ -230,14 +239,8 @@ pub trait CostTerm: Any + fmt::Debug + Send + Sync {
     /// those only).
     fn measures(&self, quantity: KnotQuantity) -> bool;
 
-    /// Push the residuals of knot `k` on `component` (of a kind it measures) into `out`.
-    fn residuals(
-        &self,
-        knots: &KnotView<'_>,
-        k: usize,
-        component: Component,
-        out: &mut Residuals<'_>,
-    );
+    /// Push the residuals of knot `k` on component `c` (of a kind it measures) into `out`.
+    fn residuals(&self, knots: &KnotView<'_>, k: usize, c: Component, out: &mut Residuals<'_>);
 }
 
 /// The sum of a horizon's cost terms and the residuals of the cached point (crocoddyl's
@@ -257,14 +260,13 @@ impl CostSum {
         Self::default()
     }
 
-    /// The planner's cost, Eq. 2: the [`Goal`] with its way points (`Q`), the
-    /// [`CartesianSmoothness`] of the tip (`H`) and the [`JointSmoothness`] of the design
-    /// blocks (`R`, expanded to `nq` entries).
+    /// The planner's cost, Eq. 2: the [`Goal`] with its way points (`Q`), the [`Smoothness`] of
+    /// the tip (`H`) and of the design blocks (`R`, expanded to `nq` entries).
     pub fn planner(weights: &Weights, nq: usize) -> Self {
         let mut sum = Self::new();
         sum.add(Goal::new(weights.tip));
-        sum.add(CartesianSmoothness::new(weights.h));
-        sum.add(JointSmoothness::new(weights.r_diag(nq)));
+        sum.add(Smoothness::tip(weights.h));
+        sum.add(Smoothness::blocks(weights.r_diag(nq)));
         sum
     }
 

@@ -64,16 +64,10 @@ impl CostTerm for Tracking {
         )
     }
 
-    fn residuals(
-        &self,
-        knots: &KnotView<'_>,
-        k: usize,
-        component: Component,
-        out: &mut Residuals<'_>,
-    ) {
+    fn residuals(&self, knots: &KnotView<'_>, k: usize, c: Component, out: &mut Residuals<'_>) {
         let target = &self.targets[k];
-        let v = knots.value(k, component);
-        let r = match component {
+        let v = knots.value(k, c);
+        let r = match c {
             Component::Tip(d) => Residual::of(v - target.tip[d], self.tip),
             Component::Angle(i) => Residual::of(v - target.q[i], self.joint),
             Component::Velocity(i) => Residual::of(v - target.qd[i], self.velocity),
