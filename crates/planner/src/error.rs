@@ -226,3 +226,26 @@ impl PlanError {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_model_error_behind_a_failed_evaluation_is_exposed() {
+        let model = ModelError::DimensionMismatch {
+            what: "q",
+            expected: 6,
+            got: 5,
+        };
+        let text = model.to_string();
+        let e = PlanError::from(EvalError::from_source(model));
+        assert!(matches!(
+            e.model_error(),
+            Some(ModelError::DimensionMismatch { got: 5, .. })
+        ));
+        assert!(e.to_string().contains(&text), "{e}");
+        assert!(PlanError::from(EvalError::new("x")).model_error().is_none());
+        assert!(PlanError::EmptyTrajectory.model_error().is_none());
+    }
+}

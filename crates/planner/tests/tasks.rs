@@ -226,3 +226,29 @@ h = [5.0, 5.0, 5.0]
         "{bad}"
     );
 }
+
+/// The tip weight is `tip` in a task file; `q` (its name before) still reads, and a file is
+/// written with the new name.
+#[test]
+fn the_tip_weight_reads_under_its_old_name_and_is_written_under_its_new_one() {
+    let read = |key: &str| {
+        toml::from_str::<softplan_planner::Weights>(&format!("{key} = [1.0, 2.0, 3.0]"))
+            .unwrap()
+            .tip
+    };
+    assert_eq!(read("tip"), [1.0, 2.0, 3.0]);
+    assert_eq!(read("q"), [1.0, 2.0, 3.0]);
+    let text = toml::to_string(&softplan_planner::Weights::default()).unwrap();
+    assert!(text.contains("tip = ") && !text.contains("q = "), "{text}");
+    let e = softplan_planner::PlannerSettings {
+        weights: softplan_planner::Weights {
+            tip: [0.0; 3],
+            ..Default::default()
+        },
+        ..Default::default()
+    }
+    .validate(6)
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("weights.tip"), "{e}");
+}
