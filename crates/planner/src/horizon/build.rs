@@ -68,17 +68,30 @@ impl<'m> HorizonProblem<'m> {
 
     fn build(
         model: &'m dyn RobotModel,
-        s: &HorizonSettings,
+        settings: &HorizonSettings,
         cost: CostSum,
         state: CarriedState,
     ) -> Result<Self, PlanError> {
+        let constants = HorizonModel::new(model, settings)?;
+        check_state(&state, constants.nq, constants.nc)?;
+        Ok(HorizonProblem {
+            data: HorizonData::new(&constants),
+            offset: vec![0.0; constants.nc],
+            model: constants,
+            state,
+            cost,
+        })
+    }
+}
+
+impl<'m> HorizonModel<'m> {
+    /// The constants of a horizon of `model` as `s` says.
+    fn new(model: &'m dyn RobotModel, s: &HorizonSettings) -> Result<Self, PlanError> {
         let nq = model.nq();
         let act = model.pressure_actuation()?;
         let nc = act.num_chambers();
-        check_state(&state, nq, nc)?;
         let (nk, m, dt) = (s.knots, s.substeps, s.dt_s);
         let n = nk * nq;
-        let ns = nk * m;
         let lim = model.limits();
         let mut lower = Vec::with_capacity(n);
         let mut upper = Vec::with_capacity(n);
@@ -101,7 +114,7 @@ impl<'m> HorizonProblem<'m> {
         let dirs = act.unactuated_directions();
         let ne = dirs.len();
         let (alloc, alloc_start) = allocation_pattern(act.allocation_matrix(), nq);
-        let c = HorizonModel {
+        Ok(HorizonModel {
             robot: model,
             chambers,
             nq,
@@ -132,11 +145,19 @@ impl<'m> HorizonProblem<'m> {
                     .collect(),
                 RowLayout::Samples => Vec::new(),
             },
-        };
+        })
+    }
+}
+
+impl HorizonData {
+    /// The caches of a horizon with the constants `c`, every entry zero (the point `NaN`).
+    fn new(c: &HorizonModel<'_>) -> Self {
+        let (nq, nc, nk, n) = (c.nq, c.nc, c.nk, c.n);
+        let ns = nk * c.substeps;
         let full_rows = nk * c.full_rows_per_knot();
         let features = nk * HorizonProblem::quantities_per_knot(nq);
-        let d = HorizonData {
-            model: model.create_data(),
+        HorizonData {
+            model: c.robot.create_data(),
             cx: vec![f64::NAN; n],
             values_ok: false,
             derivs_ok: false,
@@ -154,24 +175,17 @@ impl<'m> HorizonProblem<'m> {
             kgrad: vec![0.0; n],
             khess: vec![0.0; n * n],
             gfull: vec![0.0; full_rows],
-            jfull: if s.merge_two_sided {
+            jfull: if c.merge {
                 vec![0.0; full_rows * n]
             } else {
                 Vec::new()
             },
-            eq: vec![0.0; nk * ne],
-            deq: vec![0.0; nk * ne * n],
+            eq: vec![0.0; nk * c.ne],
+            deq: vec![0.0; nk * c.ne * n],
             evaluations: 0,
             eager: false,
             speculative: false,
-        };
-        Ok(HorizonProblem {
-            model: c,
-            data: d,
-            state,
-            offset: vec![0.0; nc],
-            cost,
-        })
+        }
     }
 }
 
