@@ -293,7 +293,7 @@ impl<'m> MpcController<'m> {
         self.command(now, input.dt, p_ref)
     }
 
-    /// 1. Estimation: filtered angles and velocities into `q0`, `v0`, and the disturbance.
+    /// Step 1, estimation: filtered angles and velocities into `q0`, `v0`, and the disturbance.
     fn estimate(&mut self, input: &TickInput<'_>) -> Result<(), MpcError> {
         let dt = input.dt;
         if self.filter.is_none() {
@@ -332,7 +332,7 @@ impl<'m> MpcController<'m> {
             .map_err(MpcError::model("updating the disturbance observer"))
     }
 
-    /// 2. Prediction to `now`, when the command computed now starts to act, with the accepted
+    /// Step 2, prediction to `now`, when the command computed now starts to act, with the accepted
     /// solution's acceleration (the motion the committed commands were made for): `q0`, `v0`,
     /// `a0` at `now`, which is returned.
     fn predict(&mut self, input: &TickInput<'_>) -> f64 {
@@ -352,7 +352,7 @@ impl<'m> MpcController<'m> {
         now
     }
 
-    /// 3. The horizon from `now`: the disturbance as the pressure offset, the predicted state
+    /// Step 3, the horizon from `now`: the disturbance as the pressure offset, the predicted state
     /// (its pressures are what the committed commands were computed to produce), the knots'
     /// targets; solved warm within the budget. A solve that does not converge keeps the previous
     /// solution in force (it still covers `now` unless the fallbacks outlast its horizon).
@@ -407,7 +407,7 @@ impl<'m> MpcController<'m> {
         Ok(())
     }
 
-    /// 4. The command for `[now, now + dt]`: the lag's exact inverse over one tick between the
+    /// Step 4, the command for `[now, now + dt]`: the lag's exact inverse over one tick between the
     /// solution's pressures at `now` and at `now + dt`, clamped to the limits (or the last
     /// command held when no solution covers them); queued, and the one due leaves into `p_ref`.
     fn command(&mut self, now: f64, dt: f64, p_ref: &mut [f64]) -> Result<(), MpcError> {

@@ -42,7 +42,7 @@ pub enum MpcError {
         /// What was being set.
         context: &'static str,
         /// The horizon's error.
-        source: softplan_planner::PlanError,
+        source: Box<softplan_planner::PlanError>,
     },
     /// The optimizer could not be created or refused the problem.
     #[error("optimizer: {0}")]
@@ -63,6 +63,9 @@ impl MpcError {
     pub(crate) fn horizon(
         context: &'static str,
     ) -> impl FnOnce(softplan_planner::PlanError) -> Self {
-        move |source| MpcError::Horizon { context, source }
+        move |source| MpcError::Horizon {
+            context,
+            source: Box::new(source),
+        }
     }
 }
