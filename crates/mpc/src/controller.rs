@@ -14,6 +14,11 @@
 //!    pressures at `now` to its pressures at `now + dt` (the exact inverse of the first-order
 //!    lag over one tick), clamped to the limits;
 //!    it is queued and leaves the queue `L` ticks later.
+//!
+//! The horizon is the planner's [`HorizonProblem`] (see [`MpcSettings::horizon_settings`]) with
+//! one [`Tracking`] term. Every buffer is made at construction: a tick allocates nothing but the
+//! optimizer's report and the growth of the solve-time record (the first tick also makes the
+//! velocity filter, for the simulator's tick period).
 
 use std::collections::VecDeque;
 use std::time::Instant;
@@ -376,16 +381,13 @@ impl<'m> MpcController<'m> {
         self.aim(now);
         let mut warm = match self.warm.take() {
             Some(w) => w,
-            None => {
-                let tracking = self.tracking();
-                WarmStart::new(
-                    tracking
-                        .targets()
-                        .iter()
-                        .flat_map(|r| r.q.iter().copied())
-                        .collect(),
-                )
-            }
+            None => WarmStart::new(
+                tracking(&mut self.horizon)
+                    .targets()
+                    .iter()
+                    .flat_map(|r| r.q.iter().copied())
+                    .collect(),
+            ),
         };
         self.horizon.clamp(&mut warm.x);
         let t_solve = Instant::now();
@@ -442,24 +444,14 @@ impl<'m> MpcController<'m> {
         Ok(())
     }
 
-    /// The horizon's tracking term.
-    fn tracking(&mut self) -> &mut Tracking {
-        self.horizon.term_mut::<Tracking>().unwrap_or_else(|| {
-            unreachable!("the replanner's horizon is built with a tracking term")
-        })
-    }
-
     /// Set the knots' targets for a horizon starting at `now` (the predicted state is the
     /// horizon's carried state).
     fn aim(&mut self, now: f64) {
         let h = self.horizon.dt();
         match &self.target {
             Target::Track(r) => {
-                let tracking = self
-                    .horizon
-                    .term_mut::<Tracking>()
-                    .unwrap_or_else(|| unreachable!("built with a tracking term"));
-                for (k, kr) in tracking.targets_mut().iter_mut().enumerate() {
+                let targets = tracking(&mut self.horizon).targets_mut();
+                for (k, kr) in targets.iter_mut().enumerate() {
                     r.sample(now + (k + 1) as f64 * h, kr);
                 }
             }
@@ -478,11 +470,7 @@ impl<'m> MpcController<'m> {
                     self.waypoint += 1;
                 }
                 let p = points[self.waypoint];
-                let tracking = self
-                    .horizon
-                    .term_mut::<Tracking>()
-                    .unwrap_or_else(|| unreachable!("built with a tracking term"));
-                for kr in tracking.targets_mut() {
+                for kr in tracking(&mut self.horizon).targets_mut() {
                     kr.tip = p;
                     kr.q.copy_from_slice(&self.q0);
                     kr.qd.fill(0.0);
@@ -490,6 +478,13 @@ impl<'m> MpcController<'m> {
             }
         }
     }
+}
+
+/// The horizon's tracking term.
+fn tracking<'a>(horizon: &'a mut HorizonProblem<'_>) -> &'a mut Tracking {
+    horizon
+        .term_mut::<Tracking>()
+        .unwrap_or_else(|| unreachable!("the replanner's horizon is built with a tracking term"))
 }
 
 /// The next solve's start from a converged report: its point, multipliers and Hessian (moved,

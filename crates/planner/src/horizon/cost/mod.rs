@@ -248,7 +248,9 @@ pub trait CostTerm: Any + fmt::Debug + Send + Sync {
 #[derive(Debug, Default)]
 pub struct CostSum {
     terms: Vec<Box<dyn CostTerm>>,
-    /// Which quantities some term measures (indexed as [`KnotQuantity::ALL`]).
+    /// Which quantities each term measures (indexed as [`KnotQuantity::ALL`]).
+    measures: Vec<[bool; 5]>,
+    /// Which quantities some term measures.
     measured: [bool; 5],
     rows: Vec<Row>,
     rows_ok: bool,
@@ -272,9 +274,11 @@ impl CostSum {
 
     /// Add a term (after the others: the order of the sum within a component).
     pub fn add(&mut self, term: impl CostTerm) -> &mut Self {
-        for (i, q) in KnotQuantity::ALL.into_iter().enumerate() {
-            self.measured[i] |= term.measures(q);
+        let measures = KnotQuantity::ALL.map(|q| term.measures(q));
+        for (all, this) in self.measured.iter_mut().zip(measures) {
+            *all |= this;
         }
+        self.measures.push(measures);
         self.terms.push(Box::new(term));
         self.rows_ok = false;
         self
@@ -322,8 +326,8 @@ impl CostSum {
                     continue;
                 }
                 for component in quantity.components(knots.nq) {
-                    for term in &self.terms {
-                        if term.measures(quantity) {
+                    for (term, measures) in self.terms.iter().zip(&self.measures) {
+                        if measures[qi] {
                             let mut out = Residuals {
                                 rows: &mut self.rows,
                                 k,
