@@ -20,15 +20,18 @@ mod warning;
 
 pub use check::{CheckReport, CheckSettings, TrajectoryView, check_trajectory};
 pub use error::PlanError;
-pub use horizon::HorizonProblem;
+pub use horizon::{
+    CostSum, CostTerm, Goal, HorizonProblem, Smoothness, Tracking, TrackingTarget, offset_pressures,
+};
 pub use import::build::{DerivativeSource, ImportedTrajectory};
 pub use import::format::TrajectoryFormat;
 pub use import::samples::{RawSamples, import_samples};
 pub use import::{parse_trajectory, read_trajectory};
 pub use receding::{Plan, PlanObserver, PlanOutcome, Planner, StepRecord};
 pub use settings::{
-    MAX_DT_S, MAX_DURATION_S, MAX_EPSILON_M, MAX_KNOTS, MAX_STEPS, MAX_WEIGHT, PlannerSettings,
-    RateLimit, Scheme, Weights, default_solver, default_solver_settings,
+    HorizonSettings, MAX_DT_S, MAX_DURATION_S, MAX_EPSILON_M, MAX_KNOTS, MAX_STEPS, MAX_WEIGHT,
+    PlannerSettings, RateLimit, RowLayout, Scheme, Weights, default_solver,
+    default_solver_settings,
 };
 pub use statics::{
     StaticIkSettings, StaticMargin, StaticProblem, StaticSolution, StaticSource, static_ik,
