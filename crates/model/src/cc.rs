@@ -13,7 +13,7 @@ use crate::spatial::{M3, Pose, V3, V6};
 
 /// The arithmetic the CC pose and subspace formulas need ([`pose_from`], [`subspace_from`]):
 /// every [`Scalar`] has it, and so does the second-order jet of the analytic derivatives
-/// (`crate::derivatives`), so both evaluate the one copy of the formulas.
+/// (`crate::jet`, used by `crate::derivatives`), so both evaluate the one copy of the formulas.
 pub(crate) trait CcArith:
     Copy
     + std::ops::Add<Output = Self>

@@ -11,6 +11,7 @@ pub mod description;
 pub mod energy;
 pub mod error;
 pub mod ik;
+mod jet;
 pub mod kinematics;
 pub mod model;
 pub mod rnea;

@@ -118,6 +118,60 @@ pub(crate) fn dot6<T: Scalar>(a: &V6<T>, b: &V6<T>) -> T {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5]
 }
 
+/// Motion transform child -> parent for the pose `w` of the child in the parent:
+/// `[R m_w; R m_v + p x R m_w]`.
+#[inline]
+pub(crate) fn motion_to_parent(w: &Pose<f64>, m: &V6<f64>) -> V6<f64> {
+    let r = &w.r;
+    let a = [
+        r[0][0] * m[0] + r[0][1] * m[1] + r[0][2] * m[2],
+        r[1][0] * m[0] + r[1][1] * m[1] + r[1][2] * m[2],
+        r[2][0] * m[0] + r[2][1] * m[1] + r[2][2] * m[2],
+    ];
+    let p = &w.p;
+    [
+        a[0],
+        a[1],
+        a[2],
+        r[0][0] * m[3] + r[0][1] * m[4] + r[0][2] * m[5] + (p[1] * a[2] - p[2] * a[1]),
+        r[1][0] * m[3] + r[1][1] * m[4] + r[1][2] * m[5] + (p[2] * a[0] - p[0] * a[2]),
+        r[2][0] * m[3] + r[2][1] * m[4] + r[2][2] * m[5] + (p[0] * a[1] - p[1] * a[0]),
+    ]
+}
+
+/// `a . b` summed pairwise (a short dependency chain; the order differs from
+/// [`dot6`] only in rounding).
+#[inline]
+pub(crate) fn dot6p(a: &V6<f64>, b: &V6<f64>) -> f64 {
+    ((a[0] * b[0] + a[1] * b[1]) + (a[2] * b[2] + a[3] * b[3])) + (a[4] * b[4] + a[5] * b[5])
+}
+
+/// `a . b[..3]` summed pairwise.
+#[inline]
+pub(crate) fn dot3p(a: &V3<f64>, b: &V6<f64>) -> f64 {
+    (a[0] * b[0] + a[1] * b[1]) + a[2] * b[2]
+}
+
+/// `y += s x`.
+#[inline]
+pub(crate) fn axpy6(y: &mut V6<f64>, s: f64, x: &V6<f64>) {
+    for k in 0..6 {
+        y[k] += s * x[k];
+    }
+}
+
+/// Force transform parent -> child for the pose `w` of the child in the parent (the inverse of
+/// [`crate::spatial::Pose::force_to_parent`]): `[R^T (n - p x f); R^T f]`.
+#[inline]
+pub(crate) fn force_to_child(w: &Pose<f64>, f: &V6<f64>) -> V6<f64> {
+    let fl = [f[3], f[4], f[5]];
+    let pf = cross(&w.p, &fl);
+    let nn = [f[0] - pf[0], f[1] - pf[1], f[2] - pf[2]];
+    let a = mtv(&w.r, &nn);
+    let b = mtv(&w.r, &fl);
+    [a[0], a[1], a[2], b[0], b[1], b[2]]
+}
+
 /// A rigid placement: the pose of a child frame in its parent, `x_parent = r x_child + p`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Pose<T> {
