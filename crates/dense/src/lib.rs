@@ -105,16 +105,12 @@ pub fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use softplan_model::Rng;
 
-    /// A random SPD matrix `B B^T + n I` from a fixed LCG.
-    fn spd(n: usize, seed: &mut u64) -> Vec<f64> {
-        let mut next = || {
-            *seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        };
-        let b: Vec<f64> = (0..n * n).map(|_| next()).collect();
+    /// A random SPD matrix `B B^T + n I`, `B` uniform in [-1, 1) from the project's seeded
+    /// generator.
+    fn spd(n: usize, rng: &mut Rng) -> Vec<f64> {
+        let b: Vec<f64> = (0..n * n).map(|_| rng.uniform_in(-1.0, 1.0)).collect();
         let mut a = vec![0.0; n * n];
         for i in 0..n {
             for j in 0..n {
@@ -127,9 +123,9 @@ mod tests {
 
     #[test]
     fn solve_matches_nalgebra_and_residual_is_tiny() {
-        let mut seed = 3;
+        let mut rng = Rng::new(3, 0);
         for n in [1, 2, 6, 18, 40] {
-            let a = spd(n, &mut seed);
+            let a = spd(n, &mut rng);
             let b: Vec<f64> = (0..n).map(|i| (i as f64).sin() + 0.5).collect();
             let mut l = a.clone();
             cholesky_in_place(&mut l, n).unwrap();

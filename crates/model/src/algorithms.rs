@@ -472,13 +472,6 @@ mod tests {
     use super::*;
     use crate::soft_arm::SoftArm;
 
-    fn lcg(seed: &mut u64) -> f64 {
-        *seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    }
-
     const PENDULUM: &str = r#"<robot name="p">
       <link name="a"/>
       <link name="b"><inertial><origin xyz="0.1 0 -0.3" rpy="0.2 0.1 0"/><mass value="1.5"/>
@@ -502,13 +495,13 @@ mod tests {
         let arm = SoftArm::default_robot();
         let rigid = crate::urdf::UrdfChain::from_str(PENDULUM, "<string>", None).unwrap();
         let models: [&dyn RobotModel; 2] = [&arm, &rigid];
-        let mut seed = 5;
+        let mut rng = crate::rng::Rng::new(5, 0);
         for model in models {
             let n = model.nq();
             let mut d = model.create_data();
             for case in 0..20 {
                 let scale = [0.0, 1e-9, 1e-4, 0.9][case % 4];
-                let q: Vec<f64> = (0..n).map(|_| scale * lcg(&mut seed)).collect();
+                let q: Vec<f64> = (0..n).map(|_| scale * rng.uniform_in(-1.0, 1.0)).collect();
                 let m = mass_matrix(model, &mut d, &q).unwrap().clone();
                 update_kinematics(model.chain(), &mut d.ws, &q, None, false);
                 mass_matrix_columns(model, &mut d);

@@ -2,14 +2,13 @@
 //! (Levenberg-Marquardt with an adaptive damping), projected onto the limit box, from several
 //! seeds.
 
-use rand_xoshiro::Xoshiro256PlusPlus;
-use rand_xoshiro::rand_core::{RngCore, SeedableRng};
 use serde::{Deserialize, Serialize};
 
 use crate::algorithms::{forward_kinematics, tip_jacobian};
 use crate::data::Data;
 use crate::error::ModelError;
 use crate::model::RobotModel;
+use crate::rng::Rng;
 
 /// Settings of [`inverse_kinematics`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -111,10 +110,8 @@ pub fn inverse_kinematics(
             q[i] = q[i].clamp(lim.lower[i], lim.upper[i]);
         }
     };
-    // The project's one generator (xoshiro256++ seeded by SplitMix64; uniform from 53 bits),
-    // seeded by `settings.seed` alone.
-    let mut rng = Xoshiro256PlusPlus::seed_from_u64(settings.seed);
-    let mut next = || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+    // The project's one generator, stream 0 of `settings.seed`.
+    let mut rng = Rng::new(settings.seed, 0);
     let mut best: Option<IkSolution> = None;
     for seed_index in 0..settings.seeds {
         let mut q: Vec<f64> = if seed_index == 0 {
@@ -123,7 +120,7 @@ pub fn inverse_kinematics(
             (0..n)
                 .map(|i| {
                     let (lo, hi) = (lim.lower[i].max(-3.0), lim.upper[i].min(3.0));
-                    lo + (hi - lo) * next()
+                    rng.uniform_in(lo, hi)
                 })
                 .collect()
         };

@@ -403,15 +403,15 @@ fn unknown_extension() {
 /// Random byte-level damage to a valid description never panics: it loads or gives an error.
 #[test]
 fn mangled_descriptions_never_panic() {
-    let mut seed = 99u64;
+    let mut rng = common::rng(99);
     for (ext, text) in [("toml", DEFAULT_ROBOT_TOML), ("urdf", URDF_OK)] {
         for k in 0..150 {
             let mut bytes = text.as_bytes().to_vec();
             for _ in 0..3 {
-                let at = ((common::lcg(&mut seed) + 1.0) * 0.5 * bytes.len() as f64) as usize;
+                let at = ((common::symmetric(&mut rng) + 1.0) * 0.5 * bytes.len() as f64) as usize;
                 let at = at.min(bytes.len() - 1);
                 let choices = b"0-.e[]<>\"= nax/";
-                let c = ((common::lcg(&mut seed) + 1.0) * 0.5 * choices.len() as f64) as usize;
+                let c = ((common::symmetric(&mut rng) + 1.0) * 0.5 * choices.len() as f64) as usize;
                 bytes[at] = choices[c.min(choices.len() - 1)];
             }
             let text = String::from_utf8_lossy(&bytes).into_owned();

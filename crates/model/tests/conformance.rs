@@ -17,14 +17,14 @@ fn assert_send_sync<T: Send + Sync + ?Sized>() {}
 /// States per model: near the straight configuration and well away from it.
 fn states(model: &dyn RobotModel) -> Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> {
     let n = model.nq();
-    let mut seed = 41;
+    let mut rng = common::rng(41);
     [0.0, 1e-9, 1e-4, 0.3, 0.9, 2.0, 3.0]
         .iter()
         .map(|&scale| {
             (
-                common::sample_q(model, &mut seed, scale),
-                common::sample(n, &mut seed, 2.0),
-                common::sample(n, &mut seed, 4.0),
+                common::sample_q(model, &mut rng, scale),
+                common::sample(n, &mut rng, 2.0),
+                common::sample(n, &mut rng, 4.0),
             )
         })
         .collect()

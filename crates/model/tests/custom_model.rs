@@ -89,11 +89,11 @@ fn hand_built_chain_equals_the_urdf() {
     let mine = Pendulum::new();
     let urdf = common::pendulum();
     let (mut a, mut b) = (mine.create_data(), urdf.create_data());
-    let mut seed = 8;
+    let mut rng = common::rng(8);
     for _ in 0..20 {
-        let q = common::sample(2, &mut seed, 3.0);
-        let qd = common::sample(2, &mut seed, 3.0);
-        let qdd = common::sample(2, &mut seed, 3.0);
+        let q = common::sample(2, &mut rng, 3.0);
+        let qd = common::sample(2, &mut rng, 3.0);
+        let qdd = common::sample(2, &mut rng, 3.0);
         let ta = rnea(&mine, &mut a, &q, &qd, &qdd).unwrap().clone();
         let tb = rnea(&urdf, &mut b, &q, &qd, &qdd).unwrap().clone();
         assert!((&ta - &tb).amax() < 1e-13, "{ta} vs {tb}");

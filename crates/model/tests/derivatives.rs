@@ -14,7 +14,7 @@ use softplan_model::algorithms::{
     inverse_dynamics, inverse_dynamics_derivatives, inverse_dynamics_derivatives_dual,
 };
 use softplan_model::{
-    Chain, Frame, Inertia, JointKind, JointLimits, PassiveElements, Pose, RobotModel, SoftArm,
+    Chain, Frame, Inertia, JointKind, JointLimits, PassiveElements, Pose, Rng, RobotModel, SoftArm,
     UrdfChain,
 };
 
@@ -266,28 +266,28 @@ fn compare(
     Ok(worst)
 }
 
-fn sample(seed: &mut u64, n: usize, scale: f64) -> Vec<f64> {
-    (0..n).map(|_| scale * common::lcg(seed)).collect()
+fn sample(rng: &mut Rng, n: usize, scale: f64) -> Vec<f64> {
+    common::sample(n, rng, scale)
 }
 
 /// The state families of the issue: straight (`q = 0` with non-zero rates), tiny bend angles
 /// (1e-9, 1e-5), and general states (moderate and large angles).
-fn states(model: &dyn RobotModel, seed: &mut u64) -> Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+fn states(model: &dyn RobotModel, rng: &mut Rng) -> Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> {
     let n = model.nq();
     let mut out = Vec::new();
     for qscale in [0.0, 1e-9, 1e-5, 0.3, 0.9] {
         for _ in 0..3 {
             let q = if qscale >= 0.3 {
-                common::sample_q(model, seed, qscale)
+                common::sample_q(model, rng, qscale)
             } else {
-                sample(seed, n, qscale)
+                sample(rng, n, qscale)
             };
-            out.push((q, sample(seed, n, 1.5), sample(seed, n, 3.0)));
+            out.push((q, sample(rng, n, 1.5), sample(rng, n, 3.0)));
         }
     }
     // Zero rates as well (the velocity-product terms vanish).
     out.push((
-        common::sample_q(model, seed, 0.7),
+        common::sample_q(model, rng, 0.7),
         vec![0.0; n],
         vec![0.0; n],
     ));
@@ -296,9 +296,9 @@ fn states(model: &dyn RobotModel, seed: &mut u64) -> Vec<(Vec<f64>, Vec<f64>, Ve
 
 #[test]
 fn analytic_equals_dual_on_every_model() {
-    let mut seed = 42;
+    let mut rng = common::rng(42);
     for (name, model) in models() {
-        for (q, qd, qdd) in states(model.as_ref(), &mut seed) {
+        for (q, qd, qdd) in states(model.as_ref(), &mut rng) {
             if let Err(msg) = compare(name, model.as_ref(), &q, &qd, &qdd, 1e-10) {
                 panic!("{msg}");
             }
@@ -312,16 +312,16 @@ fn analytic_equals_dual_on_every_model() {
 fn analytic_equals_dual_on_the_closed_form_branch() {
     let arm = SoftArm::default_robot();
     let n = arm.nq();
-    let mut seed = 7;
+    let mut rng = common::rng(7);
     for _ in 0..5 {
         let q: Vec<f64> = (0..n)
             .map(|_| {
-                let x = common::lcg(&mut seed);
+                let x = common::symmetric(&mut rng);
                 (2.2 + 0.5 * x.abs()) * x.signum()
             })
             .collect();
-        let qd = sample(&mut seed, n, 2.0);
-        let qdd = sample(&mut seed, n, 3.0);
+        let qd = sample(&mut rng, n, 2.0);
+        let qdd = sample(&mut rng, n, 3.0);
         compare(
             "bellows_arm (closed-form branch)",
             &arm,
@@ -338,19 +338,19 @@ fn analytic_equals_dual_on_the_closed_form_branch() {
 /// independent check that needs neither dual numbers nor the derivative code.
 #[test]
 fn analytic_equals_finite_differences() {
-    let mut seed = 3;
+    let mut rng = common::rng(3);
     for (name, model) in models() {
         let model = model.as_ref();
         let n = model.nq();
         let mut d = model.create_data();
         for qscale in [0.0, 1e-5, 0.8] {
             let q = if qscale > 0.0 {
-                common::sample_q(model, &mut seed, qscale)
+                common::sample_q(model, &mut rng, qscale)
             } else {
                 vec![0.0; n]
             };
-            let qd = sample(&mut seed, n, 1.5);
-            let qdd = sample(&mut seed, n, 3.0);
+            let qd = sample(&mut rng, n, 1.5);
+            let qdd = sample(&mut rng, n, 3.0);
             let a = analytic(model, &q, &qd, &qdd);
             let h = 1e-6;
             let mut fq = DMatrix::zeros(n, n);
@@ -389,11 +389,11 @@ fn repeated_calls_on_one_data_agree() {
     let arm = SoftArm::default_robot();
     let n = arm.nq();
     let mut d = arm.create_data();
-    let mut seed = 11;
+    let mut rng = common::rng(11);
     let s1 = (
-        common::sample_q(&arm, &mut seed, 0.8),
-        sample(&mut seed, n, 1.0),
-        sample(&mut seed, n, 1.0),
+        common::sample_q(&arm, &mut rng, 0.8),
+        sample(&mut rng, n, 1.0),
+        sample(&mut rng, n, 1.0),
     );
     inverse_dynamics_derivatives(&arm, &mut d, &s1.0, &s1.1, &s1.2).unwrap();
     let first = (d.dtau_dq.clone(), d.dtau_dqd.clone());

@@ -4,7 +4,7 @@ use softplan_model::algorithms::{
     bias, forward_dynamics, forward_kinematics, gravity, inverse_dynamics,
     inverse_dynamics_derivatives, mass_matrix, tip_jacobian,
 };
-use softplan_model::{IkSettings, RobotModel, SoftArm, inverse_kinematics};
+use softplan_model::{IkSettings, Rng, RobotModel, SoftArm, inverse_kinematics};
 
 fn deg(x: &[f64]) -> Vec<f64> {
     x.iter().map(|v| v.to_degrees()).collect()
@@ -60,22 +60,20 @@ fn ik_of_the_paper_points_and_mirror_symmetry() {
     assert!(f.feasible, "{f:?}");
 }
 
-fn lcg(seed: &mut u64) -> f64 {
-    *seed = seed
-        .wrapping_mul(6364136223846793005)
-        .wrapping_add(1442695040888963407);
-    ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+/// A uniform sample in [-1, 1) from the model's seeded generator.
+fn symmetric(rng: &mut Rng) -> f64 {
+    rng.uniform_in(-1.0, 1.0)
 }
 
 #[test]
 fn tau_is_m_qdd_plus_bias_and_m_is_spd() {
     let arm = SoftArm::default_robot();
     let mut d = arm.create_data();
-    let mut seed = 7;
+    let mut rng = Rng::new(7, 0);
     for _ in 0..20 {
-        let q: Vec<f64> = (0..6).map(|_| 0.9 * lcg(&mut seed)).collect();
-        let qd: Vec<f64> = (0..6).map(|_| 2.0 * lcg(&mut seed)).collect();
-        let qdd: Vec<f64> = (0..6).map(|_| 5.0 * lcg(&mut seed)).collect();
+        let q: Vec<f64> = (0..6).map(|_| 0.9 * symmetric(&mut rng)).collect();
+        let qd: Vec<f64> = (0..6).map(|_| 2.0 * symmetric(&mut rng)).collect();
+        let qdd: Vec<f64> = (0..6).map(|_| 5.0 * symmetric(&mut rng)).collect();
         let tau = softplan_model::algorithms::rnea(&arm, &mut d, &q, &qd, &qdd)
             .unwrap()
             .clone();
@@ -102,12 +100,12 @@ fn tau_is_m_qdd_plus_bias_and_m_is_spd() {
 fn derivatives_against_finite_differences() {
     let arm = SoftArm::default_robot();
     let mut d = arm.create_data();
-    let mut seed = 11;
+    let mut rng = Rng::new(11, 0);
     for case in 0..6 {
         let scale = [0.9, 1e-9, 1e-4, 0.0, 0.5, 0.2][case];
-        let q: Vec<f64> = (0..6).map(|_| scale * lcg(&mut seed)).collect();
-        let qd: Vec<f64> = (0..6).map(|_| 2.0 * lcg(&mut seed)).collect();
-        let qdd: Vec<f64> = (0..6).map(|_| 3.0 * lcg(&mut seed)).collect();
+        let q: Vec<f64> = (0..6).map(|_| scale * symmetric(&mut rng)).collect();
+        let qd: Vec<f64> = (0..6).map(|_| 2.0 * symmetric(&mut rng)).collect();
+        let qdd: Vec<f64> = (0..6).map(|_| 3.0 * symmetric(&mut rng)).collect();
         inverse_dynamics_derivatives(&arm, &mut d, &q, &qd, &qdd).unwrap();
         let (dq, dqd, m) = (d.dtau_dq.clone(), d.dtau_dqd.clone(), d.mass_matrix.clone());
         let h = 1e-6;

@@ -158,11 +158,11 @@ fn lumped_model_equals_hand_merged_urdf() {
     assert_eq!(merged.tip_link(), "panda_hand");
     assert!(merged.lumped_links().is_empty());
     let (mut da, mut dm) = (arm.create_data(), merged.create_data());
-    let mut seed = 3;
+    let mut rng = common::rng(3);
     for _ in 0..20 {
-        let q = common::sample_q(&arm, &mut seed, 3.0);
-        let qd = common::sample(7, &mut seed, 2.0);
-        let qdd = common::sample(7, &mut seed, 5.0);
+        let q = common::sample_q(&arm, &mut rng, 3.0);
+        let qd = common::sample(7, &mut rng, 2.0);
+        let qdd = common::sample(7, &mut rng, 5.0);
         let a = rnea(&arm, &mut da, &q, &qd, &qdd).unwrap().clone();
         let b = rnea(&merged, &mut dm, &q, &qd, &qdd).unwrap().clone();
         assert!((&a - &b).amax() < 1e-12 * b.amax().max(1.0), "{a} vs {b}");
@@ -180,11 +180,11 @@ fn lumped_model_equals_hand_merged_urdf() {
 fn mass_matrix_spd_and_tau_is_m_qdd_plus_bias() {
     let arm = panda();
     let mut d = arm.create_data();
-    let mut seed = 17;
+    let mut rng = common::rng(17);
     for _ in 0..50 {
-        let q = common::sample_q(&arm, &mut seed, 3.0);
-        let qd = common::sample(7, &mut seed, 2.0);
-        let qdd = common::sample(7, &mut seed, 5.0);
+        let q = common::sample_q(&arm, &mut rng, 3.0);
+        let qd = common::sample(7, &mut rng, 2.0);
+        let qdd = common::sample(7, &mut rng, 5.0);
         let tau = rnea(&arm, &mut d, &q, &qd, &qdd).unwrap().clone();
         let h = bias(&arm, &mut d, &q, &qd).unwrap().clone();
         let m = mass_matrix(&arm, &mut d, &q).unwrap().clone();

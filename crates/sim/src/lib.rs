@@ -9,7 +9,6 @@ pub mod plant;
 mod prepare;
 pub mod reference;
 pub mod result;
-pub mod rng;
 pub mod settings;
 pub mod simulation;
 pub mod stats;
@@ -29,7 +28,6 @@ pub use reference::{
     PAPER_LINE_GOAL, PAPER_LINE_START, Reference, ReferenceTrajectory, paper_line_configurations,
     paper_line_reference,
 };
-pub use rng::Rng;
 pub use simulation::{
     DivergenceSettings, MAX_JOINT_TICKS, MAX_SIMULATED_S, RunSummary, RunTiming, Simulation,
     SimulationResult, SimulationSettings,

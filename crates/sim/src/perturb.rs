@@ -17,7 +17,7 @@ use softplan_model::{
 };
 
 use crate::error::{SimError, check};
-use crate::rng::Rng;
+use softplan_model::Rng;
 
 /// How the plant differs from the controller's model.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

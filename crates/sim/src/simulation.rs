@@ -22,10 +22,10 @@ use crate::plant::{Plant, PlantState};
 use crate::prepare::{Prepared, prepare};
 use crate::reference::Reference;
 pub use crate::result::{RunSummary, RunTiming, SimulationResult};
-use crate::rng::Rng;
 pub use crate::settings::{DivergenceSettings, SimulationSettings};
 use crate::stats::{ErrorTable, TrackingStatistics};
 use crate::valve::CommandKind;
+use softplan_model::Rng;
 
 /// Size limit: simulated time, the reference's duration plus `settle_time_s` \[s\] (one hour).
 pub const MAX_SIMULATED_S: f64 = 3600.0;

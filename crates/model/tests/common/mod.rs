@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use nalgebra::DMatrix;
-use softplan_model::{RobotModel, SoftArm, UrdfChain};
+use softplan_model::{Rng, RobotModel, SoftArm, UrdfChain};
 
 /// Path of a test fixture in `tests/data`.
 pub fn data(name: &str) -> PathBuf {
@@ -39,29 +39,30 @@ pub fn all_models() -> Vec<(&'static str, Box<dyn RobotModel>)> {
     ]
 }
 
-/// A deterministic uniform sample in [-1, 1).
-pub fn lcg(seed: &mut u64) -> f64 {
-    *seed = seed
-        .wrapping_mul(6364136223846793005)
-        .wrapping_add(1442695040888963407);
-    ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+/// The tests' generator: the model's seeded [`Rng`] (stream 0 of `seed`).
+pub fn rng(seed: u64) -> Rng {
+    Rng::new(seed, 0)
+}
+
+/// A uniform sample in [-1, 1).
+pub fn symmetric(rng: &mut Rng) -> f64 {
+    rng.uniform_in(-1.0, 1.0)
 }
 
 /// A configuration inside the limits (or within ±`scale` where unlimited).
-pub fn sample_q(model: &dyn RobotModel, seed: &mut u64, scale: f64) -> Vec<f64> {
+pub fn sample_q(model: &dyn RobotModel, rng: &mut Rng, scale: f64) -> Vec<f64> {
     let lim = model.limits();
     (0..model.nq())
         .map(|i| {
             let (lo, hi) = (lim.lower[i].max(-scale), lim.upper[i].min(scale));
-            let t = 0.5 * (lcg(seed) + 1.0);
-            lo + (hi - lo) * t
+            rng.uniform_in(lo, hi)
         })
         .collect()
 }
 
 /// A vector of uniform samples in ±`scale`.
-pub fn sample(n: usize, seed: &mut u64, scale: f64) -> Vec<f64> {
-    (0..n).map(|_| scale * lcg(seed)).collect()
+pub fn sample(n: usize, rng: &mut Rng, scale: f64) -> Vec<f64> {
+    (0..n).map(|_| scale * symmetric(rng)).collect()
 }
 
 /// `max |a - b|` over all entries, relative to `max(1, max |b|)`.

@@ -1,7 +1,8 @@
-//! The seeded, portable pseudo-random generator of a run (xoshiro256++ seeded by SplitMix64,
-//! from `rand_xoshiro`) with a Box-Muller normal sampler. Every random quantity of a run (plant perturbations, measurement
-//! noise) comes from one of these, so a run is bit-identical for the same seed on the same
-//! platform.
+//! The project's one seeded, portable pseudo-random generator (xoshiro256++ seeded by SplitMix64,
+//! from `rand_xoshiro`) with a uniform and a Box-Muller normal sampler. Every random quantity of
+//! softplan comes from one of these (the IK seeds here, the simulator's plant perturbations and
+//! measurement noise, the tests' random states), so a run is bit-identical for the same seed on
+//! the same platform.
 
 use rand_xoshiro::Xoshiro256PlusPlus;
 use rand_xoshiro::rand_core::{RngCore, SeedableRng};
@@ -10,10 +11,18 @@ use rand_xoshiro::rand_core::{RngCore, SeedableRng};
 /// SplitMix64, with a stream selector and a Box-Muller normal sampler on top.
 ///
 /// Streams: `Rng::new(seed, stream)` seeds `Xoshiro256PlusPlus::seed_from_u64(seed ^ stream *
-/// 0xD1B5_4A32_D192_ED03)`. The simulator draws the plant's parameter perturbations from stream
-/// `0x5eed_0001` and the measurement noise from its own streams, so changing a noise level does
-/// not change the sampled plant. These are the streams of the hand-written generator this
-/// replaced, bit for bit (a test holds the first outputs), so recorded runs stay reproducible.
+/// 0xD1B5_4A32_D192_ED03)`. The streams in use:
+///
+/// | stream | user |
+/// | --- | --- |
+/// | `0` | [`crate::inverse_kinematics`]: the pseudo-random seeds, from `IkSettings::seed` |
+/// | `0x5eed_0001` | the simulator's plant parameter perturbations (`softplan_sim::PlantSettings`) |
+/// | `0x0015_e000_0002` | the simulator's joint-angle measurement noise |
+/// | `0x0015_e000_0003` | the simulator's pressure-sensor noise |
+///
+/// so changing a noise level does not change the sampled plant. These are the streams of the
+/// hand-written generator this replaced, bit for bit (a test holds the first outputs), so
+/// recorded runs stay reproducible.
 #[derive(Clone, Debug)]
 pub struct Rng {
     inner: Xoshiro256PlusPlus,
