@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::algorithms::{forward_kinematics, tip_jacobian};
 use crate::data::Data;
 use crate::error::ModelError;
+use crate::limits::{MAX_IK_ITERATIONS, MAX_IK_SEEDS};
 use crate::model::RobotModel;
 use crate::rng::Rng;
 
@@ -38,11 +39,6 @@ impl Default for IkSettings {
         }
     }
 }
-
-/// Size limit: IK seeds (`IkSettings::seeds`, `StaticIkSettings::ik_seeds`, `model ik --seeds`).
-pub const MAX_IK_SEEDS: usize = 1000;
-/// Size limit: iterations per IK seed.
-pub const MAX_IK_ITERATIONS: usize = 100_000;
 
 /// Result of [`inverse_kinematics`].
 #[derive(Clone, Debug, PartialEq, Serialize)]

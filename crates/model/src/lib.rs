@@ -7,12 +7,13 @@ pub mod chain;
 mod crba;
 pub mod data;
 mod derivatives;
-pub mod description;
+pub use soft_arm::description;
 pub mod energy;
 pub mod error;
 pub mod ik;
 mod jet;
 pub mod kinematics;
+pub mod limits;
 pub mod model;
 pub mod rnea;
 mod rng;
@@ -25,13 +26,14 @@ pub mod urdf;
 pub use actuation::{Bias, Chamber, PressureActuation, TorqueFeasibility};
 pub use chain::{Chain, Frame, JointKind};
 pub use data::{Data, TipPose};
-pub use description::{
-    MAX_BIAS_PA, MAX_DISKS, MAX_DOF, MAX_FRAMES, MAX_MAGNITUDE, MIN_POSITIVE, RobotDescription,
-    VACUUM_GAUGE_PA,
-};
+pub use description::RobotDescription;
 pub use energy::ChainEnergy;
 pub use error::ModelError;
-pub use ik::{IkSettings, IkSolution, MAX_IK_ITERATIONS, MAX_IK_SEEDS, inverse_kinematics};
+pub use ik::{IkSettings, IkSolution, inverse_kinematics};
+pub use limits::{
+    MAX_BIAS_PA, MAX_DISKS, MAX_DOF, MAX_FRAMES, MAX_IK_ITERATIONS, MAX_IK_SEEDS, MAX_MAGNITUDE,
+    MIN_POSITIVE, VACUUM_GAUGE_PA,
+};
 pub use model::{JointLimits, PassiveElements, RobotModel};
 pub use rng::Rng;
 pub use scalar::Scalar;

@@ -387,13 +387,13 @@ impl UrdfChain {
             .iter()
             .filter(|&&ji| is_moving(&robot.joints[ji].joint_type))
             .count();
-        if dof > crate::description::MAX_DOF {
+        if dof > crate::limits::MAX_DOF {
             return Err(src.invalid(
                 "robot",
                 format!("{dof} moving joints"),
                 format!(
                     "more than {} coordinates (the size limit)",
-                    crate::description::MAX_DOF
+                    crate::limits::MAX_DOF
                 ),
             ));
         }

@@ -57,33 +57,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::actuation::Bias;
 use crate::error::ModelError;
-use crate::serde_util::ErrorValue;
-use crate::spatial::{Pose, axis_angle, rpy};
 
 /// The only format version this build reads.
 pub const FORMAT_VERSION: u32 = 1;
-
-/// Size limit: coordinates of a robot (soft joints give two each, URDF moving joints one); its
-/// matrices grow with the square.
-pub const MAX_DOF: usize = 256;
-/// Size limit: disks `N` of one soft joint.
-pub const MAX_DISKS: u32 = 1000;
-/// Size limit: chain frames of a soft arm (disks plus tops and rigid links of every segment).
-pub const MAX_FRAMES: usize = 10_000;
-/// Lowest chamber pressure a gauge-pressure description can ask for: vacuum, -101.325 kPa
-/// \[Pa\].
-pub const VACUUM_GAUGE_PA: f64 = -101_325.0;
-/// Largest magnitude of a fixed allocation bias \[Pa\] (100 MPa, far beyond any pneumatic
-/// chamber; a larger one is a unit error).
-pub const MAX_BIAS_PA: f64 = 1e8;
-
-/// Largest magnitude of any number of a robot description, in its SI unit (1e9 m, kg, N m/rad,
-/// rad, m/s^2, ...): beyond it a value is a unit error, and products of such values overflow the
-/// dynamics into NaN.
-pub const MAX_MAGNITUDE: f64 = 1e9;
-/// Smallest value of a quantity that must be positive (lengths, masses, radii, moment arms,
-/// areas, time constants): below it `1 / x` terms overflow (a `tau_p` of 1e-300 s).
-pub const MIN_POSITIVE: f64 = 1e-9;
 
 fn default_gravity() -> [f64; 3] {
     [0.0, 0.0, -9.81]
@@ -353,112 +329,6 @@ pub struct Placement {
         deserialize_with = "crate::serde_util::option_array"
     )]
     pub rpy: Option<[f64; 3]>,
-}
-
-pub(crate) struct Ctx<'a> {
-    pub(crate) source: &'a str,
-}
-
-impl Ctx<'_> {
-    pub(crate) fn invalid(
-        &self,
-        field: impl Into<String>,
-        value: impl ErrorValue,
-        reason: impl Into<String>,
-    ) -> ModelError {
-        ModelError::InvalidParameter {
-            source_name: self.source.to_string(),
-            field: field.into(),
-            value: value.error_text(),
-            reason: reason.into(),
-        }
-    }
-    pub(crate) fn finite(&self, field: &str, x: f64) -> Result<f64, ModelError> {
-        if !x.is_finite() {
-            Err(self.invalid(field, x, "must be a finite number"))
-        } else if x.abs() > MAX_MAGNITUDE {
-            Err(self.invalid(
-                field,
-                x,
-                format!("is beyond {MAX_MAGNITUDE:e} in magnitude (the size limit; units are SI)"),
-            ))
-        } else {
-            Ok(x)
-        }
-    }
-    pub(crate) fn positive(&self, field: &str, x: f64) -> Result<f64, ModelError> {
-        self.finite(field, x)?;
-        if x <= 0.0 {
-            Err(self.invalid(field, x, "must be positive"))
-        } else if x < MIN_POSITIVE {
-            Err(self.invalid(
-                field,
-                x,
-                format!("is below {MIN_POSITIVE:e} (the size limit; units are SI)"),
-            ))
-        } else {
-            Ok(x)
-        }
-    }
-    pub(crate) fn non_negative(&self, field: &str, x: f64) -> Result<f64, ModelError> {
-        self.finite(field, x)?;
-        if x >= 0.0 {
-            Ok(x)
-        } else {
-            Err(self.invalid(field, x, "must not be negative"))
-        }
-    }
-    pub(crate) fn finite_vec(&self, field: &str, v: &[f64]) -> Result<(), ModelError> {
-        for (i, &x) in v.iter().enumerate() {
-            self.finite(&format!("{field}[{i}]"), x)?;
-        }
-        Ok(())
-    }
-}
-
-impl Placement {
-    /// Validate and convert to a pose.
-    pub(crate) fn to_pose(&self, ctx: &Ctx<'_>, field: &str) -> Result<Pose<f64>, ModelError> {
-        ctx.finite_vec(&format!("{field}.translation"), &self.translation)?;
-        let r = match (self.axis, self.angle, self.rpy) {
-            (None, None, None) => axis_angle(&[0.0, 0.0, 1.0], 0.0),
-            (Some(axis), Some(angle), None) => {
-                ctx.finite_vec(&format!("{field}.axis"), &axis)?;
-                ctx.finite(&format!("{field}.angle"), angle)?;
-                let n = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
-                if n < 1e-12 {
-                    return Err(ctx.invalid(
-                        format!("{field}.axis"),
-                        format!("{axis:?}"),
-                        "rotation axis must be non-zero",
-                    ));
-                }
-                axis_angle(&axis, angle)
-            }
-            (None, None, Some(r)) => {
-                ctx.finite_vec(&format!("{field}.rpy"), &r)?;
-                rpy(r[0], r[1], r[2])
-            }
-            (Some(_), None, _) | (None, Some(_), _) => {
-                return Err(ctx.invalid(
-                    format!("{field}.axis/angle"),
-                    "one of them",
-                    "`axis` and `angle` must be given together",
-                ));
-            }
-            (_, _, Some(_)) => {
-                return Err(ctx.invalid(
-                    format!("{field}.rpy"),
-                    "both forms",
-                    "give either `axis` + `angle` or `rpy`, not both",
-                ));
-            }
-        };
-        Ok(Pose {
-            r,
-            p: self.translation,
-        })
-    }
 }
 
 impl RobotDescription {
