@@ -20,8 +20,7 @@
 
 use std::sync::{Arc, OnceLock};
 
-use softplan_model::description::Segment;
-use softplan_model::{RobotDescription, RobotModel, SoftArm, UrdfChain, algorithms};
+use softplan_model::{RobotDescription, RobotModel, Segment, SoftArm, algorithms, load_robot_str};
 use softplan_planner::{CheckSettings, RateLimit, TaskFile, TaskSpec, TrajectoryFormat};
 use softplan_sim::{Reference, ReferenceTrajectory, Simulation, SimulationSettings};
 
@@ -100,20 +99,21 @@ pub fn robot_toml(data: &[u8]) {
     if description_too_big(&d) {
         return;
     }
-    let Ok(arm) = SoftArm::from_description(d, SOURCE) else {
+    // Built as `--robot arm.toml` builds it: through the model's format registry.
+    let Ok(arm) = load_robot_str(text, "toml", SOURCE, None) else {
         return;
     };
-    exercise_model(&arm);
+    exercise_model(arm.as_ref());
 }
 
-/// URDF (`--robot arm.urdf`): parse with the default tip link, build the chain, evaluate its
-/// algorithms.
+/// URDF (`--robot arm.urdf`): parse with the default tip link and build the chain through the
+/// model's format registry, evaluate its algorithms.
 pub fn urdf(data: &[u8]) {
     let Some(text) = text(data) else { return };
-    let Ok(chain) = UrdfChain::from_str(text, SOURCE, None) else {
+    let Ok(chain) = load_robot_str(text, "urdf", SOURCE, None) else {
         return;
     };
-    exercise_model(&chain);
+    exercise_model(chain.as_ref());
 }
 
 /// Task TOML (`softplan plan --task`): parse, serialize and re-parse, resolve the start, the task

@@ -89,7 +89,7 @@ fn fuzz_task_toml_extra_array_element_is_refused() {
         e.contains("in `start.position`") && e.contains("invalid length 4"),
         "{e}"
     );
-    let robot = softplan_model::soft_arm::DEFAULT_ROBOT_TOML.replacen(
+    let robot = softplan_model::DEFAULT_ROBOT_TOML.replacen(
         "gravity = [0.0, 0.0, -9.81]",
         "gravity = [0, 0, -9.81, 5]",
         1,

@@ -8,7 +8,7 @@ use serde::Serialize;
 use softplan_model::algorithms::{
     bias, forward_kinematics, gravity, inverse_dynamics, mass_matrix,
 };
-use softplan_model::{IkSettings, JointKind, inverse_kinematics};
+use softplan_model::{IkSettings, RobotInfo, inverse_kinematics};
 use softplan_planner::{StaticIkSettings, StaticSource, static_ik};
 
 use crate::{output, robot};
@@ -107,118 +107,17 @@ pub fn run(cmd: ModelCommand) -> anyhow::Result<()> {
     }
 }
 
-#[derive(Serialize)]
-struct CoordInfo {
-    name: String,
-    lower: f64,
-    upper: f64,
-}
-
-#[derive(Serialize)]
-struct ChamberInfo {
-    name: String,
-    p_min_pa: f64,
-    p_max_pa: f64,
-    tau_p_s: f64,
-    torque_per_kpa_nm: [f64; 2],
-}
-
-#[derive(Serialize)]
-struct Info {
-    name: String,
-    dof: usize,
-    coordinates: Vec<CoordInfo>,
-    frames: usize,
-    total_mass_kg: f64,
-    bodies: Vec<(String, f64)>,
-    backbone_length_m: f64,
-    tip_at_zero_m: [f64; 3],
-    chambers: Vec<ChamberInfo>,
-    /// Torque directions no pressures can produce (unit vectors over the coordinates; empty for
-    /// a fully actuated robot). A robot without chambers is unactuated in every direction.
-    unactuated_directions: Vec<Vec<f64>>,
-}
-
 fn info(a: InfoArgs) -> anyhow::Result<()> {
     let robot = robot::load(a.robot.robot.as_deref(), a.robot.tip.as_deref())?;
     let model = robot.as_ref();
-    let chain = model.chain();
-    let lim = model.limits();
-    let mut d = model.create_data();
-    let tip = forward_kinematics(model, &mut d, &vec![0.0; model.nq()])?;
-    // Backbone length: arc lengths of CC joints plus the lengths of fixed offsets.
-    let norm = |p: &[f64; 3]| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
-    let mut length = norm(&chain.tip().p);
-    for f in chain.frames() {
-        length += norm(&f.placement.p);
-        if let JointKind::ConstantCurvature {
-            fraction,
-            length: h,
-            ..
-        } = f.joint
-        {
-            length += fraction * h;
-        }
-    }
-    let info = Info {
-        name: model.name().to_string(),
-        dof: model.nq(),
-        coordinates: model
-            .coordinate_names()
-            .iter()
-            .enumerate()
-            .map(|(i, n)| CoordInfo {
-                name: n.clone(),
-                lower: lim.lower[i],
-                upper: lim.upper[i],
-            })
-            .collect(),
-        frames: chain.frames().len(),
-        total_mass_kg: chain.total_mass(),
-        bodies: chain
-            .frames()
-            .iter()
-            .filter(|f| f.body.mass > 0.0)
-            .map(|f| (f.name.clone(), f.body.mass))
-            .collect(),
-        backbone_length_m: length,
-        tip_at_zero_m: [tip.position[0], tip.position[1], tip.position[2]],
-        chambers: model
-            .actuation()
-            .map(|act| {
-                act.chambers()
-                    .iter()
-                    .map(|c| {
-                        let t = c.torque_per_pascal();
-                        ChamberInfo {
-                            name: c.name.clone(),
-                            p_min_pa: c.p_min,
-                            p_max_pa: c.p_max,
-                            tau_p_s: c.tau_p,
-                            torque_per_kpa_nm: [t[0] * 1e3, t[1] * 1e3],
-                        }
-                    })
-                    .collect()
-            })
-            .unwrap_or_default(),
-        unactuated_directions: match model.actuation() {
-            Some(act) => act.unactuated_directions(),
-            None => (0..model.nq())
-                .map(|i| {
-                    (0..model.nq())
-                        .map(|j| f64::from(u8::from(i == j)))
-                        .collect()
-                })
-                .collect(),
-        },
-    };
+    let info = RobotInfo::new(model)?;
     if a.json {
         return output::json(&info);
     }
     output::line(format!("robot        {}", info.name))?;
     output::line(format!(
         "dof          {}   ({} chain frames)",
-        info.dof, info.frames
+        info.nq, info.frames
     ))?;
     output::line(format!(
         "moving mass  {:.3} kg   backbone length {:.4} m   tip at q=0 ({:.4}, {:.4}, {:.4}) m",
@@ -240,8 +139,8 @@ fn info(a: InfoArgs) -> anyhow::Result<()> {
         ))?;
     }
     output::line("bodies (kg)")?;
-    for (n, m) in &info.bodies {
-        output::line(format!("  {n:<14} {m:.4}"))?;
+    for b in &info.bodies {
+        output::line(format!("  {:<14} {:.4}", b.name, b.mass_kg))?;
     }
     if !info.chambers.is_empty() {
         output::line("chambers     (pressures in kPa; torque per kPa on (u, v) in N m)")?;

@@ -7,27 +7,19 @@ use std::sync::Arc;
 use anyhow::Context;
 use softplan_model::{RobotModel, SoftArm};
 
-/// Load a robot description: `.toml` (soft arm) or `.urdf` (rigid chain, `tip` names the tip
-/// link). `None` gives the shipped default robot. Errors name the file (and, from the model's
-/// parser, the field and value at fault). Commands that need chambers (plan, check, simulate,
-/// experiment, compare) get the model's `NotPressureActuated` error from the library for a
-/// robot without them.
+/// Load a robot description through the model's format registry (`softplan_model::ROBOT_FORMATS`:
+/// `.toml` soft arm, `.urdf` rigid chain whose tip link `tip` names). `None` gives the shipped
+/// default robot. Errors name the file (and, from the model's parser, the field and value at
+/// fault); a `tip` for a format whose description fixes its tip is refused. Commands that need
+/// chambers (plan, check, simulate, experiment, compare) get the model's `NotPressureActuated`
+/// error from the library for a robot without them.
 pub fn load(path: Option<&Path>, tip: Option<&str>) -> anyhow::Result<Arc<dyn RobotModel>> {
-    let is_urdf = path.is_some_and(|p| {
-        p.extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("urdf"))
-    });
-    if let Some(t) = tip
-        && !is_urdf
-    {
-        anyhow::bail!(
-            "--tip {t} names a URDF link, but robot {} is a TOML soft arm (its tip is the end of its last segment)",
-            path.map_or("robots/bellows_arm.toml (the default)".into(), |p| p
-                .display()
-                .to_string())
-        );
-    }
     let Some(p) = path else {
+        if let Some(t) = tip {
+            anyhow::bail!(
+                "--tip {t} names a URDF link, but the default robot robots/bellows_arm.toml is a TOML soft arm (its tip is the end of its last segment)"
+            );
+        }
         return Ok(Arc::new(SoftArm::default_robot()));
     };
     let model = softplan_model::load_robot(p, tip)

@@ -764,7 +764,7 @@ fn issue15_messages_blame_the_robot_and_print_huge_numbers_compactly() {
 /// same file has no residual.
 #[test]
 fn issue15_check_rate_hz_reports_the_torque_residual_between_knots() {
-    use softplan_model::{RobotModel, SoftArm, algorithms, description::Segment};
+    use softplan_model::{RobotModel, Segment, SoftArm, algorithms};
     let dir = scratch("residual");
     let mut d = SoftArm::default_robot().description().clone();
     if let Segment::SoftJoint(j) = &mut d.segments[0] {

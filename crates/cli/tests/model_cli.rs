@@ -91,7 +91,9 @@ fn default_robot_is_used_without_robot_flag_and_info_works() {
     let (ok, out, err) = softplan(&["model", "info", "--json"]);
     assert!(ok, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-    assert_eq!(v["dof"], 6);
+    assert_eq!(v["nq"], 6);
+    assert_eq!(v["coordinates"][0]["name"], "joint0.u");
+    assert_eq!(v["chambers"][0]["p_max_pa"], 310000.0);
     assert_eq!(v["chambers"].as_array().unwrap().len(), 12);
     let m = v["total_mass_kg"].as_f64().unwrap();
     assert!((m - 12.66).abs() < 0.01);
@@ -169,6 +171,15 @@ fn bad_input_gives_clear_errors() {
     // `--tip` names a URDF tip link in every `model` command (not a position).
     let (ok, _, err) = softplan(&["model", "ik", "--tip", "-0.769,0.075,0.541"]);
     assert!(!ok && err.contains("--target"), "{err}");
+    // A tip link for a soft arm (whose description fixes its tip) is refused, named.
+    for robot in [&["--robot", "robots/bellows_arm.toml"][..], &[]] {
+        let args = [&["model", "info", "--tip", "tool"][..], robot].concat();
+        let (ok, _, err) = softplan(&args);
+        assert!(
+            !ok && err.contains("tool") && err.contains("soft arm"),
+            "{err}"
+        );
+    }
 }
 
 #[test]

@@ -6,21 +6,22 @@
 //! `tau = M qdd + C qd + G + K q + D qd`, i.e. the actuation torque `K_prs p` that produces `qdd`.
 
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
-use num_dual::Dual64;
 
 use crate::actuation::PressureActuation;
 use crate::crba::crba;
 use crate::data::{Data, TipPose};
 use crate::derivatives::rnea_derivatives;
 use crate::error::ModelError;
-use crate::kinematics::{tip_pose, update_kinematics, update_kinematics_from};
+use crate::kinematics::{tip_pose, update_kinematics};
 use crate::model::RobotModel;
-use crate::rnea::{carry_to_root, rnea_pass, rnea_pass_from};
+use crate::rnea::rnea_pass;
 use crate::spatial::{V6, cross, mv};
 
+#[cfg(feature = "dual-reference")]
+pub use crate::dual_reference::inverse_dynamics_derivatives_dual;
 pub use crate::energy::{energy, energy_at_last_configuration};
 
-fn check_len(what: &'static str, expected: usize, got: usize) -> Result<(), ModelError> {
+pub(crate) fn check_len(what: &'static str, expected: usize, got: usize) -> Result<(), ModelError> {
     if expected == got {
         Ok(())
     } else {
@@ -341,8 +342,9 @@ pub fn solve_mass(data: &Data, b: &mut [f64]) -> Result<(), ModelError> {
 /// Analytic: after one kinematics pass, one forward and one backward sweep over the chain in world
 /// coordinates (Carpentier & Mansard) give `tau`, `d tau / d q`, `d tau / d qd` and `M`,
 /// constant-curvature sub-joints included (their `S(q)`, placement and `Sdot` terms; see
-/// docs/architecture.md, "Derivatives"). Allocates nothing. [`inverse_dynamics_derivatives_dual`]
-/// is the dual-number reference it is tested against.
+/// docs/architecture.md, "Derivatives"). Allocates nothing. The dual-number reference it is
+/// tested and benchmarked against is `inverse_dynamics_derivatives_dual` (cargo feature
+/// `dual-reference`, for the crate's own tests and benches).
 pub fn inverse_dynamics_derivatives(
     model: &dyn RobotModel,
     data: &mut Data,
@@ -378,92 +380,6 @@ pub fn inverse_dynamics_derivatives(
             data.dtau_dqd[(i, i)] += p.damping[i];
         }
     }
-    Ok(())
-}
-
-/// The reference for [`inverse_dynamics_derivatives`]: the same results (`data.dtau_dq`,
-/// `data.dtau_dqd`, `data.mass_matrix`, `data.tau`) by forward-mode dual numbers, one dual RNEA
-/// pass per direction (`2 nq` passes, each starting at the first frame its coordinate moves).
-/// Slower; kept for tests and benchmarks.
-pub fn inverse_dynamics_derivatives_dual(
-    model: &dyn RobotModel,
-    data: &mut Data,
-    q: &[f64],
-    qd: &[f64],
-    qdd: &[f64],
-) -> Result<(), ModelError> {
-    // The f64 pass leaves every frame's kinematics, velocity and acceleration in data.ws.
-    inverse_dynamics(model, data, q, qd, qdd)?;
-    let chain = model.chain();
-    let n = chain.nq();
-    // One dual pass per direction (d/dq_j, then d/dqd_j). The frames before the first frame that
-    // moves coordinate j do not depend on it: the pass starts there from the f64 velocity and
-    // acceleration, and the derivative of the force it transmits to frame start - 1 is carried
-    // down to the root through the f64 kinematics.
-    let [qb, qdb, qddb, taub] = &mut data.qd_buf;
-    for i in 0..n {
-        qb[i] = Dual64::from(q[i]);
-        qdb[i] = Dual64::from(qd[i]);
-        qddb[i] = Dual64::from(qdd[i]);
-    }
-    for pass in 0..2 * n {
-        let (j, wrt_q) = (pass % n, pass < n);
-        if wrt_q {
-            qb[j].eps = 1.0;
-        } else {
-            qdb[j].eps = 1.0;
-        }
-        let start = data.first_frame[j];
-        let (v0, a0) = if start == 0 {
-            let g = &chain.root_accel;
-            ([0.0; 6], [0.0, 0.0, 0.0, g[0], g[1], g[2]])
-        } else {
-            (data.ws.v[start - 1], data.ws.a[start - 1])
-        };
-        update_kinematics_from(chain, &mut data.wsd, qb, Some(qdb), false, start);
-        rnea_pass_from(
-            chain,
-            &mut data.wsd,
-            Some(qdb),
-            Some(qddb),
-            taub,
-            start,
-            v0.map(Dual64::from),
-            a0.map(Dual64::from),
-        );
-        for i in 0..n {
-            data.eps[i] = taub[i].eps;
-        }
-        if start > 0 {
-            // The force on frame start - 1, in dual arithmetic: frame start's own transform
-            // depends on coordinate j.
-            let f = data.wsd.local[start].force_to_parent(&data.wsd.f[start]);
-            carry_to_root(chain, &data.ws, start, f.map(|x| x.eps), &mut data.eps);
-        }
-        let out = if wrt_q {
-            &mut data.dtau_dq
-        } else {
-            &mut data.dtau_dqd
-        };
-        for i in 0..n {
-            out[(i, j)] = data.eps[i];
-        }
-        qb[j].eps = 0.0;
-        qdb[j].eps = 0.0;
-    }
-    if let Some(p) = model.passive() {
-        for i in 0..n {
-            data.dtau_dq[(i, i)] += p.stiffness[i];
-            data.dtau_dqd[(i, i)] += p.damping[i];
-        }
-    }
-    update_kinematics(chain, &mut data.ws, q, None, true);
-    crba(
-        chain,
-        &data.ws,
-        &mut data.crba,
-        data.mass_matrix.as_mut_slice(),
-    );
     Ok(())
 }
 
@@ -520,6 +436,7 @@ mod derivative_tests {
     use crate::kinematics::Workspace;
     use crate::rnea::rnea_generic;
     use crate::soft_arm::SoftArm;
+    use num_dual::Dual64;
 
     /// The prefix-skipping derivative passes equal plain full dual passes.
     #[test]

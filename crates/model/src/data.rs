@@ -3,13 +3,13 @@
 //! algorithms of [`crate::algorithms`] write into it.
 
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
-use num_dual::Dual64;
 
 use crate::chain::Chain;
 use crate::crba::CrbaScratch;
 use crate::derivatives::DerivScratch;
+#[cfg(feature = "dual-reference")]
+use crate::dual_reference::DualScratch;
 use crate::kinematics::Workspace;
-use crate::rnea::first_frames;
 
 /// Per-thread scratch and results for one model. Create it with
 /// [`crate::RobotModel::create_data`]; every algorithm writes its result into a named field, and
@@ -17,15 +17,12 @@ use crate::rnea::first_frames;
 #[derive(Clone, Debug)]
 pub struct Data {
     pub(crate) ws: Workspace<f64>,
-    pub(crate) wsd: Workspace<Dual64>,
-    pub(crate) qd_buf: [Vec<Dual64>; 4],
     pub(crate) crba: CrbaScratch,
     /// Scratch of the analytic inverse-dynamics derivatives.
     pub(crate) deriv: DerivScratch,
-    /// First frame moving each coordinate (derivative passes start there).
-    pub(crate) first_frame: Vec<usize>,
-    /// Derivative accumulator of one pass.
-    pub(crate) eps: Vec<f64>,
+    /// Scratch of the dual-number reference (tests and benches only).
+    #[cfg(feature = "dual-reference")]
+    pub(crate) dual: DualScratch,
     /// Row-major Cholesky factor `L` of the mass matrix of the last `forward_dynamics` call (lower
     /// triangle; see [`crate::algorithms::solve_mass`]).
     pub(crate) mass_chol: Vec<f64>,
@@ -64,20 +61,12 @@ impl Data {
     /// Scratch for a model with the given chain.
     pub fn new(chain: &Chain) -> Self {
         let n = chain.nq();
-        let first_frame = first_frames(chain);
         Data {
             ws: Workspace::new(chain),
-            wsd: Workspace::new(chain),
-            qd_buf: [
-                vec![Dual64::from(0.0); n],
-                vec![Dual64::from(0.0); n],
-                vec![Dual64::from(0.0); n],
-                vec![Dual64::from(0.0); n],
-            ],
             crba: CrbaScratch::new(chain),
             deriv: DerivScratch::new(chain),
-            first_frame,
-            eps: vec![0.0; n],
+            #[cfg(feature = "dual-reference")]
+            dual: DualScratch::new(chain),
             mass_chol: vec![0.0; n * n],
             mass_chol_valid: false,
             tau: DVector::zeros(n),

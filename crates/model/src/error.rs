@@ -72,11 +72,32 @@ pub enum ModelError {
         /// What is unsupported, naming the element.
         what: String,
     },
-    /// A file whose extension names no known description format.
-    #[error("{path}: unknown robot description format (expected .toml or .urdf)", path = path.display())]
+    /// A file extension (or format name) that names no robot description format of
+    /// `softplan_model::ROBOT_FORMATS`.
+    #[error(
+        "{source_name}: unknown robot description format {given} (expected {known})",
+        given = shown_extension(extension.as_deref())
+    )]
     UnknownFormat {
-        /// The path.
-        path: PathBuf,
+        /// The file path or `<string>`.
+        source_name: String,
+        /// The extension or format name given (`None`: the path has no extension).
+        extension: Option<String>,
+        /// The known formats, e.g. `.toml (soft arm) or .urdf (rigid chain)`.
+        known: String,
+    },
+    /// A tip link was chosen for a description format whose descriptions fix their own tip (a
+    /// soft arm's tip is its tool point after the last segment).
+    #[error(
+        "{source_name}: tip link `{tip}` was given, but a {format} description has no tip link to choose (its tip is fixed by the description)"
+    )]
+    TipNotApplicable {
+        /// The file path or `<string>`.
+        source_name: String,
+        /// The tip link asked for.
+        tip: String,
+        /// The format, e.g. `soft arm (.toml)`.
+        format: String,
     },
     /// `solve_mass` was called on a `Data` that holds no mass-matrix factorization (no
     /// `forward_dynamics` call yet, or the last one failed).
@@ -88,6 +109,14 @@ pub enum ModelError {
         /// The robot's name.
         robot: String,
     },
+}
+
+/// `` `.sdf` `` or `(no file extension)` for [`ModelError::UnknownFormat`].
+fn shown_extension(extension: Option<&str>) -> String {
+    match extension {
+        Some(e) => format!("`.{}`", e.strip_prefix('.').unwrap_or(e)),
+        None => "(no file extension)".into(),
+    }
 }
 
 impl From<softplan_dense::NotPositiveDefinite> for ModelError {

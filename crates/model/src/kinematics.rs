@@ -10,7 +10,7 @@ use crate::spatial::{Pose, V3, V6, lift3, lift33, zero6};
 /// Scratch for one scalar type: per-frame local poses, motion subspaces, velocity-product terms,
 /// velocities, accelerations, forces and world poses. Created once per chain; reused.
 #[derive(Clone, Debug)]
-pub struct Workspace<T> {
+pub(crate) struct Workspace<T> {
     pub(crate) local: Vec<Pose<T>>,
     pub(crate) s: Vec<[V6<T>; 2]>,
     pub(crate) c_j: Vec<V6<T>>,
@@ -22,7 +22,7 @@ pub struct Workspace<T> {
 
 impl<T: Scalar> Workspace<T> {
     /// Scratch sized for `chain`.
-    pub fn new(chain: &Chain) -> Self {
+    pub(crate) fn new(chain: &Chain) -> Self {
         let n = chain.frames.len();
         Workspace {
             local: vec![Pose::identity(); n],
@@ -210,10 +210,4 @@ pub(crate) fn tip_pose<T: Scalar>(chain: &Chain, ws: &Workspace<T>) -> Pose<T> {
         .copied()
         .unwrap_or_else(|| lift_pose(&chain.base));
     last.compose(&lift_pose(&chain.tip))
-}
-
-/// Tip position in the world at `q`, for any scalar (dual numbers give exact tip Jacobians).
-pub fn tip_position_generic<T: Scalar>(chain: &Chain, ws: &mut Workspace<T>, q: &[T]) -> V3<T> {
-    update_kinematics(chain, ws, q, None, true);
-    tip_pose(chain, ws).p
 }

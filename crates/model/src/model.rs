@@ -3,8 +3,8 @@
 use crate::actuation::PressureActuation;
 use crate::chain::Chain;
 use crate::data::Data;
-use crate::description::RobotDescription;
 use crate::error::ModelError;
+use crate::perturbable::PerturbableModel;
 
 /// Linear passive elements per coordinate: `tau_passive = K (q - q_rest) + D qd` with diagonal
 /// stiffness `K` \[N m/rad\] and damping `D` \[N m s/rad\].
@@ -75,10 +75,10 @@ pub trait RobotModel: Send + Sync + std::fmt::Debug {
                 robot: self.name().to_string(),
             })
     }
-    /// The soft-arm description this model was compiled from, if any: what a tool that varies
-    /// the robot's physical parameters (the simulator's model-mismatch plant) edits and
-    /// recompiles. Models that are not built from a [`RobotDescription`] return `None`.
-    fn robot_description(&self) -> Option<&RobotDescription> {
+    /// The model as a [`PerturbableModel`], if it can be rebuilt with changed physical
+    /// parameters (what the simulator's model-mismatch plant needs; [`crate::SoftArm`] can).
+    /// `None` by default: a model, or a wrapper of one, has the capability only when it says so.
+    fn as_perturbable(&self) -> Option<&dyn PerturbableModel> {
         None
     }
     /// Number of coordinates (= velocities).

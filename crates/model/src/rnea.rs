@@ -3,7 +3,9 @@
 //! projects them onto the joints, and the partial sweeps the derivative passes use.
 
 use crate::chain::{Chain, JointKind};
-use crate::kinematics::{Workspace, joint_motion, update_kinematics};
+#[cfg(test)]
+use crate::kinematics::update_kinematics;
+use crate::kinematics::{Workspace, joint_motion};
 use crate::scalar::Scalar;
 use crate::spatial::{Inertia, V6, add6, cross_force, cross_motion, zero6};
 
@@ -131,8 +133,10 @@ fn body_force<T: Scalar>(body: &Inertia, v: &V6<T>, a: &V6<T>, moving: bool) -> 
 }
 
 /// Full RNEA for any scalar: kinematics at `(q, qd)` and `tau = M qdd + C qd + G` (gravity when
-/// `gravity`). Zero `qd` / `qdd` may be given as `None`.
-pub fn rnea_generic<T: Scalar>(
+/// `gravity`). Zero `qd` / `qdd` may be given as `None`. The plain dual-number reference of the
+/// crate's unit tests.
+#[cfg(test)]
+pub(crate) fn rnea_generic<T: Scalar>(
     chain: &Chain,
     ws: &mut Workspace<T>,
     q: &[T],
@@ -145,6 +149,7 @@ pub fn rnea_generic<T: Scalar>(
     rnea_pass(chain, ws, qd, qdd, gravity, tau);
 }
 
+#[cfg(feature = "dual-reference")]
 /// Carry a force (or its derivative) `e`, expressed in frame `start - 1`, down to the root
 /// through the frames `0..start` of an updated f64 workspace, adding `alpha S^T e` of each of them
 /// to `tau`: when only the frames `start..` depend on a direction, the frames before add nothing
@@ -164,6 +169,7 @@ pub(crate) fn carry_to_root(
     }
 }
 
+#[cfg(feature = "dual-reference")]
 /// For each coordinate, the first frame whose joint moves it (0 if none does).
 pub(crate) fn first_frames(chain: &Chain) -> Vec<usize> {
     let mut first = vec![usize::MAX; chain.nq()];

@@ -5,7 +5,7 @@ mod common;
 
 use std::path::PathBuf;
 
-use softplan_model::soft_arm::DEFAULT_ROBOT_TOML;
+use softplan_model::DEFAULT_ROBOT_TOML;
 use softplan_model::{ModelError, load_robot};
 
 /// Write `text` to a file named `name` in the test's scratch directory.
@@ -385,13 +385,19 @@ fn path_that_does_not_exist() {
 
 #[test]
 fn unknown_extension() {
-    for name in ["robot.sdf", "robot", "robot.xml"] {
+    for (name, given) in [
+        ("robot.sdf", "`.sdf`"),
+        ("robot", "(no file extension)"),
+        ("robot.xml", "`.xml`"),
+    ] {
         let path = write(name, URDF_OK);
         let e = load_robot(&path, None).unwrap_err();
         assert!(matches!(e, ModelError::UnknownFormat { .. }), "{e:?}");
         let msg = e.to_string();
         assert!(
-            msg.contains(&path.display().to_string()) && msg.contains(".toml or .urdf"),
+            msg.contains(&path.display().to_string())
+                && msg.contains(given)
+                && msg.contains(".toml (soft arm) or .urdf (rigid chain)"),
             "{msg}"
         );
     }

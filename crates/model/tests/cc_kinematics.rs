@@ -188,7 +188,7 @@ fn k_prs_from_fiber_arc_lengths() {
         .segments
         .iter()
         .filter_map(|s| match s {
-            softplan_model::description::Segment::SoftJoint(j) => Some(j.length),
+            softplan_model::Segment::SoftJoint(j) => Some(j.length),
             _ => None,
         })
         .collect();

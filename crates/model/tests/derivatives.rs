@@ -55,8 +55,8 @@ fn pose(rot: [[f64; 3]; 3], p: [f64; 3]) -> Pose<f64> {
 impl Mixed {
     fn new() -> Self {
         let eye = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-        let tilt = softplan_model::spatial::rpy(0.2, -0.3, 0.4);
-        let tilt2 = softplan_model::spatial::rpy(-0.1, 0.25, 0.7);
+        let tilt = softplan_model::rpy(0.2, -0.3, 0.4);
+        let tilt2 = softplan_model::rpy(-0.1, 0.25, 0.7);
         let disk = body(0.3, [0.0; 3], [0.002, 0.002, 0.003], 0.0);
         let cc = |coord: usize, fraction: f64, length: f64| JointKind::ConstantCurvature {
             coord,
@@ -133,10 +133,7 @@ impl Mixed {
             },
         ];
         let n = 7;
-        let base = pose(
-            softplan_model::spatial::rpy(0.1, 0.2, -0.3),
-            [0.1, 0.0, 0.5],
-        );
+        let base = pose(softplan_model::rpy(0.1, 0.2, -0.3), [0.1, 0.0, 0.5]);
         let chain = Chain::new(
             frames,
             n,

@@ -4,8 +4,8 @@
 mod common;
 
 use nalgebra::DVector;
+use softplan_model::Segment;
 use softplan_model::algorithms::{forward_dynamics, forward_kinematics, frame_poses, mass_matrix};
-use softplan_model::description::Segment;
 use softplan_model::{RobotModel, SoftArm};
 
 /// Total energy: kinetic `qd^T M qd / 2`, gravity `-sum m g . x_com`, springs `q^T K q / 2`.

@@ -19,9 +19,9 @@ use softplan_model::algorithms::{
     forward_kinematics, gravity, inverse_dynamics, mass_matrix, rnea,
 };
 use softplan_model::cc::cc_pose;
-use softplan_model::description::{Placement, Segment};
-use softplan_model::spatial::{axis_angle, rpy};
+use softplan_model::{Placement, Segment};
 use softplan_model::{Pose, RobotDescription, RobotModel, Scalar, SoftArm};
+use softplan_model::{axis_angle, rpy};
 
 /// One rigid body of the reference model: its inertia in its own frame.
 struct Body {

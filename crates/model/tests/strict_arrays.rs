@@ -3,7 +3,7 @@
 //! names its full key path; huge numbers print in scientific notation.
 
 use softplan_model::RobotDescription;
-use softplan_model::soft_arm::{DEFAULT_ROBOT_TOML, SoftArm};
+use softplan_model::{DEFAULT_ROBOT_TOML, SoftArm};
 
 fn with(from: &str, to: &str) -> String {
     assert!(

@@ -3,8 +3,8 @@
 
 use proptest::prelude::*;
 use softplan_model::algorithms::{forward_kinematics, inverse_dynamics, mass_matrix};
-use softplan_model::description::{Placement, Segment};
 use softplan_model::{Bias, RobotDescription, RobotModel, SoftArm};
+use softplan_model::{Placement, Segment};
 
 fn outputs(arm: &SoftArm) -> Vec<f64> {
     let mut d = arm.create_data();

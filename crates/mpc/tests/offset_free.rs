@@ -9,7 +9,7 @@ mod common;
 
 use std::sync::Arc;
 
-use softplan_model::{SoftArm, description::Segment};
+use softplan_model::{Segment, SoftArm};
 use softplan_mpc::{MpcController, MpcSettings, ObserverSettings, Target, TrackReference};
 use softplan_sim::{PlantSettings, Simulation};
 

@@ -72,23 +72,23 @@ impl StaticIkSettings {
                 "must be finite and > 0",
             ));
         }
-        if self.ik_seeds == 0 || self.ik_seeds > softplan_model::MAX_IK_SEEDS {
+        if self.ik_seeds == 0 || self.ik_seeds > softplan_model::limits::MAX_IK_SEEDS {
             return Err(PlanError::setting(
                 "ik_seeds",
                 self.ik_seeds,
                 &format!(
                     "must be in 1..={} (the size limit)",
-                    softplan_model::MAX_IK_SEEDS
+                    softplan_model::limits::MAX_IK_SEEDS
                 ),
             ));
         }
-        if self.max_iterations > softplan_model::MAX_IK_ITERATIONS {
+        if self.max_iterations > softplan_model::limits::MAX_IK_ITERATIONS {
             return Err(PlanError::setting(
                 "max_iterations",
                 self.max_iterations,
                 &format!(
                     "must be at most {} (the size limit)",
-                    softplan_model::MAX_IK_ITERATIONS
+                    softplan_model::limits::MAX_IK_ITERATIONS
                 ),
             ));
         }

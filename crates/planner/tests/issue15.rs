@@ -47,7 +47,7 @@ fn issue15_moving_start_lag_bound() {
 /// planner refuses the start.
 #[test]
 fn issue15_start_violations_include_the_torque_residual() {
-    use softplan_model::description::Segment;
+    use softplan_model::Segment;
     use softplan_planner::{BoundKind, PlanError};
     let mut d = SoftArm::default_robot().description().clone();
     match &mut d.segments[0] {

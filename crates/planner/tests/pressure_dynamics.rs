@@ -1,8 +1,8 @@
 //! Slower pressure dynamics (larger `tau_p`) or a tighter constant rate box make the plan slower,
 //! not infeasible.
 
+use softplan_model::Segment;
 use softplan_model::SoftArm;
-use softplan_model::description::Segment;
 use softplan_planner::{CheckSettings, PlanOutcome, Planner, RateLimit, preset};
 
 fn arm_with_lag_scale(scale: f64) -> SoftArm {

@@ -2,7 +2,7 @@
 //! violation, and the planner constrains it to zero with equality rows (or refuses a backend
 //! that cannot take them).
 
-use softplan_model::{RobotModel, SoftArm, description::Segment};
+use softplan_model::{RobotModel, Segment, SoftArm};
 use softplan_planner::{
     BoundKind, CheckSettings, JointTrajectory, PlanError, Planner, StartState, Task,
     check_trajectory, preset,

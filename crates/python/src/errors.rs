@@ -93,12 +93,25 @@ pub fn model(py: Python<'_>, e: ModelError) -> PyErr {
             &[("file", s(source_name))],
             "Unsupported",
         ),
-        ModelError::UnknownFormat { path } => raise(
+        ModelError::UnknownFormat {
+            source_name,
+            extension,
+            ..
+        } => raise(
             py,
             "RobotFileError",
             &msg,
-            &[("file", s(path.display()))],
+            &[("file", s(source_name)), ("value", extension.clone())],
             "UnknownFormat",
+        ),
+        ModelError::TipNotApplicable {
+            source_name, tip, ..
+        } => raise(
+            py,
+            "RobotFileError",
+            &msg,
+            &[("file", s(source_name)), ("value", s(tip))],
+            "TipNotApplicable",
         ),
         ModelError::NotPressureActuated { robot } => raise(
             py,

@@ -7,7 +7,7 @@ use nalgebra::{DMatrix, DVector};
 use pyo3::prelude::*;
 use serde_json::json;
 use softplan_model::algorithms as alg;
-use softplan_model::{IkSettings, ModelError, RobotModel, SoftArm, UrdfChain};
+use softplan_model::{IkSettings, ModelError, RobotInfo, RobotModel, SoftArm};
 
 use crate::convert::{from_json, to_py};
 use crate::errors;
@@ -41,7 +41,8 @@ impl Robot {
 
 #[pymethods]
 impl Robot {
-    /// Load a robot description file: `.toml` (soft arm) or `.urdf` (`tip` names the tip link).
+    /// Load a robot description file through the model's format registry: `.toml` (soft arm) or
+    /// `.urdf` (`tip` names the tip link).
     #[staticmethod]
     #[pyo3(signature = (path, tip=None))]
     fn load(py: Python<'_>, path: PathBuf, tip: Option<String>) -> PyResult<Self> {
@@ -56,25 +57,21 @@ impl Robot {
         Robot::new(Arc::new(SoftArm::default_robot()))
     }
 
-    /// A soft arm from TOML text; `source_name` names it in errors.
+    /// A robot from description text of the format named `format` (a file extension of the
+    /// model's format registry: `toml` soft arm, `urdf` rigid chain whose tip link `tip` names);
+    /// `source_name` names it in errors.
     #[staticmethod]
-    #[pyo3(signature = (text, source_name="<string>"))]
-    fn from_toml(py: Python<'_>, text: &str, source_name: &str) -> PyResult<Self> {
-        let arm = SoftArm::from_toml_str(text, source_name).map_err(|e| errors::model(py, e))?;
-        Ok(Robot::new(Arc::new(arm)))
-    }
-
-    /// A rigid chain from URDF text; `tip` names the tip link (default: the chain's end).
-    #[staticmethod]
-    #[pyo3(signature = (text, source_name="<string>", tip=None))]
-    fn from_urdf(
+    #[pyo3(signature = (text, format, source_name="<string>", tip=None))]
+    fn from_text(
         py: Python<'_>,
         text: &str,
+        format: &str,
         source_name: &str,
         tip: Option<&str>,
     ) -> PyResult<Self> {
-        let c = UrdfChain::from_str(text, source_name, tip).map_err(|e| errors::model(py, e))?;
-        Ok(Robot::new(Arc::new(c)))
+        let m = softplan_model::load_robot_str(text, format, source_name, tip)
+            .map_err(|e| errors::model(py, e))?;
+        Ok(Robot::new(Arc::from(m)))
     }
 
     /// Short name of the robot.
@@ -102,39 +99,13 @@ impl Robot {
         (l.lower.clone(), l.upper.clone())
     }
 
-    /// The model's facts as a dict: name, coordinates, limits, passive elements, chambers
-    /// (name, p_min, p_max, tau_p [s] ...), allocation matrices, description TOML.
+    /// The model's facts as a dict: the model crate's `RobotInfo` (name, `nq`, coordinates with
+    /// their limits, bodies, backbone length, passive elements, chambers with `p_min_pa`,
+    /// `p_max_pa`, `tau_p_s` ..., the actuation matrices, the unactuated directions): the same
+    /// keys as `softplan model info --json`.
     fn info(&self, py: Python<'_>) -> PyResult<PyObject> {
-        let m = self.m();
-        let passive = m
-            .passive()
-            .map(|p| json!({"stiffness": p.stiffness, "damping": p.damping, "rest": p.rest}));
-        let act = m.actuation().map(|a| {
-            json!({
-                "chambers": a.chambers().iter().map(|c| json!({
-                    "name": c.name, "coord": c.coord, "angle": c.angle,
-                    "moment_arm": c.moment_arm, "area": c.area, "count": c.count,
-                    "p_min": c.p_min, "p_max": c.p_max, "tau_p": c.tau_p,
-                })).collect::<Vec<_>>(),
-                "pressure_to_torque": rows(a.pressure_to_torque()),
-                "allocation_matrix": rows(a.allocation_matrix()),
-                "bias_pressures": vec(a.bias_pressures()),
-                "p_min": a.p_min().collect::<Vec<_>>(),
-                "p_max": a.p_max().collect::<Vec<_>>(),
-                "unactuated_directions": a.unactuated_directions(),
-            })
-        });
-        let description = m.robot_description().and_then(|d| d.to_toml_string().ok());
-        let v = json!({
-            "name": m.name(),
-            "nq": m.nq(),
-            "coordinates": m.coordinate_names(),
-            "limits": {"lower": m.limits().lower, "upper": m.limits().upper},
-            "passive": passive,
-            "actuation": act,
-            "description_toml": description,
-        });
-        to_py(py, &v)
+        let info = RobotInfo::new(self.m()).map_err(|e| errors::model(py, e))?;
+        to_py(py, &info)
     }
 
     /// Every quantity of the state `(q, qd, qdd)`: tip pose, full Eq. 1 torque `tau`, passive

@@ -93,11 +93,20 @@ def test_ik_round_trip(arm):
     assert np.all(sol.q >= lo) and np.all(sol.q <= hi)
 
 
-def test_toml_round_trip(arm):
-    toml = arm.info()["description_toml"]
-    again = softplan.Robot.from_toml(toml)
+def test_text_and_pickle_round_trip(arm, root):
+    import pickle
+
+    text = (root / "robots" / "bellows_arm.toml").read_text()
     q, qd, qdd = random_state(arm)
-    np.testing.assert_array_equal(again.eval(q, qd, qdd).pressures, arm.eval(q, qd, qdd).pressures)
+    for robot in [softplan.Robot.from_toml(text), softplan.Robot.from_text(text, "toml"), arm]:
+        again = pickle.loads(pickle.dumps(robot))
+        np.testing.assert_array_equal(again.eval(q, qd, qdd).pressures, arm.eval(q, qd, qdd).pressures)
+    # URDF text pickles too (with its tip link), and the info has the CLI's keys.
+    chain = softplan.Robot.from_urdf(URDF, "pendulum.urdf", "arm")
+    assert pickle.loads(pickle.dumps(chain)).nq == 1
+    info = arm.info()
+    assert info["nq"] == 6 and info["coordinates"][0]["name"] == "joint0.u"
+    assert info["chambers"][0]["p_max_pa"] == 310000.0 and len(arm.chamber_names) == 12
 
 
 URDF = """<robot name="pendulum">

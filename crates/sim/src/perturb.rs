@@ -12,8 +12,7 @@ use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
 use softplan_model::{
-    Chain, JointLimits, PassiveElements, PressureActuation, RobotDescription, RobotModel, SoftArm,
-    description::Segment,
+    Chain, JointLimits, ParameterKind, PassiveElements, PressureActuation, RobotModel,
 };
 
 use crate::error::{SimError, check};
@@ -197,108 +196,66 @@ impl PlantSettings {
 
     /// The plant's robot: `model` with its parameters perturbed, and the record of every draw.
     ///
-    /// A model built from a soft-arm description ([`RobotModel::robot_description`]) is rebuilt
-    /// from its perturbed description (named `<name> (plant, seed <seed>)`). Any other
-    /// pressure-actuated model is used as it is when no parameter is perturbed, and refused with
-    /// [`SimError::UnsupportedModel`] otherwise.
+    /// A model with the capability ([`RobotModel::as_perturbable`], a soft arm) is rebuilt from
+    /// its parameters, each multiplied by its factor (named `<name> (plant, seed <seed>)`). Any
+    /// other pressure-actuated model is used as it is when no parameter is perturbed, and refused
+    /// with [`SimError::UnsupportedModel`] otherwise.
     fn perturb_parameters(
         &self,
         model: &Arc<dyn RobotModel>,
     ) -> Result<(Arc<dyn RobotModel>, Vec<Perturbation>), SimError> {
         self.validate()?;
-        let Some(description) = model.robot_description() else {
+        let Some(perturbable) = model.as_perturbable() else {
             if self.is_unperturbed() {
                 return Ok((Arc::clone(model), Vec::new()));
             }
             return Err(SimError::UnsupportedModel {
                 robot: model.name().to_string(),
-                reason: "perturbing its parameters needs a soft-arm description \
-                         (RobotModel::robot_description); use the nominal plant"
+                reason: "perturbing its parameters needs a model that can be rebuilt with \
+                         changed parameters (softplan_model::PerturbableModel, as a soft arm \
+                         is); use the nominal plant"
                     .into(),
             });
         };
-        let mut d: RobotDescription = description.clone();
         let mut rng = Rng::new(self.seed, 0x5eed_0001);
         let mut record = Vec::new();
-        let mut draw = |path: String, x: &mut f64, delta: f64, rng: &mut Rng| {
+        let mut values = Vec::new();
+        for p in perturbable.parameters() {
+            let delta = self.half_width(p.kind);
             let f = if delta > 0.0 {
                 rng.uniform_in(1.0 - delta, 1.0 + delta)
             } else {
                 1.0
             };
-            let nominal = *x;
-            *x *= f;
+            let actual = p.value * f;
             if delta > 0.0 {
                 record.push(Perturbation {
-                    parameter: path,
-                    nominal,
-                    actual: *x,
+                    parameter: p.path,
+                    nominal: p.value,
+                    actual,
                     factor: f,
                 });
             }
-        };
-        for (si, seg) in d.segments.iter_mut().enumerate() {
-            match seg {
-                Segment::SoftJoint(j) => {
-                    draw(
-                        format!("segment[{si}].mass"),
-                        &mut j.mass,
-                        self.mass,
-                        &mut rng,
-                    );
-                    for a in 0..2 {
-                        draw(
-                            format!("segment[{si}].stiffness[{a}]"),
-                            &mut j.stiffness[a],
-                            self.stiffness,
-                            &mut rng,
-                        );
-                    }
-                    for a in 0..2 {
-                        draw(
-                            format!("segment[{si}].damping[{a}]"),
-                            &mut j.damping[a],
-                            self.damping,
-                            &mut rng,
-                        );
-                    }
-                    for (ci, c) in j.chambers.iter_mut().enumerate() {
-                        draw(
-                            format!("segment[{si}].chamber[{ci}].area"),
-                            &mut c.area,
-                            self.pressure_gain,
-                            &mut rng,
-                        );
-                        draw(
-                            format!("segment[{si}].chamber[{ci}].tau_p"),
-                            &mut c.tau_p,
-                            self.tau_p,
-                            &mut rng,
-                        );
-                    }
-                }
-                Segment::RigidLink(l) => {
-                    let before = l.mass;
-                    draw(
-                        format!("segment[{si}].mass"),
-                        &mut l.mass,
-                        self.mass,
-                        &mut rng,
-                    );
-                    if before > 0.0 {
-                        let f = l.mass / before;
-                        for x in l.inertia.iter_mut() {
-                            *x *= f;
-                        }
-                    }
-                }
-            }
+            values.push(actual);
         }
-        let name = format!("{} (plant, seed {})", d.name, self.seed);
-        d.name = name.clone();
-        let arm = SoftArm::from_description(d, &name)
+        let name = format!("{} (plant, seed {})", model.name(), self.seed);
+        let plant = perturbable
+            .with_parameters(&values, &name)
             .map_err(SimError::model("building the perturbed plant"))?;
-        Ok((Arc::new(arm), record))
+        Ok((Arc::from(plant), record))
+    }
+
+    /// The relative half-width of the factors of one kind of parameter.
+    fn half_width(&self, kind: ParameterKind) -> f64 {
+        match kind {
+            ParameterKind::Mass => self.mass,
+            ParameterKind::Stiffness => self.stiffness,
+            ParameterKind::Damping => self.damping,
+            ParameterKind::PressureGain => self.pressure_gain,
+            ParameterKind::PressureTimeConstant => self.tau_p,
+            // A kind this build does not perturb keeps its value.
+            _ => 0.0,
+        }
     }
 }
 
@@ -372,15 +329,12 @@ impl RobotModel for OffsetPlant {
     fn actuation(&self) -> Option<&PressureActuation> {
         self.inner.actuation()
     }
-    fn robot_description(&self) -> Option<&RobotDescription> {
-        // The description has no rest angles: rebuilding from it would drop the offset.
-        None
-    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use softplan_model::{PerturbableModel, SoftArm};
 
     #[test]
     fn nominal_changes_nothing_and_hardware_like_is_seeded() {
@@ -388,15 +342,24 @@ mod tests {
         let arm: Arc<dyn RobotModel> = Arc::new(soft.clone());
         let (p, rec) = PlantSettings::nominal().perturb(&arm).unwrap();
         assert!(rec.is_empty());
-        assert_eq!(
-            p.robot_description().unwrap().segments,
-            soft.description().segments
-        );
+        let params = |m: &Arc<dyn RobotModel>| m.as_perturbable().unwrap().parameters();
+        assert_eq!(params(&p), soft.parameters());
+        assert_eq!(p.name(), "bellows_arm (plant, seed 0)");
         let hw = PlantSettings::hardware_like();
         let (a, ra) = hw.perturb(&arm).unwrap();
         let (b, rb) = hw.perturb(&arm).unwrap();
         assert_eq!(ra, rb);
-        assert_eq!(a.robot_description(), b.robot_description());
+        assert_eq!(params(&a), params(&b));
+        assert_ne!(params(&a), soft.parameters());
+        // Every record names a parameter and holds the plant's value.
+        let plant = params(&a);
+        for r in &ra {
+            assert!(
+                plant
+                    .iter()
+                    .any(|x| x.path == r.parameter && x.value == r.actual)
+            );
+        }
         // 3 masses of soft joints + 2 links, 6 stiffness, 6 damping, 12 areas, 12 tau_p.
         assert_eq!(ra.len(), 5 + 6 + 6 + 12 + 12);
         for r in &ra {
@@ -442,7 +405,15 @@ mod tests {
         .perturb(&arm)
         .unwrap();
         assert_eq!(p0.passive(), arm.passive());
-        assert!(p0.robot_description().is_some());
+        assert!(p0.as_perturbable().is_some());
+        // A plant with an offset cannot be rebuilt from parameters (that would drop the offset):
+        // perturbing it again is refused, not silently done without the offset.
+        let (offset_plant, _) = s.perturb(&arm).unwrap();
+        assert!(offset_plant.as_perturbable().is_none());
+        let e = PlantSettings::hardware_like()
+            .perturb(&offset_plant)
+            .unwrap_err();
+        assert!(matches!(e, SimError::UnsupportedModel { .. }), "{e}");
         let e = PlantSettings {
             torque_offset: vec![0.1],
             ..PlantSettings::nominal()

@@ -3,9 +3,10 @@
 //! with typed errors naming the field and value) and [`compile`] (the chain of constant-curvature
 //! sub-joints and rigid links, the coordinates, limits, passive elements and chambers).
 
-pub(crate) mod compile;
-pub mod description;
-pub(crate) mod validate;
+mod compile;
+pub(crate) mod description;
+mod parameters;
+mod validate;
 
 use std::path::Path;
 
@@ -16,6 +17,7 @@ use crate::actuation::PressureActuation;
 use crate::chain::Chain;
 use crate::error::ModelError;
 use crate::model::{JointLimits, PassiveElements, RobotModel};
+use crate::perturbable::PerturbableModel;
 
 /// The default robot shipped with softplan: the BYU 3-joint bellows arm of model-spec §4.
 pub const DEFAULT_ROBOT_TOML: &str = include_str!("../../../../robots/bellows_arm.toml");
@@ -97,7 +99,7 @@ impl RobotModel for SoftArm {
     fn actuation(&self) -> Option<&PressureActuation> {
         self.actuation.as_ref()
     }
-    fn robot_description(&self) -> Option<&RobotDescription> {
-        Some(&self.description)
+    fn as_perturbable(&self) -> Option<&dyn PerturbableModel> {
+        Some(self)
     }
 }

@@ -142,33 +142,50 @@ class Robot:
     (3,)
     """
 
-    def __init__(self, native: "_native.Robot", source: Optional[str] = None) -> None:
+    def __init__(
+        self,
+        native: "_native.Robot",
+        source: Optional[str] = None,
+        made: Optional[Tuple[Any, Tuple[Any, ...]]] = None,
+    ) -> None:
         self._native = native
         self.source = source
         """The file it was loaded from (``None`` for the default robot or text)."""
+        self._made = made  # the constructor and its arguments: how pickling rebuilds it
 
     # -- loading -----------------------------------------------------------------------------
     @classmethod
     def load(cls, path: PathLike, tip: Optional[str] = None) -> "Robot":
-        """Load ``.toml`` (soft arm) or ``.urdf`` (rigid chain; ``tip`` names the tip link).
+        """Load a description file by its extension (the model's format registry): ``.toml``
+        (soft arm) or ``.urdf`` (rigid chain; ``tip`` names the tip link).
 
         Raises :class:`~softplan.errors.RobotFileError` naming the file, field and value."""
-        return cls(_native.Robot.load(os.fspath(path), tip), os.fspath(path))
+        p = os.fspath(path)
+        return cls(_native.Robot.load(p, tip), p, (Robot.load, (p, tip)))
 
     @classmethod
     def default(cls) -> "Robot":
         """The shipped default robot (``robots/bellows_arm.toml``, the paper's arm)."""
-        return cls(_native.Robot.default_robot())
+        return cls(_native.Robot.default_robot(), None, (Robot.default, ()))
+
+    @classmethod
+    def from_text(
+        cls, text: str, format: str, source_name: str = "<string>", tip: Optional[str] = None
+    ) -> "Robot":
+        """A robot from description text of the format named ``format`` (an extension of the
+        format registry: ``"toml"``, ``"urdf"``); ``source_name`` names it in errors."""
+        native = _native.Robot.from_text(text, format, source_name, tip)
+        return cls(native, None, (Robot.from_text, (text, format, source_name, tip)))
 
     @classmethod
     def from_toml(cls, text: str, source_name: str = "<string>") -> "Robot":
         """A soft arm from TOML text (``source_name`` names it in errors)."""
-        return cls(_native.Robot.from_toml(text, source_name))
+        return cls.from_text(text, "toml", source_name)
 
     @classmethod
     def from_urdf(cls, text: str, source_name: str = "<string>", tip: Optional[str] = None) -> "Robot":
         """A rigid chain from URDF text."""
-        return cls(_native.Robot.from_urdf(text, source_name, tip))
+        return cls.from_text(text, "urdf", source_name, tip)
 
     # -- facts -------------------------------------------------------------------------------
     @property
@@ -193,15 +210,17 @@ class Robot:
         return _arr(lo), _arr(hi)
 
     def info(self) -> Dict[str, Any]:
-        """Everything the model knows: passive elements, chambers (``name``, ``p_min``,
-        ``p_max``, ``tau_p`` ...), allocation matrices, the description as TOML."""
+        """Everything the model knows, with the keys of ``softplan model info --json``: ``name``,
+        ``nq``, ``coordinates`` (``name``, ``lower``, ``upper``), ``bodies``, ``total_mass_kg``,
+        ``backbone_length_m``, ``passive``, ``chambers`` (``name``, ``p_min_pa``, ``p_max_pa``,
+        ``tau_p_s`` ...), ``actuation`` (the allocation matrices) and
+        ``unactuated_directions``."""
         return self._native.info()
 
     @property
     def chamber_names(self) -> List[str]:
         """Chamber names (empty for a robot without pressure actuation)."""
-        act = self.info()["actuation"]
-        return [c["name"] for c in act["chambers"]] if act else []
+        return [c["name"] for c in self.info()["chambers"]]
 
     # -- evaluations -------------------------------------------------------------------------
     def eval(self, q: ArrayLike, qd: Optional[ArrayLike] = None, qdd: Optional[ArrayLike] = None) -> Eval:
@@ -302,13 +321,11 @@ class Robot:
         return f"Robot(name={self.name!r}, nq={self.nq})"
 
     def __reduce__(self) -> Any:
-        # Pickling (Ray ships robots to workers): by file when loaded from one, else by TOML.
-        if self.source is not None:
-            return (Robot.load, (self.source,))
-        toml = self.info().get("description_toml")
-        if toml is not None:
-            return (Robot.from_toml, (toml, self.name))
-        raise TypeError("a robot made from URDF text cannot be pickled; load it from a file")
+        # Pickling (Ray ships robots to workers): the constructor it was made by, with its
+        # arguments (the file and tip link, or the text and its format).
+        if self._made is None:
+            raise TypeError("this robot was not made by Robot.load, default or from_text")
+        return self._made
 
 
 # --------------------------------------------------------------------------------------------

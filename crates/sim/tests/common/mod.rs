@@ -3,7 +3,7 @@
 
 use std::sync::Arc;
 
-use softplan_model::{RobotModel, SoftArm, description::Segment};
+use softplan_model::{RobotModel, Segment, SoftArm};
 use softplan_sim::{IntegratorSettings, Plant, ValveSettings};
 
 /// The default arm with every joint's damping set to `factor` times its value.
