@@ -8,6 +8,7 @@
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 use crate::actuation::PressureActuation;
+use crate::checks::{check_args, check_len};
 use crate::crba::crba;
 use crate::data::{Data, TipPose};
 use crate::derivatives::rnea_derivatives;
@@ -17,21 +18,10 @@ use crate::model::RobotModel;
 use crate::rnea::rnea_pass;
 use crate::spatial::{V6, cross, mv};
 
+pub use crate::checks::check_data;
 #[cfg(feature = "dual-reference")]
 pub use crate::dual_reference::inverse_dynamics_derivatives_dual;
 pub use crate::energy::{energy, energy_at_last_configuration};
-
-pub(crate) fn check_len(what: &'static str, expected: usize, got: usize) -> Result<(), ModelError> {
-    if expected == got {
-        Ok(())
-    } else {
-        Err(ModelError::DimensionMismatch {
-            what,
-            expected,
-            got,
-        })
-    }
-}
 
 /// Forward kinematics at `q`: world poses of every frame (see [`frame_poses`]) and the tip pose.
 pub fn forward_kinematics(
@@ -39,8 +29,8 @@ pub fn forward_kinematics(
     data: &mut Data,
     q: &[f64],
 ) -> Result<TipPose, ModelError> {
+    check_args(model, data, &[("q", q)])?;
     let chain = model.chain();
-    check_len("q", chain.nq(), q.len())?;
     update_kinematics(chain, &mut data.ws, q, None, true);
     let t = tip_pose(chain, &data.ws);
     Ok(TipPose {
@@ -100,11 +90,8 @@ pub fn rnea<'d>(
     qd: &[f64],
     qdd: &[f64],
 ) -> Result<&'d DVector<f64>, ModelError> {
+    check_args(model, data, &[("q", q), ("qd", qd), ("qdd", qdd)])?;
     let chain = model.chain();
-    let n = chain.nq();
-    check_len("q", n, q.len())?;
-    check_len("qd", n, qd.len())?;
-    check_len("qdd", n, qdd.len())?;
     update_kinematics(chain, &mut data.ws, q, Some(qd), false);
     rnea_pass(
         chain,
@@ -123,8 +110,8 @@ pub fn gravity<'d>(
     data: &'d mut Data,
     q: &[f64],
 ) -> Result<&'d DVector<f64>, ModelError> {
+    check_args(model, data, &[("q", q)])?;
     let chain = model.chain();
-    check_len("q", chain.nq(), q.len())?;
     update_kinematics(chain, &mut data.ws, q, None, false);
     rnea_pass(chain, &mut data.ws, None, None, true, data.g.as_mut_slice());
     Ok(&data.g)
@@ -137,9 +124,8 @@ pub fn bias<'d>(
     q: &[f64],
     qd: &[f64],
 ) -> Result<&'d DVector<f64>, ModelError> {
+    check_args(model, data, &[("q", q), ("qd", qd)])?;
     let chain = model.chain();
-    check_len("q", chain.nq(), q.len())?;
-    check_len("qd", chain.nq(), qd.len())?;
     update_kinematics(chain, &mut data.ws, q, Some(qd), false);
     rnea_pass(
         chain,
@@ -226,9 +212,8 @@ pub fn mass_matrix<'d>(
     data: &'d mut Data,
     q: &[f64],
 ) -> Result<&'d DMatrix<f64>, ModelError> {
+    check_args(model, data, &[("q", q)])?;
     let chain = model.chain();
-    let n = chain.nq();
-    check_len("q", n, q.len())?;
     update_kinematics(chain, &mut data.ws, q, None, true);
     crba(
         chain,
@@ -287,11 +272,9 @@ pub fn forward_dynamics<'d>(
     qd: &[f64],
     tau_act: &[f64],
 ) -> Result<&'d DVector<f64>, ModelError> {
+    check_args(model, data, &[("tau_act", tau_act), ("q", q), ("qd", qd)])?;
     let chain = model.chain();
     let n = chain.nq();
-    check_len("tau_act", n, tau_act.len())?;
-    check_len("q", n, q.len())?;
-    check_len("qd", n, qd.len())?;
     update_kinematics(chain, &mut data.ws, q, Some(qd), true);
     rnea_pass(
         chain,
@@ -352,11 +335,9 @@ pub fn inverse_dynamics_derivatives(
     qd: &[f64],
     qdd: &[f64],
 ) -> Result<(), ModelError> {
+    check_args(model, data, &[("q", q), ("qd", qd), ("qdd", qdd)])?;
     let chain = model.chain();
     let n = chain.nq();
-    check_len("q", n, q.len())?;
-    check_len("qd", n, qd.len())?;
-    check_len("qdd", n, qdd.len())?;
     // One kinematics pass (poses, subspaces, world poses); the derivative sweeps run the RNEA
     // itself in world coordinates.
     update_kinematics(chain, &mut data.ws, q, None, true);

@@ -93,6 +93,50 @@ pub struct Chain {
     pub(crate) gravity: [f64; 3],
     /// Gravity as the base acceleration in root coordinates: `-R_base^T g`.
     pub(crate) root_accel: [f64; 3],
+    /// Fingerprint of the structure a [`crate::Data`]'s scratch is laid out for (see
+    /// [`layout_of`]).
+    pub(crate) layout: u64,
+}
+
+/// A fingerprint (FNV-1a) of what a chain's `Data` scratch depends on: `nq`, the number of frames
+/// and, per frame, its joint kind and first coordinate, and for a constant-curvature sub-joint its
+/// fraction and length (the analytic derivatives share local terms between sub-joints with equal
+/// ones). Chains with the same fingerprint can share a `Data`; placements, axes and inertias do
+/// not enter.
+fn layout_of(frames: &[Frame], nq: usize) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |x: u64| {
+        for b in x.to_le_bytes() {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    };
+    eat(nq as u64);
+    eat(frames.len() as u64);
+    for f in frames {
+        match &f.joint {
+            JointKind::Fixed => eat(0),
+            JointKind::Revolute { coord, .. } => {
+                eat(1);
+                eat(*coord as u64);
+            }
+            JointKind::Prismatic { coord, .. } => {
+                eat(2);
+                eat(*coord as u64);
+            }
+            JointKind::ConstantCurvature {
+                coord,
+                fraction,
+                length,
+            } => {
+                eat(3);
+                eat(*coord as u64);
+                eat(fraction.to_bits());
+                eat(length.to_bits());
+            }
+        }
+    }
+    h
 }
 
 impl Chain {
@@ -113,6 +157,7 @@ impl Chain {
             -(r[0][1] * g[0] + r[1][1] * g[1] + r[2][1] * g[2]),
             -(r[0][2] * g[0] + r[1][2] * g[1] + r[2][2] * g[2]),
         ];
+        let layout = layout_of(&frames, nq);
         Chain {
             frames,
             nq,
@@ -120,6 +165,7 @@ impl Chain {
             tip,
             gravity,
             root_accel,
+            layout,
         }
     }
     /// Number of generalized coordinates (= number of velocities).

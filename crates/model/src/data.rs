@@ -20,6 +20,11 @@ pub struct Data {
     pub(crate) crba: CrbaScratch,
     /// Scratch of the analytic inverse-dynamics derivatives.
     pub(crate) deriv: DerivScratch,
+    /// The structure this data was made for (`Chain::layout`, see [`crate::algorithms::check_data`])
+    /// and its sizes, for the error.
+    pub(crate) layout: u64,
+    pub(crate) nq: usize,
+    pub(crate) frames: usize,
     /// Scratch of the dual-number reference (tests and benches only).
     #[cfg(feature = "dual-reference")]
     pub(crate) dual: DualScratch,
@@ -62,6 +67,9 @@ impl Data {
     pub fn new(chain: &Chain) -> Self {
         let n = chain.nq();
         Data {
+            layout: chain.layout,
+            nq: n,
+            frames: chain.frames.len(),
             ws: Workspace::new(chain),
             crba: CrbaScratch::new(chain),
             deriv: DerivScratch::new(chain),

@@ -9,6 +9,7 @@
 //! (`g . p_i = g . p_(i-1) + g_(i-1) . t_i`, `g_i = r_i^T g_(i-1)` for a local pose `(r_i, t_i)`),
 //! which is cheaper than composing the world poses.
 
+use crate::checks::check_args;
 use crate::data::Data;
 use crate::error::ModelError;
 use crate::kinematics::{joint_motion, update_kinematics};
@@ -44,8 +45,8 @@ pub fn energy(
     q: &[f64],
     qd: &[f64],
 ) -> Result<ChainEnergy, ModelError> {
+    check_args(model, data, &[("q", q)])?;
     let chain = model.chain();
-    check_len("q", chain.nq(), q.len())?;
     update_kinematics(chain, &mut data.ws, q, None, false);
     energy_at_last_configuration(model, data, qd)
 }
@@ -61,8 +62,8 @@ pub fn energy_at_last_configuration(
     data: &Data,
     qd: &[f64],
 ) -> Result<ChainEnergy, ModelError> {
+    check_args(model, data, &[("qd", qd)])?;
     let chain = model.chain();
-    check_len("qd", chain.nq(), qd.len())?;
     let ws = &data.ws;
     let g = chain.gravity();
     let base = chain.base();
@@ -99,18 +100,6 @@ pub fn energy_at_last_configuration(
         gp_parent = gp;
     }
     Ok(ChainEnergy { kinetic, gravity })
-}
-
-fn check_len(what: &'static str, expected: usize, got: usize) -> Result<(), ModelError> {
-    if expected == got {
-        Ok(())
-    } else {
-        Err(ModelError::DimensionMismatch {
-            what,
-            expected,
-            got,
-        })
-    }
 }
 
 #[cfg(test)]

@@ -99,6 +99,22 @@ pub enum ModelError {
         /// The format, e.g. `soft arm (.toml)`.
         format: String,
     },
+    /// A `Data` used with a model other than the one it was created for (Pinocchio's
+    /// `checkData`): its scratch is sized and laid out for another chain.
+    #[error(
+        "the data was created for another model ({}): create it with this model's create_data()",
+        data_mismatch(*model_nq, *model_frames, *data_nq, *data_frames)
+    )]
+    DataMismatch {
+        /// The model's number of coordinates.
+        model_nq: usize,
+        /// The model's number of chain frames.
+        model_frames: usize,
+        /// The coordinates of the model the data was created for.
+        data_nq: usize,
+        /// The chain frames of the model the data was created for.
+        data_frames: usize,
+    },
     /// `solve_mass` was called on a `Data` that holds no mass-matrix factorization (no
     /// `forward_dynamics` call yet, or the last one failed).
     #[error("no mass-matrix factorization is held: call forward_dynamics first")]
@@ -109,6 +125,22 @@ pub enum ModelError {
         /// The robot's name.
         robot: String,
     },
+}
+
+/// How the sizes of a [`ModelError::DataMismatch`] differ.
+fn data_mismatch(
+    model_nq: usize,
+    model_frames: usize,
+    data_nq: usize,
+    data_frames: usize,
+) -> String {
+    if (model_nq, model_frames) == (data_nq, data_frames) {
+        format!("the same {model_nq} coordinates and {model_frames} chain frames, but other joints")
+    } else {
+        format!(
+            "it has {data_nq} coordinates and {data_frames} chain frames, this model {model_nq} and {model_frames}"
+        )
+    }
 }
 
 /// `` `.sdf` `` or `(no file extension)` for [`ModelError::UnknownFormat`].

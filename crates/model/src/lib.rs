@@ -7,6 +7,7 @@ mod actuation;
 pub mod algorithms;
 pub mod cc;
 mod chain;
+mod checks;
 mod crba;
 mod data;
 mod derivatives;

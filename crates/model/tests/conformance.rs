@@ -299,3 +299,72 @@ fn pressure_allocation_and_jacobian() {
         }
     }
 }
+
+/// A `Data` belongs to its model (Pinocchio's `checkData`): every algorithm refuses one made by a
+/// model with another chain (other sizes, or the same sizes with other joints) with a typed
+/// error naming both sizes, and accepts one made by a model of the same structure.
+#[test]
+fn data_from_another_model_is_refused() {
+    let models = common::all_models();
+    for (name, model) in &models {
+        let model = model.as_ref();
+        let n = model.nq();
+        let (q, z) = (vec![0.1; n], vec![0.0; n]);
+        for (other_name, other) in &models {
+            if other_name == name {
+                continue;
+            }
+            let mut d = other.create_data();
+            let cases: Vec<Result<(), ModelError>> = vec![
+                softplan_model::algorithms::check_data(model, &d),
+                forward_kinematics(model, &mut d, &q).map(|_| ()),
+                tip_jacobian(model, &mut d, &q).map(|_| ()),
+                rnea(model, &mut d, &q, &z, &z).map(|_| ()),
+                bias(model, &mut d, &q, &z).map(|_| ()),
+                gravity(model, &mut d, &q).map(|_| ()),
+                mass_matrix(model, &mut d, &q).map(|_| ()),
+                inverse_dynamics(model, &mut d, &q, &z, &z).map(|_| ()),
+                forward_dynamics(model, &mut d, &q, &z, &z).map(|_| ()),
+                inverse_dynamics_derivatives(model, &mut d, &q, &z, &z),
+                softplan_model::algorithms::energy(model, &mut d, &q, &z).map(|_| ()),
+            ];
+            for (i, c) in cases.into_iter().enumerate() {
+                match c {
+                    Err(e @ ModelError::DataMismatch { model_nq, .. }) => {
+                        assert_eq!(model_nq, n, "{name} with {other_name}'s data, case {i}");
+                        let m = e.to_string();
+                        assert!(m.contains("create_data()"), "{m}");
+                    }
+                    other => panic!("{name} with {other_name}'s data, case {i}: {other:?}"),
+                }
+            }
+        }
+    }
+    // The same sizes with another joint (a prismatic elbow): refused, saying so.
+    let text = std::fs::read_to_string(common::data("double_pendulum.urdf")).unwrap();
+    let at = text.find("type=\"revolute\"").unwrap();
+    let slid = format!("{}type=\"prismatic\"{}", &text[..at], &text[at + 15..]);
+    let slider = softplan_model::UrdfChain::from_str(&slid, "<string>", None).unwrap();
+    let pendulum = common::pendulum();
+    assert_eq!(
+        slider.chain().frames().len(),
+        pendulum.chain().frames().len()
+    );
+    let e = gravity(&slider, &mut pendulum.create_data(), &[0.1, 0.2]).unwrap_err();
+    assert!(e.to_string().contains("other joints"), "{e}");
+    // The same structure (another mass, placement or inertia): the data serves both.
+    let heavier = softplan_model::SoftArm::from_toml_str(
+        &softplan_model::DEFAULT_ROBOT_TOML.replacen("mass = 2.653", "mass = 2.9", 1),
+        "<string>",
+    )
+    .unwrap();
+    let arm = softplan_model::SoftArm::default_robot();
+    let q = [0.1, -0.2, 0.3, 0.0, 0.2, -0.1];
+    let shared = rnea(&heavier, &mut arm.create_data(), &q, &q, &q)
+        .unwrap()
+        .clone();
+    let own = rnea(&heavier, &mut heavier.create_data(), &q, &q, &q)
+        .unwrap()
+        .clone();
+    assert_eq!(shared, own);
+}
