@@ -1,6 +1,7 @@
 //! What an algorithm checks before it runs: that the [`Data`] belongs to the model
 //! ([`check_data`], Pinocchio's `checkData`) and that every vector has the model's length.
 
+use crate::chain::Chain;
 use crate::data::Data;
 use crate::error::ModelError;
 use crate::model::RobotModel;
@@ -12,7 +13,11 @@ use crate::model::RobotModel;
 /// and laid out for that model's chain. Every algorithm of [`crate::algorithms`] that takes a
 /// model calls it first.
 pub fn check_data(model: &dyn RobotModel, data: &Data) -> Result<(), ModelError> {
-    let chain = model.chain();
+    check_chain_data(model.chain(), data)
+}
+
+#[inline]
+fn check_chain_data(chain: &Chain, data: &Data) -> Result<(), ModelError> {
     if data.layout == chain.layout {
         return Ok(());
     }
@@ -25,13 +30,15 @@ pub fn check_data(model: &dyn RobotModel, data: &Data) -> Result<(), ModelError>
 }
 
 /// [`check_data`], then the length of every vector argument `(name, vector)` against `nq`.
+#[inline]
 pub(crate) fn check_args(
     model: &dyn RobotModel,
     data: &Data,
     vectors: &[(&'static str, &[f64])],
 ) -> Result<(), ModelError> {
-    check_data(model, data)?;
-    let n = model.nq();
+    let chain = model.chain();
+    check_chain_data(chain, data)?;
+    let n = chain.nq();
     for (what, v) in vectors {
         check_len(what, n, v.len())?;
     }

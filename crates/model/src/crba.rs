@@ -2,7 +2,7 @@
 
 use crate::chain::Chain;
 use crate::kinematics::Workspace;
-use crate::spatial::V6;
+use crate::spatial::{Inertia, Pose, V6};
 
 /// Scratch of [`crba`]: one force accumulator per coordinate, the coordinates met so far, and the
 /// half-assembled mass matrix (row-major `nq x nq`).
@@ -39,56 +39,17 @@ pub(crate) fn crba(chain: &Chain, ws: &Workspace<f64>, sc: &mut CrbaScratch, m: 
     sc.w.iter_mut().for_each(|w| *w = [0.0; 6]);
     sc.seen.iter_mut().for_each(|s| *s = false);
     sc.u.iter_mut().for_each(|x| *x = 0.0);
-    // Composite inertia of the frames swept so far, about the world origin in world axes:
-    // mass, first moment h = m c, rotational inertia about the origin.
-    let mut mass = 0.0;
-    let mut h = [0.0; 3];
-    let mut io = [[0.0; 3]; 3];
+    // Composite inertia of the frames swept so far, about the world origin in world axes.
+    let mut comp = CompositeInertia {
+        mass: 0.0,
+        h: [0.0; 3],
+        io: [[0.0; 3]; 3],
+    };
     for i in (0..chain.frames.len()).rev() {
         let fr = &chain.frames[i];
         let w = &ws.world[i];
-        let b = &fr.body;
-        if b.mass != 0.0 {
-            let c = w.transform_point(&b.com);
-            let cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
-            let ic = &b.inertia_com;
-            // R Ic R^T: for an axisymmetric diagonal inertia (the disks) it is
-            // ixx 1 + (izz - ixx) z z^T with z the body's third axis in the world.
-            let axisymmetric = ic[0][1] == 0.0
-                && ic[0][2] == 0.0
-                && ic[1][2] == 0.0
-                && ic[1][0] == 0.0
-                && ic[2][0] == 0.0
-                && ic[2][1] == 0.0
-                && ic[0][0] == ic[1][1];
-            let ri = if axisymmetric {
-                [[0.0; 3]; 3]
-            } else {
-                crate::spatial::mm(&w.r, ic)
-            };
-            let dz = ic[2][2] - ic[0][0];
-            let z = [w.r[0][2], w.r[1][2], w.r[2][2]];
-            // + m (|c|^2 1 - c c^T)
-            for r in 0..3 {
-                for s in r..3 {
-                    let mut x = if axisymmetric {
-                        let d = if r == s { ic[0][0] } else { 0.0 };
-                        d + dz * z[r] * z[s]
-                    } else {
-                        ri[r][0] * w.r[s][0] + ri[r][1] * w.r[s][1] + ri[r][2] * w.r[s][2]
-                    };
-                    x -= b.mass * c[r] * c[s];
-                    if r == s {
-                        x += b.mass * cc;
-                    }
-                    io[r][s] += x;
-                }
-            }
-            mass += b.mass;
-            for k in 0..3 {
-                h[k] += b.mass * c[k];
-            }
-        }
+        comp.add_body(w, &fr.body);
+        let (mass, h, io) = (comp.mass, comp.h, comp.io);
         let Some(c0) = fr.joint.coord() else { continue };
         let dofs = fr.joint.dofs();
         let al = fr.joint.fraction();
@@ -142,6 +103,62 @@ pub(crate) fn crba(chain: &Chain, ws: &Workspace<f64>, sc: &mut CrbaScratch, m: 
             let x = sc.u[a * nq + b] + sc.u[b * nq + a];
             m[a * nq + b] = x;
             m[b * nq + a] = x;
+        }
+    }
+}
+
+/// The composite inertia of the frames swept so far, about the world origin in world axes: mass,
+/// first moment `h = m c`, rotational inertia about the origin (upper triangle).
+struct CompositeInertia {
+    mass: f64,
+    h: [f64; 3],
+    io: [[f64; 3]; 3],
+}
+
+impl CompositeInertia {
+    /// Add body `b` of the frame with world pose `w`.
+    #[inline(always)]
+    fn add_body(&mut self, w: &Pose<f64>, b: &Inertia) {
+        if b.mass != 0.0 {
+            let c = w.transform_point(&b.com);
+            let cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
+            let ic = &b.inertia_com;
+            // R Ic R^T: for an axisymmetric diagonal inertia (the disks) it is
+            // ixx 1 + (izz - ixx) z z^T with z the body's third axis in the world.
+            let axisymmetric = ic[0][1] == 0.0
+                && ic[0][2] == 0.0
+                && ic[1][2] == 0.0
+                && ic[1][0] == 0.0
+                && ic[2][0] == 0.0
+                && ic[2][1] == 0.0
+                && ic[0][0] == ic[1][1];
+            let ri = if axisymmetric {
+                [[0.0; 3]; 3]
+            } else {
+                crate::spatial::mm(&w.r, ic)
+            };
+            let dz = ic[2][2] - ic[0][0];
+            let z = [w.r[0][2], w.r[1][2], w.r[2][2]];
+            // + m (|c|^2 1 - c c^T)
+            for r in 0..3 {
+                for s in r..3 {
+                    let mut x = if axisymmetric {
+                        let d = if r == s { ic[0][0] } else { 0.0 };
+                        d + dz * z[r] * z[s]
+                    } else {
+                        ri[r][0] * w.r[s][0] + ri[r][1] * w.r[s][1] + ri[r][2] * w.r[s][2]
+                    };
+                    x -= b.mass * c[r] * c[s];
+                    if r == s {
+                        x += b.mass * cc;
+                    }
+                    self.io[r][s] += x;
+                }
+            }
+            self.mass += b.mass;
+            for k in 0..3 {
+                self.h[k] += b.mass * c[k];
+            }
         }
     }
 }

@@ -78,7 +78,9 @@ pub struct ActuationInfo {
     pub bias_pressures_pa: Vec<f64>,
 }
 
-/// The facts of a robot model (see the [module docs](self)).
+/// The facts of a robot model as one serde view: the one view that `softplan model info --json`
+/// prints and Python's `Robot.info()` returns, with one set of keys and the unit in the key where
+/// it could be ambiguous.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct RobotInfo {
     /// The robot's name.

@@ -70,7 +70,7 @@ use self::composite::{Composite, world_body};
 use crate::chain::{Chain, JointKind};
 use crate::kinematics::Workspace;
 use crate::spatial::{
-    V3, V6, add6, axpy6, cross_force, cross_motion, dot3, dot3p, dot6, dot6p, force_to_child,
+    Pose, V3, V6, add6, axpy6, cross_force, cross_motion, dot3, dot3p, dot6, dot6p, force_to_child,
     motion_to_parent, zero6,
 };
 
@@ -281,7 +281,6 @@ fn forward_sweep(
     qd: &[f64],
     qdd: &[f64],
 ) {
-    let n = sc.n;
     let nf = chain.frames.len();
     let g = &chain.root_accel;
     let a0 = motion_to_parent(&chain.base, &[0.0, 0.0, 0.0, g[0], g[1], g[2]]);
@@ -292,83 +291,12 @@ fn forward_sweep(
     for i in 0..nf {
         let fr = &chain.frames[i];
         let w = &ws.world[i];
-        let (c0, ndof, al) = joint_info(&fr.joint);
-        let mut v = vp;
-        let mut a = ap;
-        if ndof > 0 {
-            let cc = matches!(fr.joint, JointKind::ConstantCurvature { .. });
-            let mut xd = [0.0; 2];
-            let mut xdd = [0.0; 2];
-            for col in 0..ndof {
-                xd[col] = al * qd[c0 + col];
-                xdd[col] = al * qdd[c0 + col];
-            }
-            let s = &ws.s[i];
-            // Rigid frames have no slot and read no CC terms.
-            const NO_DS: [[V6<f64>; 2]; 2] = [[[0.0; 6]; 2]; 2];
-            const NO_DCJ: [V6<f64>; 4] = [[0.0; 6]; 4];
-            let (ds, dcj) = if cc {
-                (&sc.ds[sc.cc_slot[i]], &sc.dcj[sc.cc_slot[i]])
-            } else {
-                (&NO_DS, &NO_DCJ)
-            };
-            let own = &mut sc.own[i];
-            let mut vj = zero6();
-            for col in 0..ndof {
-                let sw = motion_to_parent(w, &s[col]);
-                own.s[col] = sw;
-                axpy6(&mut vj, xd[col], &sw);
-                axpy6(&mut a, xdd[col], &sw);
-            }
-            v = add6(&vp, &vj);
-            // World-frame DvJ_c = R (dS/dx_c) xd per column, and c_J = sum_c xd_c DvJ_c (the
-            // transform is linear, so c_J is summed in the world).
-            let mut dvjw = [zero6(); 2];
-            if cc {
-                for c in 0..ndof {
-                    let mut b = zero6();
-                    for j in 0..ndof {
-                        axpy6(&mut b, xd[j], &ds[c][j]);
-                    }
-                    dvjw[c] = motion_to_parent(w, &b);
-                    axpy6(&mut a, xd[c], &dvjw[c]);
-                }
-            }
-            a = add6(&a, &cross_motion(&v, &vj));
-            let vpv = add6(&vp, &v);
-            for col in 0..ndof {
-                let sw = own.s[col];
-                // d/dx_col
-                let mut dv = cross_motion(&vp, &sw);
-                let mut da = cross_motion(&ap, &sw);
-                if cc {
-                    let mut e = dcj[col];
-                    for j in 0..ndof {
-                        axpy6(&mut e, xdd[j], &ds[col][j]);
-                    }
-                    let dvj = dvjw[col];
-                    let e = motion_to_parent(w, &e);
-                    dv = add6(&dv, &dvj);
-                    da = add6(&add6(&da, &cross_motion(&v, &dvj)), &e);
-                }
-                da = add6(&da, &cross_motion(&vp, &dv));
-                own.dv[0][col] = dv;
-                own.da[0][col] = da;
-                // d/dxd_col
-                let mut da = cross_motion(&vpv, &sw);
-                if cc {
-                    da = add6(&da, &motion_to_parent(w, &dcj[2 + col]));
-                }
-                own.dv[1][col] = sw;
-                own.da[1][col] = da;
-                let k = c0 + col;
-                for kind in 0..2 {
-                    axpy6(&mut sc.full_a[kind * n + k], al, &own.da[kind][col]);
-                    axpy6(&mut sc.full_v[kind * n + k], al, &own.dv[kind][col]);
-                }
-                axpy6(&mut sc.full_a[2 * n + k], al, &sw);
-            }
-        }
+        let (_, ndof, _) = joint_info(&fr.joint);
+        let (v, a) = if ndof > 0 {
+            frame_directions(sc, i, &fr.joint, w, &ws.s[i], vp, ap, qd, qdd)
+        } else {
+            (vp, ap)
+        };
         if fr.body.mass != 0.0 {
             let b = world_body(&fr.body, w, &v);
             let h = [b.hn[0], b.hn[1], b.hn[2], b.hf[0], b.hf[1], b.hf[2]];
@@ -381,6 +309,100 @@ fn forward_sweep(
         vp = v;
         ap = a;
     }
+}
+
+/// One moving frame's step of the forward sweep (module docs): its world-frame subspace columns
+/// (`s` in its own coordinates, `w` its world pose), its velocity and acceleration from the
+/// parent's `vp`, `ap`, and the residual tangents of its own directions, which are also added to
+/// the per-direction sums. Returns `(v, a)`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn frame_directions(
+    sc: &mut DerivScratch,
+    i: usize,
+    joint: &JointKind,
+    w: &Pose<f64>,
+    s: &[V6<f64>; 2],
+    vp: V6<f64>,
+    ap: V6<f64>,
+    qd: &[f64],
+    qdd: &[f64],
+) -> (V6<f64>, V6<f64>) {
+    let n = sc.n;
+    let (c0, ndof, al) = joint_info(joint);
+    let mut a = ap;
+    let cc = matches!(joint, JointKind::ConstantCurvature { .. });
+    let mut xd = [0.0; 2];
+    let mut xdd = [0.0; 2];
+    for col in 0..ndof {
+        xd[col] = al * qd[c0 + col];
+        xdd[col] = al * qdd[c0 + col];
+    }
+    // Rigid frames have no slot and read no CC terms.
+    const NO_DS: [[V6<f64>; 2]; 2] = [[[0.0; 6]; 2]; 2];
+    const NO_DCJ: [V6<f64>; 4] = [[0.0; 6]; 4];
+    let (ds, dcj) = if cc {
+        (&sc.ds[sc.cc_slot[i]], &sc.dcj[sc.cc_slot[i]])
+    } else {
+        (&NO_DS, &NO_DCJ)
+    };
+    let own = &mut sc.own[i];
+    let mut vj = zero6();
+    for col in 0..ndof {
+        let sw = motion_to_parent(w, &s[col]);
+        own.s[col] = sw;
+        axpy6(&mut vj, xd[col], &sw);
+        axpy6(&mut a, xdd[col], &sw);
+    }
+    let v = add6(&vp, &vj);
+    // World-frame DvJ_c = R (dS/dx_c) xd per column, and c_J = sum_c xd_c DvJ_c (the
+    // transform is linear, so c_J is summed in the world).
+    let mut dvjw = [zero6(); 2];
+    if cc {
+        for c in 0..ndof {
+            let mut b = zero6();
+            for j in 0..ndof {
+                axpy6(&mut b, xd[j], &ds[c][j]);
+            }
+            dvjw[c] = motion_to_parent(w, &b);
+            axpy6(&mut a, xd[c], &dvjw[c]);
+        }
+    }
+    a = add6(&a, &cross_motion(&v, &vj));
+    let vpv = add6(&vp, &v);
+    for col in 0..ndof {
+        let sw = own.s[col];
+        // d/dx_col
+        let mut dv = cross_motion(&vp, &sw);
+        let mut da = cross_motion(&ap, &sw);
+        if cc {
+            let mut e = dcj[col];
+            for j in 0..ndof {
+                axpy6(&mut e, xdd[j], &ds[col][j]);
+            }
+            let dvj = dvjw[col];
+            let e = motion_to_parent(w, &e);
+            dv = add6(&dv, &dvj);
+            da = add6(&add6(&da, &cross_motion(&v, &dvj)), &e);
+        }
+        da = add6(&da, &cross_motion(&vp, &dv));
+        own.dv[0][col] = dv;
+        own.da[0][col] = da;
+        // d/dxd_col
+        let mut da = cross_motion(&vpv, &sw);
+        if cc {
+            da = add6(&da, &motion_to_parent(w, &dcj[2 + col]));
+        }
+        own.dv[1][col] = sw;
+        own.da[1][col] = da;
+        let k = c0 + col;
+        for kind in 0..2 {
+            axpy6(&mut sc.full_a[kind * n + k], al, &own.da[kind][col]);
+            axpy6(&mut sc.full_v[kind * n + k], al, &own.dv[kind][col]);
+        }
+        axpy6(&mut sc.full_a[2 * n + k], al, &sw);
+    }
+    (v, a)
 }
 
 /// The backward sweep of [`rnea_derivatives`]: `tau`, the row accumulators, the interleaved pairs

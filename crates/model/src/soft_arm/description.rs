@@ -1,57 +1,5 @@
-//! The versioned TOML robot-description format for hybrid chains of constant-curvature soft joints
-//! and rigid links.
-//!
-//! # Units and frames
-//! SI throughout: lengths in m, masses in kg, angles in rad, inertias in kg m^2, stiffness in
-//! N m/rad, damping in N m s/rad, **pressures in Pa (gauge)**, areas in m^2, times in s. The world
-//! frame has z up; `gravity` is a vector in it. Each segment's frame is the previous segment's
-//! distal frame (for a soft joint, its top plate; for a rigid link, the end of its placement).
-//!
-//! # Format (`format_version = 1`)
-//! ```toml
-//! format_version = 1
-//! name = "my_arm"
-//! gravity = [0.0, 0.0, -9.81]          # optional, world frame
-//! [base]                                # optional: pose of the first segment's frame in the world
-//! translation = [0.0, 0.0, 0.0]
-//! [tool]                                # optional: tool point in the last frame
-//! translation = [0.0, 0.0, 0.01]
-//! [allocation]                          # optional: common-mode rule of the pressure allocation
-//! mode = "mid-range"                    # or: mode = "fixed", pressure = 100000.0
-//!
-//! [[segment]]
-//! kind = "soft-joint"
-//! name = "joint0"
-//! length = 0.2                          # spine length h
-//! mass = 2.653
-//! radius = 0.125
-//! disks = 5                             # N, midpoint rule
-//! stiffness = [136.0, 136.0]            # per axis (u, v)
-//! damping = [7.5, 7.5]
-//! lower = [-0.87, -0.87]                # angle limits per axis
-//! upper = [0.87, 0.87]
-//! [[segment.chamber]]
-//! name = "+u"
-//! angle = 1.5707963267948966            # around the spine, from +x toward +y
-//! moment_arm = 0.10
-//! area = 1.9635e-3                      # one bellows
-//! count = 2                             # bellows acting together (pairing)
-//! p_min = 0.0
-//! p_max = 310000.0
-//! tau_p = 0.2                           # first-order pressure time constant
-//!
-//! [[segment]]
-//! kind = "rigid-link"
-//! name = "link0"
-//! mass = 3.881
-//! com = [0.0, 0.0, 0.115]
-//! inertia = [0.108, 0.108, 0.023, 0.0, 0.0, 0.0]   # ixx iyy izz ixy ixz iyz about the CoM
-//! [segment.placement]                   # the next segment's frame in this one
-//! translation = [-0.0197, 0.0197, 0.2783]
-//! axis = [0.7071067811865476, 0.7071067811865476, 0.0]
-//! angle = -0.7853981633974483           # or: rpy = [roll, pitch, yaw]
-//! ```
-//! Unknown keys are rejected; missing required keys are errors naming the key.
+//! The versioned TOML robot-description format of soft arms ([`RobotDescription`]: its units, frames
+//! and format are in its docs).
 
 use serde::{Deserialize, Serialize};
 
@@ -71,7 +19,60 @@ fn default_count() -> u32 {
     1
 }
 
-/// A robot description file.
+/// A robot description file: the versioned TOML format for hybrid chains of constant-curvature
+/// soft joints and rigid links.
+///
+/// # Units and frames
+/// SI throughout: lengths in m, masses in kg, angles in rad, inertias in kg m^2, stiffness in
+/// N m/rad, damping in N m s/rad, **pressures in Pa (gauge)**, areas in m^2, times in s. The world
+/// frame has z up; `gravity` is a vector in it. Each segment's frame is the previous segment's
+/// distal frame (for a soft joint, its top plate; for a rigid link, the end of its placement).
+///
+/// # Format (`format_version = 1`)
+/// ```toml
+/// format_version = 1
+/// name = "my_arm"
+/// gravity = [0.0, 0.0, -9.81]          # optional, world frame
+/// [base]                                # optional: pose of the first segment's frame in the world
+/// translation = [0.0, 0.0, 0.0]
+/// [tool]                                # optional: tool point in the last frame
+/// translation = [0.0, 0.0, 0.01]
+/// [allocation]                          # optional: common-mode rule of the pressure allocation
+/// mode = "mid-range"                    # or: mode = "fixed", pressure = 100000.0
+///
+/// [[segment]]
+/// kind = "soft-joint"
+/// name = "joint0"
+/// length = 0.2                          # spine length h
+/// mass = 2.653
+/// radius = 0.125
+/// disks = 5                             # N, midpoint rule
+/// stiffness = [136.0, 136.0]            # per axis (u, v)
+/// damping = [7.5, 7.5]
+/// lower = [-0.87, -0.87]                # angle limits per axis
+/// upper = [0.87, 0.87]
+/// [[segment.chamber]]
+/// name = "+u"
+/// angle = 1.5707963267948966            # around the spine, from +x toward +y
+/// moment_arm = 0.10
+/// area = 1.9635e-3                      # one bellows
+/// count = 2                             # bellows acting together (pairing)
+/// p_min = 0.0
+/// p_max = 310000.0
+/// tau_p = 0.2                           # first-order pressure time constant
+///
+/// [[segment]]
+/// kind = "rigid-link"
+/// name = "link0"
+/// mass = 3.881
+/// com = [0.0, 0.0, 0.115]
+/// inertia = [0.108, 0.108, 0.023, 0.0, 0.0, 0.0]   # ixx iyy izz ixy ixz iyz about the CoM
+/// [segment.placement]                   # the next segment's frame in this one
+/// translation = [-0.0197, 0.0197, 0.2783]
+/// axis = [0.7071067811865476, 0.7071067811865476, 0.0]
+/// angle = -0.7853981633974483           # or: rpy = [roll, pitch, yaw]
+/// ```
+/// Unknown keys are rejected; missing required keys are errors naming the key.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RobotDescription {
@@ -101,7 +102,7 @@ pub struct RobotDescription {
 
 /// One segment of the chain.
 ///
-/// Read through a flat table ([`RawSegment`]) rather than serde's internally tagged enum, which
+/// Read through a flat table (`RawSegment`) rather than serde's internally tagged enum, which
 /// buffers the table and loses the position of a bad value: an error inside a segment then
 /// names its key (`segment[0].disks`), not the `[[segment]]` header.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -61,8 +61,8 @@ impl SoftArm {
     }
 
     /// Validate a description and build the model; errors name `source_name`, the field and the
-    /// value. Two steps: [`validate`] checks every field in order (the first error is returned),
-    /// [`compile`] builds the chain, coordinates, limits, passive elements and chambers.
+    /// value. Two steps: `validate` checks every field in order (the first error is returned),
+    /// `compile` builds the chain, coordinates, limits, passive elements and chambers.
     pub fn from_description(d: RobotDescription, source_name: &str) -> Result<Self, ModelError> {
         let ctx = Ctx {
             source: source_name,

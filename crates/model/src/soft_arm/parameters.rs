@@ -106,3 +106,49 @@ impl PerturbableModel for SoftArm {
         Ok(Box::new(SoftArm::from_description(d, name)?))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::algorithms::rnea;
+
+    #[test]
+    fn parameters_round_trip_and_are_checked() {
+        let arm = SoftArm::default_robot();
+        let p = arm.parameters();
+        // 3 soft-joint masses + 2 link masses, 6 stiffness, 6 damping, 12 areas, 12 tau_p.
+        assert_eq!(p.len(), 5 + 6 + 6 + 12 + 12);
+        assert_eq!(p[0].path, "segment[0].mass");
+        assert_eq!(p[0].kind, ParameterKind::Mass);
+        let values: Vec<f64> = p.iter().map(|x| x.value).collect();
+        // The same values rebuild the same model.
+        let same = arm.with_parameters(&values, "same").unwrap();
+        assert_eq!(same.name(), "same");
+        let q = [0.1, -0.2, 0.3, 0.0, 0.2, -0.1];
+        let a = rnea(&arm, &mut arm.create_data(), &q, &q, &q)
+            .unwrap()
+            .clone();
+        let b = rnea(same.as_ref(), &mut same.create_data(), &q, &q, &q)
+            .unwrap()
+            .clone();
+        assert_eq!(a, b);
+        // A doubled link mass doubles that link's inertia too.
+        let link = p
+            .iter()
+            .position(|x| x.kind == ParameterKind::Mass && x.path == "segment[1].mass")
+            .unwrap();
+        let mut heavier = values.clone();
+        heavier[link] *= 2.0;
+        let h = arm.with_parameters(&heavier, "heavier").unwrap();
+        let hp = h.as_perturbable().unwrap().parameters();
+        assert_eq!(hp[link].value, 2.0 * values[link]);
+        assert!(h.chain().total_mass() > arm.chain().total_mass());
+        // Wrong lengths and invalid values are typed errors.
+        let e = arm.with_parameters(&values[1..], "short").unwrap_err();
+        assert!(matches!(e, ModelError::DimensionMismatch { .. }), "{e:?}");
+        let mut bad = values;
+        bad[0] = -1.0;
+        let e = arm.with_parameters(&bad, "bad").unwrap_err();
+        assert!(e.to_string().contains("segment[0].mass"), "{e}");
+    }
+}

@@ -1,37 +1,5 @@
-//! Rigid serial chains from URDF: a [`UrdfChain`] is a [`RobotModel`] compiled from the path of a
-//! URDF kinematic tree between its root link and a tip link.
-//!
-//! # What is read
-//! - Joints of type `revolute`, `continuous` (limits `±inf`), `prismatic` and `fixed`. `floating`,
-//!   `planar` and `spherical` joints are rejected anywhere in the tree, as are mimic joints on the
-//!   chain's path.
-//! - Each link's `<inertial>`: `origin` (xyz, rpy: the pose of the inertial frame in the link
-//!   frame), `mass` and `inertia` (about the centre of mass, in the inertial frame's axes). A link
-//!   without `<inertial>` is massless.
-//! - Joint `origin` (the pose of the child link frame in the parent link frame at `q = 0`), `axis`
-//!   (in the child frame; normalized) and `limit` (`lower`/`upper`; equal limits, which is what an
-//!   omitted `<limit>` reads as before URDF 1.2, mean "unlimited").
-//!
-//! Visuals, collisions, materials, effort and velocity limits, and `<dynamics>` (friction and
-//! damping) are ignored: the model has no passive elements and no actuation.
-//!
-//! # How the chain is built
-//! The chain is the path from the root link (the one link that is no joint's child) to the tip
-//! link. The tip is the one named, or by default the deepest common ancestor of the leaf links
-//! that have the most moving joints on their root path: the last link of a serial arm, or the link
-//! that a gripper's fingers hang from.
-//!
-//! Every moving joint on the path becomes one [`Frame`] whose `placement` is the joint origin
-//! (fixed joints between two moving joints fold into it) and whose body is the child link. Links
-//! that hang off the path, through fixed joints or through moving joints of side branches (a
-//! gripper's fingers, locked at their zero position), are lumped into the inertia of the moving
-//! body they are rigidly attached to, as Pinocchio and RBDL do with fixed joints. Links rigidly
-//! attached to the root before the first moving joint do not move and are dropped. A tip named
-//! in the middle of an arm makes the links beyond it a locked branch of the tip's body. The root
-//! link's
-//! frame is the world frame; gravity is `(0, 0, -9.81)` m/s^2.
-//!
-//! Units are SI (m, kg, kg m^2, rad); URDF uses the same.
+//! Rigid serial chains from URDF: [`UrdfChain`] (what is read and how the chain is built are in
+//! its docs), built in four steps: `parse.rs`, `walk.rs`, `frames.rs`.
 
 mod frames;
 mod parse;
@@ -50,8 +18,40 @@ use crate::spatial::Pose;
 /// Gravity of URDF chains in the root (world) frame \[m/s^2\].
 pub const URDF_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
 
-/// A rigid serial chain read from URDF (see the [module docs](self) for what is read and how the
-/// chain is built).
+/// A rigid serial chain read from URDF: a [`RobotModel`] compiled from the path of a URDF
+/// kinematic tree between its root link and a tip link.
+///
+/// # What is read
+/// - Joints of type `revolute`, `continuous` (limits `±inf`), `prismatic` and `fixed`. `floating`,
+///   `planar` and `spherical` joints are rejected anywhere in the tree, as are mimic joints on the
+///   chain's path.
+/// - Each link's `<inertial>`: `origin` (xyz, rpy: the pose of the inertial frame in the link
+///   frame), `mass` and `inertia` (about the centre of mass, in the inertial frame's axes). A link
+///   without `<inertial>` is massless.
+/// - Joint `origin` (the pose of the child link frame in the parent link frame at `q = 0`), `axis`
+///   (in the child frame; normalized) and `limit` (`lower`/`upper`; equal limits, which is what an
+///   omitted `<limit>` reads as before URDF 1.2, mean "unlimited").
+///
+/// Visuals, collisions, materials, effort and velocity limits, and `<dynamics>` (friction and
+/// damping) are ignored: the model has no passive elements and no actuation.
+///
+/// # How the chain is built
+/// The chain is the path from the root link (the one link that is no joint's child) to the tip
+/// link. The tip is the one named, or by default the deepest common ancestor of the leaf links
+/// that have the most moving joints on their root path: the last link of a serial arm, or the link
+/// that a gripper's fingers hang from.
+///
+/// Every moving joint on the path becomes one [`Frame`](crate::Frame) whose `placement` is the
+/// joint origin (fixed joints between two moving joints fold into it) and whose body is the child
+/// link. Links
+/// that hang off the path, through fixed joints or through moving joints of side branches (a
+/// gripper's fingers, locked at their zero position), are lumped into the inertia of the moving
+/// body they are rigidly attached to, as Pinocchio and RBDL do with fixed joints. Links rigidly
+/// attached to the root before the first moving joint do not move and are dropped. A tip named
+/// in the middle of an arm makes the links beyond it a locked branch of the tip's body. The root
+/// link's frame is the world frame; gravity is `(0, 0, -9.81)` m/s^2.
+///
+/// Units are SI (m, kg, kg m^2, rad); URDF uses the same.
 #[derive(Clone, Debug)]
 pub struct UrdfChain {
     name: String,
@@ -64,7 +64,7 @@ pub struct UrdfChain {
 }
 
 impl UrdfChain {
-    /// Read a URDF file; `tip` names the tip link (default: see the [module docs](self)).
+    /// Read a URDF file; `tip` names the tip link (default: see [`UrdfChain`]).
     pub fn from_path(path: &Path, tip: Option<&str>) -> Result<Self, ModelError> {
         let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io {
             path: path.to_path_buf(),
@@ -83,9 +83,9 @@ impl UrdfChain {
     }
 
     /// Build from a parsed `urdf_rs::Robot`, in four steps: check every link and joint
-    /// ([`parse`]), walk the tree from its root and choose the tip ([`walk`]), the coordinates and
-    /// limits of the moving joints on the root-to-tip path ([`coordinates`]), and the lumping of
-    /// every link's inertia into the moving body it is rigidly attached to ([`lump`]).
+    /// (`parse`), walk the tree from its root and choose the tip (`walk`), the coordinates and
+    /// limits of the moving joints on the root-to-tip path (`coordinates`), and the lumping of
+    /// every link's inertia into the moving body it is rigidly attached to (`lump`).
     pub fn from_robot(
         robot: &urdf_rs::Robot,
         source_name: &str,
