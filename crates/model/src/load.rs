@@ -9,6 +9,9 @@ use crate::model::RobotModel;
 use crate::soft_arm::SoftArm;
 use crate::urdf::UrdfChain;
 
+/// The loader of a format: `(text, source_name, tip)` to a model.
+type BuildFn = fn(&str, &str, Option<&str>) -> Result<Box<dyn RobotModel>, ModelError>;
+
 /// A robot description format: the file extension that names it and the loader that turns its
 /// text into a model. The entries are [`ROBOT_FORMATS`].
 #[derive(Clone, Copy, Debug)]
@@ -22,7 +25,7 @@ pub struct RobotFormat {
     /// description fixes its own tip refuses a tip with [`ModelError::TipNotApplicable`].
     pub has_tip_link: bool,
     /// Parse and build: `(text, source_name, tip)`.
-    build: fn(&str, &str, Option<&str>) -> Result<Box<dyn RobotModel>, ModelError>,
+    build: BuildFn,
 }
 
 /// Every robot description format this build reads.
