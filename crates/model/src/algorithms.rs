@@ -29,8 +29,7 @@ pub fn forward_kinematics(
     data: &mut Data,
     q: &[f64],
 ) -> Result<TipPose, ModelError> {
-    check_args(model, data, &[("q", q)])?;
-    let chain = model.chain();
+    let chain = check_args(model, data, &[("q", q)])?;
     update_kinematics(chain, &mut data.ws, q, None, true);
     let t = tip_pose(chain, &data.ws);
     Ok(TipPose {
@@ -90,8 +89,7 @@ pub fn rnea<'d>(
     qd: &[f64],
     qdd: &[f64],
 ) -> Result<&'d DVector<f64>, ModelError> {
-    check_args(model, data, &[("q", q), ("qd", qd), ("qdd", qdd)])?;
-    let chain = model.chain();
+    let chain = check_args(model, data, &[("q", q), ("qd", qd), ("qdd", qdd)])?;
     update_kinematics(chain, &mut data.ws, q, Some(qd), false);
     rnea_pass(
         chain,
@@ -110,8 +108,7 @@ pub fn gravity<'d>(
     data: &'d mut Data,
     q: &[f64],
 ) -> Result<&'d DVector<f64>, ModelError> {
-    check_args(model, data, &[("q", q)])?;
-    let chain = model.chain();
+    let chain = check_args(model, data, &[("q", q)])?;
     update_kinematics(chain, &mut data.ws, q, None, false);
     rnea_pass(chain, &mut data.ws, None, None, true, data.g.as_mut_slice());
     Ok(&data.g)
@@ -124,8 +121,7 @@ pub fn bias<'d>(
     q: &[f64],
     qd: &[f64],
 ) -> Result<&'d DVector<f64>, ModelError> {
-    check_args(model, data, &[("q", q), ("qd", qd)])?;
-    let chain = model.chain();
+    let chain = check_args(model, data, &[("q", q), ("qd", qd)])?;
     update_kinematics(chain, &mut data.ws, q, Some(qd), false);
     rnea_pass(
         chain,
@@ -212,8 +208,7 @@ pub fn mass_matrix<'d>(
     data: &'d mut Data,
     q: &[f64],
 ) -> Result<&'d DMatrix<f64>, ModelError> {
-    check_args(model, data, &[("q", q)])?;
-    let chain = model.chain();
+    let chain = check_args(model, data, &[("q", q)])?;
     update_kinematics(chain, &mut data.ws, q, None, true);
     crba(
         chain,
@@ -272,8 +267,7 @@ pub fn forward_dynamics<'d>(
     qd: &[f64],
     tau_act: &[f64],
 ) -> Result<&'d DVector<f64>, ModelError> {
-    check_args(model, data, &[("tau_act", tau_act), ("q", q), ("qd", qd)])?;
-    let chain = model.chain();
+    let chain = check_args(model, data, &[("tau_act", tau_act), ("q", q), ("qd", qd)])?;
     let n = chain.nq();
     update_kinematics(chain, &mut data.ws, q, Some(qd), true);
     rnea_pass(
@@ -335,8 +329,7 @@ pub fn inverse_dynamics_derivatives(
     qd: &[f64],
     qdd: &[f64],
 ) -> Result<(), ModelError> {
-    check_args(model, data, &[("q", q), ("qd", qd), ("qdd", qdd)])?;
-    let chain = model.chain();
+    let chain = check_args(model, data, &[("q", q), ("qd", qd), ("qdd", qdd)])?;
     let n = chain.nq();
     // One kinematics pass (poses, subspaces, world poses); the derivative sweeps run the RNEA
     // itself in world coordinates.

@@ -29,20 +29,21 @@ fn check_chain_data(chain: &Chain, data: &Data) -> Result<(), ModelError> {
     })
 }
 
-/// [`check_data`], then the length of every vector argument `(name, vector)` against `nq`.
+/// [`check_data`], then the length of every vector argument `(name, vector)` against `nq`;
+/// the model's chain when all pass.
 #[inline]
-pub(crate) fn check_args(
-    model: &dyn RobotModel,
+pub(crate) fn check_args<'m>(
+    model: &'m dyn RobotModel,
     data: &Data,
     vectors: &[(&'static str, &[f64])],
-) -> Result<(), ModelError> {
+) -> Result<&'m Chain, ModelError> {
     let chain = model.chain();
     check_chain_data(chain, data)?;
     let n = chain.nq();
     for (what, v) in vectors {
         check_len(what, n, v.len())?;
     }
-    Ok(())
+    Ok(chain)
 }
 
 /// `got == expected`, or [`ModelError::DimensionMismatch`] naming the argument.

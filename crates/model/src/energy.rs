@@ -45,8 +45,7 @@ pub fn energy(
     q: &[f64],
     qd: &[f64],
 ) -> Result<ChainEnergy, ModelError> {
-    check_args(model, data, &[("q", q)])?;
-    let chain = model.chain();
+    let chain = check_args(model, data, &[("q", q)])?;
     update_kinematics(chain, &mut data.ws, q, None, false);
     energy_at_last_configuration(model, data, qd)
 }
@@ -62,8 +61,7 @@ pub fn energy_at_last_configuration(
     data: &Data,
     qd: &[f64],
 ) -> Result<ChainEnergy, ModelError> {
-    check_args(model, data, &[("qd", qd)])?;
-    let chain = model.chain();
+    let chain = check_args(model, data, &[("qd", qd)])?;
     let ws = &data.ws;
     let g = chain.gravity();
     let base = chain.base();
