@@ -104,6 +104,10 @@ pub fn run(a: ViewArgs) -> anyhow::Result<()> {
         }
         _ => robot::load(a.robot.as_deref(), a.tip.as_deref())?,
     };
+    let description = robot::description(match &input {
+        Input::Robot(p) => Some(p.as_path()),
+        _ => a.robot.as_deref(),
+    })?;
     let camera: CameraSpec = a.camera.parse()?;
     let size = parse_size(&a.size)?;
     if !(a.fps.is_finite() && a.fps > 0.0 && a.fps <= 60.0) {
@@ -114,7 +118,13 @@ pub fn run(a: ViewArgs) -> anyhow::Result<()> {
         ..ViewSettings::default()
     };
     let scene = input
-        .scene(model.as_ref(), a.q.as_deref(), &settings, camera)
+        .scene(
+            model.as_ref(),
+            description.as_ref(),
+            a.q.as_deref(),
+            &settings,
+            camera,
+        )
         .with_context(|| format!("viewing {}", a.input.display()))?;
     let arms: Vec<String> = scene
         .tracks

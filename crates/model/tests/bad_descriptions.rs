@@ -5,7 +5,7 @@ mod common;
 
 use std::path::PathBuf;
 
-use softplan_model::soft_arm::DEFAULT_ROBOT_TOML;
+use softplan_model::DEFAULT_ROBOT_TOML;
 use softplan_model::{ModelError, load_robot};
 
 /// Write `text` to a file named `name` in the test's scratch directory.
@@ -385,13 +385,19 @@ fn path_that_does_not_exist() {
 
 #[test]
 fn unknown_extension() {
-    for name in ["robot.sdf", "robot", "robot.xml"] {
+    for (name, given) in [
+        ("robot.sdf", "`.sdf`"),
+        ("robot", "(no file extension)"),
+        ("robot.xml", "`.xml`"),
+    ] {
         let path = write(name, URDF_OK);
         let e = load_robot(&path, None).unwrap_err();
         assert!(matches!(e, ModelError::UnknownFormat { .. }), "{e:?}");
         let msg = e.to_string();
         assert!(
-            msg.contains(&path.display().to_string()) && msg.contains(".toml or .urdf"),
+            msg.contains(&path.display().to_string())
+                && msg.contains(given)
+                && msg.contains(".toml (soft arm) or .urdf (rigid chain)"),
             "{msg}"
         );
     }
@@ -403,15 +409,15 @@ fn unknown_extension() {
 /// Random byte-level damage to a valid description never panics: it loads or gives an error.
 #[test]
 fn mangled_descriptions_never_panic() {
-    let mut seed = 99u64;
+    let mut rng = common::rng(99);
     for (ext, text) in [("toml", DEFAULT_ROBOT_TOML), ("urdf", URDF_OK)] {
         for k in 0..150 {
             let mut bytes = text.as_bytes().to_vec();
             for _ in 0..3 {
-                let at = ((common::lcg(&mut seed) + 1.0) * 0.5 * bytes.len() as f64) as usize;
+                let at = ((common::symmetric(&mut rng) + 1.0) * 0.5 * bytes.len() as f64) as usize;
                 let at = at.min(bytes.len() - 1);
                 let choices = b"0-.e[]<>\"= nax/";
-                let c = ((common::lcg(&mut seed) + 1.0) * 0.5 * choices.len() as f64) as usize;
+                let c = ((common::symmetric(&mut rng) + 1.0) * 0.5 * choices.len() as f64) as usize;
                 bytes[at] = choices[c.min(choices.len() - 1)];
             }
             let text = String::from_utf8_lossy(&bytes).into_owned();

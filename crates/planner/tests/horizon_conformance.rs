@@ -13,7 +13,7 @@
 //! goal term alone has the smoothness weights zero).
 
 use nalgebra::{DMatrix, DVector};
-use softplan_model::{RobotModel, SoftArm, algorithms, description::Segment};
+use softplan_model::{RobotModel, Segment, SoftArm, algorithms};
 use softplan_optim::{
     Constraints, Cost, Domain, GaussNewtonHessian, Gradient, Jacobians, Problem, WarmStart,
 };

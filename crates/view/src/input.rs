@@ -118,10 +118,12 @@ impl Input {
     }
 
     /// The scene of this input for `model` (for a robot file, the model loaded from it) at
-    /// `q` (robot files only; default: zeros, the straight arm).
+    /// `q` (robot files only; default: zeros, the straight arm); `description` is the robot
+    /// file's description when there is one (radii and names for the drawing).
     pub fn scene(
         &self,
         model: &dyn RobotModel,
+        description: Option<&softplan_model::RobotDescription>,
         q: Option<&[f64]>,
         settings: &ViewSettings,
         camera: CameraSpec,
@@ -139,7 +141,9 @@ impl Input {
         }
         let source = format!("{} ({})", self.path().display(), self.kind());
         let title = format!("softplan view of {}", model.name());
-        let b = SceneBuilder::new(model, settings.clone(), title, source).camera(camera);
+        let b = SceneBuilder::new(model, settings.clone(), title, source)
+            .camera(camera)
+            .description(description.cloned());
         let b = match self {
             Input::Robot(_) => {
                 let zeros = vec![0.0; model.nq()];

@@ -191,6 +191,7 @@ pub struct SceneBuilder<'m> {
     arms: Vec<(String, Motion)>,
     targets: Vec<[f64; 3]>,
     notes: Vec<String>,
+    description: Option<softplan_model::RobotDescription>,
 }
 
 impl<'m> SceneBuilder<'m> {
@@ -211,7 +212,15 @@ impl<'m> SceneBuilder<'m> {
             arms: Vec::new(),
             targets: Vec::new(),
             notes: Vec::new(),
+            description: None,
         }
+    }
+
+    /// The description `model` was built from (a robot file), for the soft segments' radii and
+    /// the rigid links' names.
+    pub fn description(mut self, description: Option<softplan_model::RobotDescription>) -> Self {
+        self.description = description;
+        self
     }
     /// The default camera's direction (and distance).
     pub fn camera(mut self, spec: CameraSpec) -> Self {
@@ -278,7 +287,11 @@ impl<'m> SceneBuilder<'m> {
             ));
         }
         let samples = samples as usize;
-        let skeleton = Skeleton::new(model, self.settings.pieces_per_disk);
+        let skeleton = Skeleton::new(
+            model,
+            self.description.as_ref(),
+            self.settings.pieces_per_disk,
+        );
         let mut tracks = Vec::new();
         let mut arm_index = 0;
         for (label, motion, role) in &all {

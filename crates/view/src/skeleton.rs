@@ -5,8 +5,8 @@
 //! ([`softplan_model::Chain`]) and, for radii, the soft-arm description.
 
 use serde::Serialize;
-use softplan_model::description::Segment;
 use softplan_model::{JointKind, RobotModel};
+use softplan_model::{RobotDescription, Segment};
 
 /// Where a slot's pose comes from.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -112,10 +112,9 @@ fn soft_runs(model: &dyn RobotModel) -> Vec<(usize, usize, usize)> {
     runs
 }
 
-/// Radii of the soft joints from the description, in chain order (none for other models).
-fn described_radii(model: &dyn RobotModel) -> Vec<(String, f64)> {
-    model
-        .robot_description()
+/// Radii of the soft joints from the description, in chain order (none without one).
+fn described_radii(description: Option<&RobotDescription>) -> Vec<(String, f64)> {
+    description
         .map(|d| {
             d.segments
                 .iter()
@@ -128,10 +127,9 @@ fn described_radii(model: &dyn RobotModel) -> Vec<(String, f64)> {
         .unwrap_or_default()
 }
 
-/// Names of the rigid links of the description, in order.
-fn described_links(model: &dyn RobotModel) -> Vec<String> {
-    model
-        .robot_description()
+/// Names of the rigid links of the description, in order (none without one).
+fn described_links(description: Option<&RobotDescription>) -> Vec<String> {
+    description
         .map(|d| {
             d.segments
                 .iter()
@@ -246,13 +244,19 @@ fn segment_radius(
 impl Skeleton {
     /// The structure of `model`, with each full sub-joint of a soft segment (the arc between
     /// two disks) sampled in `pieces_per_disk` pieces (the half sub-joints at the plates in
-    /// half as many, at least one).
-    pub fn new(model: &dyn RobotModel, pieces_per_disk: u32) -> Skeleton {
+    /// half as many, at least one). The soft segments' radii and the rigid links' names come
+    /// from `description` when the model was built from one (a robot file), else a radius from
+    /// the chambers' moment arms and `link<i>`.
+    pub fn new(
+        model: &dyn RobotModel,
+        description: Option<&RobotDescription>,
+        pieces_per_disk: u32,
+    ) -> Skeleton {
         let chain = model.chain();
         let frames = chain.frames();
         let runs = soft_runs(model);
-        let radii = described_radii(model);
-        let link_names = described_links(model);
+        let radii = described_radii(description);
+        let link_names = described_links(description);
         let chambers = model
             .actuation()
             .map(|a| a.chambers().to_vec())

@@ -140,6 +140,7 @@ fn a_plan_is_drawn_where_the_model_puts_it() {
     let plan = paper_line(&arm);
     let settings = ViewSettings::default();
     let scene = SceneBuilder::new(&arm, settings.clone(), "paper-line", "browser test")
+        .description(Some(arm.description().clone()))
         .arm(
             "plan",
             Motion::from_plan(&arm, &plan, settings.rate_hz).unwrap(),
@@ -229,8 +230,8 @@ fn a_plan_is_drawn_where_the_model_puts_it() {
 fn chamber_mid(arm: &SoftArm, index: usize) -> [f64; 3] {
     let c = &arm.pressure_actuation().unwrap().chambers()[index];
     let h = match &arm.description().segments[0] {
-        softplan_model::description::Segment::SoftJoint(j) => j.length,
-        softplan_model::description::Segment::RigidLink(_) => unreachable!(),
+        softplan_model::Segment::SoftJoint(j) => j.length,
+        softplan_model::Segment::RigidLink(_) => unreachable!(),
     };
     let b = arm.chain().base();
     let local = [
@@ -266,6 +267,7 @@ fn a_wrong_chamber_angle_is_drawn_elsewhere() {
     for (name, toml) in [("right", &text), ("wrong", &edited)] {
         let arm = SoftArm::from_toml_str(toml, name).unwrap();
         let scene = SceneBuilder::new(&arm, ViewSettings::default(), name, "browser test")
+            .description(Some(arm.description().clone()))
             .arm("at rest", Motion::at_rest(&arm, &[0.0; 6]).unwrap())
             .build()
             .unwrap();

@@ -37,6 +37,7 @@ fn slots_are_the_models_poses_for_every_shipped_robot() {
         let arm = SoftArm::from_path(&path).unwrap();
         let q = bent(&arm);
         let scene = SceneBuilder::new(&arm, ViewSettings::default(), "t", "t")
+            .description(Some(arm.description().clone()))
             .arm("bent", Motion::at_rest(&arm, &q).unwrap())
             .build()
             .unwrap();
@@ -116,6 +117,7 @@ fn slots_are_the_models_poses_for_every_shipped_robot() {
 fn packed_poses_decode_to_the_scene() {
     let arm = SoftArm::default_robot();
     let scene = SceneBuilder::new(&arm, ViewSettings::default(), "t", "t")
+        .description(Some(arm.description().clone()))
         .arm("bent", Motion::at_rest(&arm, &bent(&arm)).unwrap())
         .camera("side".parse::<CameraSpec>().unwrap())
         .build()
@@ -174,7 +176,13 @@ fn bad_inputs_are_typed_errors() {
     let input = Input::classify(&plan).unwrap();
     assert_eq!(input.kind(), "plan");
     let e = input
-        .scene(&arm, None, &ViewSettings::default(), CameraSpec::default())
+        .scene(
+            &arm,
+            Some(arm.description()),
+            None,
+            &ViewSettings::default(),
+            CameraSpec::default(),
+        )
         .unwrap_err();
     assert!(matches!(e, ViewError::RobotMismatch { .. }), "{e}");
     // A configuration of the wrong length, a bad rate.
@@ -184,6 +192,7 @@ fn bad_inputs_are_typed_errors() {
         ..ViewSettings::default()
     };
     let e = SceneBuilder::new(&arm, bad, "t", "t")
+        .description(Some(arm.description().clone()))
         .arm("rest", Motion::at_rest(&arm, &[0.0; 6]).unwrap())
         .build()
         .unwrap_err();

@@ -13,10 +13,10 @@ use crate::error::{SimError, actuation_of};
 use crate::output::TimeSeries;
 use crate::plant::{PlantData, PlantState};
 use crate::result::{RunSummary, RunTiming, SimulationResult};
-use crate::rng::Rng;
 use crate::settings::DivergenceSettings;
 use crate::stats::{ErrorTable, TrackingStatistics};
 use crate::valve::CommandKind;
+use softplan_model::Rng;
 
 impl Simulation {
     /// Run from an explicit initial plant state with `controller` as the outer loop.

@@ -7,7 +7,7 @@ pub use paper_line::{paper_line_configurations, paper_line_points, paper_line_re
 
 use std::sync::Arc;
 
-use softplan_model::{RobotModel, SoftArm, description::Segment};
+use softplan_model::{RobotModel, Segment, SoftArm};
 use softplan_sim::{IntegratorSettings, Plant, ValveSettings};
 
 /// The default arm with every joint's damping set to `factor` times its value.

@@ -62,12 +62,17 @@
 //! slot, fixed when the scratch is built, evaluated in place). Nothing else in the chain uses dual
 //! numbers.
 
-use num_dual::Dual2_64;
+mod cc_local;
+mod composite;
 
-use crate::cc::{CcArith, CcCoefficients, pose_from, subspace_from};
+use self::cc_local::update_cc_terms;
+use self::composite::{Composite, world_body};
 use crate::chain::{Chain, JointKind};
 use crate::kinematics::Workspace;
-use crate::spatial::{M3, V3, V6, add6, cross, cross_force, cross_motion, dot3, dot6, mtv, zero6};
+use crate::spatial::{
+    Pose, V3, V6, add6, axpy6, cross_force, cross_motion, dot3, dot3p, dot6, dot6p, force_to_child,
+    motion_to_parent, zero6,
+};
 
 /// How the frames of a direction coordinate `k` lie against those of a row coordinate `r`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -90,104 +95,6 @@ struct OwnTerms {
     dv: [[V6<f64>; 2]; 2],
     /// `dA[kind][col]`.
     da: [[V6<f64>; 2]; 2],
-}
-
-/// A body's (or a composite's) world-frame inertia and velocity-residual operator: mass `m`,
-/// first moment `c = m com`, rotational inertia `ib` about the world origin, the symmetric block
-/// `bs` of `B`, and the momentum `h = [h_n; h_f]` (module docs).
-#[derive(Clone, Copy, Debug)]
-struct Composite {
-    m: f64,
-    c: V3<f64>,
-    ib: M3<f64>,
-    bs: M3<f64>,
-    hn: V3<f64>,
-    hf: V3<f64>,
-}
-
-impl Composite {
-    const ZERO: Composite = Composite {
-        m: 0.0,
-        c: [0.0; 3],
-        ib: [[0.0; 3]; 3],
-        bs: [[0.0; 3]; 3],
-        hn: [0.0; 3],
-        hf: [0.0; 3],
-    };
-
-    #[inline]
-    fn add(&mut self, o: &Composite) {
-        self.m += o.m;
-        for r in 0..3 {
-            self.c[r] += o.c[r];
-            self.hn[r] += o.hn[r];
-            self.hf[r] += o.hf[r];
-            for s in 0..3 {
-                self.ib[r][s] += o.ib[r][s];
-                self.bs[r][s] += o.bs[r][s];
-            }
-        }
-    }
-
-    /// `Y x = [ib w + c x l; m l - c x w]`.
-    #[inline]
-    fn y(&self, x: &V6<f64>) -> V6<f64> {
-        let w = [x[0], x[1], x[2]];
-        let l = [x[3], x[4], x[5]];
-        let cl = cross(&self.c, &l);
-        let cw = cross(&self.c, &w);
-        let ib = &self.ib;
-        [
-            ib[0][0] * w[0] + ib[0][1] * w[1] + ib[0][2] * w[2] + cl[0],
-            ib[1][0] * w[0] + ib[1][1] * w[1] + ib[1][2] * w[2] + cl[1],
-            ib[2][0] * w[0] + ib[2][1] * w[1] + ib[2][2] * w[2] + cl[2],
-            self.m * l[0] - cw[0],
-            self.m * l[1] - cw[1],
-            self.m * l[2] - cw[2],
-        ]
-    }
-
-    /// `Y x + B y` in one pass, `B y = [bs y_w - h_n x y_w; -2 h_f x y_w]` (only the angular part
-    /// of `y` enters).
-    #[inline]
-    fn y_plus_b(&self, x: &V6<f64>, y: &V6<f64>) -> V6<f64> {
-        let w = [x[0], x[1], x[2]];
-        let l = [x[3], x[4], x[5]];
-        let yw = [y[0], y[1], y[2]];
-        let cl = cross(&self.c, &l);
-        let cw = cross(&self.c, &w);
-        let hw = cross(&self.hn, &yw);
-        let fw = cross(&self.hf, &yw);
-        let ib = &self.ib;
-        let bs = &self.bs;
-        let mut r = [0.0; 6];
-        for e in 0..3 {
-            r[e] = ib[e][0] * w[0]
-                + ib[e][1] * w[1]
-                + ib[e][2] * w[2]
-                + bs[e][0] * yw[0]
-                + bs[e][1] * yw[1]
-                + bs[e][2] * yw[2]
-                + (cl[e] - hw[e]);
-            r[3 + e] = self.m * l[e] - cw[e] - 2.0 * fw[e];
-        }
-        r
-    }
-
-    /// The angular part of `B^T y = [bs y_w + h_n x y_w + 2 h_f x y_l; 0]`.
-    #[inline]
-    fn bt(&self, y: &V6<f64>) -> V3<f64> {
-        let w = [y[0], y[1], y[2]];
-        let l = [y[3], y[4], y[5]];
-        let hw = cross(&self.hn, &w);
-        let fl = cross(&self.hf, &l);
-        let bs = &self.bs;
-        [
-            bs[0][0] * w[0] + bs[0][1] * w[1] + bs[0][2] * w[2] + hw[0] + 2.0 * fl[0],
-            bs[1][0] * w[0] + bs[1][1] * w[1] + bs[1][2] * w[2] + hw[1] + 2.0 * fl[1],
-            bs[2][0] * w[0] + bs[2][1] * w[1] + bs[2][2] * w[2] + hw[2] + 2.0 * fl[2],
-        ]
-    }
 }
 
 /// Scratch of [`rnea_derivatives`], sized for one chain: per-frame world-frame terms, the CC
@@ -320,337 +227,6 @@ impl DerivScratch {
     }
 }
 
-/// Motion transform child -> parent for the pose `w` of the child in the parent:
-/// `[R m_w; R m_v + p x R m_w]`.
-#[inline]
-fn motion_to_parent(w: &crate::spatial::Pose<f64>, m: &V6<f64>) -> V6<f64> {
-    let r = &w.r;
-    let a = [
-        r[0][0] * m[0] + r[0][1] * m[1] + r[0][2] * m[2],
-        r[1][0] * m[0] + r[1][1] * m[1] + r[1][2] * m[2],
-        r[2][0] * m[0] + r[2][1] * m[1] + r[2][2] * m[2],
-    ];
-    let p = &w.p;
-    [
-        a[0],
-        a[1],
-        a[2],
-        r[0][0] * m[3] + r[0][1] * m[4] + r[0][2] * m[5] + (p[1] * a[2] - p[2] * a[1]),
-        r[1][0] * m[3] + r[1][1] * m[4] + r[1][2] * m[5] + (p[2] * a[0] - p[0] * a[2]),
-        r[2][0] * m[3] + r[2][1] * m[4] + r[2][2] * m[5] + (p[0] * a[1] - p[1] * a[0]),
-    ]
-}
-
-/// `a . b` summed pairwise (a short dependency chain; the order differs from
-/// [`dot6`] only in rounding).
-#[inline]
-fn dot6p(a: &V6<f64>, b: &V6<f64>) -> f64 {
-    ((a[0] * b[0] + a[1] * b[1]) + (a[2] * b[2] + a[3] * b[3])) + (a[4] * b[4] + a[5] * b[5])
-}
-
-/// `a . b[..3]` summed pairwise.
-#[inline]
-fn dot3p(a: &V3<f64>, b: &V6<f64>) -> f64 {
-    (a[0] * b[0] + a[1] * b[1]) + a[2] * b[2]
-}
-
-#[inline]
-fn axpy6(y: &mut V6<f64>, s: f64, x: &V6<f64>) {
-    for k in 0..6 {
-        y[k] += s * x[k];
-    }
-}
-
-/// The world-frame inertia and `B` operator of one body with world pose `w` and world velocity
-/// `v` (module docs).
-#[inline]
-fn world_body(
-    body: &crate::spatial::Inertia,
-    w: &crate::spatial::Pose<f64>,
-    v: &V6<f64>,
-) -> Composite {
-    let m = body.mass;
-    let com = w.transform_point(&body.com);
-    let c = [m * com[0], m * com[1], m * com[2]];
-    let ic = &body.inertia_com;
-    let r = &w.r;
-    // R Ic R^T; for an axisymmetric diagonal inertia (the disks) ixx 1 + (izz - ixx) z z^T with z
-    // the body's third axis in the world.
-    let axisymmetric = ic[0][1] == 0.0
-        && ic[0][2] == 0.0
-        && ic[1][2] == 0.0
-        && ic[1][0] == 0.0
-        && ic[2][0] == 0.0
-        && ic[2][1] == 0.0
-        && ic[0][0] == ic[1][1];
-    let mut ric = [[0.0; 3]; 3];
-    if axisymmetric {
-        let dz = ic[2][2] - ic[0][0];
-        let z = [r[0][2], r[1][2], r[2][2]];
-        for a in 0..3 {
-            for b in a..3 {
-                ric[a][b] = dz * z[a] * z[b];
-            }
-            ric[a][a] += ic[0][0];
-        }
-    } else {
-        let mut ri = [[0.0; 3]; 3];
-        for a in 0..3 {
-            for b in 0..3 {
-                ri[a][b] = r[a][0] * ic[0][b] + r[a][1] * ic[1][b] + r[a][2] * ic[2][b];
-            }
-        }
-        for a in 0..3 {
-            for b in a..3 {
-                ric[a][b] = ri[a][0] * r[b][0] + ri[a][1] * r[b][1] + ri[a][2] * r[b][2];
-            }
-        }
-    }
-    let cc = dot3(&com, &com);
-    let mut ib = [[0.0; 3]; 3];
-    for a in 0..3 {
-        for b in a..3 {
-            let mut x = ric[a][b] - m * com[a] * com[b];
-            if a == b {
-                x += m * cc;
-            }
-            ib[a][b] = x;
-            ib[b][a] = x;
-        }
-    }
-    let om = [v[0], v[1], v[2]];
-    let l = [v[3], v[4], v[5]];
-    let cl = cross(&c, &l);
-    let co = cross(&c, &om);
-    let hn = [
-        ib[0][0] * om[0] + ib[0][1] * om[1] + ib[0][2] * om[2] + cl[0],
-        ib[1][0] * om[0] + ib[1][1] * om[1] + ib[1][2] * om[2] + cl[1],
-        ib[2][0] * om[0] + ib[2][1] * om[1] + ib[2][2] * om[2] + cl[2],
-    ];
-    let hf = [m * l[0] - co[0], m * l[1] - co[1], m * l[2] - co[2]];
-    // P = [w]x ib (column b: w x ib e_b), bs = P + P^T - l c^T - c l^T + 2 (c . l) 1.
-    let mut p = [[0.0; 3]; 3];
-    for b in 0..3 {
-        let col = cross(&om, &[ib[0][b], ib[1][b], ib[2][b]]);
-        p[0][b] = col[0];
-        p[1][b] = col[1];
-        p[2][b] = col[2];
-    }
-    let cdl = 2.0 * dot3(&c, &l);
-    let mut bs = [[0.0; 3]; 3];
-    for a in 0..3 {
-        for b in a..3 {
-            let mut x = p[a][b] + p[b][a] - l[a] * c[b] - c[a] * l[b];
-            if a == b {
-                x += cdl;
-            }
-            bs[a][b] = x;
-            bs[b][a] = x;
-        }
-    }
-    Composite {
-        m,
-        c,
-        ib,
-        bs,
-        hn,
-        hf,
-    }
-}
-
-/// A second-order jet of a function `F(x)` of the sub-joint's two coordinates along the rate
-/// `xd`: the value, the gradient `dF/dx_k`, the rate derivative `dF/dt = grad F . xd`, and its
-/// gradient `d(dF/dt)/dx_k = (Hess F xd)_k` (one evaluation gives `dS/dx`, `Sdot` and
-/// `d Sdot / dx`).
-#[derive(Clone, Copy, Debug)]
-struct Jet {
-    re: f64,
-    g: [f64; 2],
-    t: f64,
-    gt: [f64; 2],
-}
-
-impl Jet {
-    #[inline]
-    fn cst(x: f64) -> Jet {
-        Jet {
-            re: x,
-            g: [0.0; 2],
-            t: 0.0,
-            gt: [0.0; 2],
-        }
-    }
-    /// Coordinate `k` at value `x` with rate `xd`.
-    #[inline]
-    fn var(x: f64, k: usize, xd: f64) -> Jet {
-        let mut g = [0.0; 2];
-        g[k] = 1.0;
-        Jet {
-            re: x,
-            g,
-            t: xd,
-            gt: [0.0; 2],
-        }
-    }
-    /// `f(w)` for the jet `w`, from `f`, `f'` and `f''` at `w.re` (the chain rule).
-    #[inline]
-    fn compose(f: &Dual2_64, w: &Jet) -> Jet {
-        let (d1, d2) = (f.v1, f.v2);
-        Jet {
-            re: f.re,
-            g: [d1 * w.g[0], d1 * w.g[1]],
-            t: d1 * w.t,
-            gt: [
-                d1 * w.gt[0] + d2 * w.g[0] * w.t,
-                d1 * w.gt[1] + d2 * w.g[1] * w.t,
-            ],
-        }
-    }
-}
-
-impl std::ops::Mul for Jet {
-    type Output = Jet;
-    #[inline]
-    fn mul(self, b: Jet) -> Jet {
-        let a = self;
-        Jet {
-            re: a.re * b.re,
-            g: [a.re * b.g[0] + a.g[0] * b.re, a.re * b.g[1] + a.g[1] * b.re],
-            t: a.re * b.t + a.t * b.re,
-            gt: [
-                a.re * b.gt[0] + a.gt[0] * b.re + a.g[0] * b.t + a.t * b.g[0],
-                a.re * b.gt[1] + a.gt[1] * b.re + a.g[1] * b.t + a.t * b.g[1],
-            ],
-        }
-    }
-}
-
-impl std::ops::Neg for Jet {
-    type Output = Jet;
-    #[inline]
-    fn neg(self) -> Jet {
-        Jet {
-            re: -self.re,
-            g: [-self.g[0], -self.g[1]],
-            t: -self.t,
-            gt: [-self.gt[0], -self.gt[1]],
-        }
-    }
-}
-
-impl CcArith for Jet {
-    #[inline]
-    fn unit() -> Jet {
-        Jet::cst(1.0)
-    }
-}
-
-impl std::ops::Add for Jet {
-    type Output = Jet;
-    #[inline]
-    fn add(self, b: Jet) -> Jet {
-        Jet {
-            re: self.re + b.re,
-            g: [self.g[0] + b.g[0], self.g[1] + b.g[1]],
-            t: self.t + b.t,
-            gt: [self.gt[0] + b.gt[0], self.gt[1] + b.gt[1]],
-        }
-    }
-}
-
-impl std::ops::Sub for Jet {
-    type Output = Jet;
-    #[inline]
-    fn sub(self, b: Jet) -> Jet {
-        Jet {
-            re: self.re - b.re,
-            g: [self.g[0] - b.g[0], self.g[1] - b.g[1]],
-            t: self.t - b.t,
-            gt: [self.gt[0] - b.gt[0], self.gt[1] - b.gt[1]],
-        }
-    }
-}
-
-/// The CC local derivative terms of one sub-joint at local coordinates `(u, v)`, rates
-/// `(ud, vd)` and arc length `h`: `(dS/dx, dc_J/d(x, xd))` (see the module docs). The motion
-/// subspace of [`crate::cc::cc_motion_subspace`] (model-spec §1.4), evaluated once on [`Jet`]s;
-/// the coefficient functions of `w = u^2 + v^2` enter through their first two derivatives in
-/// `w` (one second-order dual evaluation of [`CcCoefficients`], which keeps the series branch).
-#[allow(clippy::too_many_arguments)]
-fn cc_local_derivatives(
-    u: f64,
-    v: f64,
-    ud: f64,
-    vd: f64,
-    h: f64,
-    ds: &mut [[V6<f64>; 2]; 2],
-    dcj: &mut [V6<f64>; 4],
-) {
-    let w0 = u * u + v * v;
-    let k = CcCoefficients::new(Dual2_64::new(w0, 1.0, 0.0));
-    let (uj, vj) = (Jet::var(u, 0, ud), Jet::var(v, 1, vd));
-    let w = uj * uj + vj * vj;
-    let s = Jet::compose(&k.s, &w);
-    let a = Jet::compose(&k.a, &w);
-    let b = Jet::compose(&k.b, &w);
-    let c1 = Jet::compose(&k.c1, &w);
-    let c2 = Jet::compose(&k.c2, &w);
-    let cos_phi = Jet::compose(&k.cos_phi, &w);
-    let k = CcCoefficients {
-        s,
-        a,
-        b,
-        c1,
-        c2,
-        cos_phi,
-    };
-    let hj = Jet::cst(h);
-    let pose = pose_from(&k, uj, vj, hj);
-    let cols = subspace_from(&k, &pose, uj, vj, hj);
-    let xd = [ud, vd];
-    *dcj = [zero6(); 4];
-    for (j, col) in cols.iter().enumerate() {
-        for (e, x) in col.iter().enumerate() {
-            for kk in 0..2 {
-                ds[kk][j][e] = x.g[kk];
-                dcj[kk][e] += x.gt[kk] * xd[j];
-            }
-        }
-    }
-    for m in 0..2 {
-        let mut t = zero6();
-        for j in 0..2 {
-            axpy6(&mut t, xd[j], &ds[m][j]);
-            axpy6(&mut t, xd[j], &ds[j][m]);
-        }
-        dcj[2 + m] = t;
-    }
-}
-
-/// Fill the CC local derivative terms of every slot (one per distinct CC sub-joint) at
-/// `(q, qd)`, in place.
-fn update_cc_terms(chain: &Chain, sc: &mut DerivScratch, q: &[f64], qd: &[f64]) {
-    for (k, &i) in sc.slots.iter().enumerate() {
-        let JointKind::ConstantCurvature {
-            coord,
-            fraction: al,
-            length,
-        } = chain.frames[i].joint
-        else {
-            continue;
-        };
-        cc_local_derivatives(
-            al * q[coord],
-            al * q[coord + 1],
-            al * qd[coord],
-            al * qd[coord + 1],
-            al * length,
-            &mut sc.ds[k],
-            &mut sc.dcj[k],
-        );
-    }
-}
-
 /// The joint of a frame as `(first coordinate, number of coordinates, fraction)`.
 #[inline]
 fn joint_info(joint: &JointKind) -> (usize, usize, f64) {
@@ -661,18 +237,6 @@ fn joint_info(joint: &JointKind) -> (usize, usize, f64) {
             coord, fraction, ..
         } => (*coord, 2, *fraction),
     }
-}
-
-/// Force transform parent -> child for the pose `w` of the child in the parent (the inverse of
-/// [`crate::spatial::Pose::force_to_parent`]): `[R^T (n - p x f); R^T f]`.
-#[inline]
-fn force_to_child(w: &crate::spatial::Pose<f64>, f: &V6<f64>) -> V6<f64> {
-    let fl = [f[3], f[4], f[5]];
-    let pf = cross(&w.p, &fl);
-    let nn = [f[0] - pf[0], f[1] - pf[1], f[2] - pf[2]];
-    let a = mtv(&w.r, &nn);
-    let b = mtv(&w.r, &fl);
-    [a[0], a[1], a[2], b[0], b[1], b[2]]
 }
 
 /// The inverse dynamics `tau = M qdd + C qd + G` (gravity included; no passive terms) into `tau`
@@ -717,7 +281,6 @@ fn forward_sweep(
     qd: &[f64],
     qdd: &[f64],
 ) {
-    let n = sc.n;
     let nf = chain.frames.len();
     let g = &chain.root_accel;
     let a0 = motion_to_parent(&chain.base, &[0.0, 0.0, 0.0, g[0], g[1], g[2]]);
@@ -728,83 +291,12 @@ fn forward_sweep(
     for i in 0..nf {
         let fr = &chain.frames[i];
         let w = &ws.world[i];
-        let (c0, ndof, al) = joint_info(&fr.joint);
-        let mut v = vp;
-        let mut a = ap;
-        if ndof > 0 {
-            let cc = matches!(fr.joint, JointKind::ConstantCurvature { .. });
-            let mut xd = [0.0; 2];
-            let mut xdd = [0.0; 2];
-            for col in 0..ndof {
-                xd[col] = al * qd[c0 + col];
-                xdd[col] = al * qdd[c0 + col];
-            }
-            let s = &ws.s[i];
-            // Rigid frames have no slot and read no CC terms.
-            const NO_DS: [[V6<f64>; 2]; 2] = [[[0.0; 6]; 2]; 2];
-            const NO_DCJ: [V6<f64>; 4] = [[0.0; 6]; 4];
-            let (ds, dcj) = if cc {
-                (&sc.ds[sc.cc_slot[i]], &sc.dcj[sc.cc_slot[i]])
-            } else {
-                (&NO_DS, &NO_DCJ)
-            };
-            let own = &mut sc.own[i];
-            let mut vj = zero6();
-            for col in 0..ndof {
-                let sw = motion_to_parent(w, &s[col]);
-                own.s[col] = sw;
-                axpy6(&mut vj, xd[col], &sw);
-                axpy6(&mut a, xdd[col], &sw);
-            }
-            v = add6(&vp, &vj);
-            // World-frame DvJ_c = R (dS/dx_c) xd per column, and c_J = sum_c xd_c DvJ_c (the
-            // transform is linear, so c_J is summed in the world).
-            let mut dvjw = [zero6(); 2];
-            if cc {
-                for c in 0..ndof {
-                    let mut b = zero6();
-                    for j in 0..ndof {
-                        axpy6(&mut b, xd[j], &ds[c][j]);
-                    }
-                    dvjw[c] = motion_to_parent(w, &b);
-                    axpy6(&mut a, xd[c], &dvjw[c]);
-                }
-            }
-            a = add6(&a, &cross_motion(&v, &vj));
-            let vpv = add6(&vp, &v);
-            for col in 0..ndof {
-                let sw = own.s[col];
-                // d/dx_col
-                let mut dv = cross_motion(&vp, &sw);
-                let mut da = cross_motion(&ap, &sw);
-                if cc {
-                    let mut e = dcj[col];
-                    for j in 0..ndof {
-                        axpy6(&mut e, xdd[j], &ds[col][j]);
-                    }
-                    let dvj = dvjw[col];
-                    let e = motion_to_parent(w, &e);
-                    dv = add6(&dv, &dvj);
-                    da = add6(&add6(&da, &cross_motion(&v, &dvj)), &e);
-                }
-                da = add6(&da, &cross_motion(&vp, &dv));
-                own.dv[0][col] = dv;
-                own.da[0][col] = da;
-                // d/dxd_col
-                let mut da = cross_motion(&vpv, &sw);
-                if cc {
-                    da = add6(&da, &motion_to_parent(w, &dcj[2 + col]));
-                }
-                own.dv[1][col] = sw;
-                own.da[1][col] = da;
-                let k = c0 + col;
-                for kind in 0..2 {
-                    axpy6(&mut sc.full_a[kind * n + k], al, &own.da[kind][col]);
-                    axpy6(&mut sc.full_v[kind * n + k], al, &own.dv[kind][col]);
-                }
-                axpy6(&mut sc.full_a[2 * n + k], al, &sw);
-            }
-        }
+        let (_, ndof, _) = joint_info(&fr.joint);
+        let (v, a) = if ndof > 0 {
+            frame_directions(sc, i, &fr.joint, w, &ws.s[i], vp, ap, qd, qdd)
+        } else {
+            (vp, ap)
+        };
         if fr.body.mass != 0.0 {
             let b = world_body(&fr.body, w, &v);
             let h = [b.hn[0], b.hn[1], b.hn[2], b.hf[0], b.hf[1], b.hf[2]];
@@ -817,6 +309,100 @@ fn forward_sweep(
         vp = v;
         ap = a;
     }
+}
+
+/// One moving frame's step of the forward sweep (module docs): its world-frame subspace columns
+/// (`s` in its own coordinates, `w` its world pose), its velocity and acceleration from the
+/// parent's `vp`, `ap`, and the residual tangents of its own directions, which are also added to
+/// the per-direction sums. Returns `(v, a)`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn frame_directions(
+    sc: &mut DerivScratch,
+    i: usize,
+    joint: &JointKind,
+    w: &Pose<f64>,
+    s: &[V6<f64>; 2],
+    vp: V6<f64>,
+    ap: V6<f64>,
+    qd: &[f64],
+    qdd: &[f64],
+) -> (V6<f64>, V6<f64>) {
+    let n = sc.n;
+    let (c0, ndof, al) = joint_info(joint);
+    let mut a = ap;
+    let cc = matches!(joint, JointKind::ConstantCurvature { .. });
+    let mut xd = [0.0; 2];
+    let mut xdd = [0.0; 2];
+    for col in 0..ndof {
+        xd[col] = al * qd[c0 + col];
+        xdd[col] = al * qdd[c0 + col];
+    }
+    // Rigid frames have no slot and read no CC terms.
+    const NO_DS: [[V6<f64>; 2]; 2] = [[[0.0; 6]; 2]; 2];
+    const NO_DCJ: [V6<f64>; 4] = [[0.0; 6]; 4];
+    let (ds, dcj) = if cc {
+        (&sc.ds[sc.cc_slot[i]], &sc.dcj[sc.cc_slot[i]])
+    } else {
+        (&NO_DS, &NO_DCJ)
+    };
+    let own = &mut sc.own[i];
+    let mut vj = zero6();
+    for col in 0..ndof {
+        let sw = motion_to_parent(w, &s[col]);
+        own.s[col] = sw;
+        axpy6(&mut vj, xd[col], &sw);
+        axpy6(&mut a, xdd[col], &sw);
+    }
+    let v = add6(&vp, &vj);
+    // World-frame DvJ_c = R (dS/dx_c) xd per column, and c_J = sum_c xd_c DvJ_c (the
+    // transform is linear, so c_J is summed in the world).
+    let mut dvjw = [zero6(); 2];
+    if cc {
+        for c in 0..ndof {
+            let mut b = zero6();
+            for j in 0..ndof {
+                axpy6(&mut b, xd[j], &ds[c][j]);
+            }
+            dvjw[c] = motion_to_parent(w, &b);
+            axpy6(&mut a, xd[c], &dvjw[c]);
+        }
+    }
+    a = add6(&a, &cross_motion(&v, &vj));
+    let vpv = add6(&vp, &v);
+    for col in 0..ndof {
+        let sw = own.s[col];
+        // d/dx_col
+        let mut dv = cross_motion(&vp, &sw);
+        let mut da = cross_motion(&ap, &sw);
+        if cc {
+            let mut e = dcj[col];
+            for j in 0..ndof {
+                axpy6(&mut e, xdd[j], &ds[col][j]);
+            }
+            let dvj = dvjw[col];
+            let e = motion_to_parent(w, &e);
+            dv = add6(&dv, &dvj);
+            da = add6(&add6(&da, &cross_motion(&v, &dvj)), &e);
+        }
+        da = add6(&da, &cross_motion(&vp, &dv));
+        own.dv[0][col] = dv;
+        own.da[0][col] = da;
+        // d/dxd_col
+        let mut da = cross_motion(&vpv, &sw);
+        if cc {
+            da = add6(&da, &motion_to_parent(w, &dcj[2 + col]));
+        }
+        own.dv[1][col] = sw;
+        own.da[1][col] = da;
+        let k = c0 + col;
+        for kind in 0..2 {
+            axpy6(&mut sc.full_a[kind * n + k], al, &own.da[kind][col]);
+            axpy6(&mut sc.full_v[kind * n + k], al, &own.dv[kind][col]);
+        }
+        axpy6(&mut sc.full_a[2 * n + k], al, &sw);
+    }
+    (v, a)
 }
 
 /// The backward sweep of [`rnea_derivatives`]: `tau`, the row accumulators, the interleaved pairs

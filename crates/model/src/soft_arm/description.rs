@@ -1,89 +1,13 @@
-//! The versioned TOML robot-description format for hybrid chains of constant-curvature soft joints
-//! and rigid links.
-//!
-//! # Units and frames
-//! SI throughout: lengths in m, masses in kg, angles in rad, inertias in kg m^2, stiffness in
-//! N m/rad, damping in N m s/rad, **pressures in Pa (gauge)**, areas in m^2, times in s. The world
-//! frame has z up; `gravity` is a vector in it. Each segment's frame is the previous segment's
-//! distal frame (for a soft joint, its top plate; for a rigid link, the end of its placement).
-//!
-//! # Format (`format_version = 1`)
-//! ```toml
-//! format_version = 1
-//! name = "my_arm"
-//! gravity = [0.0, 0.0, -9.81]          # optional, world frame
-//! [base]                                # optional: pose of the first segment's frame in the world
-//! translation = [0.0, 0.0, 0.0]
-//! [tool]                                # optional: tool point in the last frame
-//! translation = [0.0, 0.0, 0.01]
-//! [allocation]                          # optional: common-mode rule of the pressure allocation
-//! mode = "mid-range"                    # or: mode = "fixed", pressure = 100000.0
-//!
-//! [[segment]]
-//! kind = "soft-joint"
-//! name = "joint0"
-//! length = 0.2                          # spine length h
-//! mass = 2.653
-//! radius = 0.125
-//! disks = 5                             # N, midpoint rule
-//! stiffness = [136.0, 136.0]            # per axis (u, v)
-//! damping = [7.5, 7.5]
-//! lower = [-0.87, -0.87]                # angle limits per axis
-//! upper = [0.87, 0.87]
-//! [[segment.chamber]]
-//! name = "+u"
-//! angle = 1.5707963267948966            # around the spine, from +x toward +y
-//! moment_arm = 0.10
-//! area = 1.9635e-3                      # one bellows
-//! count = 2                             # bellows acting together (pairing)
-//! p_min = 0.0
-//! p_max = 310000.0
-//! tau_p = 0.2                           # first-order pressure time constant
-//!
-//! [[segment]]
-//! kind = "rigid-link"
-//! name = "link0"
-//! mass = 3.881
-//! com = [0.0, 0.0, 0.115]
-//! inertia = [0.108, 0.108, 0.023, 0.0, 0.0, 0.0]   # ixx iyy izz ixy ixz iyz about the CoM
-//! [segment.placement]                   # the next segment's frame in this one
-//! translation = [-0.0197, 0.0197, 0.2783]
-//! axis = [0.7071067811865476, 0.7071067811865476, 0.0]
-//! angle = -0.7853981633974483           # or: rpy = [roll, pitch, yaw]
-//! ```
-//! Unknown keys are rejected; missing required keys are errors naming the key.
+//! The versioned TOML robot-description format of soft arms ([`RobotDescription`]: its units, frames
+//! and format are in its docs).
 
 use serde::{Deserialize, Serialize};
 
 use crate::actuation::Bias;
 use crate::error::ModelError;
-use crate::serde_util::ErrorValue;
-use crate::spatial::{Pose, axis_angle, rpy};
 
 /// The only format version this build reads.
 pub const FORMAT_VERSION: u32 = 1;
-
-/// Size limit: coordinates of a robot (soft joints give two each, URDF moving joints one); its
-/// matrices grow with the square.
-pub const MAX_DOF: usize = 256;
-/// Size limit: disks `N` of one soft joint.
-pub const MAX_DISKS: u32 = 1000;
-/// Size limit: chain frames of a soft arm (disks plus tops and rigid links of every segment).
-pub const MAX_FRAMES: usize = 10_000;
-/// Lowest chamber pressure a gauge-pressure description can ask for: vacuum, -101.325 kPa
-/// \[Pa\].
-pub const VACUUM_GAUGE_PA: f64 = -101_325.0;
-/// Largest magnitude of a fixed allocation bias \[Pa\] (100 MPa, far beyond any pneumatic
-/// chamber; a larger one is a unit error).
-pub const MAX_BIAS_PA: f64 = 1e8;
-
-/// Largest magnitude of any number of a robot description, in its SI unit (1e9 m, kg, N m/rad,
-/// rad, m/s^2, ...): beyond it a value is a unit error, and products of such values overflow the
-/// dynamics into NaN.
-pub const MAX_MAGNITUDE: f64 = 1e9;
-/// Smallest value of a quantity that must be positive (lengths, masses, radii, moment arms,
-/// areas, time constants): below it `1 / x` terms overflow (a `tau_p` of 1e-300 s).
-pub const MIN_POSITIVE: f64 = 1e-9;
 
 fn default_gravity() -> [f64; 3] {
     [0.0, 0.0, -9.81]
@@ -95,7 +19,60 @@ fn default_count() -> u32 {
     1
 }
 
-/// A robot description file.
+/// A robot description file: the versioned TOML format for hybrid chains of constant-curvature
+/// soft joints and rigid links.
+///
+/// # Units and frames
+/// SI throughout: lengths in m, masses in kg, angles in rad, inertias in kg m^2, stiffness in
+/// N m/rad, damping in N m s/rad, **pressures in Pa (gauge)**, areas in m^2, times in s. The world
+/// frame has z up; `gravity` is a vector in it. Each segment's frame is the previous segment's
+/// distal frame (for a soft joint, its top plate; for a rigid link, the end of its placement).
+///
+/// # Format (`format_version = 1`)
+/// ```toml
+/// format_version = 1
+/// name = "my_arm"
+/// gravity = [0.0, 0.0, -9.81]          # optional, world frame
+/// [base]                                # optional: pose of the first segment's frame in the world
+/// translation = [0.0, 0.0, 0.0]
+/// [tool]                                # optional: tool point in the last frame
+/// translation = [0.0, 0.0, 0.01]
+/// [allocation]                          # optional: common-mode rule of the pressure allocation
+/// mode = "mid-range"                    # or: mode = "fixed", pressure = 100000.0
+///
+/// [[segment]]
+/// kind = "soft-joint"
+/// name = "joint0"
+/// length = 0.2                          # spine length h
+/// mass = 2.653
+/// radius = 0.125
+/// disks = 5                             # N, midpoint rule
+/// stiffness = [136.0, 136.0]            # per axis (u, v)
+/// damping = [7.5, 7.5]
+/// lower = [-0.87, -0.87]                # angle limits per axis
+/// upper = [0.87, 0.87]
+/// [[segment.chamber]]
+/// name = "+u"
+/// angle = 1.5707963267948966            # around the spine, from +x toward +y
+/// moment_arm = 0.10
+/// area = 1.9635e-3                      # one bellows
+/// count = 2                             # bellows acting together (pairing)
+/// p_min = 0.0
+/// p_max = 310000.0
+/// tau_p = 0.2                           # first-order pressure time constant
+///
+/// [[segment]]
+/// kind = "rigid-link"
+/// name = "link0"
+/// mass = 3.881
+/// com = [0.0, 0.0, 0.115]
+/// inertia = [0.108, 0.108, 0.023, 0.0, 0.0, 0.0]   # ixx iyy izz ixy ixz iyz about the CoM
+/// [segment.placement]                   # the next segment's frame in this one
+/// translation = [-0.0197, 0.0197, 0.2783]
+/// axis = [0.7071067811865476, 0.7071067811865476, 0.0]
+/// angle = -0.7853981633974483           # or: rpy = [roll, pitch, yaw]
+/// ```
+/// Unknown keys are rejected; missing required keys are errors naming the key.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RobotDescription {
@@ -125,7 +102,7 @@ pub struct RobotDescription {
 
 /// One segment of the chain.
 ///
-/// Read through a flat table ([`RawSegment`]) rather than serde's internally tagged enum, which
+/// Read through a flat table (`RawSegment`) rather than serde's internally tagged enum, which
 /// buffers the table and loses the position of a bad value: an error inside a segment then
 /// names its key (`segment[0].disks`), not the `[[segment]]` header.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -353,112 +330,6 @@ pub struct Placement {
         deserialize_with = "crate::serde_util::option_array"
     )]
     pub rpy: Option<[f64; 3]>,
-}
-
-pub(crate) struct Ctx<'a> {
-    pub(crate) source: &'a str,
-}
-
-impl Ctx<'_> {
-    pub(crate) fn invalid(
-        &self,
-        field: impl Into<String>,
-        value: impl ErrorValue,
-        reason: impl Into<String>,
-    ) -> ModelError {
-        ModelError::InvalidParameter {
-            source_name: self.source.to_string(),
-            field: field.into(),
-            value: value.error_text(),
-            reason: reason.into(),
-        }
-    }
-    pub(crate) fn finite(&self, field: &str, x: f64) -> Result<f64, ModelError> {
-        if !x.is_finite() {
-            Err(self.invalid(field, x, "must be a finite number"))
-        } else if x.abs() > MAX_MAGNITUDE {
-            Err(self.invalid(
-                field,
-                x,
-                format!("is beyond {MAX_MAGNITUDE:e} in magnitude (the size limit; units are SI)"),
-            ))
-        } else {
-            Ok(x)
-        }
-    }
-    pub(crate) fn positive(&self, field: &str, x: f64) -> Result<f64, ModelError> {
-        self.finite(field, x)?;
-        if x <= 0.0 {
-            Err(self.invalid(field, x, "must be positive"))
-        } else if x < MIN_POSITIVE {
-            Err(self.invalid(
-                field,
-                x,
-                format!("is below {MIN_POSITIVE:e} (the size limit; units are SI)"),
-            ))
-        } else {
-            Ok(x)
-        }
-    }
-    pub(crate) fn non_negative(&self, field: &str, x: f64) -> Result<f64, ModelError> {
-        self.finite(field, x)?;
-        if x >= 0.0 {
-            Ok(x)
-        } else {
-            Err(self.invalid(field, x, "must not be negative"))
-        }
-    }
-    pub(crate) fn finite_vec(&self, field: &str, v: &[f64]) -> Result<(), ModelError> {
-        for (i, &x) in v.iter().enumerate() {
-            self.finite(&format!("{field}[{i}]"), x)?;
-        }
-        Ok(())
-    }
-}
-
-impl Placement {
-    /// Validate and convert to a pose.
-    pub(crate) fn to_pose(&self, ctx: &Ctx<'_>, field: &str) -> Result<Pose<f64>, ModelError> {
-        ctx.finite_vec(&format!("{field}.translation"), &self.translation)?;
-        let r = match (self.axis, self.angle, self.rpy) {
-            (None, None, None) => axis_angle(&[0.0, 0.0, 1.0], 0.0),
-            (Some(axis), Some(angle), None) => {
-                ctx.finite_vec(&format!("{field}.axis"), &axis)?;
-                ctx.finite(&format!("{field}.angle"), angle)?;
-                let n = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
-                if n < 1e-12 {
-                    return Err(ctx.invalid(
-                        format!("{field}.axis"),
-                        format!("{axis:?}"),
-                        "rotation axis must be non-zero",
-                    ));
-                }
-                axis_angle(&axis, angle)
-            }
-            (None, None, Some(r)) => {
-                ctx.finite_vec(&format!("{field}.rpy"), &r)?;
-                rpy(r[0], r[1], r[2])
-            }
-            (Some(_), None, _) | (None, Some(_), _) => {
-                return Err(ctx.invalid(
-                    format!("{field}.axis/angle"),
-                    "one of them",
-                    "`axis` and `angle` must be given together",
-                ));
-            }
-            (_, _, Some(_)) => {
-                return Err(ctx.invalid(
-                    format!("{field}.rpy"),
-                    "both forms",
-                    "give either `axis` + `angle` or `rpy`, not both",
-                ));
-            }
-        };
-        Ok(Pose {
-            r,
-            p: self.translation,
-        })
-    }
 }
 
 impl RobotDescription {
