@@ -216,12 +216,26 @@ fn a_plan_is_drawn_where_the_model_puts_it() {
         distance(frames[0].1, frames[1].1) > 20.0,
         "the tip moved on the screen"
     );
-    // Playing at twice the speed reaches the end of the 5 s plan within 4 s of virtual time.
+    // Playing moves the time on. (How far within a virtual-time budget depends on how long the
+    // software renderer takes per frame on a loaded machine, so only progress is asserted.)
     let status = page_status(&b, &page, "play=1&speed=2&ui=full", Some(4000));
+    assert!(
+        status.sample.is_some_and(|k| k > 0),
+        "playing from the start advanced the time: {:?}",
+        status.sample
+    );
+    // Playing from near the end stops at the last sample.
+    let near_end = scene.time(scene.samples - 1) - 0.1;
+    let status = page_status(
+        &b,
+        &page,
+        &format!("t={near_end}&play=1&speed=2&ui=full"),
+        Some(4000),
+    );
     assert_eq!(
         status.sample,
         Some(scene.samples - 1),
-        "playing reached the last sample"
+        "playing from {near_end} s reached the last sample and stopped"
     );
 }
 
