@@ -13,6 +13,10 @@
 
 #![forbid(unsafe_code)]
 
+mod banded;
+
+pub use banded::{banded_cholesky_in_place, banded_cholesky_solve};
+
 /// A Cholesky factorization met a pivot that is not positive and finite: the matrix is not
 /// (numerically) positive definite.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -150,6 +150,17 @@ pub enum PlanError {
         /// What is wrong with it.
         reason: String,
     },
+    /// A path cannot be retimed at a position: no time law keeps its pressures (or their rates)
+    /// within the limits there, or the chambers cannot make the torque a new time law needs.
+    #[error("cannot retime the path at s = {s:.4} (near input time {t_s:.3} s): {reason}")]
+    PathNotRetimeable {
+        /// Path position, from 0 (start) to 1 (end) along the joint-space chord length.
+        s: f64,
+        /// The input trajectory's time at that position [s].
+        t_s: f64,
+        /// Why.
+        reason: String,
+    },
     /// A trajectory file was recorded for another robot (its name or its number of coordinates
     /// differs from the robot it is checked or simulated on).
     #[error(

@@ -6,6 +6,7 @@ mod error;
 pub mod horizon;
 pub mod import;
 pub mod receding;
+mod retime;
 pub mod settings;
 pub mod spline;
 pub mod statics;
@@ -24,6 +25,10 @@ pub use import::{
     parse_trajectory, read_trajectory,
 };
 pub use receding::{Plan, PlanObserver, PlanOutcome, Planner, StepRecord};
+pub use retime::{
+    ActiveConstraint, MAX_CONTROL_RATE_HZ, MAX_GRID_INTERVALS, RatePart, RetimeCheck,
+    RetimeSettings, RetimeSummary, Retimed, SecondOrderProblem, retime,
+};
 pub use settings::{
     MAX_DT_S, MAX_DURATION_S, MAX_EPSILON_M, MAX_KNOTS, MAX_STEPS, MAX_WEIGHT, PlannerSettings,
     RateLimit, Scheme, Weights, default_solver,

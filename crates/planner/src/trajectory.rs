@@ -38,6 +38,9 @@ pub enum Sampling {
     QuinticHermite,
     /// Read from a plain joint trajectory (JSON or CSV, [`crate::import`]).
     Imported,
+    /// Another trajectory's path under a new time law, sampled at the control rate
+    /// ([`crate::retime()`]).
+    Retimed,
 }
 
 /// How a plan ended (the summary's `outcome`).

@@ -1,0 +1,170 @@
+//! The chamber pressures along a fixed path as functions of the time law.
+//!
+//! On the path `q(s)`, `qd = q' sd` and `qdd = q' sdd + q'' sd^2`, and Eq. 1's right-hand side
+//! `tau = M qdd + C(q, qd) qd + G + K (q - q_rest) + D qd` becomes
+//!
+//! ```text
+//! tau = (M q') sdd + (M q'' + C(q, q') q') sd^2 + (D q') sd + (G + K (q - q_rest))
+//! ```
+//!
+//! (`C(q, qd) qd` is quadratic in `qd`, so `C(q, q' sd) q' sd = C(q, q') q' sd^2`). The
+//! allocation `p = offset + K_prs^+ tau` is affine, so every chamber's pressure is
+//!
+//! ```text
+//! p(s) = a(s) sdd + b(s) sd^2 + c(s) + d(s) sd
+//! ```
+//!
+//! with `a = K^+ M q'`, `b = K^+ (M q'' + C(q, q') q')`, `c = alloc(G + K (q - q_rest))` (the
+//! static pressures) and `d = K^+ D q'` (the damping, the one term that is not affine in
+//! `(sdd, sd^2)`). They are computed exactly from four evaluations of the model's
+//! [`algorithms::pressures`] at each grid point, without knowing `M`, `C` or `D`:
+//! `c = P(q, 0, 0)`, `a = P(q, 0, q') - c`, and with `r_pm = P(q, +-q', q'') - c = b +- d`,
+//! `b = (r_+ + r_-)/2`, `d = (r_+ - r_-)/2`.
+
+use softplan_model::{RobotModel, algorithms};
+
+use super::path::Path;
+use crate::check::allocation_residual;
+use crate::error::PlanError;
+
+/// The pressure coefficients of every chamber at every grid point, with the path's tangent
+/// there. Arrays are row-major per grid point: entry `i * nc + c` is chamber `c` at point `i`.
+#[derive(Clone, Debug)]
+pub struct Coefficients {
+    /// Number of chambers.
+    pub nc: usize,
+    /// Number of coordinates.
+    pub nq: usize,
+    /// The grid `s_0..s_N`.
+    pub s: Vec<f64>,
+    /// `a` [Pa s^2] (pressure per unit `sdd`).
+    pub a: Vec<f64>,
+    /// `b` [Pa s^2] (pressure per unit `sd^2`).
+    pub b: Vec<f64>,
+    /// `c`, the static pressures [Pa].
+    pub c: Vec<f64>,
+    /// `d` [Pa s] (damping pressure per unit `sd`).
+    pub d: Vec<f64>,
+    /// `q'(s_i)` [rad], row-major per point (`i * nq + j`).
+    pub dq: Vec<f64>,
+}
+
+impl Coefficients {
+    /// The coefficients of `path` at the grid `s` (module documentation).
+    pub fn compute(model: &dyn RobotModel, path: &Path, s: &[f64]) -> Result<Self, PlanError> {
+        let act = model.pressure_actuation()?;
+        let nc = act.num_chambers();
+        let nq = model.nq();
+        let n = s.len();
+        let mut out = Coefficients {
+            nc,
+            nq,
+            s: s.to_vec(),
+            a: vec![0.0; n * nc],
+            b: vec![0.0; n * nc],
+            c: vec![0.0; n * nc],
+            d: vec![0.0; n * nc],
+            dq: vec![0.0; n * nq],
+        };
+        let underactuated = !act.unactuated_directions().is_empty();
+        let mut data = model.create_data();
+        let (mut q, mut dq, mut ddq) = (vec![0.0; nq], vec![0.0; nq], vec![0.0; nq]);
+        let (zero, mut minus) = (vec![0.0; nq], vec![0.0; nq]);
+        for (i, &si) in s.iter().enumerate() {
+            path.eval(si, &mut q, &mut dq, &mut ddq);
+            for j in 0..nq {
+                minus[j] = -dq[j];
+            }
+            out.dq[i * nq..(i + 1) * nq].copy_from_slice(&dq);
+            let states: [(&[f64], &[f64]); 4] =
+                [(&zero, &zero), (&zero, &dq), (&dq, &ddq), (&minus, &ddq)];
+            let mut p = [vec![0.0; nc], vec![0.0; nc], vec![0.0; nc], vec![0.0; nc]];
+            for (k, (qd, qdd)) in states.iter().enumerate() {
+                if underactuated {
+                    let r = allocation_residual(
+                        model,
+                        &mut data,
+                        act.pressure_to_torque(),
+                        &q,
+                        qd,
+                        qdd,
+                    )?;
+                    refuse_residual(&r.residual, &r.tau, path, si, k)?;
+                    p[k].copy_from_slice(&r.p);
+                } else {
+                    let v = algorithms::pressures(model, &mut data, &q, qd, qdd)?;
+                    p[k].copy_from_slice(v.as_slice());
+                }
+            }
+            for ch in 0..nc {
+                let c0 = p[0][ch];
+                let (rp, rm) = (p[2][ch] - c0, p[3][ch] - c0);
+                let k = i * nc + ch;
+                out.c[k] = c0;
+                out.a[k] = p[1][ch] - c0;
+                out.b[k] = 0.5 * (rp + rm);
+                out.d[k] = 0.5 * (rp - rm);
+            }
+        }
+        if let Some(k) = (0..n * nc).find(|&k| {
+            ![out.a[k], out.b[k], out.c[k], out.d[k]]
+                .iter()
+                .all(|v| v.is_finite())
+        }) {
+            let i = k / nc;
+            return Err(PlanError::PathNotRetimeable {
+                s: s[i],
+                t_s: path.input_time(s[i]),
+                reason: "the model's pressures along the path are not finite".into(),
+            });
+        }
+        Ok(out)
+    }
+
+    /// Number of grid points `N + 1`.
+    pub fn points(&self) -> usize {
+        self.s.len()
+    }
+
+    /// Chamber `c`'s pressure at grid point `i` for `sd^2 = x`, `sdd = u` [Pa].
+    #[cfg(test)]
+    pub fn pressure(&self, i: usize, c: usize, x: f64, u: f64) -> f64 {
+        let k = i * self.nc + c;
+        self.a[k] * u + self.b[k] * x + self.c[k] + self.d[k] * x.max(0.0).sqrt()
+    }
+
+    /// The largest `sd^2` at point `i` within the joint-velocity limits `v` [1/s^2]
+    /// (`min_j (v_j / |q'_j|)^2`; `+inf` without limits).
+    pub fn velocity_cap(&self, i: usize, v: &[f64]) -> f64 {
+        (0..self.nq)
+            .map(|j| {
+                let t = self.dq[i * self.nq + j].abs();
+                if t > 0.0 { (v[j] / t).powi(2) } else { f64::INFINITY }
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// Refuse a path on which the chambers cannot make the torque the time law asks for (a robot
+/// with an unactuated direction, loaded along it): evaluation `k` of the module documentation.
+fn refuse_residual(
+    residual: &[f64],
+    tau: &[f64],
+    path: &Path,
+    s: f64,
+    k: usize,
+) -> Result<(), PlanError> {
+    let tol = crate::check::CheckSettings::default().torque_tolerance(tau);
+    match residual.iter().position(|r| !(r.abs() <= tol)) {
+        None => Ok(()),
+        Some(j) => Err(PlanError::PathNotRetimeable {
+            s,
+            t_s: path.input_time(s),
+            reason: format!(
+                "coordinate {j} has a torque no chamber makes ({} N m, from the {} term), which retiming would change: a robot with unactuated directions can only follow this path with its own timing",
+                softplan_model::serde_util::number(residual[j]),
+                ["static", "sdd", "sd^2 + sd", "sd^2 - sd"][k]
+            ),
+        }),
+    }
+}

@@ -1,0 +1,498 @@
+//! Time-optimal retiming: keep a trajectory's path `q(s)` and find the fastest time law `s(t)`,
+//! from rest to rest, under which the chamber pressures stay within their limits (with the
+//! planner's margin) and, optionally, their rates within the lag-implied bound or the constant
+//! box, at the control rate. See `docs/planner.md`, "Time-optimal retiming".
+//!
+//! The pieces, one per file: the path and its derivatives (`path.rs`), the grid (`grid.rs`),
+//! the pressures as `a sdd + b sd^2 + c + d sd` along it (`coefficients.rs`), the limits per
+//! chamber (`limits.rs`), the second-order part by TOPP-RA (`toppra.rs`), the rate rows
+//! (`rows.rs`) and the barrier method that adds them (`barrier.rs`), the sampled trajectory
+//! (`output.rs`), and what is returned (`result.rs`).
+//!
+//! ```
+//! use softplan_model::SoftArm;
+//! use softplan_planner::{Planner, RetimeSettings, preset, retime};
+//!
+//! let robot = SoftArm::default_robot();
+//! let (start, task, settings) = preset("paper-line")?.resolve(&robot)?;
+//! let plan = Planner::new(&robot, settings.clone())?.plan(&start, &task, None)?;
+//! let fast = retime(&robot, &plan.trajectory, &RetimeSettings::from_planner(&settings))?;
+//! assert!(fast.summary.check.feasible);
+//! assert!(fast.summary.duration_after_s < fast.summary.duration_before_s);
+//! # Ok::<(), softplan_planner::PlanError>(())
+//! ```
+
+mod barrier;
+mod coefficients;
+mod grid;
+mod limits;
+mod output;
+mod path;
+mod result;
+mod rows;
+mod settings;
+mod toppra;
+
+use softplan_model::RobotModel;
+
+pub use result::{
+    ActiveConstraint, RatePart, RetimeCheck, RetimeSummary, Retimed, SecondOrderProblem,
+};
+pub use settings::{MAX_CONTROL_RATE_HZ, MAX_GRID_INTERVALS, RetimeSettings};
+
+use crate::check::CheckSettings;
+use crate::error::PlanError;
+use crate::settings::RateLimit;
+use crate::trajectory::Trajectory;
+use crate::violation::{BoundKind, Quantity};
+use coefficients::Coefficients;
+use grid::{GridKind, grid};
+use limits::Limits;
+use output::{Sampler, TimeLaw};
+use path::Path;
+use rows::{Bound, RateRows, Rows};
+use toppra::{Bounds, Limit, Profile, second_order};
+
+/// Grid intervals per control period of the pressure-only duration, without a given grid.
+const INTERVALS_PER_PERIOD: f64 = 6.0;
+/// The smallest automatic grid.
+const MIN_AUTO_INTERVALS: usize = 400;
+/// A row counts as active below this slack, as a fraction of its chamber's range.
+const ACTIVE_SLACK: f64 = 1e-3;
+
+/// Retime `traj` on `model` (module documentation): the fastest rest-to-rest time law along its
+/// path within the limits of `settings`, slowed by its speed factor, sampled at its control rate.
+/// Errors for bad settings or input, a model without pressure actuation, or a path no time law
+/// can follow within the limits ([`PlanError::PathNotRetimeable`]); how the retiming went,
+/// including the checker's verdict on the output, is data in the result.
+pub fn retime(
+    model: &dyn RobotModel,
+    traj: &Trajectory,
+    settings: &RetimeSettings,
+) -> Result<Retimed, PlanError> {
+    let nq = model.nq();
+    settings.validate(nq)?;
+    let act = model.pressure_actuation()?;
+    let path = Path::from_trajectory(traj, nq)?;
+    let limits = Limits::new(act, settings);
+    let kind = match limits.rows {
+        RateRows::None => GridKind::Uniform,
+        _ => GridKind::EndRefined,
+    };
+    let mut n = match settings.grid_intervals {
+        Some(n) => n,
+        None => auto_intervals(model, &path, &limits, settings)?,
+    };
+    let mut refinements = 0;
+    loop {
+        let s = grid(n, kind);
+        let attempt = solve(model, &path, &limits, settings, &s)?;
+        let done = attempt.check.feasible
+            || refinements >= settings.max_refinements
+            || limits.rows == RateRows::None
+            || n >= MAX_GRID_INTERVALS;
+        if done {
+            return Ok(finish(model, traj, &path, (settings, &limits), attempt, refinements));
+        }
+        n = (2 * n).min(MAX_GRID_INTERVALS);
+        refinements += 1;
+    }
+}
+
+/// The grid size from the pressure-only duration on a coarse uniform grid.
+fn auto_intervals(
+    model: &dyn RobotModel,
+    path: &Path,
+    limits: &Limits,
+    settings: &RetimeSettings,
+) -> Result<usize, PlanError> {
+    let s = grid(200, GridKind::Uniform);
+    let coef = Coefficients::compute(model, path, &s)?;
+    let cap = velocity_caps(&coef, model.nq(), settings);
+    let bounds = Bounds {
+        lo: &limits.lo,
+        hi: &limits.hi,
+        x_cap: &cap,
+    };
+    let (profile, _, _) =
+        second_order(&coef, &bounds).map_err(|e| infeasible(path, s[e.point], limits))?;
+    let t = profile.duration(&s);
+    let n = (INTERVALS_PER_PERIOD * t * settings.control_rate_hz).ceil();
+    Ok((n as usize).clamp(MIN_AUTO_INTERVALS, MAX_GRID_INTERVALS))
+}
+
+/// The `sd^2` caps of the joint-velocity limits at every grid point.
+fn velocity_caps(coef: &Coefficients, nq: usize, settings: &RetimeSettings) -> Vec<f64> {
+    let v = settings.velocity_limits(nq);
+    (0..coef.points()).map(|i| coef.velocity_cap(i, &v)).collect()
+}
+
+/// The error of a path that no time law keeps within the pressure limits at `s`.
+fn infeasible(path: &Path, s: f64, limits: &Limits) -> PlanError {
+    let what = match limits.rows {
+        RateRows::None => "the pressure limits",
+        _ => "the pressure limits and their rate bound",
+    };
+    PlanError::PathNotRetimeable {
+        s,
+        t_s: path.input_time(s),
+        reason: format!(
+            "no path velocity keeps the chamber pressures within {what} (with the margin): the static pressures, or the path's curvature at any speed, need pressures outside them"
+        ),
+    }
+}
+
+/// One solve on one grid.
+struct Attempt {
+    coef: Coefficients,
+    second: Profile,
+    damping: (usize, bool),
+    profile: Profile,
+    rate: Option<result::RatePart>,
+    active: Vec<ActiveConstraint>,
+    trajectory: Trajectory,
+    check: RetimeCheck,
+    path_length_rad: f64,
+}
+
+/// Retime on the grid `s`: the second-order optimum, then (with a rate bound) the barrier
+/// method from a slowed copy of it, then the sampled trajectory and its check.
+fn solve(
+    model: &dyn RobotModel,
+    path: &Path,
+    limits: &Limits,
+    settings: &RetimeSettings,
+    s: &[f64],
+) -> Result<Attempt, PlanError> {
+    let coef = Coefficients::compute(model, path, s)?;
+    let cap = velocity_caps(&coef, model.nq(), settings);
+    let bounds = Bounds {
+        lo: &limits.lo,
+        hi: &limits.hi,
+        x_cap: &cap,
+    };
+    let (second, it, converged) =
+        second_order(&coef, &bounds).map_err(|e| infeasible(path, s[e.point], limits))?;
+    let (profile, rate, active) = if limits.rows == RateRows::None {
+        let active = active_of_limits(&second, &cap);
+        (second.clone(), None, active)
+    } else {
+        let mut rows = Rows::new(
+            &coef,
+            limits.rows,
+            (&limits.lo, &limits.hi, &limits.range),
+            &limits.rate,
+            limits.period_s,
+        );
+        let x0 = feasible_start(&mut rows, &second.x, &cap)
+            .ok_or_else(|| infeasible(path, 0.0, limits))?;
+        let (x, report) = barrier::minimize_time(
+            &mut rows,
+            s,
+            &cap,
+            &x0,
+            settings.tolerance,
+            settings.max_iterations,
+        );
+        let active = active_of_rows(&mut rows, &x, &cap);
+        let rate = result::RatePart {
+            newton_steps: report.newton_steps,
+            centerings: report.centerings,
+            converged: report.converged,
+            gap_s: report.gap_s,
+        };
+        (Profile::from_x(x, s), Some(rate), active)
+    };
+    let law = TimeLaw::new(s, &profile);
+    let sampler = Sampler {
+        model,
+        path,
+        speed_factor: settings.speed_factor,
+        period_s: limits.period_s,
+        rest_frames: limits.rows != RateRows::None,
+    };
+    let trajectory = sampler.sample(&law)?;
+    let check = verify(model, &trajectory, settings.rate_limit)?;
+    Ok(Attempt {
+        coef,
+        second,
+        damping: (it, converged),
+        profile,
+        rate,
+        active,
+        trajectory,
+        check,
+        path_length_rad: path.length_rad(),
+    })
+}
+
+/// A strictly feasible start for the barrier method: the second-order profile `x2` slowed by
+/// the first factor `0.9 / 2^k` at which every rate row holds strictly.
+fn feasible_start(rows: &mut Rows<'_>, x2: &[f64], cap: &[f64]) -> Option<Vec<f64>> {
+    let n = x2.len() - 1;
+    let top = x2.iter().fold(0.0_f64, |m, &v| m.max(v));
+    if !(top > 0.0) {
+        return None;
+    }
+    let mut lambda = 0.9;
+    for _ in 0..80 {
+        let x: Vec<f64> = (0..=n)
+            .map(|i| {
+                if i == 0 || i == n {
+                    0.0
+                } else {
+                    lambda * x2[i].max(1e-9 * top)
+                }
+            })
+            .collect();
+        rows.update(&x);
+        let mut ok = (1..n).all(|i| x[i] < cap[i]);
+        rows.for_each(|r| ok &= r.g < 0.0);
+        if ok {
+            return Some(x);
+        }
+        lambda *= 0.5;
+    }
+    None
+}
+
+/// The active constraint of each interval of a TOPP-RA profile.
+fn active_of_limits(p: &Profile, cap: &[f64]) -> Vec<ActiveConstraint> {
+    p.limit
+        .iter()
+        .enumerate()
+        .map(|(i, l)| match *l {
+            Limit::Free => ActiveConstraint::None,
+            Limit::PressureMax(c) => ActiveConstraint::PressureMax { chamber: c },
+            Limit::PressureMin(c) => ActiveConstraint::PressureMin { chamber: c },
+            Limit::Reachability => {
+                if cap[i + 1].is_finite() && p.x[i + 1] >= cap[i + 1] * (1.0 - 1e-9) {
+                    ActiveConstraint::VelocityLimit
+                } else {
+                    ActiveConstraint::Reachability
+                }
+            }
+        })
+        .collect()
+}
+
+/// The active constraint of each interval of a barrier solution: the row with the smallest
+/// slack when below [`ACTIVE_SLACK`] of its chamber's range, else a velocity cap within that
+/// fraction, else none.
+fn active_of_rows(rows: &mut Rows<'_>, x: &[f64], cap: &[f64]) -> Vec<ActiveConstraint> {
+    let n = x.len() - 1;
+    let mut best: Vec<(f64, Option<(Bound, usize)>)> = vec![(ACTIVE_SLACK, None); n];
+    rows.update(x);
+    let ranges: Vec<f64> = (0..rows.chambers()).map(|c| rows.range(c)).collect();
+    rows.for_each(|r| {
+        let slack = -r.g / ranges[r.chamber];
+        if slack < best[r.interval].0 {
+            best[r.interval] = (slack, Some((r.bound, r.chamber)));
+        }
+    });
+    best.iter()
+        .enumerate()
+        .map(|(i, (_, b))| match *b {
+            Some((bound, chamber)) => match bound {
+                Bound::PressureMax => ActiveConstraint::PressureMax { chamber },
+                Bound::PressureMin => ActiveConstraint::PressureMin { chamber },
+                Bound::CommandMax => ActiveConstraint::CommandMax { chamber },
+                Bound::CommandMin => ActiveConstraint::CommandMin { chamber },
+                Bound::RateMax => ActiveConstraint::RateMax { chamber },
+                Bound::RateMin => ActiveConstraint::RateMin { chamber },
+            },
+            None if (i + 1 < n && cap[i + 1].is_finite() && x[i + 1] >= (1.0 - ACTIVE_SLACK) * cap[i + 1])
+                || (i > 0 && cap[i].is_finite() && x[i] >= (1.0 - ACTIVE_SLACK) * cap[i]) =>
+            {
+                ActiveConstraint::VelocityLimit
+            }
+            None => ActiveConstraint::None,
+        })
+        .collect()
+}
+
+/// The checker on the output, at its samples (the control rate). Without a rate bound, rate
+/// violations (against the lag bound) are not counted.
+fn verify(
+    model: &dyn RobotModel,
+    traj: &Trajectory,
+    rate: Option<RateLimit>,
+) -> Result<RetimeCheck, PlanError> {
+    let cs = CheckSettings {
+        rate_limit: rate.unwrap_or(RateLimit::Lag),
+        ..CheckSettings::default()
+    };
+    let report = traj.check(model, &cs)?;
+    let is_rate = |k: BoundKind| {
+        matches!(
+            k,
+            BoundKind::CommandMin
+                | BoundKind::CommandMax
+                | BoundKind::RateMin
+                | BoundKind::RateMax
+                | BoundKind::NonFinite(Quantity::PressureRate | Quantity::Command)
+        )
+    };
+    let violations = report
+        .violations
+        .iter()
+        .filter(|v| rate.is_some() || !is_rate(v.kind))
+        .count();
+    Ok(RetimeCheck {
+        feasible: violations == 0,
+        violations,
+        margins: report.margins,
+    })
+}
+
+/// The result of the last attempt.
+fn finish(
+    model: &dyn RobotModel,
+    input: &Trajectory,
+    path: &Path,
+    (settings, limits): (&RetimeSettings, &Limits),
+    a: Attempt,
+    refinements: usize,
+) -> Retimed {
+    let s = a.coef.s.clone();
+    let law = TimeLaw::new(&s, &a.profile);
+    let motion_s = law.duration();
+    let t = law.times().to_vec();
+    let mut trajectory = a.trajectory;
+    trajectory.summary = input.summary.clone().map(|mut sum| {
+        sum.duration_s = trajectory.duration();
+        if let Some(r) = settings.rate_limit {
+            sum.rate_limit = r;
+        }
+        sum.margins = a.check.margins;
+        sum
+    });
+    let mut counts: Vec<(String, usize)> = Vec::new();
+    for act in &a.active {
+        let key = serde_json::to_value(act)
+            .ok()
+            .and_then(|v| v["kind"].as_str().map(String::from))
+            .unwrap_or_default();
+        match counts.iter_mut().find(|(k, _)| *k == key) {
+            Some(e) => e.1 += 1,
+            None => counts.push((key, 1)),
+        }
+    }
+    let summary = RetimeSummary {
+        duration_before_s: input.duration(),
+        duration_after_s: trajectory.duration(),
+        motion_s,
+        pressure_only_s: a.second.duration(&s),
+        speed_factor: settings.speed_factor,
+        rate_limit: match settings.rate_limit {
+            None => "none".into(),
+            Some(RateLimit::Lag) => "lag".into(),
+            Some(RateLimit::ConstantBox { .. }) => "constant-box".into(),
+        },
+        grid_intervals: s.len() - 1,
+        refinements,
+        path_length_rad: a.path_length_rad,
+        damping_iterations: a.damping.0,
+        damping_converged: a.damping.1,
+        rate: a.rate,
+        active_counts: counts,
+        check: a.check,
+    };
+    let problem = export(model, path, &a.coef, &a.second, (settings, limits));
+    Retimed {
+        trajectory,
+        summary,
+        sd: a.profile.x.iter().map(|x| x.max(0.0).sqrt()).collect(),
+        s,
+        t,
+        active: a.active,
+        problem,
+    }
+}
+
+/// The second-order problem of the final grid, with its solution.
+fn export(
+    model: &dyn RobotModel,
+    path: &Path,
+    coef: &Coefficients,
+    second: &Profile,
+    (settings, limits): (&RetimeSettings, &Limits),
+) -> SecondOrderProblem {
+    let (nc, nq) = (coef.nc, coef.nq);
+    let rows = |v: &[f64], w: usize| v.chunks(w).map(<[f64]>::to_vec).collect::<Vec<_>>();
+    let (bl, cl) = toppra::linearized(coef, &second.x);
+    let (mut q, mut dq, mut ddq) = (Vec::new(), Vec::new(), Vec::new());
+    for &si in &coef.s {
+        let (mut a, mut b, mut c) = (vec![0.0; nq], vec![0.0; nq], vec![0.0; nq]);
+        path.eval(si, &mut a, &mut b, &mut c);
+        q.push(a);
+        dq.push(b);
+        ddq.push(c);
+    }
+    let caps = velocity_caps(coef, nq, settings);
+    SecondOrderProblem {
+        robot: model.name().to_string(),
+        coordinates: model.coordinate_names().to_vec(),
+        chambers: model
+            .actuation()
+            .map(|a| a.chambers().iter().map(|c| c.name.clone()).collect())
+            .unwrap_or_default(),
+        s: coef.s.clone(),
+        a: rows(&coef.a, nc),
+        b: rows(&coef.b, nc),
+        c: rows(&coef.c, nc),
+        d: rows(&coef.d, nc),
+        b_linearized: rows(&bl, nc),
+        c_linearized: rows(&cl, nc),
+        p_lower: limits.lo.clone(),
+        p_upper: limits.hi.clone(),
+        x_cap: caps.iter().map(|&c| c.is_finite().then_some(c)).collect(),
+        q,
+        dq,
+        ddq,
+        sd: second.x.iter().map(|x| x.max(0.0).sqrt()).collect(),
+        duration_s: second.duration(&coef.s),
+    }
+}
+
+#[cfg(test)]
+mod scratch {
+    use super::*;
+    #[test]
+    fn debug_line_lag() {
+        let robot = softplan_model::SoftArm::default_robot();
+        let (start, task, settings) = crate::preset("paper-line").unwrap().resolve(&robot).unwrap();
+        let plan = crate::Planner::new(&robot, settings.clone()).unwrap().plan(&start, &task, None).unwrap();
+        let rs = RetimeSettings { max_refinements: 0, ..RetimeSettings::from_planner(&settings) };
+        let path = Path::from_trajectory(&plan.trajectory, 6).unwrap();
+        let act = robot.pressure_actuation().unwrap();
+        let limits = Limits::new(act, &rs);
+        let n = auto_intervals(&robot, &path, &limits, &rs).unwrap();
+        let s = grid(n, GridKind::EndRefined);
+        let a = solve(&robot, &path, &limits, &rs, &s).unwrap();
+        println!("n {n} T {} check {:?} rate {:?}", a.profile.duration(&s), a.check, a.rate);
+        let law = TimeLaw::new(&s, &a.profile);
+        let tr = &a.trajectory;
+        let rep = tr.check(&robot, &Default::default()).unwrap();
+        let h = 0.005;
+        for v in rep.violations.iter().take(6) {
+            let k = v.sample;
+            let tm = tr.t[k] - h; // motion time
+            let (sk, _, _) = law.state(tm);
+            let i = s.partition_point(|&x| x <= sk) - 1;
+            println!("{v}\n   sample {k} motion t {tm:.4} s {sk:.6} interval {i} t_i {:.5} dt_i {:.5}", law.times()[i], law.times()[i+1]-law.times()[i]);
+            // grid left pressures around for the chamber
+            let c = v.index;
+            let nc = a.coef.nc;
+            for j in i.saturating_sub(3)..(i+3).min(n) {
+                let x = &a.profile.x; let u = a.profile.u[j];
+                let k2 = j*nc + c;
+                let p = a.coef.a[k2]*u + a.coef.b[k2]*x[j] + a.coef.c[k2] + a.coef.d[k2]*x[j].sqrt();
+                let k3 = (j+1)*nc + c;
+                let pm = a.coef.a[k3]*u + a.coef.b[k3]*x[j+1] + a.coef.c[k3] + a.coef.d[k3]*x[j+1].sqrt();
+                println!("     j {j} t {:.5} P_j {:.1} P_j+1^- {:.1} u {:.4} x {:.4}", law.times()[j], p, pm, u, x[j]);
+            }
+            println!("   check p at k-1 {:.1} k {:.1}", rep.pressures[k-1][c], rep.pressures[k][c]);
+        }
+    }
+}
