@@ -6,9 +6,9 @@
 //! subject to the rows of `rows.rs` (g_r(x) <= 0), 0 < x_i <= x_cap_i
 //! ```
 //!
-//! Every row depends on at most three consecutive `x`, so the Newton system of the barrier
+//! Every row depends on at most four consecutive `x`, so the Newton system of the barrier
 //! function `T + mu (sum -ln(-g_r) - sum ln x_i - sum ln(x_cap_i - x_i))` is banded (half-
-//! bandwidth 2) and costs `O(N)` ([`softplan_dense::banded_cholesky_in_place`]). The Hessian is
+//! bandwidth 3) and costs `O(N)` ([`softplan_dense::banded_cholesky_in_place`]). The Hessian is
 //! `T`'s exact one (convex) plus the Gauss-Newton part of the barrier, `mu grad g grad g^T / g^2`
 //! (the dropped curvature `-mu grad^2 g / g` vanishes relative to it where a row is active), so it
 //! is positive definite and every Newton direction descends. The start is strictly feasible and a
@@ -30,7 +30,7 @@ pub const CENTERING_TOL: f64 = 1e-3;
 /// `mu` is divided by this after each centering.
 pub const MU_FACTOR: f64 = 10.0;
 /// Half-bandwidth of the Newton system.
-const W: usize = 2;
+const W: usize = 3;
 
 /// How the barrier method went.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -54,6 +54,9 @@ struct Problem<'r, 'a> {
     band: Vec<f64>,
     grad: Vec<f64>,
     step: Vec<f64>,
+    /// Per window start: the rows' summed gradient and Gauss-Newton terms.
+    window_grad: Vec<[f64; 4]>,
+    window_hess: Vec<[[f64; 4]; 4]>,
 }
 
 impl Problem<'_, '_> {
@@ -76,15 +79,29 @@ impl Problem<'_, '_> {
             }
         }
         self.rows.update(x);
+        let xe = self.rows.point_x();
+        if xe[1..xe.len() - 1].iter().any(|&v| !(v > 0.0)) {
+            return None;
+        }
+        // The logarithms of products of a few slacks each (16 slacks of at most ~1e6 Pa and at
+        // least ~1e-6 Pa stay far inside f64's range): a sixteenth of the logarithm calls.
         let mut ok = true;
+        let (mut prod, mut k) = (1.0_f64, 0);
         self.rows.for_each(|r| {
             if r.g < 0.0 {
-                b -= (-r.g).ln();
+                prod *= -r.g;
+                k += 1;
+                if k == 16 {
+                    b -= prod.ln();
+                    prod = 1.0;
+                    k = 0;
+                }
             } else {
                 ok = false;
             }
         });
-        let t: f64 = self.rows.interval_times().iter().sum();
+        b -= prod.ln();
+        let t = self.rows.duration();
         (ok && b.is_finite() && t.is_finite()).then_some(t + mu * b)
     }
 
@@ -104,39 +121,51 @@ impl Problem<'_, '_> {
                 band[(v - 1) * (W + 1) + (v - u)] += val;
             }
         };
-        // The duration: gradient and exact Hessian, interval by interval.
-        let (dt_grad, s) = (self.rows.interval_time_gradients(), self.s);
-        for i in 0..n {
-            let ds = s[i + 1] - s[i];
-            let (r0, r1) = (x[i].max(0.0).sqrt(), x[i + 1].max(0.0).sqrt());
-            let sum = r0 + r1;
-            let g = dt_grad[i];
-            if i >= 1 {
-                grad[i - 1] += g[0];
-                add(i, i, ds * (1.0 / (sum.powi(3) * r0 * r0) + 0.5 / (sum * sum * r0.powi(3))));
-            }
-            if i + 1 < n {
-                grad[i] += g[1];
-                add(i + 1, i + 1, ds * (1.0 / (sum.powi(3) * r1 * r1) + 0.5 / (sum * sum * r1.powi(3))));
-            }
-            if i >= 1 && i + 1 < n {
-                add(i + 1, i, ds / (sum.powi(3) * r0 * r1));
-            }
-        }
-        // The rows: mu grad g / (-g) and mu grad g grad g^T / g^2.
-        self.rows.for_each(|r| {
-            let w = -1.0 / r.g;
-            for p in 0..3 {
-                let v = r.first + p;
-                if r.grad[p] == 0.0 || v == 0 || v >= n {
+        // The duration: gradient and exact Hessian, term by term.
+        self.rows.for_each_time(|t| {
+            for p in 0..4 {
+                let v = t.first + p;
+                if v == 0 || v >= n {
                     continue;
                 }
-                grad[v - 1] += mu * w * r.grad[p];
+                grad[v - 1] += t.grad[p];
                 for q in 0..=p {
-                    add(v, r.first + q, mu * w * w * r.grad[p] * r.grad[q]);
+                    add(v, t.first + q, t.hess[p][q]);
                 }
             }
         });
+        // The rows: mu grad g / (-g) and mu grad g grad g^T / g^2, summed per window of four
+        // `x` first, then added to the band.
+        let (wg, wh) = (&mut self.window_grad, &mut self.window_hess);
+        wg.iter_mut().for_each(|v| *v = [0.0; 4]);
+        wh.iter_mut().for_each(|v| *v = [[0.0; 4]; 4]);
+        self.rows.for_each(|r| {
+            let w = -1.0 / r.g;
+            let (g, h) = (&mut wg[r.first], &mut wh[r.first]);
+            for p in 0..4 {
+                let gp = r.grad[p];
+                if gp == 0.0 {
+                    continue;
+                }
+                g[p] += w * gp;
+                let wgp = w * w * gp;
+                for q in 0..=p {
+                    h[p][q] += wgp * r.grad[q];
+                }
+            }
+        });
+        for (v0, (g, h)) in wg.iter().zip(wh.iter()).enumerate() {
+            for p in 0..4 {
+                let v = v0 + p;
+                if v == 0 || v >= n {
+                    continue;
+                }
+                grad[v - 1] += mu * g[p];
+                for q in 0..=p {
+                    add(v, v0 + q, mu * h[p][q]);
+                }
+            }
+        }
         // The bounds 0 < x < cap.
         for v in 1..n {
             let mut h = 1.0 / (x[v] * x[v]);
@@ -211,10 +240,12 @@ pub fn minimize_time(
         band: vec![0.0; (n - 1) * (W + 1)],
         grad: vec![0.0; n - 1],
         step: vec![0.0; n - 1],
+        window_grad: vec![[0.0; 4]; n + 1],
+        window_hess: vec![[[0.0; 4]; 4]; n + 1],
     };
     let mut x = x0.to_vec();
     p.rows.update(&x);
-    let t0: f64 = p.rows.interval_times().iter().sum();
+    let t0 = p.rows.duration();
     let mut mu = 0.1 * t0 / terms as f64;
     let mut report = BarrierReport {
         newton_steps: 0,
@@ -241,7 +272,7 @@ pub fn minimize_time(
             }
         }
         p.rows.update(&x);
-        let t: f64 = p.rows.interval_times().iter().sum();
+        let t = p.rows.duration();
         report.gap_s = terms as f64 * mu;
         if centered && report.gap_s <= tol * t {
             report.converged = true;

@@ -121,6 +121,25 @@ impl Coefficients {
         Ok(out)
     }
 
+    /// The coefficients of every other point (`0, 2, 4, ...`): a grid's points from its
+    /// evaluation grid of points and midpoints.
+    pub fn every_other(&self) -> Coefficients {
+        let (nc, nq) = (self.nc, self.nq);
+        let pick = |v: &[f64], w: usize| -> Vec<f64> {
+            v.chunks(w).step_by(2).flatten().copied().collect()
+        };
+        Coefficients {
+            nc,
+            nq,
+            s: self.s.iter().step_by(2).copied().collect(),
+            a: pick(&self.a, nc),
+            b: pick(&self.b, nc),
+            c: pick(&self.c, nc),
+            d: pick(&self.d, nc),
+            dq: pick(&self.dq, nq),
+        }
+    }
+
     /// Number of grid points `N + 1`.
     pub fn points(&self) -> usize {
         self.s.len()

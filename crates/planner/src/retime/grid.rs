@@ -1,10 +1,14 @@
 //! The path grid `0 = s_0 < s_1 < ... < s_N = 1` the retiming discretizes on.
 //!
-//! With the pressure limits only, the grid is uniform (as TOPP-RA's). With a pressure-rate bound
-//! it is refined towards both ends by the quintic smoothstep `s = 10 r^3 - 15 r^4 + 6 r^5` of a
-//! uniform `r`: a rate-limited start from rest moves as `s ~ t^3` (the pressure, and with it the
-//! path acceleration, can only ramp up), and under that law points `s ~ r^3` are equally spaced in
-//! time, so no interval near rest lasts much longer than its neighbours.
+//! Two refinements of a uniform `r = i / N`. Towards both ends, with a pressure-rate bound: the
+//! quintic smoothstep `sigma = 10 r^3 - 15 r^4 + 6 r^5`, since a rate-limited start from rest
+//! moves as `s ~ t^3` (the pressure, and with it the path acceleration, can only ramp up) and
+//! under that law points `s ~ r^3` are equally spaced in time. And where the path bends: the
+//! points equidistribute the monitor `m(s) = 1 + |q''(s)| / (K0 L^2)` (`L` the path length, so
+//! `|q''| / L^2` is the joint-space curvature, [`K0`] rad^-1), `s = C^-1(sigma)` with `C` the
+//! normalized integral of `m`. A plan's joint path can turn sharply where its timing nearly
+//! stopped; the pressures needed there change within a small part of the path, and a uniform
+//! grid would step over them.
 
 /// How the grid points are spread.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -15,7 +19,10 @@ pub enum GridKind {
     EndRefined,
 }
 
-/// The grid of `n` intervals (`n + 1` points) of `kind`.
+/// Curvature scale of the monitor [1/rad].
+pub const K0: f64 = 2.0;
+
+/// The grid of `n` intervals (`n + 1` points) of `kind`, without a monitor.
 pub fn grid(n: usize, kind: GridKind) -> Vec<f64> {
     (0..=n)
         .map(|i| {
@@ -26,6 +33,33 @@ pub fn grid(n: usize, kind: GridKind) -> Vec<f64> {
             }
         })
         .collect()
+}
+
+/// The grid of `n` intervals of `kind` equidistributing the monitor sampled as `m` on a uniform
+/// grid of `m.len()` points over `[0, 1]` (module documentation).
+pub fn monitored(n: usize, kind: GridKind, m: &[f64]) -> Vec<f64> {
+    let k = m.len() - 1;
+    // Cumulative trapezoid of m, normalized.
+    let mut cum = vec![0.0; k + 1];
+    for j in 0..k {
+        cum[j + 1] = cum[j] + 0.5 * (m[j] + m[j + 1]);
+    }
+    let total = cum[k];
+    let mut out = grid(n, kind);
+    let mut j = 0;
+    for (i, v) in out.iter_mut().enumerate() {
+        if i == 0 || i == n {
+            continue;
+        }
+        let target = *v * total;
+        while j + 1 < k && cum[j + 1] < target {
+            j += 1;
+        }
+        // Invert the piecewise-quadratic C on [j, j + 1] linearly (m is fine-sampled).
+        let w = ((target - cum[j]) / (cum[j + 1] - cum[j])).clamp(0.0, 1.0);
+        *v = (j as f64 + w) / k as f64;
+    }
+    out
 }
 
 #[cfg(test)]
@@ -39,9 +73,18 @@ mod tests {
             assert_eq!((s[0], s[50]), (0.0, 1.0));
             assert!(s.windows(2).all(|w| w[1] > w[0]));
         }
+        // A monitor with a bump puts more points under it.
+        let m: Vec<f64> = (0..=1000)
+            .map(|j| if (450..=550).contains(&j) { 11.0 } else { 1.0 })
+            .collect();
+        let s = monitored(100, GridKind::Uniform, &m);
+        assert_eq!((s[0], s[100]), (0.0, 1.0));
+        assert!(s.windows(2).all(|w| w[1] > w[0]));
+        let inside = s.iter().filter(|&&x| (0.45..0.55).contains(&x)).count();
+        assert!((50..=56).contains(&inside), "{inside} points under the bump");
         // Near the ends the refined grid goes as r^3.
         let s = grid(1000, GridKind::EndRefined);
-        assert!((s[1] / 1e-8 - 10.0).abs() < 1e-3);
+        assert!((s[1] / 1e-9 - 10.0).abs() < 0.02);
         assert!((1.0 - s[999] - s[1]).abs() < 1e-12);
     }
 }

@@ -46,7 +46,7 @@ use crate::settings::RateLimit;
 use crate::trajectory::Trajectory;
 use crate::violation::{BoundKind, Quantity};
 use coefficients::Coefficients;
-use grid::{GridKind, grid};
+use grid::{GridKind, monitored};
 use limits::Limits;
 use output::{Sampler, TimeLaw};
 use path::Path;
@@ -85,7 +85,7 @@ pub fn retime(
     };
     let mut refinements = 0;
     loop {
-        let s = grid(n, kind);
+        let s = grid_for(&path, n, kind);
         let attempt = solve(model, &path, &limits, settings, &s)?;
         let done = attempt.check.feasible
             || refinements >= settings.max_refinements
@@ -106,7 +106,7 @@ fn auto_intervals(
     limits: &Limits,
     settings: &RetimeSettings,
 ) -> Result<usize, PlanError> {
-    let s = grid(200, GridKind::Uniform);
+    let s = grid_for(path, 200, GridKind::Uniform);
     let coef = Coefficients::compute(model, path, &s)?;
     let cap = velocity_caps(&coef, model.nq(), settings);
     let bounds = Bounds {
@@ -119,6 +119,21 @@ fn auto_intervals(
     let t = profile.duration(&s);
     let n = (INTERVALS_PER_PERIOD * t * settings.control_rate_hz).ceil();
     Ok((n as usize).clamp(MIN_AUTO_INTERVALS, MAX_GRID_INTERVALS))
+}
+
+/// The grid of `n` intervals of `kind` along `path`, denser where it bends (`grid.rs`).
+fn grid_for(path: &Path, n: usize, kind: GridKind) -> Vec<f64> {
+    let k = (4 * n).max(4000);
+    let nq = path.nq();
+    let scale = grid::K0 * path.length_rad().powi(2);
+    let (mut q, mut dq, mut ddq) = (vec![0.0; nq], vec![0.0; nq], vec![0.0; nq]);
+    let m: Vec<f64> = (0..=k)
+        .map(|j| {
+            path.eval(j as f64 / k as f64, &mut q, &mut dq, &mut ddq);
+            1.0 + ddq.iter().map(|v| v * v).sum::<f64>().sqrt() / scale
+        })
+        .collect();
+    monitored(n, kind, &m)
 }
 
 /// The `sd^2` caps of the joint-velocity limits at every grid point.
@@ -153,6 +168,8 @@ struct Attempt {
     trajectory: Trajectory,
     check: RetimeCheck,
     path_length_rad: f64,
+    /// The grid points' times at speed factor 1, ending with the motion's duration [s].
+    times: Vec<f64>,
 }
 
 /// Retime on the grid `s`: the second-order optimum, then (with a rate bound) the barrier
@@ -164,7 +181,19 @@ fn solve(
     settings: &RetimeSettings,
     s: &[f64],
 ) -> Result<Attempt, PlanError> {
-    let coef = Coefficients::compute(model, path, s)?;
+    // With a rate bound the rows need the interval midpoints too.
+    let eval = match limits.rows {
+        RateRows::None => None,
+        _ => Some(Coefficients::compute(
+            model,
+            path,
+            &rows::evaluation_grid(s),
+        )?),
+    };
+    let coef = match &eval {
+        Some(e) => e.every_other(),
+        None => Coefficients::compute(model, path, s)?,
+    };
     let cap = velocity_caps(&coef, model.nq(), settings);
     let bounds = Bounds {
         lo: &limits.lo,
@@ -173,12 +202,9 @@ fn solve(
     };
     let (second, it, converged) =
         second_order(&coef, &bounds).map_err(|e| infeasible(path, s[e.point], limits))?;
-    let (profile, rate, active) = if limits.rows == RateRows::None {
-        let active = active_of_limits(&second, &cap);
-        (second.clone(), None, active)
-    } else {
+    let (profile, rate, active) = if let Some(eval) = &eval {
         let mut rows = Rows::new(
-            &coef,
+            eval,
             limits.rows,
             (&limits.lo, &limits.hi, &limits.range),
             &limits.rate,
@@ -202,8 +228,10 @@ fn solve(
             gap_s: report.gap_s,
         };
         (Profile::from_x(x, s), Some(rate), active)
+    } else {
+        let active = active_of_limits(&second, &cap);
+        (second.clone(), None, active)
     };
-    let law = TimeLaw::new(s, &profile);
     let sampler = Sampler {
         model,
         path,
@@ -211,7 +239,14 @@ fn solve(
         period_s: limits.period_s,
         rest_frames: limits.rows != RateRows::None,
     };
-    let trajectory = sampler.sample(&law)?;
+    let (trajectory, times) = if limits.rows == RateRows::None {
+        let law = TimeLaw::piecewise_constant(s, &profile);
+        (sampler.sample(&law)?, law.times().to_vec())
+    } else {
+        let u = rows::point_accelerations(s, &profile.x);
+        let law = TimeLaw::continuous(s, &profile, &u);
+        (sampler.sample(&law)?, law.times().to_vec())
+    };
     let check = verify(model, &trajectory, settings.rate_limit)?;
     Ok(Attempt {
         coef,
@@ -223,37 +258,58 @@ fn solve(
         trajectory,
         check,
         path_length_rad: path.length_rad(),
+        times,
     })
 }
 
-/// A strictly feasible start for the barrier method: the second-order profile `x2` slowed by
-/// the first factor `0.9 / 2^k` at which every rate row holds strictly.
+/// A strictly feasible start for the barrier method: the second-order profile `x2` with its
+/// dips widened (each `sqrt(x)` the smallest of its five neighbours, so the cubic law through the
+/// points cannot swing below zero next to a dip), slowed by a factor `lambda`: the largest of
+/// `2^-k` at which every row holds strictly and the law stays positive, then bisected up by
+/// a few steps and taken at 0.8 times the largest strictly feasible one found.
 fn feasible_start(rows: &mut Rows<'_>, x2: &[f64], cap: &[f64]) -> Option<Vec<f64>> {
     let n = x2.len() - 1;
-    let top = x2.iter().fold(0.0_f64, |m, &v| m.max(v));
-    if !(top > 0.0) {
+    let shape: Vec<f64> = (0..=n)
+        .map(|i| {
+            if i == 0 || i == n {
+                return 0.0;
+            }
+            let (a, b) = (i.saturating_sub(2).max(1), (i + 2).min(n - 1));
+            x2[a..=b].iter().fold(f64::INFINITY, |m, &v| m.min(v))
+        })
+        .collect();
+    if shape[1..n].iter().any(|&v| !(v > 0.0)) {
         return None;
     }
-    let mut lambda = 0.9;
-    for _ in 0..80 {
-        let x: Vec<f64> = (0..=n)
-            .map(|i| {
-                if i == 0 || i == n {
-                    0.0
-                } else {
-                    lambda * x2[i].max(1e-9 * top)
-                }
-            })
-            .collect();
-        rows.update(&x);
-        let mut ok = (1..n).all(|i| x[i] < cap[i]);
+    let scaled = |lambda: f64| -> Vec<f64> { shape.iter().map(|&v| lambda * v).collect() };
+    let mut feasible = |x: &[f64]| {
+        rows.update(x);
+        let mut ok = (1..n).all(|i| x[i] < cap[i])
+            && rows.point_x()[1..2 * n].iter().all(|&v| v > 0.0);
         rows.for_each(|r| ok &= r.g < 0.0);
-        if ok {
-            return Some(x);
+        ok
+    };
+    let mut lo = None;
+    let mut hi = 1.0_f64;
+    for k in 0..60 {
+        let lambda = 0.5_f64.powi(k);
+        if feasible(&scaled(lambda)) {
+            lo = Some(lambda);
+            break;
         }
-        lambda *= 0.5;
+        hi = lambda;
     }
-    None
+    let mut lo = lo?;
+    for _ in 0..6 {
+        let mid = (lo * hi).sqrt();
+        if feasible(&scaled(mid)) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let x = scaled(0.8 * lo);
+    if feasible(&x) { Some(x) } else { Some(scaled(lo)) }
 }
 
 /// The active constraint of each interval of a TOPP-RA profile.
@@ -355,9 +411,8 @@ fn finish(
     refinements: usize,
 ) -> Retimed {
     let s = a.coef.s.clone();
-    let law = TimeLaw::new(&s, &a.profile);
-    let motion_s = law.duration();
-    let t = law.times().to_vec();
+    let t = a.times.clone();
+    let motion_s = t.last().copied().unwrap_or(0.0);
     let mut trajectory = a.trajectory;
     trajectory.summary = input.summary.clone().map(|mut sum| {
         sum.duration_s = trajectory.duration();
@@ -459,40 +514,28 @@ fn export(
 mod scratch {
     use super::*;
     #[test]
-    fn debug_line_lag() {
+    fn debug_circle() {
         let robot = softplan_model::SoftArm::default_robot();
-        let (start, task, settings) = crate::preset("paper-line").unwrap().resolve(&robot).unwrap();
+        for name in ["paper-line", "paper-circle"] {
+        let (start, task, settings) = crate::preset(name).unwrap().resolve(&robot).unwrap();
         let plan = crate::Planner::new(&robot, settings.clone()).unwrap().plan(&start, &task, None).unwrap();
-        let rs = RetimeSettings { max_refinements: 0, ..RetimeSettings::from_planner(&settings) };
-        let path = Path::from_trajectory(&plan.trajectory, 6).unwrap();
-        let act = robot.pressure_actuation().unwrap();
-        let limits = Limits::new(act, &rs);
-        let n = auto_intervals(&robot, &path, &limits, &rs).unwrap();
-        let s = grid(n, GridKind::EndRefined);
-        let a = solve(&robot, &path, &limits, &rs, &s).unwrap();
-        println!("n {n} T {} check {:?} rate {:?}", a.profile.duration(&s), a.check, a.rate);
-        let law = TimeLaw::new(&s, &a.profile);
-        let tr = &a.trajectory;
-        let rep = tr.check(&robot, &Default::default()).unwrap();
-        let h = 0.005;
-        for v in rep.violations.iter().take(6) {
-            let k = v.sample;
-            let tm = tr.t[k] - h; // motion time
-            let (sk, _, _) = law.state(tm);
-            let i = s.partition_point(|&x| x <= sk) - 1;
-            println!("{v}\n   sample {k} motion t {tm:.4} s {sk:.6} interval {i} t_i {:.5} dt_i {:.5}", law.times()[i], law.times()[i+1]-law.times()[i]);
-            // grid left pressures around for the chamber
-            let c = v.index;
-            let nc = a.coef.nc;
-            for j in i.saturating_sub(3)..(i+3).min(n) {
-                let x = &a.profile.x; let u = a.profile.u[j];
-                let k2 = j*nc + c;
-                let p = a.coef.a[k2]*u + a.coef.b[k2]*x[j] + a.coef.c[k2] + a.coef.d[k2]*x[j].sqrt();
-                let k3 = (j+1)*nc + c;
-                let pm = a.coef.a[k3]*u + a.coef.b[k3]*x[j+1] + a.coef.c[k3] + a.coef.d[k3]*x[j+1].sqrt();
-                println!("     j {j} t {:.5} P_j {:.1} P_j+1^- {:.1} u {:.4} x {:.4}", law.times()[j], p, pm, u, x[j]);
+        for rate in [Some(RateLimit::Lag), Some(RateLimit::ConstantBox { rate_pa_s: None })] {
+        for n in [200usize, 400, 800] {
+            let rs = RetimeSettings { max_refinements: 0, rate_limit: rate, grid_intervals: Some(n), ..RetimeSettings::from_planner(&settings) };
+            let path = Path::from_trajectory(&plan.trajectory, 6).unwrap();
+            let act = robot.pressure_actuation().unwrap();
+            let limits = Limits::new(act, &rs);
+            let s = grid_for(&path, n, GridKind::EndRefined);
+            let t0 = std::time::Instant::now();
+            match solve(&robot, &path, &limits, &rs, &s) {
+                Ok(a) => {
+                    let dts: Vec<f64> = a.times.windows(2).map(|w| w[1]-w[0]).collect();
+                    println!("{name} {rate:?} n {n} {:.1} ms T {:.4} check {} {} rate margins {:.0} {:.0} rate {:?} max dt {:.4}", t0.elapsed().as_secs_f64()*1e3, a.times.last().unwrap(), a.check.feasible, a.check.violations, a.check.margins.rate_lower, a.check.margins.pressure_min_pa, a.rate, dts.iter().cloned().fold(0.0, f64::max));
+                }
+                Err(e) => println!("{name} n {n}: {e}"),
             }
-            println!("   check p at k-1 {:.1} k {:.1}", rep.pressures[k-1][c], rep.pressures[k][c]);
+        }
+        }
         }
     }
 }

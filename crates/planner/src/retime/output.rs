@@ -1,9 +1,15 @@
 //! The retimed trajectory: the time law of a grid profile, sampled at the control rate.
 //!
-//! On interval `i` the path acceleration is constant, so from the interval's start time `t_i`
-//! the law is `s = s_i + sqrt(x_i) tau + u_i tau^2 / 2`, `sd = sqrt(x_i) + u_i tau`,
-//! `sdd = u_i` (exact: it crosses the interval in `2 ds_i / (sqrt(x_i) + sqrt(x_{i+1}))`). A
-//! speed factor `f` slows it uniformly: `s_f(t) = s(f t)`, `sd_f = f sd`, `sdd_f = f^2 sdd`.
+//! Two laws. With the pressure limits only (TOPP-RA's profile) the path acceleration is constant
+//! on each interval: from the interval's start time `t_i`, `s = s_i + sqrt(x_i) tau +
+//! u_i tau^2 / 2`, `sd = sqrt(x_i) + u_i tau`, `sdd = u_i` (exact; the interval takes
+//! `2 ds_i / (sqrt(x_i) + sqrt(x_{i+1}))`). With a rate bound the acceleration is continuous:
+//! `x(s)` is the cubic Hermite through the `x_i` with slopes `2 u_i` at the points (`u_i` the
+//! rows' point accelerations, `rows.rs`), `sd = sqrt(x)`, `sdd = x'(s) / 2`, and time is
+//! `t(s) = int ds / sqrt(x(s))`, by Gauss-Legendre quadrature per interval (with `s - s_0 = ds
+//! r^2` at a rest end, where `x` vanishes like `s`), inverted by a safeguarded Newton iteration.
+//! A speed factor `f` slows either law uniformly: `s_f(t) = s(f t)`, `sd_f = f sd`,
+//! `sdd_f = f^2 sdd`.
 //!
 //! Samples are taken every control period `h` and at the end of the motion. With a
 //! pressure-rate bound the motion is framed by two samples at rest (`qd = qdd = 0`, the static
@@ -20,24 +26,70 @@ use super::toppra::{Profile, interval_time};
 use crate::error::PlanError;
 use crate::trajectory::{MAX_RESAMPLED_SAMPLES, Sampling, Trajectory};
 
-/// The time law `s(t)` of a profile on a grid.
+/// Gauss-Legendre nodes and weights on [0, 1] (10 points).
+const GAUSS: [(f64, f64); 10] = {
+    const X: [f64; 5] = [
+        0.148_874_338_981_631_2,
+        0.433_395_394_129_247_2,
+        0.679_409_568_299_024_4,
+        0.865_063_366_688_984_5,
+        0.973_906_528_517_171_7,
+    ];
+    const W: [f64; 5] = [
+        0.295_524_224_714_752_9,
+        0.269_266_719_309_996_4,
+        0.219_086_362_515_982_0,
+        0.149_451_349_150_580_6,
+        0.066_671_344_308_688_1,
+    ];
+    let mut out = [(0.0, 0.0); 10];
+    let mut k = 0;
+    while k < 5 {
+        out[2 * k] = (0.5 * (1.0 - X[k]), 0.5 * W[k]);
+        out[2 * k + 1] = (0.5 * (1.0 + X[k]), 0.5 * W[k]);
+        k += 1;
+    }
+    out
+};
+
+/// The time law `s(t)` of a profile on a grid (module documentation).
 pub struct TimeLaw<'a> {
     s: &'a [f64],
     profile: &'a Profile,
+    /// Point slopes `dx/ds = 2 u_i` of the continuous law; `None` for the constant-`u` law.
+    slopes: Option<Vec<f64>>,
     /// Start time of each interval, and the end [s].
     t: Vec<f64>,
 }
 
 impl<'a> TimeLaw<'a> {
-    /// The law of `profile` on the grid `s`.
-    pub fn new(s: &'a [f64], profile: &'a Profile) -> Self {
-        let mut t = Vec::with_capacity(s.len());
-        t.push(0.0);
+    /// The constant-acceleration law of `profile` (TOPP-RA's) on the grid `s`.
+    pub fn piecewise_constant(s: &'a [f64], profile: &'a Profile) -> Self {
+        Self::with(s, profile, None)
+    }
+
+    /// The continuous law of `profile` on `s` with the point accelerations `u` (one per point).
+    pub fn continuous(s: &'a [f64], profile: &'a Profile, u: &[f64]) -> Self {
+        Self::with(s, profile, Some(u.iter().map(|v| 2.0 * v).collect()))
+    }
+
+    fn with(s: &'a [f64], profile: &'a Profile, slopes: Option<Vec<f64>>) -> Self {
+        let mut law = TimeLaw {
+            s,
+            profile,
+            slopes,
+            t: Vec::with_capacity(s.len()),
+        };
+        law.t.push(0.0);
         for i in 0..s.len() - 1 {
-            let dt = interval_time(s[i + 1] - s[i], profile.x[i], profile.x[i + 1]);
-            t.push(t[i] + dt);
+            let dt = match law.slopes {
+                None => interval_time(s[i + 1] - s[i], profile.x[i], profile.x[i + 1]),
+                Some(_) => law.elapsed(i, s[i + 1] - s[i]),
+            };
+            let last = law.t[i];
+            law.t.push(last + dt);
         }
-        TimeLaw { s, profile, t }
+        law
     }
 
     /// Duration of the motion [s].
@@ -50,6 +102,51 @@ impl<'a> TimeLaw<'a> {
         &self.t
     }
 
+    /// The continuous law's `(x, dx/ds)` at `sigma` into interval `i`.
+    fn hermite(&self, i: usize, sigma: f64) -> (f64, f64) {
+        let m = self.slopes.as_deref().unwrap_or(&[]);
+        let h = self.s[i + 1] - self.s[i];
+        let w = sigma / h;
+        let (x0, x1) = (self.profile.x[i], self.profile.x[i + 1]);
+        let (m0, m1) = (m[i] * h, m[i + 1] * h);
+        let (w2, w3) = (w * w, w * w * w);
+        let x = (2.0 * w3 - 3.0 * w2 + 1.0) * x0
+            + (w3 - 2.0 * w2 + w) * m0
+            + (-2.0 * w3 + 3.0 * w2) * x1
+            + (w3 - w2) * m1;
+        let dx = ((6.0 * w2 - 6.0 * w) * x0
+            + (3.0 * w2 - 4.0 * w + 1.0) * m0
+            + (-6.0 * w2 + 6.0 * w) * x1
+            + (3.0 * w2 - 2.0 * w) * m1)
+            / h;
+        (x.max(0.0), dx)
+    }
+
+    /// Time to go from the start of interval `i` to `sigma` into it, on the continuous law.
+    fn elapsed(&self, i: usize, sigma: f64) -> f64 {
+        let inv = |v: f64| 1.0 / self.hermite(i, v).0.max(f64::MIN_POSITIVE).sqrt();
+        if self.profile.x[i] <= 0.0 {
+            // x ~ s near a rest start: v = sigma r^2.
+            GAUSS
+                .iter()
+                .map(|&(r, w)| w * 2.0 * sigma * r * inv(sigma * r * r))
+                .sum()
+        } else if self.profile.x[i + 1] <= 0.0 {
+            // x ~ (h - s) near a rest end: the rest of the interval is subtracted from its whole.
+            let h = self.s[i + 1] - self.s[i];
+            let tail = |from: f64| -> f64 {
+                let l = h - from;
+                GAUSS
+                    .iter()
+                    .map(|&(r, w)| w * 2.0 * l * r * inv(h - l * r * r))
+                    .sum()
+            };
+            tail(0.0) - tail(sigma)
+        } else {
+            GAUSS.iter().map(|&(r, w)| w * sigma * inv(sigma * r)).sum()
+        }
+    }
+
     /// `(s, sd, sdd)` at time `t` (clamped to the motion).
     pub fn state(&self, t: f64) -> (f64, f64, f64) {
         let n = self.s.len() - 1;
@@ -59,10 +156,38 @@ impl<'a> TimeLaw<'a> {
             Err(k) => k.saturating_sub(1).min(n - 1),
         };
         let tau = t - self.t[i];
-        let (r, u) = (self.profile.x[i].max(0.0).sqrt(), self.profile.u[i]);
-        let sd = (r + u * tau).max(0.0);
-        let s = (self.s[i] + r * tau + 0.5 * u * tau * tau).clamp(self.s[i], self.s[i + 1]);
-        (s, sd, u)
+        if self.slopes.is_none() {
+            let (r, u) = (self.profile.x[i].max(0.0).sqrt(), self.profile.u[i]);
+            let sd = (r + u * tau).max(0.0);
+            let s = (self.s[i] + r * tau + 0.5 * u * tau * tau).clamp(self.s[i], self.s[i + 1]);
+            return (s, sd, u);
+        }
+        // Safeguarded Newton on elapsed(sigma) = tau over [0, h].
+        let h = self.s[i + 1] - self.s[i];
+        let (mut lo, mut hi) = (0.0, h);
+        let mut sigma = h * (tau / (self.t[i + 1] - self.t[i])).clamp(0.0, 1.0);
+        for _ in 0..60 {
+            let err = self.elapsed(i, sigma) - tau;
+            if err.abs() <= 1e-13 * (1.0 + tau) {
+                break;
+            }
+            if err > 0.0 {
+                hi = sigma;
+            } else {
+                lo = sigma;
+            }
+            let next = sigma - err * self.hermite(i, sigma).0.sqrt();
+            sigma = if next > lo && next < hi {
+                next
+            } else {
+                0.5 * (lo + hi)
+            };
+            if hi - lo <= 1e-15 * h {
+                break;
+            }
+        }
+        let (x, dx) = self.hermite(i, sigma);
+        (self.s[i] + sigma, x.sqrt(), 0.5 * dx)
     }
 }
 

@@ -116,7 +116,6 @@ impl Path {
     }
 
     /// Number of coordinates.
-    #[cfg(test)]
     pub fn nq(&self) -> usize {
         self.q[0].len()
     }

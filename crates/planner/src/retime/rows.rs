@@ -1,24 +1,32 @@
-//! The constraint rows of the discretized retiming problem over the profile `x_i = sd^2` at the
-//! grid points (`x_0 = x_N = 0`, rest at both ends), each `g(x) <= 0` in Pa, with its gradient
-//! in the (at most three) consecutive `x` it depends on.
+//! The constraint rows of the discretized rate-bounded retiming problem over the profile
+//! `x_i = sd^2` at the grid points (`x_0 = x_N = 0`, rest at both ends), each `g(x) <= 0` in Pa,
+//! with its gradient in the (at most four) consecutive `x` it depends on; and the duration with
+//! its derivatives.
 //!
-//! The time law is TOPP-RA's: `sdd = u_i = (x_{i+1} - x_i) / (2 ds_i)` on interval `i`, which it
-//! crosses in `dt_i = 2 ds_i / (sqrt(x_i) + sqrt(x_{i+1}))`. The pressure at point `i` (the
-//! start of interval `i`) is `P_i = a_i u_i + b_i x_i + c_i + d_i sqrt(x_i)`; at the last point
-//! `P_N = a_N u_{N-1} + c_N`. Before the motion and after it the arm rests at its static
-//! pressures `c_0` and `c_N`, one control period `h` away. With the margin `m` (a fraction of
-//! each chamber's range), `H = p_max - m`, `L = p_min + m`:
+//! The time law is continuous in its acceleration: `x(s)` is the cubic Hermite through the `x_i`
+//! with slopes `2 u_i`, where `u_i = x'(s_i) / 2` is the three-point derivative of `x` (one-sided
+//! at the ends: `u_0 = x_1 / (2 ds_0)`, `u_N = -x_{N-1} / (2 ds_{N-1})`); `sd = sqrt(x)`,
+//! `sdd = x'(s) / 2` (`output.rs` samples this law). The pressures are continuous in time, so a
+//! checker differencing them at the control rate sees their true rate. The law is evaluated at
+//! the grid points and the interval midpoints (`x_mid = (x_i + x_{i+1}) / 2 + ds (u_i -
+//! u_{i+1}) / 4`, `u_mid = 3 (x_{i+1} - x_i) / (4 ds) - (u_i + u_{i+1}) / 4`): between two
+//! points alone a cubic can swing (an odd-even pattern of the `x_i` leaves every `u_i` unchanged),
+//! the midpoints see the swing. At each evaluation point `e` the pressure is
+//! `P_e = a_e u_e + b_e x_e + c_e + d_e sqrt(x_e)`, and the law takes about
+//! `dt_e = 2 (s_{e+1} - s_e) / (sqrt(x_e) + sqrt(x_{e+1}))` to the next one. Before the motion and
+//! after it the arm rests at its static pressures `c_0` and `c_N`, one control period `h` away.
+//! With the margin `m` (a fraction of each chamber's range), `H = p_max - m`, `L = p_min + m`:
 //!
-//! - pressure box: `L <= P_i <= H` (pressure limits only, and the constant box);
+//! - pressure box: `L <= P_e <= H` (the constant box has them; the lag bound implies them);
 //! - lag bound: the implicit-Euler form of `p + tau_p p_dot` within `[L, H]` between
-//!   consecutive pressures, `(H - P_{i+1}) (1 + kappa dt_i) >= H - P_i` and
-//!   `(P_{i+1} - L) (1 + kappa dt_i) >= P_i - L`, with the start step `c_0 -> P_0` and the end
-//!   step `P_N -> c_N` over `h`. `kappa = ln(1 + h / tau_p) / h` (a little below `1/tau_p`) makes
-//!   any chain of steps no looser than the checker's one step over `h`: the headroom
-//!   `H - p` may shrink by at most `1/(1 + h/tau_p)` per control period. The lag bound keeps
-//!   every pressure inside `[L, H]`, so no box rows are needed with it;
-//! - constant box: `|P_{i+1} - P_i| <= R dt_i`, start and end steps `|P_0 - c_0|, |c_N - P_N|
-//!   <= R h`.
+//!   consecutive points, `(H - P_{e+1}) (1 + kappa dt_e) >= H - P_e` and
+//!   `(P_{e+1} - L) (1 + kappa dt_e) >= P_e - L`, with the start step `c_0 -> P_0` and the end
+//!   step `P_2N -> c_N` over `h`. `kappa = ln(1 + h / tau_p) / h` (a little below `1/tau_p`) makes
+//!   any chain of steps no looser than the checker's one step over `h`: the headroom `H - p` may
+//!   shrink by at most `1/(1 + h/tau_p)` per control period. Starting inside `[L, H]`, the lag
+//!   bound keeps every pressure inside, so no box rows are needed with it;
+//! - constant box: `|P_{e+1} - P_e| <= R dt_e`, start and end steps `|P_0 - c_0|,
+//!   |c_N - P_2N| <= R h`.
 
 use super::coefficients::Coefficients;
 
@@ -50,8 +58,8 @@ pub enum Bound {
     RateMin,
 }
 
-/// One row: its bound, chamber, the interval it is reported on, the first `x` index of its
-/// gradient, its value `g` [Pa] and gradient (entries for `x_first`, `x_first+1`, `x_first+2`).
+/// One row: its bound, chamber, the grid interval it is reported on, the first `x` index of its
+/// gradient, its value `g` [Pa] and gradient (entries for `x_first..x_first + 4`).
 #[derive(Clone, Copy, Debug)]
 pub struct Row {
     /// The bound.
@@ -64,13 +72,30 @@ pub struct Row {
     pub first: usize,
     /// `g(x)` [Pa]; feasible when `< 0` (strictly, for the barrier).
     pub g: f64,
-    /// `dg/dx` at `first..first + 3` [Pa s^2].
-    pub grad: [f64; 3],
+    /// `dg/dx` at `first..first + 4` [Pa s^2].
+    pub grad: [f64; 4],
 }
 
-/// The rows of one problem, with the scratch of one evaluation.
+/// One term `dt_e` of the duration with its gradient and Hessian in `x_first..x_first + 4`.
+#[derive(Clone, Copy, Debug)]
+pub struct TimeTerm {
+    /// The first `x` index.
+    pub first: usize,
+    /// `dt_e` [s].
+    pub dt: f64,
+    /// Its gradient.
+    pub grad: [f64; 4],
+    /// Its Hessian (symmetric, row-major 4 x 4).
+    pub hess: [[f64; 4]; 4],
+}
+
+/// The rows of one problem, with the scratch of one evaluation. The coefficients are those of
+/// the evaluation points: grid point `i` is `e = 2 i`, the midpoint of interval `i` is
+/// `e = 2 i + 1`.
 pub struct Rows<'a> {
     coef: &'a Coefficients,
+    /// Grid intervals `N`.
+    n: usize,
     kind: RateRows,
     /// `H`, `L` and `p_max - p_min` per chamber [Pa].
     hi: Vec<f64>,
@@ -80,15 +105,29 @@ pub struct Rows<'a> {
     rate: Vec<f64>,
     /// The control period [s].
     h: f64,
+    /// Per evaluation point: the first `x` index of its stencil, and `x_e`, `u_e` as weights
+    /// on `x_first..x_first + 4`.
+    first: Vec<usize>,
+    wx: Vec<[f64; 4]>,
+    wu: Vec<[f64; 4]>,
+    /// Scratch: `x_e`, the pressures and their gradients (in the point's stencil).
+    xe: Vec<f64>,
     p: Vec<f64>,
-    dp: Vec<[f64; 2]>,
+    dp: Vec<[f64; 4]>,
+    /// Per pair of consecutive points `(e, e + 1)`: the window start, the two points' offsets in
+    /// it, and `x_e`, `x_{e+1}` as weights in the window (fixed ends masked).
+    base: Vec<usize>,
+    offsets: Vec<(usize, usize)>,
+    wpair: Vec<([f64; 4], [f64; 4])>,
+    /// Scratch: `dt_e` and its gradient in the pair's window.
     dt: Vec<f64>,
-    ddt: Vec<[f64; 2]>,
+    gdt: Vec<[f64; 4]>,
 }
 
 impl<'a> Rows<'a> {
-    /// The rows for the bounds `lo`, `hi` (with the margin), range per chamber, and `rate` (lag:
-    /// `kappa` [1/s]; box: `R` [Pa/s]; ignored for `RateRows::None`) with control period `h`.
+    /// The rows for the bounds `(lo, hi, range)` per chamber (with the margin) and `rate` (lag:
+    /// `kappa` [1/s]; box: `R` [Pa/s]; ignored for `RateRows::None`) at control period `h`;
+    /// `coef` holds the `2 N + 1` evaluation points.
     pub fn new(
         coef: &'a Coefficients,
         kind: RateRows,
@@ -96,20 +135,51 @@ impl<'a> Rows<'a> {
         rate: &[f64],
         h: f64,
     ) -> Self {
-        let n = coef.points();
-        Rows {
+        let ne = coef.points();
+        let n = (ne - 1) / 2;
+        let nodes: Vec<f64> = (0..=n).map(|i| coef.s[2 * i]).collect();
+        let mut first = Vec::with_capacity(ne);
+        let mut wx = Vec::with_capacity(ne);
+        let mut wu = Vec::with_capacity(ne);
+        for e in 0..ne {
+            let (f, x, u) = stencil(&nodes, e);
+            first.push(f);
+            wx.push(x);
+            wu.push(u);
+        }
+        let mut rows = Rows {
             coef,
+            n,
             kind,
             lo: bounds.0.to_vec(),
             hi: bounds.1.to_vec(),
             range: bounds.2.to_vec(),
             rate: rate.to_vec(),
             h,
-            p: vec![0.0; n * coef.nc],
-            dp: vec![[0.0; 2]; n * coef.nc],
-            dt: vec![0.0; n - 1],
-            ddt: vec![[0.0; 2]; n - 1],
+            first,
+            wx,
+            wu,
+            xe: vec![0.0; ne],
+            p: vec![0.0; ne * coef.nc],
+            dp: vec![[0.0; 4]; ne * coef.nc],
+            base: Vec::with_capacity(ne - 1),
+            offsets: Vec::with_capacity(ne - 1),
+            wpair: Vec::with_capacity(ne - 1),
+            dt: vec![0.0; ne - 1],
+            gdt: vec![[0.0; 4]; ne - 1],
+        };
+        for e in 0..ne - 1 {
+            let base = rows.first[e].min(rows.first[e + 1]);
+            rows.base.push(base);
+            rows.offsets
+                .push((rows.first[e] - base, rows.first[e + 1] - base));
+            let pair = (
+                rows.place(e, &rows.wx[e], base),
+                rows.place(e + 1, &rows.wx[e + 1], base),
+            );
+            rows.wpair.push(pair);
         }
+        rows
     }
 
     /// Number of chambers.
@@ -124,93 +194,149 @@ impl<'a> Rows<'a> {
 
     /// Number of rows.
     pub fn count(&self) -> usize {
-        let (np, nc) = (self.coef.points(), self.coef.nc);
+        let (ne, nc) = (self.coef.points(), self.coef.nc);
         match self.kind {
-            RateRows::None => 2 * nc * np,
-            RateRows::Lag => 2 * nc * (np + 1),
-            RateRows::Box => 2 * nc * np + 2 * nc * (np + 1),
+            RateRows::None => 2 * nc * ne,
+            RateRows::Lag => 2 * nc * (ne + 1),
+            RateRows::Box => 2 * nc * ne + 2 * nc * (ne + 1),
         }
     }
 
-    /// The interval times `dt_i` of the last [`Rows::update`] [s].
-    pub fn interval_times(&self) -> &[f64] {
-        &self.dt
+    /// The evaluation points' `x_e` of the last [`Rows::update`] (all must be `> 0` inside).
+    pub fn point_x(&self) -> &[f64] {
+        &self.xe
     }
 
-    /// Their gradients `(d dt_i / d x_i, d dt_i / d x_{i+1})` (zero for the fixed ends).
-    pub fn interval_time_gradients(&self) -> &[[f64; 2]] {
-        &self.ddt
-    }
-
-    /// Pressures, their gradients and the interval times at the profile `x` (`N + 1` values).
+    /// Pressures, their gradients and the times at the profile `x` (`N + 1` values).
     pub fn update(&mut self, x: &[f64]) {
         let coef = self.coef;
-        let (n, nc, s) = (coef.points() - 1, coef.nc, &coef.s);
-        for i in 0..n {
-            let ds = s[i + 1] - s[i];
-            let (r0, r1) = (x[i].max(0.0).sqrt(), x[i + 1].max(0.0).sqrt());
-            let sum = r0 + r1;
-            self.dt[i] = 2.0 * ds / sum;
-            let g = |r: f64, fixed: bool| {
-                if fixed || r == 0.0 {
-                    0.0
-                } else {
-                    -ds / (sum * sum * r)
-                }
-            };
-            self.ddt[i] = [g(r0, i == 0), g(r1, i + 1 == n)];
-            let u = (x[i + 1] - x[i]) / (2.0 * ds);
+        let (ne, nc, n) = (coef.points(), coef.nc, self.n);
+        let at = |f: usize, w: &[f64; 4]| {
+            (0..4)
+                .map(|k| w[k] * x.get(f + k).copied().unwrap_or(0.0))
+                .sum::<f64>()
+        };
+        for e in 0..ne {
+            let f = self.first[e];
+            let xe = at(f, &self.wx[e]).max(0.0);
+            let ue = at(f, &self.wu[e]);
+            self.xe[e] = xe;
+            let r = xe.sqrt();
             for c in 0..nc {
-                let k = i * nc + c;
+                let k = e * nc + c;
                 let (a, b, d) = (coef.a[k], coef.b[k], coef.d[k]);
-                self.p[k] = a * u + b * x[i] + coef.c[k] + d * r0;
-                let damp = if i == 0 || r0 == 0.0 { 0.0 } else { d / (2.0 * r0) };
-                let d0 = if i == 0 { 0.0 } else { -a / (2.0 * ds) + b + damp };
-                let d1 = if i + 1 == n { 0.0 } else { a / (2.0 * ds) };
-                self.dp[k] = [d0, d1];
+                self.p[k] = a * ue + b * xe + coef.c[k] + d * r;
+                let dx = b + if r > 0.0 { d / (2.0 * r) } else { 0.0 };
+                let mut g = [0.0; 4];
+                for j in 0..4 {
+                    // The fixed ends x_0, x_N carry no gradient.
+                    if f + j != 0 && f + j < n {
+                        g[j] = a * self.wu[e][j] + dx * self.wx[e][j];
+                    }
+                }
+                self.dp[k] = g;
             }
         }
-        // The last point, with the last interval's acceleration (x_N = 0).
-        let ds = s[n] - s[n - 1];
-        let u = (x[n] - x[n - 1]) / (2.0 * ds);
-        for c in 0..nc {
-            let k = n * nc + c;
-            self.p[k] = coef.a[k] * u + coef.c[k];
-            let d0 = if n == 1 { 0.0 } else { -coef.a[k] / (2.0 * ds) };
-            self.dp[k] = [d0, 0.0];
+        for e in 0..ne - 1 {
+            let ds = coef.s[e + 1] - coef.s[e];
+            let (r0, r1) = (self.xe[e].sqrt(), self.xe[e + 1].sqrt());
+            let sum = r0 + r1;
+            self.dt[e] = 2.0 * ds / sum;
+            let g = |r: f64| if r > 0.0 { -ds / (sum * sum * r) } else { 0.0 };
+            let (g0, g1) = (g(r0), g(r1));
+            let (wa, wb) = &self.wpair[e];
+            self.gdt[e] = [
+                g0 * wa[0] + g1 * wb[0],
+                g0 * wa[1] + g1 * wb[1],
+                g0 * wa[2] + g1 * wb[2],
+                g0 * wa[3] + g1 * wb[3],
+            ];
         }
     }
 
-    /// The first `x` index of point `i`'s pressure gradient (`i`, or `N - 1` for the last).
-    fn first(&self, i: usize) -> usize {
-        let n = self.coef.points() - 1;
-        if i == n { n - 1 } else { i }
+
+    /// Point `e`'s weights `w` placed relative to `base`, masked to the free `x`.
+    fn place(&self, e: usize, w: &[f64; 4], base: usize) -> [f64; 4] {
+        let mut out = [0.0; 4];
+        let off = self.first[e] - base;
+        for j in 0..4 - off {
+            let v = self.first[e] + j;
+            if v != 0 && v < self.n {
+                out[off + j] = w[j];
+            }
+        }
+        out
     }
 
-    /// Point `i`'s pressure gradient of chamber `c`, placed relative to `base` (3 entries).
-    fn grad_p(&self, i: usize, c: usize, base: usize) -> [f64; 3] {
-        let mut out = [0.0; 3];
-        let off = self.first(i) - base;
-        let d = self.dp[i * self.coef.nc + c];
-        out[off] += d[0];
-        out[off + 1] += d[1];
-        out
+    /// Point `e`'s pressure gradient of chamber `c` shifted by `off` entries.
+    #[inline]
+    fn shifted(&self, e: usize, c: usize, off: usize) -> [f64; 4] {
+        let g = &self.dp[e * self.coef.nc + c];
+        if off == 0 {
+            *g
+        } else {
+            [0.0, g[0], g[1], g[2]]
+        }
+    }
+
+    /// Every term of the duration at the last [`Rows::update`].
+    pub fn for_each_time(&self, mut f: impl FnMut(TimeTerm)) {
+        for e in 0..self.dt.len() {
+            let base = self.base[e];
+            let (wa, wb) = self.wpair[e];
+            let ds = self.coef.s[e + 1] - self.coef.s[e];
+            let (r0, r1) = (self.xe[e].sqrt(), self.xe[e + 1].sqrt());
+            let sum = r0 + r1;
+            // d2 dt / dx_e^2 etc. of dt = 2 ds / (sqrt(x_e) + sqrt(x_{e+1})).
+            let h2 = |r: f64| {
+                if r > 0.0 {
+                    ds * (1.0 / (sum.powi(3) * r * r) + 0.5 / (sum * sum * r.powi(3)))
+                } else {
+                    0.0
+                }
+            };
+            let hab = if r0 > 0.0 && r1 > 0.0 {
+                ds / (sum.powi(3) * r0 * r1)
+            } else {
+                0.0
+            };
+            let (haa, hbb) = (h2(r0), h2(r1));
+            let mut hess = [[0.0; 4]; 4];
+            for p in 0..4 {
+                for q in 0..4 {
+                    hess[p][q] = haa * wa[p] * wa[q]
+                        + hbb * wb[p] * wb[q]
+                        + hab * (wa[p] * wb[q] + wb[p] * wa[q]);
+                }
+            }
+            f(TimeTerm {
+                first: base,
+                dt: self.dt[e],
+                grad: self.gdt[e],
+                hess,
+            });
+        }
+    }
+
+    /// The duration `sum dt_e` at the last [`Rows::update`] [s].
+    pub fn duration(&self) -> f64 {
+        self.dt.iter().sum()
     }
 
     /// Every row at the last [`Rows::update`], in a fixed order.
     pub fn for_each(&self, mut f: impl FnMut(Row)) {
-        let (n, nc) = (self.coef.points() - 1, self.coef.nc);
+        let (ne, nc) = (self.coef.points(), self.coef.nc);
         if self.kind != RateRows::Lag {
-            for i in 0..=n {
+            for e in 0..ne {
                 for c in 0..nc {
-                    let p = self.p[i * nc + c];
-                    let gp = self.grad_p(i, c, self.first(i));
-                    let interval = i.min(n - 1);
+                    let p = self.p[e * nc + c];
+                    let first = self.first[e];
+                    let gp = self.shifted(e, c, 0);
                     let row = |bound, g, grad| Row {
                         bound,
                         chamber: c,
-                        interval,
-                        first: self.first(i),
+                        interval: (e / 2).min(self.n - 1),
+                        first,
                         g,
                         grad,
                     };
@@ -224,19 +350,22 @@ impl<'a> Rows<'a> {
         }
         for c in 0..nc {
             self.end_steps(c, &mut f);
-            for i in 0..n {
-                self.interval_rows(i, c, &mut f);
+            for e in 0..ne - 1 {
+                self.step_rows(e, c, &mut f);
             }
         }
     }
 
-    /// The start step `c_0 -> P_0` and end step `P_N -> c_N` of chamber `c`, over `h`.
+    /// The start step `c_0 -> P_0` and end step `P_2N -> c_N` of chamber `c`, over `h`.
     fn end_steps(&self, c: usize, f: &mut impl FnMut(Row)) {
-        let (n, nc) = (self.coef.points() - 1, self.coef.nc);
-        let (c0, cn) = (self.coef.c[c], self.coef.c[n * nc + c]);
-        let (p0, pn) = (self.p[c], self.p[n * nc + c]);
-        let (g0, gn) = (self.grad_p(0, c, 0), self.grad_p(n, c, n - 1));
+        let (ne, nc) = (self.coef.points(), self.coef.nc);
+        let last = ne - 1;
+        let (c0, cn) = (self.coef.c[c], self.coef.c[last * nc + c]);
+        let (p0, pn) = (self.p[c], self.p[last * nc + c]);
+        let (f0, fnl) = (self.first[0], self.first[last]);
+        let (g0, gn) = (self.shifted(0, c, 0), self.shifted(last, c, 0));
         let (hi, lo) = (self.hi[c], self.lo[c]);
+        let n = self.n;
         let row = |bound, interval, first, g, grad| Row {
             bound,
             chamber: c,
@@ -247,82 +376,176 @@ impl<'a> Rows<'a> {
         };
         if self.kind == RateRows::Lag {
             let e = 1.0 + self.rate[c] * self.h;
-            f(row(Bound::CommandMax, 0, 0, (hi - c0) - (hi - p0) * e, scale(g0, e)));
-            f(row(Bound::CommandMin, 0, 0, (c0 - lo) - (p0 - lo) * e, scale(g0, -e)));
-            f(row(Bound::CommandMax, n - 1, n - 1, (hi - pn) - (hi - cn) * e, neg(gn)));
-            f(row(Bound::CommandMin, n - 1, n - 1, (pn - lo) - (cn - lo) * e, gn));
+            f(row(Bound::CommandMax, 0, f0, (hi - c0) - (hi - p0) * e, scale(g0, e)));
+            f(row(Bound::CommandMin, 0, f0, (c0 - lo) - (p0 - lo) * e, scale(g0, -e)));
+            f(row(Bound::CommandMax, n - 1, fnl, (hi - pn) - (hi - cn) * e, neg(gn)));
+            f(row(Bound::CommandMin, n - 1, fnl, (pn - lo) - (cn - lo) * e, gn));
         } else {
             let rh = self.rate[c] * self.h;
-            f(row(Bound::RateMax, 0, 0, (p0 - c0) - rh, g0));
-            f(row(Bound::RateMin, 0, 0, (c0 - p0) - rh, neg(g0)));
-            f(row(Bound::RateMax, n - 1, n - 1, (cn - pn) - rh, neg(gn)));
-            f(row(Bound::RateMin, n - 1, n - 1, (pn - cn) - rh, gn));
+            f(row(Bound::RateMax, 0, f0, (p0 - c0) - rh, g0));
+            f(row(Bound::RateMin, 0, f0, (c0 - p0) - rh, neg(g0)));
+            f(row(Bound::RateMax, n - 1, fnl, (cn - pn) - rh, neg(gn)));
+            f(row(Bound::RateMin, n - 1, fnl, (pn - cn) - rh, gn));
         }
     }
 
-    /// The rate rows of interval `i` (from `P_i` to `P_{i+1}` in `dt_i`), chamber `c`.
-    fn interval_rows(&self, i: usize, c: usize, f: &mut impl FnMut(Row)) {
+    /// The rate rows from point `e` to `e + 1` (in `dt_e`), chamber `c`.
+    fn step_rows(&self, e: usize, c: usize, f: &mut impl FnMut(Row)) {
         let nc = self.coef.nc;
-        let (pa, pb) = (self.p[i * nc + c], self.p[(i + 1) * nc + c]);
-        let (ga, gb) = (self.grad_p(i, c, i), self.grad_p(i + 1, c, i));
-        let gdt = [self.ddt[i][0], self.ddt[i][1], 0.0];
-        let dt = self.dt[i];
+        let (pa, pb) = (self.p[e * nc + c], self.p[(e + 1) * nc + c]);
+        let base = self.base[e];
+        let (oa, ob) = self.offsets[e];
+        let (ga, gb) = (self.shifted(e, c, oa), self.shifted(e + 1, c, ob));
+        let gdt = self.gdt[e];
+        let dt = self.dt[e];
         let row = |bound, g, grad| Row {
             bound,
             chamber: c,
-            interval: i,
-            first: i,
+            interval: e / 2,
+            first: base,
             g,
             grad,
         };
-        let comb = |x: [f64; 3], kx: f64, y: [f64; 3], ky: f64, z: [f64; 3], kz: f64| {
-            [0, 1, 2].map(|j| kx * x[j] + ky * y[j] + kz * z[j])
-        };
         if self.kind == RateRows::Lag {
             let k = self.rate[c];
-            let e = 1.0 + k * dt;
+            let en = 1.0 + k * dt;
             let (hi, lo) = (self.hi[c], self.lo[c]);
-            let g_up = (hi - pa) - (hi - pb) * e;
-            let d_up = comb(ga, -1.0, gb, e, gdt, -(hi - pb) * k);
-            f(row(Bound::CommandMax, g_up, d_up));
-            let g_lo = (pa - lo) - (pb - lo) * e;
-            let d_lo = comb(ga, 1.0, gb, -e, gdt, -(pb - lo) * k);
-            f(row(Bound::CommandMin, g_lo, d_lo));
+            let g_up = (hi - pa) - (hi - pb) * en;
+            f(row(
+                Bound::CommandMax,
+                g_up,
+                comb(ga, -1.0, gb, en, gdt, -(hi - pb) * k),
+            ));
+            let g_lo = (pa - lo) - (pb - lo) * en;
+            f(row(
+                Bound::CommandMin,
+                g_lo,
+                comb(ga, 1.0, gb, -en, gdt, -(pb - lo) * k),
+            ));
         } else {
             let r = self.rate[c];
-            let up = comb(gb, 1.0, ga, -1.0, gdt, -r);
-            f(row(Bound::RateMax, (pb - pa) - r * dt, up));
-            let dn = comb(ga, 1.0, gb, -1.0, gdt, -r);
-            f(row(Bound::RateMin, (pa - pb) - r * dt, dn));
+            f(row(
+                Bound::RateMax,
+                (pb - pa) - r * dt,
+                comb(gb, 1.0, ga, -1.0, gdt, -r),
+            ));
+            f(row(
+                Bound::RateMin,
+                (pa - pb) - r * dt,
+                comb(ga, 1.0, gb, -1.0, gdt, -r),
+            ));
         }
     }
 }
 
-fn neg(v: [f64; 3]) -> [f64; 3] {
-    v.map(|x| -x)
+#[inline(always)]
+fn neg(v: [f64; 4]) -> [f64; 4] {
+    [-v[0], -v[1], -v[2], -v[3]]
 }
 
-fn scale(v: [f64; 3], k: f64) -> [f64; 3] {
-    v.map(|x| k * x)
+#[inline(always)]
+fn scale(v: [f64; 4], k: f64) -> [f64; 4] {
+    [k * v[0], k * v[1], k * v[2], k * v[3]]
+}
+
+/// `kx x + ky y + kz z`.
+#[inline(always)]
+fn comb(x: [f64; 4], kx: f64, y: [f64; 4], ky: f64, z: [f64; 4], kz: f64) -> [f64; 4] {
+    [
+        kx * x[0] + ky * y[0] + kz * z[0],
+        kx * x[1] + ky * y[1] + kz * z[1],
+        kx * x[2] + ky * y[2] + kz * z[2],
+        kx * x[3] + ky * y[3] + kz * z[3],
+    ]
+}
+
+/// `u_i = x'(s_i) / 2` of the grid point `i` as weights on `x_f, x_{f+1}, x_{f+2}`, with `f` its
+/// stencil's first index: the three-point derivative inside (`f = i - 1`), `x_1 / (2 ds_0)` at
+/// the start (`f = 0`), `-x_{N-1} / (2 ds_{N-1})` at the end (`f = N - 1`).
+fn node(s: &[f64], i: usize) -> (usize, [f64; 3]) {
+    let n = s.len() - 1;
+    if i == 0 || i == n {
+        let f = if i == 0 { 0 } else { n - 1 };
+        let h = s[f + 1] - s[f];
+        (f, [-0.5 / h, 0.5 / h, 0.0])
+    } else {
+        let (h0, h1) = (s[i] - s[i - 1], s[i + 1] - s[i]);
+        let (w0, w1) = (h1 / (h0 + h1), h0 / (h0 + h1));
+        (i - 1, [-0.5 * w0 / h0, 0.5 * (w0 / h0 - w1 / h1), 0.5 * w1 / h1])
+    }
+}
+
+/// Evaluation point `e` of the grid `s` (points `e = 2 i`, midpoints `e = 2 i + 1`): its
+/// stencil's first index and `x_e`, `u_e` as weights on the four `x` from there.
+fn stencil(s: &[f64], e: usize) -> (usize, [f64; 4], [f64; 4]) {
+    let i = e / 2;
+    let (fi, ui) = node(s, i);
+    if e % 2 == 0 {
+        let mut wx = [0.0; 4];
+        wx[i - fi] = 1.0;
+        return (fi, wx, [ui[0], ui[1], ui[2], 0.0]);
+    }
+    let (fj, uj) = node(s, i + 1);
+    let h = s[i + 1] - s[i];
+    let (mut wx, mut wu) = ([0.0; 4], [0.0; 4]);
+    // x_mid = (x_i + x_{i+1}) / 2 + h (u_i - u_{i+1}) / 4,
+    // u_mid = 3 (x_{i+1} - x_i) / (4 h) - (u_i + u_{i+1}) / 4.
+    wx[i - fi] += 0.5;
+    wx[i + 1 - fi] += 0.5;
+    wu[i - fi] -= 0.75 / h;
+    wu[i + 1 - fi] += 0.75 / h;
+    for k in 0..3 {
+        wx[fi + k - fi] += 0.25 * h * ui[k];
+        wx[fj + k - fi] -= 0.25 * h * uj[k];
+        wu[fi + k - fi] -= 0.25 * ui[k];
+        wu[fj + k - fi] -= 0.25 * uj[k];
+    }
+    (fi, wx, wu)
+}
+
+/// The point accelerations `u_i` of the profile `x` (`N + 1` values) on the grid `s`.
+pub fn point_accelerations(s: &[f64], x: &[f64]) -> Vec<f64> {
+    (0..s.len())
+        .map(|i| {
+            let (f, w) = node(s, i);
+            (0..3)
+                .map(|k| w[k] * x.get(f + k).copied().unwrap_or(0.0))
+                .sum()
+        })
+        .collect()
+}
+
+/// The evaluation grid of the grid `s`: its points and interval midpoints.
+pub fn evaluation_grid(s: &[f64]) -> Vec<f64> {
+    let mut out = Vec::with_capacity(2 * s.len() - 1);
+    for w in s.windows(2) {
+        out.push(w[0]);
+        out.push(0.5 * (w[0] + w[1]));
+    }
+    out.extend(s.last());
+    out
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// Two chambers with varying coefficients (damping included) on a 6-interval grid.
+    /// Two chambers with varying coefficients (damping included) on the evaluation points of a
+    /// 6-interval grid.
     fn coef() -> Coefficients {
         let n = 6;
-        let s: Vec<f64> = (0..=n).map(|i| (i as f64 / n as f64).powf(1.3)).collect();
-        let f = |i: usize, c: usize, k: f64| k * (1.0 + 0.3 * (i as f64 + 2.0 * c as f64).sin());
-        let mut a = vec![0.0; 2 * (n + 1)];
+        let nodes: Vec<f64> = (0..=n).map(|i| (i as f64 / n as f64).powf(1.3)).collect();
+        let s = evaluation_grid(&nodes);
+        let ne = s.len();
+        let f = |e: usize, c: usize, k: f64| k * (1.0 + 0.3 * (e as f64 + 2.0 * c as f64).sin());
+        let mut a = vec![0.0; 2 * ne];
         let (mut b, mut cc, mut d) = (a.clone(), a.clone(), a.clone());
-        for i in 0..=n {
+        for e in 0..ne {
             for c in 0..2 {
-                a[i * 2 + c] = f(i, c, if c == 0 { 4e4 } else { -3e4 });
-                b[i * 2 + c] = f(i, c, 2e4);
-                cc[i * 2 + c] = f(i, c, 1.5e5);
-                d[i * 2 + c] = f(i, c, 5e3);
+                a[e * 2 + c] = f(e, c, if c == 0 { 4e4 } else { -3e4 });
+                b[e * 2 + c] = f(e, c, 2e4);
+                cc[e * 2 + c] = f(e, c, 1.5e5);
+                d[e * 2 + c] = f(e, c, 5e3);
             }
         }
         Coefficients {
@@ -333,16 +556,27 @@ mod tests {
             b,
             c: cc,
             d,
-            dq: vec![1.0; n + 1],
+            dq: vec![1.0; ne],
         }
     }
 
     #[test]
-    fn gradients_match_central_differences_for_every_kind() {
+    fn midpoints_are_the_hermite_law_and_gradients_match_central_differences() {
         let coef = coef();
         let x: Vec<f64> = (0..=6)
             .map(|i| if i == 0 || i == 6 { 0.0 } else { 0.2 + 0.05 * i as f64 })
             .collect();
+        let nodes: Vec<f64> = (0..=6).map(|i| coef.s[2 * i]).collect();
+        // The midpoint stencil against the cubic Hermite with slopes 2 u_i.
+        let u = point_accelerations(&nodes, &x);
+        for i in 0..6 {
+            let (f, wx, wu) = stencil(&nodes, 2 * i + 1);
+            let val = |w: &[f64; 4]| (0..4).map(|k| w[k] * x.get(f + k).copied().unwrap_or(0.0)).sum::<f64>();
+            let h = nodes[i + 1] - nodes[i];
+            let xm = 0.5 * (x[i] + x[i + 1]) + h * (2.0 * u[i] - 2.0 * u[i + 1]) / 8.0;
+            let dxm = 1.5 * (x[i + 1] - x[i]) / h - 0.25 * (2.0 * u[i] + 2.0 * u[i + 1]);
+            assert!((val(&wx) - xm).abs() < 1e-12 && (val(&wu) - 0.5 * dxm).abs() < 1e-9);
+        }
         let (lo, hi, range) = ([3e3, 3e3], [3.07e5, 3.07e5], [3.1e5, 3.1e5]);
         for (kind, rate) in [
             (RateRows::None, [0.0, 0.0]),
@@ -354,6 +588,8 @@ mod tests {
             let mut base = Vec::new();
             rows.for_each(|r| base.push(r));
             assert_eq!(base.len(), rows.count());
+            let mut times = Vec::new();
+            rows.for_each_time(|t| times.push(t));
             for v in 1..6 {
                 let e = 1e-7;
                 let mut value = |dx: f64| {
@@ -362,21 +598,34 @@ mod tests {
                     rows.update(&y);
                     let mut g = Vec::new();
                     rows.for_each(|r| g.push(r.g));
-                    g
+                    let mut t = Vec::new();
+                    rows.for_each_time(|r| t.push((r.dt, r.grad, r.first)));
+                    (g, t)
                 };
-                let (gp, gm) = (value(e), value(-e));
+                let ((gp, tp), (gm, tm)) = (value(e), value(-e));
+                let entry = |first: usize, g: &[f64; 4]| {
+                    if (first..first + 4).contains(&v) { g[v - first] } else { 0.0 }
+                };
                 for (k, r) in base.iter().enumerate() {
                     let fd = (gp[k] - gm[k]) / (2.0 * e);
-                    let an = if (r.first..r.first + 3).contains(&v) {
-                        r.grad[v - r.first]
-                    } else {
-                        0.0
-                    };
+                    let an = entry(r.first, &r.grad);
                     assert!(
                         (fd - an).abs() <= 1e-6 * (1.0 + fd.abs()),
                         "{kind:?} row {k} {:?} x{v}: fd {fd} vs {an}",
                         r.bound
                     );
+                }
+                for (k, t) in times.iter().enumerate() {
+                    let fd = (tp[k].0 - tm[k].0) / (2.0 * e);
+                    assert!((fd - entry(t.first, &t.grad)).abs() <= 1e-6 * (1.0 + fd.abs()));
+                    // The Hessian row of v: central differences of the gradient.
+                    if (t.first..t.first + 4).contains(&v) {
+                        for q in 0..4 {
+                            let fd2 = (tp[k].1[q] - tm[k].1[q]) / (2.0 * e);
+                            let an2 = t.hess[v - t.first][q];
+                            assert!((fd2 - an2).abs() <= 1e-5 * (1.0 + fd2.abs()), "term {k} x{v} q{q}: {fd2} vs {an2}");
+                        }
+                    }
                 }
             }
         }

@@ -2,10 +2,11 @@
 //! parameterization based on reachability analysis", IEEE T-RO 2018) over the path grid, with the
 //! chamber pressure box and the joint-velocity limits.
 //!
-//! Discretization (TOPP-RA's collocation scheme): the state is `x_i = sd^2` at grid point `s_i`,
-//! the control `u_i = sdd` is constant on `[s_i, s_{i+1}]`, so `x_{i+1} = x_i + 2 ds_i u_i`, and
-//! the constraints of point `i` are imposed on `(x_i, u_i)`: `lo <= a u + b x + c <= hi` per
-//! chamber, `0 <= x <= x_cap`. The backward pass computes the controllable sets
+//! Discretization (TOPP-RA's interpolation scheme, `toppra`'s default): the state is
+//! `x_i = sd^2` at grid point `s_i`, the control `u_i = sdd` is constant on `[s_i, s_{i+1}]`, so
+//! `x_{i+1} = x_i + 2 ds_i u_i`, and stage `i` imposes the rows of both ends of its interval on
+//! `(x_i, u_i)`: `lo <= a_i u + b_i x + c_i <= hi` and `lo <= a_{i+1} u + b_{i+1} (x + 2 ds_i u)
+//! + c_{i+1} <= hi` per chamber, `0 <= x <= x_cap_i`. The backward pass computes the controllable sets
 //! `K_i = [lo_i, hi_i]` (the `x_i` from which the rest at `s_N` stays reachable), starting from
 //! `K_N = {0}`; the forward pass then takes the largest `u_i` that keeps `x_{i+1}` in `K_{i+1}`.
 //! For constraints linear in `(u, x)` this is the time-optimal profile of the discretized
@@ -130,8 +131,8 @@ struct Stage {
 impl Stage {
     fn new(nc: usize) -> Self {
         Stage {
-            lower: Vec::with_capacity(nc + 1),
-            upper: Vec::with_capacity(nc + 1),
+            lower: Vec::with_capacity(2 * nc + 1),
+            upper: Vec::with_capacity(2 * nc + 1),
             x_lo: 0.0,
             x_hi: f64::INFINITY,
         }
@@ -154,39 +155,14 @@ impl Stage {
         self.x_lo = 0.0;
         self.x_hi = bounds.x_cap[i];
         let nc = coef.nc;
-        for ch in 0..nc {
-            let k = i * nc + ch;
-            let (a, range) = (coef.a[k], bounds.hi[ch] - bounds.lo[ch]);
-            let (up, dn) = (bounds.hi[ch] - c[k], bounds.lo[ch] - c[k]);
-            if a.abs() <= 1e-12 * range {
-                // b x within [dn, up].
-                if b[k] > 0.0 {
-                    self.x_hi = self.x_hi.min(up / b[k]);
-                    self.x_lo = self.x_lo.max(dn / b[k]);
-                } else if b[k] < 0.0 {
-                    self.x_hi = self.x_hi.min(dn / b[k]);
-                    self.x_lo = self.x_lo.max(up / b[k]);
-                } else if up < 0.0 || dn > 0.0 {
-                    self.x_hi = -1.0;
-                }
-                continue;
-            }
-            let hi_line = Line {
-                slope: -b[k] / a,
-                icpt: up / a,
-                limit: Limit::PressureMax(ch),
-            };
-            let lo_line = Line {
-                slope: -b[k] / a,
-                icpt: dn / a,
-                limit: Limit::PressureMin(ch),
-            };
-            if a > 0.0 {
-                self.upper.push(hi_line);
-                self.lower.push(lo_line);
-            } else {
-                self.upper.push(lo_line);
-                self.lower.push(hi_line);
+        // Interpolation scheme: point i's rows at (x, u), and point i+1's at (x + 2 ds u, u).
+        for (j, shift) in [(i, 0.0), (i + 1, 2.0 * ds)] {
+            for ch in 0..nc {
+                let k = j * nc + ch;
+                let (a, bx) = (coef.a[k] + shift * b[k], b[k]);
+                let range = bounds.hi[ch] - bounds.lo[ch];
+                let (up, dn) = (bounds.hi[ch] - c[k], bounds.lo[ch] - c[k]);
+                self.push_row(a, bx, (dn, up), range, ch);
             }
         }
         let inv = 1.0 / (2.0 * ds);
@@ -200,6 +176,39 @@ impl Stage {
             icpt: next.0 * inv,
             limit: Limit::Reachability,
         });
+    }
+
+    /// The row `dn <= a u + bx x <= up` of chamber `ch` (range `range`) as bounds on `u`, or on
+    /// `x` alone when `a` vanishes.
+    fn push_row(&mut self, a: f64, bx: f64, (dn, up): (f64, f64), range: f64, ch: usize) {
+        if a.abs() <= 1e-12 * range {
+            if bx > 0.0 {
+                self.x_hi = self.x_hi.min(up / bx);
+                self.x_lo = self.x_lo.max(dn / bx);
+            } else if bx < 0.0 {
+                self.x_hi = self.x_hi.min(dn / bx);
+                self.x_lo = self.x_lo.max(up / bx);
+            } else if up < 0.0 || dn > 0.0 {
+                self.x_hi = -1.0;
+            }
+            return;
+        }
+        let line = |icpt: f64, limit: Limit| Line {
+            slope: -bx / a,
+            icpt,
+            limit,
+        };
+        let (hi_line, lo_line) = (
+            line(up / a, Limit::PressureMax(ch)),
+            line(dn / a, Limit::PressureMin(ch)),
+        );
+        if a > 0.0 {
+            self.upper.push(hi_line);
+            self.lower.push(lo_line);
+        } else {
+            self.upper.push(lo_line);
+            self.lower.push(hi_line);
+        }
     }
 
     /// The `x` for which some `u` meets every bound: `[lo, hi]` (empty when `lo > hi`).
@@ -360,7 +369,7 @@ mod tests {
 
     #[test]
     fn a_velocity_cap_gives_the_trapezoid() {
-        let n = 1000;
+        let n = 1600;
         let (coef, lo, hi, mut cap) = constant(n, 2.0);
         // sd <= 0.5: accelerate over s = 1/16, cruise, brake over 1/16.
         cap.iter_mut().for_each(|c| *c = 0.25);
@@ -372,7 +381,7 @@ mod tests {
         let (p, _, _) = second_order(&coef, &b).unwrap();
         let t = p.duration(&coef.s);
         let expect = 2.0 * 0.25 + (1.0 - 2.0 / 16.0) / 0.5;
-        assert!((t - expect).abs() < 1e-9, "{t} vs {expect}");
+        assert!((t - expect).abs() < 1e-9 * expect, "{t} vs {expect}");
         assert!(p.x.iter().all(|&x| x <= 0.25 + 1e-15));
     }
 
