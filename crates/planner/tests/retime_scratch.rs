@@ -8,7 +8,7 @@ fn scratch() {
         let (start, task, settings) = preset(name).unwrap().resolve(&robot).unwrap();
         let plan = Planner::new(&robot, settings.clone()).unwrap().plan(&start, &task, None).unwrap();
         for rate in [None, Some(RateLimit::Lag), Some(RateLimit::ConstantBox{rate_pa_s: None})] {
-            let s = RetimeSettings { rate_limit: rate, max_refinements: 0, ..RetimeSettings::from_planner(&settings) };
+            let s = RetimeSettings { rate_limit: rate, ..RetimeSettings::from_planner(&settings) };
             let t0 = std::time::Instant::now();
             let r = retime(&robot, &plan.trajectory, &s);
             let el = t0.elapsed().as_secs_f64();

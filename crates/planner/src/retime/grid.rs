@@ -10,6 +10,8 @@
 //! stopped; the pressures needed there change within a small part of the path, and a uniform
 //! grid would step over them.
 
+use super::path::Path;
+
 /// How the grid points are spread.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum GridKind {
@@ -62,6 +64,50 @@ pub fn monitored(n: usize, kind: GridKind, m: &[f64]) -> Vec<f64> {
     out
 }
 
+/// The grid of `n` intervals of `kind` along `path`: [`monitored`] by its curvature.
+pub fn along(path: &Path, n: usize, kind: GridKind) -> Vec<f64> {
+    let k = (4 * n).max(4000);
+    let nq = path.nq();
+    let scale = K0 * path.length_rad().powi(2);
+    let (mut q, mut dq, mut ddq) = (vec![0.0; nq], vec![0.0; nq], vec![0.0; nq]);
+    let m: Vec<f64> = (0..=k)
+        .map(|j| {
+            path.eval(j as f64 / k as f64, &mut q, &mut dq, &mut ddq);
+            1.0 + ddq.iter().map(|v| v * v).sum::<f64>().sqrt() / scale
+        })
+        .collect();
+    monitored(n, kind, &m)
+}
+
+/// `s` with intervals split in two: each interval holding one of the times `at`, with its
+/// neighbours on both sides, and each interval longer than `max_dt` [s] (`times` are the grid
+/// points' times). Without any such interval, every interval is split.
+pub fn refined_around(s: &[f64], times: &[f64], at: &[f64], max_dt: f64) -> Vec<f64> {
+    let n = s.len() - 1;
+    let mut mark: Vec<bool> = times.windows(2).map(|w| w[1] - w[0] > max_dt).collect();
+    for &t in at {
+        if !(t > 0.0 && t < times[n]) {
+            continue;
+        }
+        let i = times.partition_point(|&x| x <= t).saturating_sub(1).min(n - 1);
+        for m in &mut mark[i.saturating_sub(1)..=(i + 1).min(n - 1)] {
+            *m = true;
+        }
+    }
+    if !mark.iter().any(|&m| m) {
+        mark.iter_mut().for_each(|m| *m = true);
+    }
+    let mut out = Vec::with_capacity(2 * s.len());
+    for i in 0..n {
+        out.push(s[i]);
+        if mark[i] {
+            out.push(0.5 * (s[i] + s[i + 1]));
+        }
+    }
+    out.push(s[n]);
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -82,6 +128,18 @@ mod tests {
         assert!(s.windows(2).all(|w| w[1] > w[0]));
         let inside = s.iter().filter(|&&x| (0.45..0.55).contains(&x)).count();
         assert!((50..=56).contains(&inside), "{inside} points under the bump");
+        // Refinement splits the interval of a time and its neighbours.
+        let s = [0.0, 0.25, 0.5, 0.75, 1.0];
+        let t = [0.0, 1.0, 2.0, 3.0, 4.0];
+        let inf = f64::INFINITY;
+        assert_eq!(
+            refined_around(&s, &t, &[2.5], inf),
+            [0.0, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0]
+        );
+        assert_eq!(refined_around(&s, &t, &[9.0], inf).len(), 9);
+        // And an interval that lasts too long.
+        let t = [0.0, 1.0, 2.0, 5.0, 6.0];
+        assert_eq!(refined_around(&s, &t, &[], 2.0), [0.0, 0.25, 0.5, 0.625, 0.75, 1.0]);
         // Near the ends the refined grid goes as r^3.
         let s = grid(1000, GridKind::EndRefined);
         assert!((s[1] / 1e-9 - 10.0).abs() < 0.02);

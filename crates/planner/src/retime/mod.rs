@@ -46,7 +46,7 @@ use crate::settings::RateLimit;
 use crate::trajectory::Trajectory;
 use crate::violation::{BoundKind, Quantity};
 use coefficients::Coefficients;
-use grid::{GridKind, monitored};
+use grid::{GridKind, along, refined_around};
 use limits::Limits;
 use output::{Sampler, TimeLaw};
 use path::Path;
@@ -54,9 +54,14 @@ use rows::{Bound, RateRows, Rows};
 use toppra::{Bounds, Limit, Profile, second_order};
 
 /// Grid intervals per control period of the pressure-only duration, without a given grid.
-const INTERVALS_PER_PERIOD: f64 = 6.0;
+const INTERVALS_PER_PERIOD: f64 = 2.0;
 /// The smallest automatic grid.
-const MIN_AUTO_INTERVALS: usize = 400;
+const MIN_AUTO_INTERVALS: usize = 200;
+/// With a rate bound, a refinement also splits every interval that lasts longer than this many
+/// control periods (two evaluation points per interval: one period between them).
+const MAX_INTERVAL_PERIODS: f64 = 2.0;
+/// Slowdown steps of 1 % the final repair tries, at most.
+const REPAIR_STEPS: usize = 30;
 /// A row counts as active below this slack, as a fraction of its chamber's range.
 const ACTIVE_SLACK: f64 = 1e-3;
 
@@ -83,18 +88,38 @@ pub fn retime(
         Some(n) => n,
         None => auto_intervals(model, &path, &limits, settings)?,
     };
+    let mut s = along(&path, n, kind);
     let mut refinements = 0;
     loop {
-        let s = grid_for(&path, n, kind);
-        let attempt = solve(model, &path, &limits, settings, &s)?;
-        let done = attempt.check.feasible
+        let mut attempt = solve(model, &path, &limits, settings, &s)?;
+        if attempt.check.feasible
             || refinements >= settings.max_refinements
-            || limits.rows == RateRows::None
-            || n >= MAX_GRID_INTERVALS;
-        if done {
-            return Ok(finish(model, traj, &path, (settings, &limits), attempt, refinements));
+            || s.len() > MAX_GRID_INTERVALS
+        {
+            let factor = if attempt.check.feasible {
+                1.0
+            } else {
+                repair((model, &path, &limits), settings, &mut attempt)?
+            };
+            let done = (settings, &limits, factor, refinements);
+            return Ok(finish(model, traj, &path, done, attempt));
         }
-        n = (2 * n).min(MAX_GRID_INTERVALS);
+        // Refine around the samples the checker refused (their motion time at factor 1), and
+        // (with a rate bound) every interval longer than two control periods.
+        let offset = match limits.rows {
+            RateRows::None => 0.0,
+            _ => limits.period_s,
+        };
+        let at: Vec<f64> = attempt
+            .violation_times
+            .iter()
+            .map(|t| (t - offset) * settings.speed_factor)
+            .collect();
+        let max_dt = match limits.rows {
+            RateRows::None => f64::INFINITY,
+            _ => MAX_INTERVAL_PERIODS * limits.period_s,
+        };
+        s = refined_around(&s, &attempt.times, &at, max_dt);
         refinements += 1;
     }
 }
@@ -106,7 +131,7 @@ fn auto_intervals(
     limits: &Limits,
     settings: &RetimeSettings,
 ) -> Result<usize, PlanError> {
-    let s = grid_for(path, 200, GridKind::Uniform);
+    let s = along(path, 200, GridKind::Uniform);
     let coef = Coefficients::compute(model, path, &s)?;
     let cap = velocity_caps(&coef, model.nq(), settings);
     let bounds = Bounds {
@@ -119,21 +144,6 @@ fn auto_intervals(
     let t = profile.duration(&s);
     let n = (INTERVALS_PER_PERIOD * t * settings.control_rate_hz).ceil();
     Ok((n as usize).clamp(MIN_AUTO_INTERVALS, MAX_GRID_INTERVALS))
-}
-
-/// The grid of `n` intervals of `kind` along `path`, denser where it bends (`grid.rs`).
-fn grid_for(path: &Path, n: usize, kind: GridKind) -> Vec<f64> {
-    let k = (4 * n).max(4000);
-    let nq = path.nq();
-    let scale = grid::K0 * path.length_rad().powi(2);
-    let (mut q, mut dq, mut ddq) = (vec![0.0; nq], vec![0.0; nq], vec![0.0; nq]);
-    let m: Vec<f64> = (0..=k)
-        .map(|j| {
-            path.eval(j as f64 / k as f64, &mut q, &mut dq, &mut ddq);
-            1.0 + ddq.iter().map(|v| v * v).sum::<f64>().sqrt() / scale
-        })
-        .collect();
-    monitored(n, kind, &m)
 }
 
 /// The `sd^2` caps of the joint-velocity limits at every grid point.
@@ -170,6 +180,8 @@ struct Attempt {
     path_length_rad: f64,
     /// The grid points' times at speed factor 1, ending with the motion's duration [s].
     times: Vec<f64>,
+    /// The output times of the samples the checker refused [s].
+    violation_times: Vec<f64>,
 }
 
 /// Retime on the grid `s`: the second-order optimum, then (with a rate bound) the barrier
@@ -232,22 +244,9 @@ fn solve(
         let active = active_of_limits(&second, &cap);
         (second.clone(), None, active)
     };
-    let sampler = Sampler {
-        model,
-        path,
-        speed_factor: settings.speed_factor,
-        period_s: limits.period_s,
-        rest_frames: limits.rows != RateRows::None,
-    };
-    let (trajectory, times) = if limits.rows == RateRows::None {
-        let law = TimeLaw::piecewise_constant(s, &profile);
-        (sampler.sample(&law)?, law.times().to_vec())
-    } else {
-        let u = rows::point_accelerations(s, &profile.x);
-        let law = TimeLaw::continuous(s, &profile, &u);
-        (sampler.sample(&law)?, law.times().to_vec())
-    };
-    let check = verify(model, &trajectory, settings.rate_limit)?;
+    let (trajectory, times) =
+        sample_profile((model, path, limits), s, &profile, settings.speed_factor)?;
+    let (check, violation_times) = verify(model, &trajectory, settings.rate_limit)?;
     Ok(Attempt {
         coef,
         second,
@@ -259,7 +258,57 @@ fn solve(
         check,
         path_length_rad: path.length_rad(),
         times,
+        violation_times,
     })
+}
+
+/// The trajectory of `profile` on the grid `s` at `speed_factor`, and the grid points' times at
+/// factor 1: the constant-acceleration law without a rate bound, the continuous one with it.
+fn sample_profile(
+    (model, path, limits): (&dyn RobotModel, &Path, &Limits),
+    s: &[f64],
+    profile: &Profile,
+    speed_factor: f64,
+) -> Result<(Trajectory, Vec<f64>), PlanError> {
+    let sampler = Sampler {
+        model,
+        path,
+        speed_factor,
+        period_s: limits.period_s,
+        rest_frames: limits.rows != RateRows::None,
+    };
+    if limits.rows == RateRows::None {
+        let law = TimeLaw::piecewise_constant(s, profile);
+        Ok((sampler.sample(&law)?, law.times().to_vec()))
+    } else {
+        let u = rows::point_accelerations(s, &profile.x);
+        let law = TimeLaw::continuous(s, profile, &u);
+        Ok((sampler.sample(&law)?, law.times().to_vec()))
+    }
+}
+
+/// The last resort when the refinements left samples the checker refuses: the same law slowed
+/// uniformly by the first factor `0.99^k` (`k <= REPAIR_STEPS`) at which the checker passes.
+/// Returns the factor, or 1 when none passes (the attempt is kept as it is).
+fn repair(
+    (model, path, limits): (&dyn RobotModel, &Path, &Limits),
+    settings: &RetimeSettings,
+    a: &mut Attempt,
+) -> Result<f64, PlanError> {
+    let s = a.coef.s.clone();
+    for k in 1..=REPAIR_STEPS {
+        let r = 0.99_f64.powi(k as i32);
+        let (traj, _) =
+            sample_profile((model, path, limits), &s, &a.profile, settings.speed_factor * r)?;
+        let (check, times) = verify(model, &traj, settings.rate_limit)?;
+        if check.feasible {
+            a.trajectory = traj;
+            a.check = check;
+            a.violation_times = times;
+            return Ok(r);
+        }
+    }
+    Ok(1.0)
 }
 
 /// A strictly feasible start for the barrier method: the second-order profile `x2` with its
@@ -278,9 +327,17 @@ fn feasible_start(rows: &mut Rows<'_>, x2: &[f64], cap: &[f64]) -> Option<Vec<f6
             x2[a..=b].iter().fold(f64::INFINITY, |m, &v| m.min(v))
         })
         .collect();
-    if shape[1..n].iter().any(|&v| !(v > 0.0)) {
+    // A profile that must stop inside the path (a corner the grid cannot turn at speed) keeps a
+    // small positive floor: the rows near the stop are then met by a near-stop.
+    let top = shape.iter().fold(0.0_f64, |m, &v| m.max(v));
+    if !(top > 0.0) {
         return None;
     }
+    let shape: Vec<f64> = shape
+        .iter()
+        .enumerate()
+        .map(|(i, &v)| if i == 0 || i == n { 0.0 } else { v.max(1e-6 * top) })
+        .collect();
     let scaled = |lambda: f64| -> Vec<f64> { shape.iter().map(|&v| lambda * v).collect() };
     let mut feasible = |x: &[f64]| {
         rows.update(x);
@@ -367,13 +424,13 @@ fn active_of_rows(rows: &mut Rows<'_>, x: &[f64], cap: &[f64]) -> Vec<ActiveCons
         .collect()
 }
 
-/// The checker on the output, at its samples (the control rate). Without a rate bound, rate
-/// violations (against the lag bound) are not counted.
+/// The checker on the output, at its samples (the control rate), and the times of the samples
+/// it refused. Without a rate bound, rate violations (against the lag bound) are not counted.
 fn verify(
     model: &dyn RobotModel,
     traj: &Trajectory,
     rate: Option<RateLimit>,
-) -> Result<RetimeCheck, PlanError> {
+) -> Result<(RetimeCheck, Vec<f64>), PlanError> {
     let cs = CheckSettings {
         rate_limit: rate.unwrap_or(RateLimit::Lag),
         ..CheckSettings::default()
@@ -389,16 +446,18 @@ fn verify(
                 | BoundKind::NonFinite(Quantity::PressureRate | Quantity::Command)
         )
     };
-    let violations = report
+    let times: Vec<f64> = report
         .violations
         .iter()
         .filter(|v| rate.is_some() || !is_rate(v.kind))
-        .count();
-    Ok(RetimeCheck {
-        feasible: violations == 0,
-        violations,
+        .map(|v| v.t)
+        .collect();
+    let check = RetimeCheck {
+        feasible: times.is_empty(),
+        violations: times.len(),
         margins: report.margins,
-    })
+    };
+    Ok((check, times))
 }
 
 /// The result of the last attempt.
@@ -406,9 +465,8 @@ fn finish(
     model: &dyn RobotModel,
     input: &Trajectory,
     path: &Path,
-    (settings, limits): (&RetimeSettings, &Limits),
+    (settings, limits, repair_factor, refinements): (&RetimeSettings, &Limits, f64, usize),
     a: Attempt,
-    refinements: usize,
 ) -> Retimed {
     let s = a.coef.s.clone();
     let t = a.times.clone();
@@ -439,6 +497,7 @@ fn finish(
         motion_s,
         pressure_only_s: a.second.duration(&s),
         speed_factor: settings.speed_factor,
+        repair_factor,
         rate_limit: match settings.rate_limit {
             None => "none".into(),
             Some(RateLimit::Lag) => "lag".into(),
@@ -510,32 +569,3 @@ fn export(
     }
 }
 
-#[cfg(test)]
-mod scratch {
-    use super::*;
-    #[test]
-    fn debug_circle() {
-        let robot = softplan_model::SoftArm::default_robot();
-        for name in ["paper-line", "paper-circle"] {
-        let (start, task, settings) = crate::preset(name).unwrap().resolve(&robot).unwrap();
-        let plan = crate::Planner::new(&robot, settings.clone()).unwrap().plan(&start, &task, None).unwrap();
-        for rate in [Some(RateLimit::Lag), Some(RateLimit::ConstantBox { rate_pa_s: None })] {
-        for n in [200usize, 400, 800] {
-            let rs = RetimeSettings { max_refinements: 0, rate_limit: rate, grid_intervals: Some(n), ..RetimeSettings::from_planner(&settings) };
-            let path = Path::from_trajectory(&plan.trajectory, 6).unwrap();
-            let act = robot.pressure_actuation().unwrap();
-            let limits = Limits::new(act, &rs);
-            let s = grid_for(&path, n, GridKind::EndRefined);
-            let t0 = std::time::Instant::now();
-            match solve(&robot, &path, &limits, &rs, &s) {
-                Ok(a) => {
-                    let dts: Vec<f64> = a.times.windows(2).map(|w| w[1]-w[0]).collect();
-                    println!("{name} {rate:?} n {n} {:.1} ms T {:.4} check {} {} rate margins {:.0} {:.0} rate {:?} max dt {:.4}", t0.elapsed().as_secs_f64()*1e3, a.times.last().unwrap(), a.check.feasible, a.check.violations, a.check.margins.rate_lower, a.check.margins.pressure_min_pa, a.rate, dts.iter().cloned().fold(0.0, f64::max));
-                }
-                Err(e) => println!("{name} n {n}: {e}"),
-            }
-        }
-        }
-        }
-    }
-}

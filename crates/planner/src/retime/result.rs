@@ -102,8 +102,8 @@ pub struct Retimed {
 pub struct RetimeSummary {
     /// Duration of the input trajectory [s].
     pub duration_before_s: f64,
-    /// Duration of the retimed trajectory [s] (the motion at the speed factor, plus one control
-    /// period at rest before and after it with a rate bound).
+    /// Duration of the retimed trajectory [s] (the motion at the speed factor and repair
+    /// factor, plus one control period at rest before and after it with a rate bound).
     pub duration_after_s: f64,
     /// The retimed motion at speed factor 1 [s].
     pub motion_s: f64,
@@ -112,6 +112,10 @@ pub struct RetimeSummary {
     pub pressure_only_s: f64,
     /// The speed factor applied.
     pub speed_factor: f64,
+    /// The uniform slowdown of the last resort (1 when the solved law passed the checker; else
+    /// the first `0.99^k` that made it pass): the output's motion lasts
+    /// `motion_s / (speed_factor * repair_factor)`.
+    pub repair_factor: f64,
     /// The bound honoured: `"none"` (pressure limits only), `"lag"` or `"constant-box"`.
     pub rate_limit: String,
     /// Grid intervals of the final solve.

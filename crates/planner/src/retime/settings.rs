@@ -34,16 +34,16 @@ pub struct RetimeSettings {
     /// The control rate [Hz]: the output's sample rate and the period over which the
     /// checker differences pressures (200 Hz, the joint controller's).
     pub control_rate_hz: f64,
-    /// Intervals of the path grid; `None`: chosen from the pressure-only duration (about six
-    /// intervals per control period of it, at least 400).
+    /// Intervals of the path grid; `None`: chosen from the pressure-only duration (two intervals
+    /// per control period of it, at least 200).
     pub grid_intervals: Option<usize>,
     /// The rate part stops when its barrier's duality-gap bound is below this fraction of the
     /// duration.
     pub tolerance: f64,
     /// Newton steps of the rate part, at most.
     pub max_iterations: usize,
-    /// Times the grid is refined (intervals doubled) when the output fails the checker at the
-    /// control rate.
+    /// Times the grid is refined (the intervals around the samples the checker refused split in
+    /// two) when the output fails the checker at the control rate.
     pub max_refinements: usize,
 }
 
@@ -66,7 +66,7 @@ impl RetimeSettings {
             grid_intervals: None,
             tolerance: 1e-4,
             max_iterations: 400,
-            max_refinements: 2,
+            max_refinements: 4,
         }
     }
 
@@ -98,7 +98,7 @@ impl RetimeSettings {
                 &format!("has {} entries; give one value or {nq} (one per coordinate)", v.len()),
             ));
         }
-        if v.iter().any(|x| !(*x > 0.0) || x.is_nan()) {
+        if v.iter().any(|x| x.is_nan() || *x <= 0.0) {
             return Err(PlanError::setting(
                 "joint_velocity_limits",
                 v,
@@ -148,11 +148,11 @@ impl RetimeSettings {
         if self.max_iterations == 0 {
             return Err(PlanError::setting("max_iterations", 0usize, "must be >= 1"));
         }
-        if self.max_refinements > 8 {
+        if self.max_refinements > 16 {
             return Err(PlanError::setting(
                 "max_refinements",
                 self.max_refinements,
-                "must be at most 8 (each doubles the grid)",
+                "must be at most 16",
             ));
         }
         Ok(())
