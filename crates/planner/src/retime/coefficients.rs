@@ -187,3 +187,97 @@ fn refuse_residual(
         }),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::trajectory::{Sampling, Trajectory};
+    use softplan_model::SoftArm;
+
+    /// A curved joint-space motion of the default arm (every coordinate moving), at rest at
+    /// both ends.
+    fn motion(robot: &SoftArm) -> Trajectory {
+        let mut t = Trajectory::new(robot, Sampling::Imported);
+        let q0 = [0.3, -0.4, 0.35, 0.0, 0.1, 0.0];
+        let amp = [0.25, 0.2, -0.3, 0.25, -0.2, 0.15];
+        for j in 0..=50 {
+            let w = j as f64 / 50.0;
+            let (s, sd, sdd) = (
+                w * w * (3.0 - 2.0 * w),
+                6.0 * w - 6.0 * w * w,
+                6.0 - 12.0 * w,
+            );
+            let f = |k: usize| {
+                let ph = 1.0 + 0.4 * k as f64;
+                let (g, dg, ddg) = ((ph * s).sin(), ph * (ph * s).cos(), -ph * ph * (ph * s).sin());
+                (q0[k] + amp[k] * g, amp[k] * dg * sd, amp[k] * (ddg * sd * sd + dg * sdd))
+            };
+            let q = (0..6).map(|k| f(k).0).collect();
+            let qd = (0..6).map(|k| f(k).1).collect();
+            let qdd = (0..6).map(|k| f(k).2).collect();
+            t.push(w, q, qd, qdd, vec![0.0; 12], vec![0.0; 12], [0.0; 3]);
+        }
+        t
+    }
+
+    #[test]
+    fn pressures_along_a_time_law_match_finite_differences_of_the_path() {
+        let robot = SoftArm::default_robot();
+        let path = Path::from_trajectory(&motion(&robot), 6).unwrap();
+        // A time law s(t) = (1 - cos(pi t / T)) / 2 over T = 1.3 s, sampled at interior times.
+        let big_t = 1.3;
+        let law = |t: f64| {
+            let w = std::f64::consts::PI / big_t;
+            (
+                0.5 * (1.0 - (w * t).cos()),
+                0.5 * w * (w * t).sin(),
+                0.5 * w * w * (w * t).cos(),
+            )
+        };
+        let times: Vec<f64> = (1..12).map(|k| big_t * k as f64 / 12.0).collect();
+        let s: Vec<f64> = times.iter().map(|&t| law(t).0).collect();
+        let coef = Coefficients::compute(&robot, &path, &s).unwrap();
+        let mut data = robot.create_data();
+        let (mut q, mut dq, mut ddq) = (vec![0.0; 6], vec![0.0; 6], vec![0.0; 6]);
+        let at = |t: f64, q: &mut [f64], dq: &mut [f64], ddq: &mut [f64]| {
+            path.eval(law(t).0, q, dq, ddq);
+            q.to_vec()
+        };
+        let h = 1e-4;
+        let mut worst: f64 = 0.0;
+        for (i, &t) in times.iter().enumerate() {
+            // qd and qdd of q(s(t)) by central differences in time: independent of q', q''.
+            let qm = at(t - h, &mut q, &mut dq, &mut ddq);
+            let qp = at(t + h, &mut q, &mut dq, &mut ddq);
+            let q0 = at(t, &mut q, &mut dq, &mut ddq);
+            let qd: Vec<f64> = (0..6).map(|k| (qp[k] - qm[k]) / (2.0 * h)).collect();
+            let qdd: Vec<f64> = (0..6)
+                .map(|k| (qp[k] - 2.0 * q0[k] + qm[k]) / (h * h))
+                .collect();
+            let direct = algorithms::pressures(&robot, &mut data, &q0, &qd, &qdd)
+                .unwrap()
+                .clone();
+            let (_, sd, sdd) = law(t);
+            for c in 0..coef.nc {
+                let p = coef.pressure(i, c, sd * sd, sdd);
+                worst = worst.max((p - direct[c]).abs());
+            }
+        }
+        // Pressures of order 1e5 Pa; the finite differences are good to about 1e-3 Pa.
+        assert!(worst < 0.05, "largest difference {worst} Pa");
+        // The damping term is the model's D q' through the allocation: nonzero on this arm.
+        assert!(coef.d.iter().any(|d| d.abs() > 1.0));
+    }
+
+    #[test]
+    fn every_other_point_is_the_coarse_grid() {
+        let robot = SoftArm::default_robot();
+        let path = Path::from_trajectory(&motion(&robot), 6).unwrap();
+        let fine: Vec<f64> = (0..=10).map(|k| k as f64 / 10.0).collect();
+        let coarse: Vec<f64> = (0..=5).map(|k| k as f64 / 5.0).collect();
+        let a = Coefficients::compute(&robot, &path, &fine).unwrap().every_other();
+        let b = Coefficients::compute(&robot, &path, &coarse).unwrap();
+        assert_eq!(a.s, b.s);
+        assert_eq!((a.a, a.b, a.c, a.d, a.dq), (b.a, b.b, b.c, b.d, b.dq));
+    }
+}

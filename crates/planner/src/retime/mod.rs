@@ -569,3 +569,54 @@ fn export(
     }
 }
 
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The rate part's machinery without rate rows (the pressure box at the points and
+    /// midpoints of its continuous law) against TOPP-RA on the same path: two discretizations of
+    /// one problem, which must agree on its optimum.
+    #[test]
+    fn the_barrier_without_rate_rows_reproduces_topp_ra() {
+        let robot = softplan_model::SoftArm::default_robot();
+        let (start, task, settings) = crate::preset("paper-line")
+            .and_then(|f| f.resolve(&robot))
+            .unwrap();
+        let plan = crate::Planner::new(&robot, settings)
+            .and_then(|p| p.plan(&start, &task, None))
+            .unwrap();
+        let path = Path::from_trajectory(&plan.trajectory, 6).unwrap();
+        let rs = RetimeSettings {
+            rate_limit: None,
+            ..RetimeSettings::default()
+        };
+        let limits = Limits::new(robot.pressure_actuation().unwrap(), &rs);
+        let n = 400;
+        let s = along(&path, n, GridKind::Uniform);
+        let eval = Coefficients::compute(&robot, &path, &rows::evaluation_grid(&s)).unwrap();
+        let coef = eval.every_other();
+        let cap = vec![f64::INFINITY; n + 1];
+        let bounds = Bounds {
+            lo: &limits.lo,
+            hi: &limits.hi,
+            x_cap: &cap,
+        };
+        let (second, _, converged) = second_order(&coef, &bounds).unwrap();
+        assert!(converged);
+        let t2 = second.duration(&s);
+        let mut rows = Rows::new(
+            &eval,
+            RateRows::None,
+            (&limits.lo, &limits.hi, &limits.range),
+            &[],
+            limits.period_s,
+        );
+        let x0 = feasible_start(&mut rows, &second.x, &cap).unwrap();
+        let (x, report) = barrier::minimize_time(&mut rows, &s, &cap, &x0, 1e-6, 1000);
+        assert!(report.converged, "{report:?}");
+        rows.update(&x);
+        let tb = rows.duration();
+        assert!((tb / t2 - 1.0).abs() < 0.01, "barrier {tb} s vs TOPP-RA {t2} s");
+    }
+}

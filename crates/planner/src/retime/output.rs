@@ -9,9 +9,11 @@
 //! `t(s) = int ds / sqrt(x(s))`, by Gauss-Legendre quadrature per interval (with `s - s_0 = ds
 //! r^2` at a rest end, where `x` vanishes like `s`), inverted by a safeguarded Newton iteration.
 //! A speed factor `f` slows either law uniformly: `s_f(t) = s(f t)`, `sd_f = f sd`,
-//! `sdd_f = f^2 sdd`.
+//! `sdd_f = f^2 sdd`; the slowed motion is stretched by a further factor between `1 - h f / T`
+//! and 1 to last a whole number of control periods `h`.
 //!
-//! Samples are taken every control period `h` and at the end of the motion. With a
+//! Samples are taken every control period, the last at the end of the motion, so all of them lie
+//! on the control rate's grid. With a
 //! pressure-rate bound the motion is framed by two samples at rest (`qd = qdd = 0`, the static
 //! pressures) one period before its start and one after its end: the start and end steps of the
 //! rate rows (`rows.rs`) happen across them, so the checker sees exactly the steps the retiming
@@ -206,37 +208,50 @@ pub struct Sampler<'a> {
 }
 
 impl Sampler<'_> {
-    /// The sample times of a motion of `duration` [s] at factor 1, and the motion time each
-    /// stands for (`None` for the rest frames): `(t, Some(motion time) | None, at_end)`.
+    /// The sample times of a motion of `duration` [s] at factor 1 and the motion time each
+    /// stands for (`None` for the rest frames). The slowed motion `duration / f` is stretched a
+    /// little more, to a whole number of control periods, so that every sample lies on the
+    /// control rate's grid (and resampling at that rate reproduces the samples).
     fn times(&self, duration: f64) -> Result<Vec<(f64, Option<f64>)>, PlanError> {
         let (f, h) = (self.speed_factor, self.period_s);
-        let end = duration / f;
-        let count = end / h;
+        let count = (duration / f / h - 1e-9).ceil().max(1.0);
         if !(count < MAX_RESAMPLED_SAMPLES as f64) {
             return Err(PlanError::setting(
                 "control_rate_hz",
                 1.0 / h,
                 &format!(
-                    "gives {count:e} samples over the {end:e} s motion; at most {MAX_RESAMPLED_SAMPLES} (the size limit)"
+                    "gives {count:e} samples over the {:e} s motion; at most {MAX_RESAMPLED_SAMPLES} (the size limit)",
+                    duration / f
                 ),
             ));
         }
-        let offset = if self.rest_frames { h } else { 0.0 };
-        let mut out = Vec::with_capacity(count as usize + 4);
+        let periods = count as usize;
+        let motion_per_period = duration / periods as f64;
+        let offset = usize::from(self.rest_frames);
+        let mut out = Vec::with_capacity(periods + 3);
         if self.rest_frames {
             out.push((0.0, None));
         }
-        let mut k = 0usize;
-        while (k as f64) * h < end - 1e-9 * h {
-            let tm = k as f64 * h;
-            out.push((offset + tm, Some(tm * f)));
-            k += 1;
+        for k in 0..=periods {
+            let tm = if k == periods {
+                duration
+            } else {
+                k as f64 * motion_per_period
+            };
+            out.push(((offset + k) as f64 * h, Some(tm)));
         }
-        out.push((offset + end, Some(duration)));
         if self.rest_frames {
-            out.push((offset + end + h, None));
+            out.push(((offset + periods + 1) as f64 * h, None));
         }
         Ok(out)
+    }
+
+    /// The factor the law is slowed by in time: the speed factor, and the stretch to whole
+    /// control periods (`duration / (periods h)`).
+    fn time_factor(&self, duration: f64) -> f64 {
+        let h = self.period_s;
+        let periods = (duration / self.speed_factor / h - 1e-9).ceil().max(1.0);
+        duration / (periods * h)
     }
 
     /// The trajectory of `law` (module documentation).
@@ -244,7 +259,7 @@ impl Sampler<'_> {
         let model = self.model;
         let nq = model.nq();
         let nc = model.pressure_actuation()?.num_chambers();
-        let f = self.speed_factor;
+        let f = self.time_factor(law.duration());
         let mut out = Trajectory::new(model, Sampling::Retimed);
         let mut data = model.create_data();
         let (mut q, mut dq, mut ddq) = (vec![0.0; nq], vec![0.0; nq], vec![0.0; nq]);

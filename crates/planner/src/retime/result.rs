@@ -102,8 +102,9 @@ pub struct Retimed {
 pub struct RetimeSummary {
     /// Duration of the input trajectory [s].
     pub duration_before_s: f64,
-    /// Duration of the retimed trajectory [s] (the motion at the speed factor and repair
-    /// factor, plus one control period at rest before and after it with a rate bound).
+    /// Duration of the retimed trajectory [s]: the motion at the speed factor and the repair
+    /// factor, `motion_s / (speed_factor * repair_factor)`, rounded up to a whole number of
+    /// control periods, plus one control period at rest before and after it with a rate bound.
     pub duration_after_s: f64,
     /// The retimed motion at speed factor 1 [s].
     pub motion_s: f64,
