@@ -40,6 +40,10 @@ pub struct PlanArgs {
     /// Controller rate of the resampled trajectory [Hz].
     #[arg(long, default_value_t = 200.0)]
     pub rate_hz: f64,
+    /// Then retime the plan: the fastest time law along its path within the planner's limits
+    /// (`softplan retime`), written as trajectory_min_time.json / .csv.
+    #[arg(long)]
+    pub min_time: bool,
 }
 
 /// Arguments of `softplan check`.
@@ -85,6 +89,8 @@ struct PlanReport<'a> {
     check_resampled: CheckBrief,
     resampled_rate_hz: f64,
     files: Vec<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    min_time: Option<crate::cmd_retime::RetimeReport>,
 }
 
 #[derive(serde::Serialize)]
@@ -181,6 +187,12 @@ pub fn run_plan(a: PlanArgs) -> anyhow::Result<()> {
         )?,
         write(&out.join("trajectory_resampled.csv"), &fine_traj.to_csv())?,
     ];
+    let min_time = match a.min_time {
+        true => Some(crate::cmd_retime::min_time(
+            model, traj, &settings, &out, a.rate_hz,
+        )?),
+        false => None,
+    };
     let mut report = PlanReport {
         task: &file.name,
         robot: model.name(),
@@ -189,6 +201,7 @@ pub fn run_plan(a: PlanArgs) -> anyhow::Result<()> {
         check_resampled: (&fine).into(),
         resampled_rate_hz: a.rate_hz,
         files,
+        min_time,
     };
     let summary_path = out.join("summary.json");
     report.files.push(summary_path.display().to_string());
@@ -220,6 +233,14 @@ pub fn run_plan(a: PlanArgs) -> anyhow::Result<()> {
             knots.violations.len(),
             fine.violations.len(),
             a.rate_hz
+        );
+    }
+    if let Some(m) = &report.min_time
+        && !m.retime.check.feasible
+    {
+        bail!(
+            "the retimed plan violates the limits ({} violations at its samples)",
+            m.retime.check.violations
         );
     }
     Ok(())
@@ -313,6 +334,12 @@ fn print_summary(r: &PlanReport<'_>) -> anyhow::Result<()> {
     ];
     for l in lines {
         output::line(l)?;
+    }
+    if let Some(m) = &r.min_time {
+        for l in crate::cmd_retime::summary_lines(m) {
+            output::line(l)?;
+        }
+        output::line(format!("files           {}", m.files.join(", ")))?;
     }
     for w in &s.warnings {
         output::line(format!("warning         {w}"))?;

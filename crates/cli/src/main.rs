@@ -8,6 +8,7 @@ mod cmd_export;
 mod cmd_model;
 mod cmd_plan;
 mod cmd_plot;
+mod cmd_retime;
 mod cmd_simulate;
 mod cmd_solvers;
 mod experiment;
@@ -37,6 +38,9 @@ enum Command {
     Plan(cmd_plan::PlanArgs),
     /// Check a trajectory file against the robot's joint, pressure and pressure-rate limits.
     Check(cmd_plan::CheckArgs),
+    /// Keep a trajectory's path and give it the fastest rest-to-rest time law within the
+    /// pressure limits and the pressure-rate bound.
+    Retime(cmd_retime::RetimeArgs),
     /// List every registered optimizer backend.
     Solvers(cmd_solvers::SolversArgs),
     /// Run one of the paper's experiments, or any task file, end to end (plan, simulate, report,
@@ -59,6 +63,7 @@ fn main() -> std::process::ExitCode {
         Command::Model(c) => cmd_model::run(c),
         Command::Plan(a) => cmd_plan::run_plan(a),
         Command::Check(a) => cmd_plan::run_check(a),
+        Command::Retime(a) => cmd_retime::run(a),
         Command::Solvers(a) => cmd_solvers::run(a),
         Command::Experiment(a) => experiment::run(a),
         Command::Plot(a) => cmd_plot::run(a),

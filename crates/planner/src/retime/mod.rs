@@ -84,7 +84,7 @@ pub fn retime(
         RateRows::None => GridKind::Uniform,
         _ => GridKind::EndRefined,
     };
-    let mut n = match settings.grid_intervals {
+    let n = match settings.grid_intervals {
         Some(n) => n,
         None => auto_intervals(model, &path, &limits, settings)?,
     };

@@ -76,13 +76,12 @@ pub struct Row {
     pub grad: [f64; 4],
 }
 
-/// One term `dt_e` of the duration with its gradient and Hessian in `x_first..x_first + 4`.
+/// The derivatives of one term `dt_e` of the duration: gradient and Hessian in
+/// `x_first..x_first + 4`.
 #[derive(Clone, Copy, Debug)]
 pub struct TimeTerm {
     /// The first `x` index.
     pub first: usize,
-    /// `dt_e` [s].
-    pub dt: f64,
     /// Its gradient.
     pub grad: [f64; 4],
     /// Its Hessian (symmetric, row-major 4 x 4).
@@ -311,11 +310,16 @@ impl<'a> Rows<'a> {
             }
             f(TimeTerm {
                 first: base,
-                dt: self.dt[e],
                 grad: self.gdt[e],
                 hess,
             });
         }
+    }
+
+    /// The terms `dt_e` of the last [`Rows::update`] [s].
+    #[cfg(test)]
+    fn interval_times_for_test(&self) -> Vec<f64> {
+        self.dt.clone()
     }
 
     /// The duration `sum dt_e` at the last [`Rows::update`] [s].
@@ -599,7 +603,11 @@ mod tests {
                     let mut g = Vec::new();
                     rows.for_each(|r| g.push(r.g));
                     let mut t = Vec::new();
-                    rows.for_each_time(|r| t.push((r.dt, r.grad, r.first)));
+                    let dts = rows.interval_times_for_test();
+                    rows.for_each_time(|r| t.push((0.0, r.grad, r.first)));
+                    for (k, v) in dts.iter().enumerate() {
+                        t[k].0 = *v;
+                    }
                     (g, t)
                 };
                 let ((gp, tp), (gm, tm)) = (value(e), value(-e));
