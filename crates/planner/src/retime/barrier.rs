@@ -221,13 +221,14 @@ impl Problem<'_, '_> {
 }
 
 /// Minimize the duration over the rows from the strictly feasible `x0` (`N + 1` values, zero
-/// at both ends) (module documentation). Returns the last iterate (always strictly feasible)
-/// and the report.
+/// at both ends) (module documentation), with the barrier's first gap bound `gap0` [s] (`None`:
+/// a tenth of the start's duration; a warm start near the optimum takes a small one). Returns
+/// the last iterate (always strictly feasible) and the report.
 pub fn minimize_time(
     rows: &mut Rows<'_>,
-    s: &[f64],
-    cap: &[f64],
+    (s, cap): (&[f64], &[f64]),
     x0: &[f64],
+    gap0: Option<f64>,
     tol: f64,
     max_steps: usize,
 ) -> (Vec<f64>, BarrierReport) {
@@ -246,7 +247,7 @@ pub fn minimize_time(
     let mut x = x0.to_vec();
     p.rows.update(&x);
     let t0 = p.rows.duration();
-    let mut mu = 0.1 * t0 / terms as f64;
+    let mut mu = gap0.unwrap_or(0.1 * t0) / terms as f64;
     let mut report = BarrierReport {
         newton_steps: 0,
         centerings: 0,

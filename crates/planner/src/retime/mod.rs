@@ -90,8 +90,9 @@ pub fn retime(
     };
     let mut s = along(&path, n, kind);
     let mut refinements = 0;
+    let mut warm: Option<Warm> = None;
     loop {
-        let mut attempt = solve(model, &path, &limits, settings, &s)?;
+        let mut attempt = solve((model, &path, &limits), settings, &s, warm.as_ref())?;
         if attempt.check.feasible
             || refinements >= settings.max_refinements
             || s.len() > MAX_GRID_INTERVALS
@@ -119,7 +120,13 @@ pub fn retime(
             RateRows::None => f64::INFINITY,
             _ => MAX_INTERVAL_PERIODS * limits.period_s,
         };
-        s = refined_around(&s, &attempt.times, &at, max_dt);
+        let next = refined_around(&s, &attempt.times, &at, max_dt);
+        warm = attempt.rate.map(|r| Warm {
+            s,
+            x: attempt.profile.x.clone(),
+            gap_s: r.gap_s,
+        });
+        s = next;
         refinements += 1;
     }
 }
@@ -187,11 +194,10 @@ struct Attempt {
 /// Retime on the grid `s`: the second-order optimum, then (with a rate bound) the barrier
 /// method from a slowed copy of it, then the sampled trajectory and its check.
 fn solve(
-    model: &dyn RobotModel,
-    path: &Path,
-    limits: &Limits,
+    (model, path, limits): (&dyn RobotModel, &Path, &Limits),
     settings: &RetimeSettings,
     s: &[f64],
+    warm: Option<&Warm>,
 ) -> Result<Attempt, PlanError> {
     // With a rate bound the rows need the interval midpoints too.
     let eval = match limits.rows {
@@ -222,13 +228,23 @@ fn solve(
             &limits.rate,
             limits.period_s,
         );
-        let x0 = feasible_start(&mut rows, &second.x, &cap)
-            .ok_or_else(|| infeasible(path, 0.0, limits))?;
+        // A refined grid starts from the last solution carried over (slowed until it is strictly
+        // feasible); a first solve, or a carried solution that fails, from the second order.
+        let carried = warm.and_then(|w| warm_start(&mut rows, w, s, &cap));
+        let warm_started = carried.is_some();
+        let (x0, gap0) = match carried {
+            Some((x0, gap0)) => (x0, Some(gap0)),
+            None => (
+                feasible_start(&mut rows, &second.x, &cap)
+                    .ok_or_else(|| infeasible(path, 0.0, limits))?,
+                None,
+            ),
+        };
         let (x, report) = barrier::minimize_time(
             &mut rows,
-            s,
-            &cap,
+            (s, &cap),
             &x0,
+            gap0,
             settings.tolerance,
             settings.max_iterations,
         );
@@ -238,6 +254,7 @@ fn solve(
             centerings: report.centerings,
             converged: report.converged,
             gap_s: report.gap_s,
+            warm_started,
         };
         (Profile::from_x(x, s), Some(rate), active)
     } else {
@@ -260,6 +277,50 @@ fn solve(
         times,
         violation_times,
     })
+}
+
+/// The solution of the last grid, carried to the refined one.
+struct Warm {
+    /// The last grid.
+    s: Vec<f64>,
+    /// Its profile.
+    x: Vec<f64>,
+    /// The barrier's last gap bound [s].
+    gap_s: f64,
+}
+
+/// The carried solution `w` on the grid `s`, slowed by the first of a few factors at which every
+/// row holds strictly, with the barrier's restart gap (ten times the last one); `None` when
+/// none works.
+fn warm_start(
+    rows: &mut Rows<'_>,
+    w: &Warm,
+    s: &[f64],
+    cap: &[f64],
+) -> Option<(Vec<f64>, f64)> {
+    let n = s.len() - 1;
+    let carried = rows::law_at(&w.s, &w.x, s);
+    for lambda in [0.995, 0.98, 0.95, 0.9, 0.8] {
+        let x: Vec<f64> = (0..=n)
+            .map(|i| if i == 0 || i == n { 0.0 } else { lambda * carried[i] })
+            .collect();
+        if strictly_feasible(rows, &x, cap) {
+            return Some((x, 10.0 * w.gap_s));
+        }
+    }
+    None
+}
+
+/// Every row strictly inside, the law positive, under the caps.
+fn strictly_feasible(rows: &mut Rows<'_>, x: &[f64], cap: &[f64]) -> bool {
+    let n = x.len() - 1;
+    if !(1..n).all(|i| x[i] > 0.0 && x[i] < cap[i]) {
+        return false;
+    }
+    rows.update(x);
+    let mut ok = rows.point_x()[1..2 * n].iter().all(|&v| v > 0.0);
+    rows.for_each(|r| ok &= r.g < 0.0);
+    ok
 }
 
 /// The trajectory of `profile` on the grid `s` at `speed_factor`, and the grid points' times at
@@ -339,13 +400,7 @@ fn feasible_start(rows: &mut Rows<'_>, x2: &[f64], cap: &[f64]) -> Option<Vec<f6
         .map(|(i, &v)| if i == 0 || i == n { 0.0 } else { v.max(1e-6 * top) })
         .collect();
     let scaled = |lambda: f64| -> Vec<f64> { shape.iter().map(|&v| lambda * v).collect() };
-    let mut feasible = |x: &[f64]| {
-        rows.update(x);
-        let mut ok = (1..n).all(|i| x[i] < cap[i])
-            && rows.point_x()[1..2 * n].iter().all(|&v| v > 0.0);
-        rows.for_each(|r| ok &= r.g < 0.0);
-        ok
-    };
+    let mut feasible = |x: &[f64]| strictly_feasible(rows, x, cap);
     let mut lo = None;
     let mut hi = 1.0_f64;
     for k in 0..60 {
@@ -613,7 +668,7 @@ mod tests {
             limits.period_s,
         );
         let x0 = feasible_start(&mut rows, &second.x, &cap).unwrap();
-        let (x, report) = barrier::minimize_time(&mut rows, &s, &cap, &x0, 1e-6, 1000);
+        let (x, report) = barrier::minimize_time(&mut rows, (&s, &cap), &x0, None, 1e-6, 1000);
         assert!(report.converged, "{report:?}");
         rows.update(&x);
         let tb = rows.duration();

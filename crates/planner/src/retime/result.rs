@@ -63,6 +63,8 @@ pub struct RatePart {
     /// The final gap bound `m mu` [s]: for a convex problem the duration is within it of the
     /// optimum; here a measure of how far from stationary the last iterate is.
     pub gap_s: f64,
+    /// The solve started from the previous grid's solution (after a refinement).
+    pub warm_started: bool,
 }
 
 /// The checker's verdict on the retimed trajectory (at its samples, which are the control rate).

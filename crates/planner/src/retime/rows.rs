@@ -519,6 +519,29 @@ pub fn point_accelerations(s: &[f64], x: &[f64]) -> Vec<f64> {
         .collect()
 }
 
+/// The continuous law of the profile `x` on the grid `s` (the cubic Hermite through the `x_i`
+/// with slopes `2 u_i`) at the increasing positions `at`: a profile carried to another grid.
+pub fn law_at(s: &[f64], x: &[f64], at: &[f64]) -> Vec<f64> {
+    let u = point_accelerations(s, x);
+    let n = s.len() - 1;
+    let mut i = 0;
+    at.iter()
+        .map(|&v| {
+            while i + 1 < n && s[i + 1] <= v {
+                i += 1;
+            }
+            let h = s[i + 1] - s[i];
+            let w = ((v - s[i]) / h).clamp(0.0, 1.0);
+            let (w2, w3) = (w * w, w * w * w);
+            ((2.0 * w3 - 3.0 * w2 + 1.0) * x[i]
+                + (w3 - 2.0 * w2 + w) * 2.0 * u[i] * h
+                + (-2.0 * w3 + 3.0 * w2) * x[i + 1]
+                + (w3 - w2) * 2.0 * u[i + 1] * h)
+                .max(0.0)
+        })
+        .collect()
+}
+
 /// The evaluation grid of the grid `s`: its points and interval midpoints.
 pub fn evaluation_grid(s: &[f64]) -> Vec<f64> {
     let mut out = Vec::with_capacity(2 * s.len() - 1);
