@@ -26,7 +26,7 @@ use softplan_dense::{banded_cholesky_in_place, banded_cholesky_solve};
 use super::rows::Rows;
 
 /// Centering stops when the Newton decrement `lambda^2 / 2` is below this times `mu`.
-pub const CENTERING_TOL: f64 = 1e-3;
+pub const CENTERING_TOL: f64 = 1e-2;
 /// `mu` is divided by this after each centering.
 pub const MU_FACTOR: f64 = 10.0;
 /// Half-bandwidth of the Newton system.
@@ -78,7 +78,7 @@ impl Problem<'_, '_> {
                 b -= (c - xv).ln();
             }
         }
-        self.rows.update(x);
+        self.rows.update_values(x);
         let xe = self.rows.point_x();
         if xe[1..xe.len() - 1].iter().any(|&v| !(v > 0.0)) {
             return None;
@@ -87,7 +87,7 @@ impl Problem<'_, '_> {
         // least ~1e-6 Pa stay far inside f64's range): a sixteenth of the logarithm calls.
         let mut ok = true;
         let (mut prod, mut k) = (1.0_f64, 0);
-        self.rows.for_each(|r| {
+        self.rows.for_each_value(|r| {
             if r.g < 0.0 {
                 prod *= -r.g;
                 k += 1;
@@ -267,6 +267,7 @@ pub fn minimize_time(
             };
             x = y;
             phi = val;
+
             if 0.5 * lambda2 <= CENTERING_TOL * mu {
                 centered = true;
                 break;

@@ -54,7 +54,7 @@ use rows::{Bound, RateRows, Rows};
 use toppra::{Bounds, Limit, Profile, second_order};
 
 /// Grid intervals per control period of the pressure-only duration, without a given grid.
-const INTERVALS_PER_PERIOD: f64 = 2.0;
+const INTERVALS_PER_PERIOD: f64 = 3.0;
 /// The smallest automatic grid.
 const MIN_AUTO_INTERVALS: usize = 200;
 /// With a rate bound, a refinement also splits every interval that lasts longer than this many
@@ -235,7 +235,7 @@ fn solve(
         let (x0, gap0) = match carried {
             Some((x0, gap0)) => (x0, Some(gap0)),
             None => (
-                feasible_start(&mut rows, &second.x, &cap)
+                feasible_start(&mut rows, &second.x, &cap, s)
                     .ok_or_else(|| infeasible(path, 0.0, limits))?,
                 None,
             ),
@@ -300,7 +300,7 @@ fn warm_start(
 ) -> Option<(Vec<f64>, f64)> {
     let n = s.len() - 1;
     let carried = rows::law_at(&w.s, &w.x, s);
-    for lambda in [0.995, 0.98, 0.95, 0.9, 0.8] {
+    for lambda in [0.995, 0.98, 0.95, 0.9, 0.8, 0.65, 0.5] {
         let x: Vec<f64> = (0..=n)
             .map(|i| if i == 0 || i == n { 0.0 } else { lambda * carried[i] })
             .collect();
@@ -317,9 +317,9 @@ fn strictly_feasible(rows: &mut Rows<'_>, x: &[f64], cap: &[f64]) -> bool {
     if !(1..n).all(|i| x[i] > 0.0 && x[i] < cap[i]) {
         return false;
     }
-    rows.update(x);
+    rows.update_values(x);
     let mut ok = rows.point_x()[1..2 * n].iter().all(|&v| v > 0.0);
-    rows.for_each(|r| ok &= r.g < 0.0);
+    rows.for_each_value(|r| ok &= r.g < 0.0);
     ok
 }
 
@@ -372,33 +372,47 @@ fn repair(
     Ok(1.0)
 }
 
-/// A strictly feasible start for the barrier method: the second-order profile `x2` with its
-/// dips widened (each `sqrt(x)` the smallest of its five neighbours, so the cubic law through the
-/// points cannot swing below zero next to a dip), slowed by a factor `lambda`: the largest of
-/// `2^-k` at which every row holds strictly and the law stays positive, then bisected up by
-/// a few steps and taken at 0.8 times the largest strictly feasible one found.
-fn feasible_start(rows: &mut Rows<'_>, x2: &[f64], cap: &[f64]) -> Option<Vec<f64>> {
+/// A strictly feasible start for the barrier method: a smooth copy of the second-order profile
+/// `x2`, slowed. Smooth: `sqrt(x)` eroded (each point the smallest of its five neighbours, so a
+/// forced slow-down keeps its width), floored at a thousandth of its top and averaged twice over
+/// five neighbours, so the cubic law through the points cannot swing below zero. Slowed: by the
+/// largest factor `2^-k` at which every row holds strictly, bisected up a few steps, taken at 0.8
+/// of the largest strictly feasible one found. If no factor works, the same search on the shape
+/// `s (1 - s)` (a slow parabolic law whose acceleration is bounded everywhere).
+fn feasible_start(rows: &mut Rows<'_>, x2: &[f64], cap: &[f64], s: &[f64]) -> Option<Vec<f64>> {
     let n = x2.len() - 1;
-    let shape: Vec<f64> = (0..=n)
+    let r: Vec<f64> = x2.iter().map(|v| v.max(0.0).sqrt()).collect();
+    let window = |i: usize| (i.saturating_sub(2).max(1), (i + 2).min(n - 1));
+    let eroded: Vec<f64> = (0..=n)
         .map(|i| {
-            if i == 0 || i == n {
-                return 0.0;
-            }
-            let (a, b) = (i.saturating_sub(2).max(1), (i + 2).min(n - 1));
-            x2[a..=b].iter().fold(f64::INFINITY, |m, &v| m.min(v))
+            let (a, b) = window(i);
+            r[a..=b].iter().fold(f64::INFINITY, |m, &v| m.min(v))
         })
         .collect();
-    // A profile that must stop inside the path (a corner the grid cannot turn at speed) keeps a
-    // small positive floor: the rows near the stop are then met by a near-stop.
-    let top = shape.iter().fold(0.0_f64, |m, &v| m.max(v));
-    if !(top > 0.0) {
-        return None;
+    let top = eroded[1..n].iter().fold(0.0_f64, |m, &v| m.max(v));
+    let mut smooth: Vec<f64> = eroded.iter().map(|&v| v.max(1e-3 * top)).collect();
+    for _ in 0..2 {
+        smooth = (0..=n)
+            .map(|i| {
+                let (a, b) = window(i);
+                smooth[a..=b].iter().sum::<f64>() / (b + 1 - a) as f64
+            })
+            .collect();
     }
-    let shape: Vec<f64> = shape
-        .iter()
-        .enumerate()
-        .map(|(i, &v)| if i == 0 || i == n { 0.0 } else { v.max(1e-6 * top) })
+    let from_x2: Vec<f64> = (0..=n)
+        .map(|i| if i == 0 || i == n { 0.0 } else { smooth[i] * smooth[i] })
         .collect();
+    let parabola: Vec<f64> = s.iter().map(|&v| top * top * v * (1.0 - v)).collect();
+    if top > 0.0
+        && let Some(x) = slowed(rows, &from_x2, cap)
+    {
+        return Some(x);
+    }
+    slowed(rows, &parabola, cap)
+}
+
+/// `shape` slowed by the largest strictly feasible factor found (see [`feasible_start`]).
+fn slowed(rows: &mut Rows<'_>, shape: &[f64], cap: &[f64]) -> Option<Vec<f64>> {
     let scaled = |lambda: f64| -> Vec<f64> { shape.iter().map(|&v| lambda * v).collect() };
     let mut feasible = |x: &[f64]| strictly_feasible(rows, x, cap);
     let mut lo = None;
@@ -667,7 +681,7 @@ mod tests {
             &[],
             limits.period_s,
         );
-        let x0 = feasible_start(&mut rows, &second.x, &cap).unwrap();
+        let x0 = feasible_start(&mut rows, &second.x, &cap, &s).unwrap();
         let (x, report) = barrier::minimize_time(&mut rows, (&s, &cap), &x0, None, 1e-6, 1000);
         assert!(report.converged, "{report:?}");
         rows.update(&x);

@@ -109,6 +109,11 @@ pub struct Rows<'a> {
     first: Vec<usize>,
     wx: Vec<[f64; 4]>,
     wu: Vec<[f64; 4]>,
+    /// The same weights with the entries of the fixed ends `x_0`, `x_N` zeroed: the gradient's.
+    gx: Vec<[f64; 4]>,
+    gu: Vec<[f64; 4]>,
+    /// `x` with three zeros after it (every stencil reads four entries).
+    padded: Vec<f64>,
     /// Scratch: `x_e`, the pressures and their gradients (in the point's stencil).
     xe: Vec<f64>,
     p: Vec<f64>,
@@ -155,6 +160,9 @@ impl<'a> Rows<'a> {
             range: bounds.2.to_vec(),
             rate: rate.to_vec(),
             h,
+            gx: Vec::with_capacity(ne),
+            gu: Vec::with_capacity(ne),
+            padded: vec![0.0; n + 4],
             first,
             wx,
             wu,
@@ -167,6 +175,21 @@ impl<'a> Rows<'a> {
             dt: vec![0.0; ne - 1],
             gdt: vec![[0.0; 4]; ne - 1],
         };
+        for e in 0..ne {
+            let f = rows.first[e];
+            let mask = |w: &[f64; 4]| {
+                let mut m = *w;
+                for (j, v) in m.iter_mut().enumerate() {
+                    if f + j == 0 || f + j >= n {
+                        *v = 0.0;
+                    }
+                }
+                m
+            };
+            let (gx, gu) = (mask(&rows.wx[e]), mask(&rows.wu[e]));
+            rows.gx.push(gx);
+            rows.gu.push(gu);
+        }
         for e in 0..ne - 1 {
             let base = rows.first[e].min(rows.first[e + 1]);
             rows.base.push(base);
@@ -208,32 +231,41 @@ impl<'a> Rows<'a> {
 
     /// Pressures, their gradients and the times at the profile `x` (`N + 1` values).
     pub fn update(&mut self, x: &[f64]) {
+        self.update_with::<true>(x);
+    }
+
+    /// Pressures and times at the profile `x`, without gradients (for [`Rows::for_each_value`]).
+    pub fn update_values(&mut self, x: &[f64]) {
+        self.update_with::<false>(x);
+    }
+
+    fn update_with<const GRAD: bool>(&mut self, x: &[f64]) {
         let coef = self.coef;
-        let (ne, nc, n) = (coef.points(), coef.nc, self.n);
-        let at = |f: usize, w: &[f64; 4]| {
-            (0..4)
-                .map(|k| w[k] * x.get(f + k).copied().unwrap_or(0.0))
-                .sum::<f64>()
-        };
+        let (ne, nc) = (coef.points(), coef.nc);
+        self.padded[..x.len()].copy_from_slice(x);
         for e in 0..ne {
             let f = self.first[e];
-            let xe = at(f, &self.wx[e]).max(0.0);
-            let ue = at(f, &self.wu[e]);
+            let v = &self.padded[f..f + 4];
+            let (wx, wu) = (&self.wx[e], &self.wu[e]);
+            let xe = (wx[0] * v[0] + wx[1] * v[1] + wx[2] * v[2] + wx[3] * v[3]).max(0.0);
+            let ue = wu[0] * v[0] + wu[1] * v[1] + wu[2] * v[2] + wu[3] * v[3];
             self.xe[e] = xe;
             let r = xe.sqrt();
+            let half_inv_r = if r > 0.0 { 0.5 / r } else { 0.0 };
+            let (gx, gu) = (self.gx[e], self.gu[e]);
             for c in 0..nc {
                 let k = e * nc + c;
                 let (a, b, d) = (coef.a[k], coef.b[k], coef.d[k]);
                 self.p[k] = a * ue + b * xe + coef.c[k] + d * r;
-                let dx = b + if r > 0.0 { d / (2.0 * r) } else { 0.0 };
-                let mut g = [0.0; 4];
-                for j in 0..4 {
-                    // The fixed ends x_0, x_N carry no gradient.
-                    if f + j != 0 && f + j < n {
-                        g[j] = a * self.wu[e][j] + dx * self.wx[e][j];
-                    }
+                if GRAD {
+                    let dx = b + d * half_inv_r;
+                    self.dp[k] = [
+                        a * gu[0] + dx * gx[0],
+                        a * gu[1] + dx * gx[1],
+                        a * gu[2] + dx * gx[2],
+                        a * gu[3] + dx * gx[3],
+                    ];
                 }
-                self.dp[k] = g;
             }
         }
         for e in 0..ne - 1 {
@@ -241,18 +273,19 @@ impl<'a> Rows<'a> {
             let (r0, r1) = (self.xe[e].sqrt(), self.xe[e + 1].sqrt());
             let sum = r0 + r1;
             self.dt[e] = 2.0 * ds / sum;
-            let g = |r: f64| if r > 0.0 { -ds / (sum * sum * r) } else { 0.0 };
-            let (g0, g1) = (g(r0), g(r1));
-            let (wa, wb) = &self.wpair[e];
-            self.gdt[e] = [
-                g0 * wa[0] + g1 * wb[0],
-                g0 * wa[1] + g1 * wb[1],
-                g0 * wa[2] + g1 * wb[2],
-                g0 * wa[3] + g1 * wb[3],
-            ];
+            if GRAD {
+                let g = |r: f64| if r > 0.0 { -ds / (sum * sum * r) } else { 0.0 };
+                let (g0, g1) = (g(r0), g(r1));
+                let (wa, wb) = &self.wpair[e];
+                self.gdt[e] = [
+                    g0 * wa[0] + g1 * wb[0],
+                    g0 * wa[1] + g1 * wb[1],
+                    g0 * wa[2] + g1 * wb[2],
+                    g0 * wa[3] + g1 * wb[3],
+                ];
+            }
         }
     }
-
 
     /// Point `e`'s weights `w` placed relative to `base`, masked to the free `x`.
     fn place(&self, e: usize, w: &[f64; 4], base: usize) -> [f64; 4] {
@@ -328,7 +361,17 @@ impl<'a> Rows<'a> {
     }
 
     /// Every row at the last [`Rows::update`], in a fixed order.
-    pub fn for_each(&self, mut f: impl FnMut(Row)) {
+    pub fn for_each(&self, f: impl FnMut(Row)) {
+        self.rows_with::<true>(f);
+    }
+
+    /// Every row's value at the last [`Rows::update_values`] (or [`Rows::update`]), in the order
+    /// of [`Rows::for_each`]; the rows' gradients are zero.
+    pub fn for_each_value(&self, f: impl FnMut(Row)) {
+        self.rows_with::<false>(f);
+    }
+
+    fn rows_with<const GRAD: bool>(&self, mut f: impl FnMut(Row)) {
         let (ne, nc) = (self.coef.points(), self.coef.nc);
         if self.kind != RateRows::Lag {
             for e in 0..ne {
@@ -355,7 +398,7 @@ impl<'a> Rows<'a> {
         for c in 0..nc {
             self.end_steps(c, &mut f);
             for e in 0..ne - 1 {
-                self.step_rows(e, c, &mut f);
+                self.step_rows::<GRAD>(e, c, &mut f);
             }
         }
     }
@@ -394,13 +437,16 @@ impl<'a> Rows<'a> {
     }
 
     /// The rate rows from point `e` to `e + 1` (in `dt_e`), chamber `c`.
-    fn step_rows(&self, e: usize, c: usize, f: &mut impl FnMut(Row)) {
+    fn step_rows<const GRAD: bool>(&self, e: usize, c: usize, f: &mut impl FnMut(Row)) {
         let nc = self.coef.nc;
         let (pa, pb) = (self.p[e * nc + c], self.p[(e + 1) * nc + c]);
         let base = self.base[e];
         let (oa, ob) = self.offsets[e];
-        let (ga, gb) = (self.shifted(e, c, oa), self.shifted(e + 1, c, ob));
-        let gdt = self.gdt[e];
+        let (ga, gb, gdt) = if GRAD {
+            (self.shifted(e, c, oa), self.shifted(e + 1, c, ob), self.gdt[e])
+        } else {
+            ([0.0; 4], [0.0; 4], [0.0; 4])
+        };
         let dt = self.dt[e];
         let row = |bound, g, grad| Row {
             bound,

@@ -34,11 +34,11 @@ pub struct RetimeSettings {
     /// The control rate [Hz]: the output's sample rate and the period over which the
     /// checker differences pressures (200 Hz, the joint controller's).
     pub control_rate_hz: f64,
-    /// Intervals of the path grid; `None`: chosen from the pressure-only duration (two intervals
-    /// per control period of it, at least 200).
+    /// Intervals of the path grid; `None`: chosen from the pressure-only duration (three
+    /// intervals per control period of it, at least 200).
     pub grid_intervals: Option<usize>,
     /// The rate part stops when its barrier's duality-gap bound is below this fraction of the
-    /// duration.
+    /// duration (default 1e-3).
     pub tolerance: f64,
     /// Newton steps of the rate part, at most.
     pub max_iterations: usize,
@@ -64,7 +64,7 @@ impl RetimeSettings {
             pressure_margin: planner.pressure_margin,
             control_rate_hz: 200.0,
             grid_intervals: None,
-            tolerance: 1e-4,
+            tolerance: 1e-3,
             max_iterations: 400,
             max_refinements: 4,
         }
