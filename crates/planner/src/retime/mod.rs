@@ -64,6 +64,9 @@ const MAX_INTERVAL_PERIODS: f64 = 2.0;
 const REPAIR_STEPS: usize = 30;
 /// A row counts as active below this slack, as a fraction of its chamber's range.
 const ACTIVE_SLACK: f64 = 1e-3;
+/// A joint-velocity cap counts as active within this fraction of `sd^2` (the barrier's interior
+/// solution stays about a tolerance's worth below it).
+const ACTIVE_CAP: f64 = 1e-2;
 
 /// Retime `traj` on `model` (module documentation): the fastest rest-to-rest time law along its
 /// path within the limits of `settings`, slowed by its speed factor, sampled at its control rate.
@@ -459,8 +462,8 @@ fn active_of_limits(p: &Profile, cap: &[f64]) -> Vec<ActiveConstraint> {
 }
 
 /// The active constraint of each interval of a barrier solution: the row with the smallest
-/// slack when below [`ACTIVE_SLACK`] of its chamber's range, else a velocity cap within that
-/// fraction, else none.
+/// slack when below [`ACTIVE_SLACK`] of its chamber's range, else a velocity cap within
+/// [`ACTIVE_CAP`], else none.
 fn active_of_rows(rows: &mut Rows<'_>, x: &[f64], cap: &[f64]) -> Vec<ActiveConstraint> {
     let n = x.len() - 1;
     let mut best: Vec<(f64, Option<(Bound, usize)>)> = vec![(ACTIVE_SLACK, None); n];
@@ -483,14 +486,18 @@ fn active_of_rows(rows: &mut Rows<'_>, x: &[f64], cap: &[f64]) -> Vec<ActiveCons
                 Bound::RateMax => ActiveConstraint::RateMax { chamber },
                 Bound::RateMin => ActiveConstraint::RateMin { chamber },
             },
-            None if (i + 1 < n && cap[i + 1].is_finite() && x[i + 1] >= (1.0 - ACTIVE_SLACK) * cap[i + 1])
-                || (i > 0 && cap[i].is_finite() && x[i] >= (1.0 - ACTIVE_SLACK) * cap[i]) =>
+            None if (i + 1 < n && near_cap(x[i + 1], cap[i + 1])) || (i > 0 && near_cap(x[i], cap[i])) =>
             {
                 ActiveConstraint::VelocityLimit
             }
             None => ActiveConstraint::None,
         })
         .collect()
+}
+
+/// `x` within [`ACTIVE_CAP`] of a finite `cap`.
+fn near_cap(x: f64, cap: f64) -> bool {
+    cap.is_finite() && x >= (1.0 - ACTIVE_CAP) * cap
 }
 
 /// The checker on the output, at its samples (the control rate), and the times of the samples
