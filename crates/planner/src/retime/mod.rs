@@ -461,9 +461,9 @@ fn active_of_limits(p: &Profile, cap: &[f64]) -> Vec<ActiveConstraint> {
         .collect()
 }
 
-/// The active constraint of each interval of a barrier solution: the row with the smallest
-/// slack when below [`ACTIVE_SLACK`] of its chamber's range, else a velocity cap within
-/// [`ACTIVE_CAP`], else none.
+/// The active constraint of each interval of a barrier solution: a joint-velocity cap within
+/// [`ACTIVE_CAP`], else the row with the smallest slack when below [`ACTIVE_SLACK`] of its
+/// chamber's range, else none.
 fn active_of_rows(rows: &mut Rows<'_>, x: &[f64], cap: &[f64]) -> Vec<ActiveConstraint> {
     let n = x.len() - 1;
     let mut best: Vec<(f64, Option<(Bound, usize)>)> = vec![(ACTIVE_SLACK, None); n];
@@ -477,20 +477,20 @@ fn active_of_rows(rows: &mut Rows<'_>, x: &[f64], cap: &[f64]) -> Vec<ActiveCons
     });
     best.iter()
         .enumerate()
-        .map(|(i, (_, b))| match *b {
-            Some((bound, chamber)) => match bound {
-                Bound::PressureMax => ActiveConstraint::PressureMax { chamber },
-                Bound::PressureMin => ActiveConstraint::PressureMin { chamber },
-                Bound::CommandMax => ActiveConstraint::CommandMax { chamber },
-                Bound::CommandMin => ActiveConstraint::CommandMin { chamber },
-                Bound::RateMax => ActiveConstraint::RateMax { chamber },
-                Bound::RateMin => ActiveConstraint::RateMin { chamber },
-            },
-            None if (i + 1 < n && near_cap(x[i + 1], cap[i + 1])) || (i > 0 && near_cap(x[i], cap[i])) =>
-            {
-                ActiveConstraint::VelocityLimit
+        .map(|(i, (_, b))| {
+            let capped = (i + 1 < n && near_cap(x[i + 1], cap[i + 1])) || (i > 0 && near_cap(x[i], cap[i]));
+            match *b {
+                _ if capped => ActiveConstraint::VelocityLimit,
+                Some((bound, chamber)) => match bound {
+                    Bound::PressureMax => ActiveConstraint::PressureMax { chamber },
+                    Bound::PressureMin => ActiveConstraint::PressureMin { chamber },
+                    Bound::CommandMax => ActiveConstraint::CommandMax { chamber },
+                    Bound::CommandMin => ActiveConstraint::CommandMin { chamber },
+                    Bound::RateMax => ActiveConstraint::RateMax { chamber },
+                    Bound::RateMin => ActiveConstraint::RateMin { chamber },
+                },
+                None => ActiveConstraint::None,
             }
-            None => ActiveConstraint::None,
         })
         .collect()
 }
