@@ -100,15 +100,11 @@ pub fn retime(
             || refinements >= settings.max_refinements
             || s.len() > MAX_GRID_INTERVALS
         {
-            let factor = if attempt.check.feasible {
-                1.0
-            } else {
-                repair((model, &path, &limits), settings, &mut attempt)?
-            };
+            let factor = slow_down((model, &path, &limits), settings, &mut attempt)?;
             let done = (settings, &limits, factor, refinements);
             return Ok(finish(model, traj, &path, done, attempt));
         }
-        // Refine around the samples the checker refused (their motion time at factor 1), and
+        // Refine around the samples the checker refused (their motion time), and
         // (with a rate bound) every interval longer than two control periods.
         let offset = match limits.rows {
             RateRows::None => 0.0,
@@ -117,7 +113,7 @@ pub fn retime(
         let at: Vec<f64> = attempt
             .violation_times
             .iter()
-            .map(|t| (t - offset) * settings.speed_factor)
+            .map(|t| t - offset)
             .collect();
         let max_dt = match limits.rows {
             RateRows::None => f64::INFINITY,
@@ -195,7 +191,8 @@ struct Attempt {
 }
 
 /// Retime on the grid `s`: the second-order optimum, then (with a rate bound) the barrier
-/// method from a slowed copy of it, then the sampled trajectory and its check.
+/// method from a slowed copy of it (or from the last grid's solution, `warm`), then the
+/// trajectory sampled at full speed and its check.
 fn solve(
     (model, path, limits): (&dyn RobotModel, &Path, &Limits),
     settings: &RetimeSettings,
@@ -265,7 +262,7 @@ fn solve(
         (second.clone(), None, active)
     };
     let (trajectory, times) =
-        sample_profile((model, path, limits), s, &profile, settings.speed_factor)?;
+        sample_profile((model, path, limits), s, &profile, 1.0)?;
     let (check, violation_times) = verify(model, &trajectory, settings.rate_limit)?;
     Ok(Attempt {
         coef,
@@ -351,19 +348,32 @@ fn sample_profile(
     }
 }
 
-/// The last resort when the refinements left samples the checker refuses: the same law slowed
-/// uniformly by the first factor `0.99^k` (`k <= REPAIR_STEPS`) at which the checker passes.
-/// Returns the factor, or 1 when none passes (the attempt is kept as it is).
-fn repair(
+/// The output at the speed factor `f` from the attempt at factor 1 (the law is optimized, and
+/// its grid refined, at full speed, so the factor only stretches time). When the checker refuses
+/// it (the refinements left samples it refuses, or the slower law misses a bound the full-speed
+/// one met), the last resort: the same law slowed further by the first `0.99^k`
+/// (`k <= REPAIR_STEPS`) at which the checker passes. Returns that repair factor, 1 when none
+/// was needed or none passes (the attempt then keeps its verdict).
+fn slow_down(
     (model, path, limits): (&dyn RobotModel, &Path, &Limits),
     settings: &RetimeSettings,
     a: &mut Attempt,
 ) -> Result<f64, PlanError> {
     let s = a.coef.s.clone();
+    let f = settings.speed_factor;
+    if f < 1.0 {
+        let (traj, _) = sample_profile((model, path, limits), &s, &a.profile, f)?;
+        let (check, times) = verify(model, &traj, settings.rate_limit)?;
+        a.trajectory = traj;
+        a.check = check;
+        a.violation_times = times;
+    }
+    if a.check.feasible {
+        return Ok(1.0);
+    }
     for k in 1..=REPAIR_STEPS {
         let r = 0.99_f64.powi(k as i32);
-        let (traj, _) =
-            sample_profile((model, path, limits), &s, &a.profile, settings.speed_factor * r)?;
+        let (traj, _) = sample_profile((model, path, limits), &s, &a.profile, f * r)?;
         let (check, times) = verify(model, &traj, settings.rate_limit)?;
         if check.feasible {
             a.trajectory = traj;
