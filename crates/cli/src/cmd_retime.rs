@@ -8,8 +8,8 @@ use anyhow::bail;
 use clap::{Args, ValueEnum};
 use softplan_model::RobotModel;
 use softplan_planner::{
-    CheckReport, CheckSettings, PlannerSettings, RateLimit, RetimeSettings, RetimeSummary,
-    Retimed, Trajectory, TrajectoryFormat,
+    CheckReport, CheckSettings, PlannerSettings, RateLimit, RetimeSettings, RetimeSummary, Retimed,
+    Trajectory, TrajectoryFormat,
 };
 
 use crate::files;
@@ -180,7 +180,10 @@ pub fn retime_into(
         .resample(model, settings.control_rate_hz)?
         .check(model, &cs)?;
     let mut files = Vec::new();
-    for (ext, text) in [("json", r.trajectory.to_json()?), ("csv", r.trajectory.to_csv())] {
+    for (ext, text) in [
+        ("json", r.trajectory.to_json()?),
+        ("csv", r.trajectory.to_csv()),
+    ] {
         let path = dir.join(format!("{stem}.{ext}"));
         files::write_text(&path, &text)?;
         files.push(path.display().to_string());
@@ -224,7 +227,11 @@ pub fn summary_lines(r: &RetimeReport) -> Vec<String> {
                 .map(|p| format!(
                     ", rate part {} Newton steps ({})",
                     p.newton_steps,
-                    if p.converged { "converged" } else { "not converged" }
+                    if p.converged {
+                        "converged"
+                    } else {
+                        "not converged"
+                    }
                 ))
                 .unwrap_or_default(),
             if s.repair_factor < 1.0 {
@@ -235,7 +242,11 @@ pub fn summary_lines(r: &RetimeReport) -> Vec<String> {
         ),
         format!(
             "check           samples: {}; {} Hz: {}{}",
-            if s.check.feasible { "feasible".to_string() } else { format!("{} violations", s.check.violations) },
+            if s.check.feasible {
+                "feasible".to_string()
+            } else {
+                format!("{} violations", s.check.violations)
+            },
             r.rate_hz,
             verdict(&r.check_resampled),
             rate_note

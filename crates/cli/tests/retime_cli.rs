@@ -118,12 +118,24 @@ fn speed_factor_velocity_limits_and_the_constant_box() {
         .as_array()
         .unwrap()
         .iter()
-        .flat_map(|row| row.as_array().unwrap().iter().map(|v| v.as_f64().unwrap().abs()))
+        .flat_map(|row| {
+            row.as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_f64().unwrap().abs())
+        })
         .fold(0.0_f64, f64::max);
     assert!(top <= 0.5 * 1.0 * 1.005, "{top}");
     // The constant box: written into the summary, so `check` tests the box by itself.
     let boxed = tmp("box");
-    ok(&["retime", &s(&input), "--out", &s(&boxed), "--rate-limit", "box"]);
+    ok(&[
+        "retime",
+        &s(&input),
+        "--out",
+        &s(&boxed),
+        "--rate-limit",
+        "box",
+    ]);
     let traj = json_file(&boxed.join("trajectory.json"));
     assert_eq!(traj["summary"]["rate_limit"]["kind"], "constant-box");
     assert_checks(&boxed.join("trajectory.json"));
@@ -132,16 +144,29 @@ fn speed_factor_velocity_limits_and_the_constant_box() {
 #[test]
 fn plan_min_time_writes_the_retimed_plan_beside_it() {
     let out = tmp("min-time");
-    let text = ok(&["plan", "--preset", "paper-line", "--out", &s(&out), "--min-time"]);
+    let text = ok(&[
+        "plan",
+        "--preset",
+        "paper-line",
+        "--out",
+        &s(&out),
+        "--min-time",
+    ]);
     assert!(text.contains("retimed "), "{text}");
-    for f in ["trajectory.json", "trajectory_resampled.json", "trajectory_min_time.json"] {
+    for f in [
+        "trajectory.json",
+        "trajectory_resampled.json",
+        "trajectory_min_time.json",
+    ] {
         assert!(out.join(f).is_file(), "{f}");
     }
     assert!(out.join("trajectory_min_time.csv").is_file());
     assert_checks(&out.join("trajectory_min_time.json"));
     let summary = json_file(&out.join("summary.json"));
     let planned = summary["summary"]["duration_s"].as_f64().unwrap();
-    let fast = summary["min_time"]["retime"]["duration_after_s"].as_f64().unwrap();
+    let fast = summary["min_time"]["retime"]["duration_after_s"]
+        .as_f64()
+        .unwrap();
     assert!(fast < planned, "{fast} vs {planned}");
     // Without the flag the summary has no min_time section.
     let plain = json_file(&plan_dir().join("summary.json"));
@@ -154,15 +179,28 @@ fn bad_options_are_refused_naming_them() {
     let out = tmp("bad");
     for (args, needle) in [
         (vec!["--speed-factor", "1.5"], "speed_factor"),
-        (vec!["--joint-velocity-limit", "1,2"], "joint_velocity_limits"),
+        (
+            vec!["--joint-velocity-limit", "1,2"],
+            "joint_velocity_limits",
+        ),
         (vec!["--box-rate", "1e5"], "--box-rate"),
         (vec!["--rate-hz", "0"], "control_rate_hz"),
     ] {
-        let mut a = vec!["retime", input.to_str().unwrap(), "--out", out.to_str().unwrap()];
+        let mut a = vec![
+            "retime",
+            input.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ];
         a.extend(args.iter().copied());
         let (ok, _, err) = run(&a);
         assert!(!ok && err.contains(needle), "{a:?}: {err}");
     }
-    let (ok, _, err) = run(&["retime", "/nonexistent.json", "--out", out.to_str().unwrap()]);
+    let (ok, _, err) = run(&[
+        "retime",
+        "/nonexistent.json",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(!ok && err.contains("/nonexistent.json"), "{err}");
 }

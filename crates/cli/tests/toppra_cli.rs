@@ -15,7 +15,10 @@ use std::process::Command;
 use serde_json::Value;
 
 const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
-const SCRIPT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/python/toppra_compare.py");
+const SCRIPT: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/tests/python/toppra_compare.py"
+);
 
 fn run(args: &[&str]) -> (bool, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_softplan"))
@@ -61,7 +64,10 @@ fn toppra(constraints: &Path, out: &Path) -> Option<Value> {
     let res = match res {
         Ok(o) => o,
         Err(e) => {
-            assert!(!require, "SOFTPLAN_REQUIRE_PYTHON=1 but {python} cannot run: {e}");
+            assert!(
+                !require,
+                "SOFTPLAN_REQUIRE_PYTHON=1 but {python} cannot run: {e}"
+            );
             eprintln!("SKIPPED ({python} not found: {e}): the toppra comparison");
             return None;
         }
@@ -83,7 +89,14 @@ fn toppra(constraints: &Path, out: &Path) -> Option<Value> {
 fn toppra_agrees_on_the_pressure_limits_and_violates_the_rate_bound_ours_honours() {
     let dir = tmp("line");
     let plan = dir.join("plan");
-    ok(&["plan", "--preset", "paper-line", "--out", &s(&plan), "--json"]);
+    ok(&[
+        "plan",
+        "--preset",
+        "paper-line",
+        "--out",
+        &s(&plan),
+        "--json",
+    ]);
     let input = plan.join("trajectory.json");
     let constraints = dir.join("constraints.json");
     let free = dir.join("pressure-only");
@@ -112,7 +125,10 @@ fn toppra_agrees_on_the_pressure_limits_and_violates_the_rate_bound_ours_honours
         return;
     };
     let ratio = cmp["ratio"].as_f64().unwrap();
-    assert!((ratio - 1.0).abs() < 0.01, "toppra / softplan durations: {cmp}");
+    assert!(
+        (ratio - 1.0).abs() < 0.01,
+        "toppra / softplan durations: {cmp}"
+    );
     // toppra's law keeps the pressures in their box and breaks the lag bound.
     let (passed, out, _) = run(&["check", "--trajectory", &s(&toppra_traj), "--json"]);
     assert!(!passed, "toppra's trajectory passed the lag bound: {out}");
@@ -124,5 +140,8 @@ fn toppra_agrees_on_the_pressure_limits_and_violates_the_rate_bound_ours_honours
         .map(|v| v["kind"].as_str().unwrap_or(""))
         .collect();
     assert!(kinds.iter().any(|k| k.starts_with("command-")), "{kinds:?}");
-    assert!(!kinds.iter().any(|k| k.starts_with("pressure-")), "{kinds:?}");
+    assert!(
+        !kinds.iter().any(|k| k.starts_with("pressure-")),
+        "{kinds:?}"
+    );
 }

@@ -106,7 +106,10 @@ mod tests {
             let mut xr = b.clone();
             cholesky_solve(&l, n, &mut xr);
             for i in 0..n {
-                assert!((x[i] - xr[i]).abs() < 1e-12 * (1.0 + xr[i].abs()), "n {n} w {w}");
+                assert!(
+                    (x[i] - xr[i]).abs() < 1e-12 * (1.0 + xr[i].abs()),
+                    "n {n} w {w}"
+                );
             }
         }
     }

@@ -150,7 +150,10 @@ fn assert_sound(model: &dyn RobotModel, input: &Trajectory, r: &Retimed, rate: O
     assert_eq!(out.sampling, Sampling::Retimed);
     assert!(out.t.windows(2).all(|w| w[1] > w[0]), "time increases");
     let still = |v: &[f64]| v.iter().all(|x| x.abs() < 1e-9);
-    assert!(still(&out.qd[0]) && still(&out.qd[out.len() - 1]), "rest to rest");
+    assert!(
+        still(&out.qd[0]) && still(&out.qd[out.len() - 1]),
+        "rest to rest"
+    );
     if rate.is_some() {
         assert!(still(&out.qdd[0]) && still(&out.qdd[out.len() - 1]));
     }
@@ -210,7 +213,10 @@ fn a_point_mass_retimes_to_the_analytic_bang_bang_law() {
     let u = 2.0 * K_N_PER_PA * (155e3 - 3.1e3) / (MASS_KG * length);
     let t_opt = 2.0 / u.sqrt();
     let t = r.summary.motion_s;
-    assert!((t / t_opt - 1.0).abs() < 1e-9, "{t} vs the analytic {t_opt}");
+    assert!(
+        (t / t_opt - 1.0).abs() < 1e-9,
+        "{t} vs the analytic {t_opt}"
+    );
     assert_eq!(r.summary.pressure_only_s, t);
     assert_sound(&robot, &input, &r, None);
     // Full pressure at the start, braking into the end.
@@ -221,7 +227,11 @@ fn a_point_mass_retimes_to_the_analytic_bang_bang_law() {
     ));
     // With the lag bound the move is slower than the bound-free optimum, and sound.
     let lag = retime(&robot, &input, &RetimeSettings::default()).expect("retime lag");
-    assert!(lag.summary.motion_s > t_opt * 1.05, "{}", lag.summary.motion_s);
+    assert!(
+        lag.summary.motion_s > t_opt * 1.05,
+        "{}",
+        lag.summary.motion_s
+    );
     assert!(lag.summary.pressure_only_s <= lag.summary.motion_s);
     assert_sound(&robot, &input, &lag, Some(RateLimit::Lag));
 }
@@ -297,7 +307,10 @@ fn the_paper_line_and_circle_retime_within_every_bound() {
             durations.push(r.summary.motion_s);
         }
         // The lag bound is the tightest, the constant box in between.
-        assert!(durations[0] < durations[2] && durations[2] < durations[1], "{durations:?}");
+        assert!(
+            durations[0] < durations[2] && durations[2] < durations[1],
+            "{durations:?}"
+        );
     }
 }
 
@@ -334,7 +347,11 @@ fn joint_velocity_limits_are_honoured() {
         let v = top(&capped.trajectory);
         assert!(v <= limit * 1.005, "{v} vs limit {limit}");
         assert!(capped.summary.motion_s > free.summary.motion_s);
-        assert!(capped.active.contains(&softplan_planner::ActiveConstraint::VelocityLimit));
+        assert!(
+            capped
+                .active
+                .contains(&softplan_planner::ActiveConstraint::VelocityLimit)
+        );
         assert_sound(&robot, &plan, &capped, rate);
     }
 }
@@ -343,12 +360,18 @@ fn joint_velocity_limits_are_honoured() {
 fn every_shipped_robot_retimes_its_example_plan() {
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
     for (robot_file, task_file) in [
-        ("robots/tri_chamber_arm.toml", "examples/tri_chamber_arm/reach.toml"),
-        ("robots/four_joint_arm.toml", "examples/four_joint_arm/reach.toml"),
+        (
+            "robots/tri_chamber_arm.toml",
+            "examples/tri_chamber_arm/reach.toml",
+        ),
+        (
+            "robots/four_joint_arm.toml",
+            "examples/four_joint_arm/reach.toml",
+        ),
         ("robots/bellows_arm.toml", "examples/waypoints.toml"),
     ] {
-        let robot = load_robot(std::path::Path::new(&format!("{root}/{robot_file}")), None)
-            .expect("robot");
+        let robot =
+            load_robot(std::path::Path::new(&format!("{root}/{robot_file}")), None).expect("robot");
         let robot = robot.as_ref();
         let file = TaskFile::from_path(std::path::Path::new(&format!("{root}/{task_file}")))
             .expect("task");
@@ -356,8 +379,12 @@ fn every_shipped_robot_retimes_its_example_plan() {
         let plan = Planner::new(robot, planner.clone())
             .and_then(|p| p.plan(&start, &task, None))
             .expect("plan");
-        let r = retime(robot, &plan.trajectory, &RetimeSettings::from_planner(&planner))
-            .expect("retime");
+        let r = retime(
+            robot,
+            &plan.trajectory,
+            &RetimeSettings::from_planner(&planner),
+        )
+        .expect("retime");
         assert_sound(robot, &plan.trajectory, &r, Some(planner.rate_limit));
     }
 }

@@ -80,7 +80,7 @@ impl Problem<'_, '_> {
         }
         self.rows.update_values(x);
         let xe = self.rows.point_x();
-        if xe[1..xe.len() - 1].iter().any(|&v| !(v > 0.0)) {
+        if xe[1..xe.len() - 1].iter().any(|&v| v.is_nan() || v <= 0.0) {
             return None;
         }
         // The logarithms of products of a few slacks each (16 slacks of at most ~1e6 Pa and at
@@ -233,7 +233,10 @@ pub fn minimize_time(
     max_steps: usize,
 ) -> (Vec<f64>, BarrierReport) {
     let n = s.len() - 1;
-    let terms = rows.count() + (1..n).map(|v| 1 + usize::from(cap[v].is_finite())).sum::<usize>();
+    let terms = rows.count()
+        + (1..n)
+            .map(|v| 1 + usize::from(cap[v].is_finite()))
+            .sum::<usize>();
     let mut p = Problem {
         rows,
         s,

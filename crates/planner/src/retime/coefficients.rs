@@ -158,7 +158,11 @@ impl Coefficients {
         (0..self.nq)
             .map(|j| {
                 let t = self.dq[i * self.nq + j].abs();
-                if t > 0.0 { (v[j] / t).powi(2) } else { f64::INFINITY }
+                if t > 0.0 {
+                    (v[j] / t).powi(2)
+                } else {
+                    f64::INFINITY
+                }
             })
             .fold(f64::INFINITY, f64::min)
     }
@@ -174,7 +178,7 @@ fn refuse_residual(
     k: usize,
 ) -> Result<(), PlanError> {
     let tol = crate::check::CheckSettings::default().torque_tolerance(tau);
-    match residual.iter().position(|r| !(r.abs() <= tol)) {
+    match residual.iter().position(|r| r.is_nan() || r.abs() > tol) {
         None => Ok(()),
         Some(j) => Err(PlanError::PathNotRetimeable {
             s,
@@ -209,8 +213,16 @@ mod tests {
             );
             let f = |k: usize| {
                 let ph = 1.0 + 0.4 * k as f64;
-                let (g, dg, ddg) = ((ph * s).sin(), ph * (ph * s).cos(), -ph * ph * (ph * s).sin());
-                (q0[k] + amp[k] * g, amp[k] * dg * sd, amp[k] * (ddg * sd * sd + dg * sdd))
+                let (g, dg, ddg) = (
+                    (ph * s).sin(),
+                    ph * (ph * s).cos(),
+                    -ph * ph * (ph * s).sin(),
+                );
+                (
+                    q0[k] + amp[k] * g,
+                    amp[k] * dg * sd,
+                    amp[k] * (ddg * sd * sd + dg * sdd),
+                )
             };
             let q = (0..6).map(|k| f(k).0).collect();
             let qd = (0..6).map(|k| f(k).1).collect();
@@ -275,7 +287,9 @@ mod tests {
         let path = Path::from_trajectory(&motion(&robot), 6).unwrap();
         let fine: Vec<f64> = (0..=10).map(|k| k as f64 / 10.0).collect();
         let coarse: Vec<f64> = (0..=5).map(|k| k as f64 / 5.0).collect();
-        let a = Coefficients::compute(&robot, &path, &fine).unwrap().every_other();
+        let a = Coefficients::compute(&robot, &path, &fine)
+            .unwrap()
+            .every_other();
         let b = Coefficients::compute(&robot, &path, &coarse).unwrap();
         assert_eq!(a.s, b.s);
         assert_eq!((a.a, a.b, a.c, a.d, a.dq), (b.a, b.b, b.c, b.d, b.dq));

@@ -89,7 +89,10 @@ pub fn refined_around(s: &[f64], times: &[f64], at: &[f64], max_dt: f64) -> Vec<
         if !(t > 0.0 && t < times[n]) {
             continue;
         }
-        let i = times.partition_point(|&x| x <= t).saturating_sub(1).min(n - 1);
+        let i = times
+            .partition_point(|&x| x <= t)
+            .saturating_sub(1)
+            .min(n - 1);
         for m in &mut mark[i.saturating_sub(1)..=(i + 1).min(n - 1)] {
             *m = true;
         }
@@ -127,7 +130,10 @@ mod tests {
         assert_eq!((s[0], s[100]), (0.0, 1.0));
         assert!(s.windows(2).all(|w| w[1] > w[0]));
         let inside = s.iter().filter(|&&x| (0.45..0.55).contains(&x)).count();
-        assert!((50..=56).contains(&inside), "{inside} points under the bump");
+        assert!(
+            (50..=56).contains(&inside),
+            "{inside} points under the bump"
+        );
         // Refinement splits the interval of a time and its neighbours.
         let s = [0.0, 0.25, 0.5, 0.75, 1.0];
         let t = [0.0, 1.0, 2.0, 3.0, 4.0];
@@ -139,7 +145,10 @@ mod tests {
         assert_eq!(refined_around(&s, &t, &[9.0], inf).len(), 9);
         // And an interval that lasts too long.
         let t = [0.0, 1.0, 2.0, 5.0, 6.0];
-        assert_eq!(refined_around(&s, &t, &[], 2.0), [0.0, 0.25, 0.5, 0.625, 0.75, 1.0]);
+        assert_eq!(
+            refined_around(&s, &t, &[], 2.0),
+            [0.0, 0.25, 0.5, 0.625, 0.75, 1.0]
+        );
         // Near the ends the refined grid goes as r^3.
         let s = grid(1000, GridKind::EndRefined);
         assert!((s[1] / 1e-9 - 10.0).abs() < 0.02);

@@ -33,8 +33,16 @@ impl Limits {
         let h = settings.control_period_s();
         let ch = act.chambers();
         let range: Vec<f64> = ch.iter().map(|c| c.p_max - c.p_min).collect();
-        let lo = ch.iter().zip(&range).map(|(c, r)| c.p_min + m * r).collect();
-        let hi = ch.iter().zip(&range).map(|(c, r)| c.p_max - m * r).collect();
+        let lo = ch
+            .iter()
+            .zip(&range)
+            .map(|(c, r)| c.p_min + m * r)
+            .collect();
+        let hi = ch
+            .iter()
+            .zip(&range)
+            .map(|(c, r)| c.p_max - m * r)
+            .collect();
         let (rows, rate) = match settings.rate_limit {
             None => (RateRows::None, Vec::new()),
             Some(RateLimit::Lag) => (

@@ -6,8 +6,9 @@
 //! The pieces, one per file: the path and its derivatives (`path.rs`), the grid (`grid.rs`),
 //! the pressures as `a sdd + b sd^2 + c + d sd` along it (`coefficients.rs`), the limits per
 //! chamber (`limits.rs`), the second-order part by TOPP-RA (`toppra.rs`), the rate rows
-//! (`rows.rs`) and the barrier method that adds them (`barrier.rs`), the sampled trajectory
-//! (`output.rs`), and what is returned (`result.rs`).
+//! (`rows.rs`) on the continuous law's stencils (`law.rs`), the barrier method that adds them
+//! (`barrier.rs`) and where it starts (`start.rs`), the sampled trajectory (`output.rs`), the
+//! status of a solution (`report.rs`), and what is returned (`result.rs`).
 //!
 //! ```
 //! use softplan_model::SoftArm;
@@ -25,12 +26,15 @@
 mod barrier;
 mod coefficients;
 mod grid;
+mod law;
 mod limits;
 mod output;
 mod path;
+mod report;
 mod result;
 mod rows;
 mod settings;
+mod start;
 mod toppra;
 
 use softplan_model::RobotModel;
@@ -40,18 +44,18 @@ pub use result::{
 };
 pub use settings::{MAX_CONTROL_RATE_HZ, MAX_GRID_INTERVALS, RetimeSettings};
 
-use crate::check::CheckSettings;
 use crate::error::PlanError;
 use crate::settings::RateLimit;
 use crate::trajectory::Trajectory;
-use crate::violation::{BoundKind, Quantity};
 use coefficients::Coefficients;
 use grid::{GridKind, along, refined_around};
 use limits::Limits;
 use output::{Sampler, TimeLaw};
 use path::Path;
-use rows::{Bound, RateRows, Rows};
-use toppra::{Bounds, Limit, Profile, second_order};
+use report::{active_of_limits, active_of_rows, export, verify};
+use rows::{RateRows, Rows};
+use start::{Warm, feasible_start, warm_start};
+use toppra::{Bounds, Profile, second_order};
 
 /// Grid intervals per control period of the pressure-only duration, without a given grid.
 const INTERVALS_PER_PERIOD: f64 = 3.0;
@@ -62,11 +66,6 @@ const MIN_AUTO_INTERVALS: usize = 200;
 const MAX_INTERVAL_PERIODS: f64 = 2.0;
 /// Slowdown steps of 1 % the final repair tries, at most.
 const REPAIR_STEPS: usize = 30;
-/// A row counts as active below this slack, as a fraction of its chamber's range.
-const ACTIVE_SLACK: f64 = 1e-3;
-/// A joint-velocity cap counts as active within this fraction of `sd^2` (the barrier's interior
-/// solution stays about a tolerance's worth below it).
-const ACTIVE_CAP: f64 = 1e-2;
 
 /// Retime `traj` on `model` (module documentation): the fastest rest-to-rest time law along its
 /// path within the limits of `settings`, slowed by its speed factor, sampled at its control rate.
@@ -110,11 +109,7 @@ pub fn retime(
             RateRows::None => 0.0,
             _ => limits.period_s,
         };
-        let at: Vec<f64> = attempt
-            .violation_times
-            .iter()
-            .map(|t| t - offset)
-            .collect();
+        let at: Vec<f64> = attempt.violation_times.iter().map(|t| t - offset).collect();
         let max_dt = match limits.rows {
             RateRows::None => f64::INFINITY,
             _ => MAX_INTERVAL_PERIODS * limits.period_s,
@@ -153,9 +148,11 @@ fn auto_intervals(
 }
 
 /// The `sd^2` caps of the joint-velocity limits at every grid point.
-fn velocity_caps(coef: &Coefficients, nq: usize, settings: &RetimeSettings) -> Vec<f64> {
+pub(super) fn velocity_caps(coef: &Coefficients, nq: usize, settings: &RetimeSettings) -> Vec<f64> {
     let v = settings.velocity_limits(nq);
-    (0..coef.points()).map(|i| coef.velocity_cap(i, &v)).collect()
+    (0..coef.points())
+        .map(|i| coef.velocity_cap(i, &v))
+        .collect()
 }
 
 /// The error of a path that no time law keeps within the pressure limits at `s`.
@@ -205,7 +202,7 @@ fn solve(
         _ => Some(Coefficients::compute(
             model,
             path,
-            &rows::evaluation_grid(s),
+            &law::evaluation_grid(s),
         )?),
     };
     let coef = match &eval {
@@ -261,8 +258,7 @@ fn solve(
         let active = active_of_limits(&second, &cap);
         (second.clone(), None, active)
     };
-    let (trajectory, times) =
-        sample_profile((model, path, limits), s, &profile, 1.0)?;
+    let (trajectory, times) = sample_profile((model, path, limits), s, &profile, 1.0)?;
     let (check, violation_times) = verify(model, &trajectory, settings.rate_limit)?;
     Ok(Attempt {
         coef,
@@ -277,50 +273,6 @@ fn solve(
         times,
         violation_times,
     })
-}
-
-/// The solution of the last grid, carried to the refined one.
-struct Warm {
-    /// The last grid.
-    s: Vec<f64>,
-    /// Its profile.
-    x: Vec<f64>,
-    /// The barrier's last gap bound [s].
-    gap_s: f64,
-}
-
-/// The carried solution `w` on the grid `s`, slowed by the first of a few factors at which every
-/// row holds strictly, with the barrier's restart gap (ten times the last one); `None` when
-/// none works.
-fn warm_start(
-    rows: &mut Rows<'_>,
-    w: &Warm,
-    s: &[f64],
-    cap: &[f64],
-) -> Option<(Vec<f64>, f64)> {
-    let n = s.len() - 1;
-    let carried = rows::law_at(&w.s, &w.x, s);
-    for lambda in [0.995, 0.98, 0.95, 0.9, 0.8, 0.65, 0.5] {
-        let x: Vec<f64> = (0..=n)
-            .map(|i| if i == 0 || i == n { 0.0 } else { lambda * carried[i] })
-            .collect();
-        if strictly_feasible(rows, &x, cap) {
-            return Some((x, 10.0 * w.gap_s));
-        }
-    }
-    None
-}
-
-/// Every row strictly inside, the law positive, under the caps.
-fn strictly_feasible(rows: &mut Rows<'_>, x: &[f64], cap: &[f64]) -> bool {
-    let n = x.len() - 1;
-    if !(1..n).all(|i| x[i] > 0.0 && x[i] < cap[i]) {
-        return false;
-    }
-    rows.update_values(x);
-    let mut ok = rows.point_x()[1..2 * n].iter().all(|&v| v > 0.0);
-    rows.for_each_value(|r| ok &= r.g < 0.0);
-    ok
 }
 
 /// The trajectory of `profile` on the grid `s` at `speed_factor`, and the grid points' times at
@@ -342,7 +294,7 @@ fn sample_profile(
         let law = TimeLaw::piecewise_constant(s, profile);
         Ok((sampler.sample(&law)?, law.times().to_vec()))
     } else {
-        let u = rows::point_accelerations(s, &profile.x);
+        let u = law::point_accelerations(s, &profile.x);
         let law = TimeLaw::continuous(s, profile, &u);
         Ok((sampler.sample(&law)?, law.times().to_vec()))
     }
@@ -383,167 +335,6 @@ fn slow_down(
         }
     }
     Ok(1.0)
-}
-
-/// A strictly feasible start for the barrier method: a smooth copy of the second-order profile
-/// `x2`, slowed. Smooth: `sqrt(x)` eroded (each point the smallest of its five neighbours, so a
-/// forced slow-down keeps its width), floored at a thousandth of its top and averaged twice over
-/// five neighbours, so the cubic law through the points cannot swing below zero. Slowed: by the
-/// largest factor `2^-k` at which every row holds strictly, bisected up a few steps, taken at 0.8
-/// of the largest strictly feasible one found. If no factor works, the same search on the shape
-/// `s (1 - s)` (a slow parabolic law whose acceleration is bounded everywhere).
-fn feasible_start(rows: &mut Rows<'_>, x2: &[f64], cap: &[f64], s: &[f64]) -> Option<Vec<f64>> {
-    let n = x2.len() - 1;
-    let r: Vec<f64> = x2.iter().map(|v| v.max(0.0).sqrt()).collect();
-    let window = |i: usize| (i.saturating_sub(2).max(1), (i + 2).min(n - 1));
-    let eroded: Vec<f64> = (0..=n)
-        .map(|i| {
-            let (a, b) = window(i);
-            r[a..=b].iter().fold(f64::INFINITY, |m, &v| m.min(v))
-        })
-        .collect();
-    let top = eroded[1..n].iter().fold(0.0_f64, |m, &v| m.max(v));
-    let mut smooth: Vec<f64> = eroded.iter().map(|&v| v.max(1e-3 * top)).collect();
-    for _ in 0..2 {
-        smooth = (0..=n)
-            .map(|i| {
-                let (a, b) = window(i);
-                smooth[a..=b].iter().sum::<f64>() / (b + 1 - a) as f64
-            })
-            .collect();
-    }
-    let from_x2: Vec<f64> = (0..=n)
-        .map(|i| if i == 0 || i == n { 0.0 } else { smooth[i] * smooth[i] })
-        .collect();
-    let parabola: Vec<f64> = s.iter().map(|&v| top * top * v * (1.0 - v)).collect();
-    if top > 0.0
-        && let Some(x) = slowed(rows, &from_x2, cap)
-    {
-        return Some(x);
-    }
-    slowed(rows, &parabola, cap)
-}
-
-/// `shape` slowed by the largest strictly feasible factor found (see [`feasible_start`]).
-fn slowed(rows: &mut Rows<'_>, shape: &[f64], cap: &[f64]) -> Option<Vec<f64>> {
-    let scaled = |lambda: f64| -> Vec<f64> { shape.iter().map(|&v| lambda * v).collect() };
-    let mut feasible = |x: &[f64]| strictly_feasible(rows, x, cap);
-    let mut lo = None;
-    let mut hi = 1.0_f64;
-    for k in 0..60 {
-        let lambda = 0.5_f64.powi(k);
-        if feasible(&scaled(lambda)) {
-            lo = Some(lambda);
-            break;
-        }
-        hi = lambda;
-    }
-    let mut lo = lo?;
-    for _ in 0..6 {
-        let mid = (lo * hi).sqrt();
-        if feasible(&scaled(mid)) {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    let x = scaled(0.8 * lo);
-    if feasible(&x) { Some(x) } else { Some(scaled(lo)) }
-}
-
-/// The active constraint of each interval of a TOPP-RA profile.
-fn active_of_limits(p: &Profile, cap: &[f64]) -> Vec<ActiveConstraint> {
-    p.limit
-        .iter()
-        .enumerate()
-        .map(|(i, l)| match *l {
-            Limit::Free => ActiveConstraint::None,
-            Limit::PressureMax(c) => ActiveConstraint::PressureMax { chamber: c },
-            Limit::PressureMin(c) => ActiveConstraint::PressureMin { chamber: c },
-            Limit::Reachability => {
-                if cap[i + 1].is_finite() && p.x[i + 1] >= cap[i + 1] * (1.0 - 1e-9) {
-                    ActiveConstraint::VelocityLimit
-                } else {
-                    ActiveConstraint::Reachability
-                }
-            }
-        })
-        .collect()
-}
-
-/// The active constraint of each interval of a barrier solution: a joint-velocity cap within
-/// [`ACTIVE_CAP`], else the row with the smallest slack when below [`ACTIVE_SLACK`] of its
-/// chamber's range, else none.
-fn active_of_rows(rows: &mut Rows<'_>, x: &[f64], cap: &[f64]) -> Vec<ActiveConstraint> {
-    let n = x.len() - 1;
-    let mut best: Vec<(f64, Option<(Bound, usize)>)> = vec![(ACTIVE_SLACK, None); n];
-    rows.update(x);
-    let ranges: Vec<f64> = (0..rows.chambers()).map(|c| rows.range(c)).collect();
-    rows.for_each(|r| {
-        let slack = -r.g / ranges[r.chamber];
-        if slack < best[r.interval].0 {
-            best[r.interval] = (slack, Some((r.bound, r.chamber)));
-        }
-    });
-    best.iter()
-        .enumerate()
-        .map(|(i, (_, b))| {
-            let capped = (i + 1 < n && near_cap(x[i + 1], cap[i + 1])) || (i > 0 && near_cap(x[i], cap[i]));
-            match *b {
-                _ if capped => ActiveConstraint::VelocityLimit,
-                Some((bound, chamber)) => match bound {
-                    Bound::PressureMax => ActiveConstraint::PressureMax { chamber },
-                    Bound::PressureMin => ActiveConstraint::PressureMin { chamber },
-                    Bound::CommandMax => ActiveConstraint::CommandMax { chamber },
-                    Bound::CommandMin => ActiveConstraint::CommandMin { chamber },
-                    Bound::RateMax => ActiveConstraint::RateMax { chamber },
-                    Bound::RateMin => ActiveConstraint::RateMin { chamber },
-                },
-                None => ActiveConstraint::None,
-            }
-        })
-        .collect()
-}
-
-/// `x` within [`ACTIVE_CAP`] of a finite `cap`.
-fn near_cap(x: f64, cap: f64) -> bool {
-    cap.is_finite() && x >= (1.0 - ACTIVE_CAP) * cap
-}
-
-/// The checker on the output, at its samples (the control rate), and the times of the samples
-/// it refused. Without a rate bound, rate violations (against the lag bound) are not counted.
-fn verify(
-    model: &dyn RobotModel,
-    traj: &Trajectory,
-    rate: Option<RateLimit>,
-) -> Result<(RetimeCheck, Vec<f64>), PlanError> {
-    let cs = CheckSettings {
-        rate_limit: rate.unwrap_or(RateLimit::Lag),
-        ..CheckSettings::default()
-    };
-    let report = traj.check(model, &cs)?;
-    let is_rate = |k: BoundKind| {
-        matches!(
-            k,
-            BoundKind::CommandMin
-                | BoundKind::CommandMax
-                | BoundKind::RateMin
-                | BoundKind::RateMax
-                | BoundKind::NonFinite(Quantity::PressureRate | Quantity::Command)
-        )
-    };
-    let times: Vec<f64> = report
-        .violations
-        .iter()
-        .filter(|v| rate.is_some() || !is_rate(v.kind))
-        .map(|v| v.t)
-        .collect();
-    let check = RetimeCheck {
-        feasible: times.is_empty(),
-        violations: times.len(),
-        margins: report.margins,
-    };
-    Ok((check, times))
 }
 
 /// The result of the last attempt.
@@ -610,52 +401,6 @@ fn finish(
     }
 }
 
-/// The second-order problem of the final grid, with its solution.
-fn export(
-    model: &dyn RobotModel,
-    path: &Path,
-    coef: &Coefficients,
-    second: &Profile,
-    (settings, limits): (&RetimeSettings, &Limits),
-) -> SecondOrderProblem {
-    let (nc, nq) = (coef.nc, coef.nq);
-    let rows = |v: &[f64], w: usize| v.chunks(w).map(<[f64]>::to_vec).collect::<Vec<_>>();
-    let (bl, cl) = toppra::linearized(coef, &second.x);
-    let (mut q, mut dq, mut ddq) = (Vec::new(), Vec::new(), Vec::new());
-    for &si in &coef.s {
-        let (mut a, mut b, mut c) = (vec![0.0; nq], vec![0.0; nq], vec![0.0; nq]);
-        path.eval(si, &mut a, &mut b, &mut c);
-        q.push(a);
-        dq.push(b);
-        ddq.push(c);
-    }
-    let caps = velocity_caps(coef, nq, settings);
-    SecondOrderProblem {
-        robot: model.name().to_string(),
-        coordinates: model.coordinate_names().to_vec(),
-        chambers: model
-            .actuation()
-            .map(|a| a.chambers().iter().map(|c| c.name.clone()).collect())
-            .unwrap_or_default(),
-        s: coef.s.clone(),
-        a: rows(&coef.a, nc),
-        b: rows(&coef.b, nc),
-        c: rows(&coef.c, nc),
-        d: rows(&coef.d, nc),
-        b_linearized: rows(&bl, nc),
-        c_linearized: rows(&cl, nc),
-        p_lower: limits.lo.clone(),
-        p_upper: limits.hi.clone(),
-        x_cap: caps.iter().map(|&c| c.is_finite().then_some(c)).collect(),
-        q,
-        dq,
-        ddq,
-        sd: second.x.iter().map(|x| x.max(0.0).sqrt()).collect(),
-        duration_s: second.duration(&coef.s),
-    }
-}
-
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -680,7 +425,7 @@ mod tests {
         let limits = Limits::new(robot.pressure_actuation().unwrap(), &rs);
         let n = 400;
         let s = along(&path, n, GridKind::Uniform);
-        let eval = Coefficients::compute(&robot, &path, &rows::evaluation_grid(&s)).unwrap();
+        let eval = Coefficients::compute(&robot, &path, &law::evaluation_grid(&s)).unwrap();
         let coef = eval.every_other();
         let cap = vec![f64::INFINITY; n + 1];
         let bounds = Bounds {
@@ -703,6 +448,9 @@ mod tests {
         assert!(report.converged, "{report:?}");
         rows.update(&x);
         let tb = rows.duration();
-        assert!((tb / t2 - 1.0).abs() < 0.01, "barrier {tb} s vs TOPP-RA {t2} s");
+        assert!(
+            (tb / t2 - 1.0).abs() < 0.01,
+            "barrier {tb} s vs TOPP-RA {t2} s"
+        );
     }
 }

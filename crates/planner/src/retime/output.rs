@@ -40,7 +40,7 @@ const GAUSS: [(f64, f64); 10] = {
     const W: [f64; 5] = [
         0.295_524_224_714_752_9,
         0.269_266_719_309_996_4,
-        0.219_086_362_515_982_0,
+        0.219_086_362_515_982,
         0.149_451_349_150_580_6,
         0.066_671_344_308_688_1,
     ];
@@ -215,7 +215,7 @@ impl Sampler<'_> {
     fn times(&self, duration: f64) -> Result<Vec<(f64, Option<f64>)>, PlanError> {
         let (f, h) = (self.speed_factor, self.period_s);
         let count = (duration / f / h - 1e-9).ceil().max(1.0);
-        if !(count < MAX_RESAMPLED_SAMPLES as f64) {
+        if count.is_nan() || count >= MAX_RESAMPLED_SAMPLES as f64 {
             return Err(PlanError::setting(
                 "control_rate_hz",
                 1.0 / h,

@@ -62,7 +62,8 @@ impl Path {
                 ));
             }
         }
-        if traj.t.windows(2).any(|w| !(w[1] > w[0])) || traj.t.iter().any(|t| !t.is_finite()) {
+        let increasing = |w: &[f64]| w[1].partial_cmp(&w[0]) == Some(std::cmp::Ordering::Greater);
+        if !traj.t.windows(2).all(increasing) || traj.t.iter().any(|t| !t.is_finite()) {
             return Err(PlanError::task(
                 "t",
                 &traj.t[..],
@@ -151,9 +152,24 @@ impl Path {
         let u = (s - self.s[k]) / h;
         // Cubic Hermite basis and its derivatives in u.
         let (u2, u3) = (u * u, u * u * u);
-        let b = [2.0 * u3 - 3.0 * u2 + 1.0, u3 - 2.0 * u2 + u, -2.0 * u3 + 3.0 * u2, u3 - u2];
-        let d1 = [6.0 * u2 - 6.0 * u, 3.0 * u2 - 4.0 * u + 1.0, -6.0 * u2 + 6.0 * u, 3.0 * u2 - 2.0 * u];
-        let d2 = [12.0 * u - 6.0, 6.0 * u - 4.0, -12.0 * u + 6.0, 6.0 * u - 2.0];
+        let b = [
+            2.0 * u3 - 3.0 * u2 + 1.0,
+            u3 - 2.0 * u2 + u,
+            -2.0 * u3 + 3.0 * u2,
+            u3 - u2,
+        ];
+        let d1 = [
+            6.0 * u2 - 6.0 * u,
+            3.0 * u2 - 4.0 * u + 1.0,
+            -6.0 * u2 + 6.0 * u,
+            3.0 * u2 - 2.0 * u,
+        ];
+        let d2 = [
+            12.0 * u - 6.0,
+            6.0 * u - 4.0,
+            -12.0 * u + 6.0,
+            6.0 * u - 2.0,
+        ];
         for i in 0..q.len() {
             let (y0, y1) = (self.q[k][i], self.q[k + 1][i]);
             let (m0, m1) = (self.slope[k][i] * h, self.slope[k + 1][i] * h);
@@ -231,8 +247,16 @@ mod tests {
             for i in 0..nq {
                 let fd1 = (ap[i] - am[i]) / (2.0 * e);
                 let fd2 = (bp[i] - bm[i]) / (2.0 * e);
-                assert!((fd1 - b[i]).abs() < 1e-7, "q' s {s} i {i}: {fd1} vs {}", b[i]);
-                assert!((fd2 - c[i]).abs() < 1e-5, "q'' s {s} i {i}: {fd2} vs {}", c[i]);
+                assert!(
+                    (fd1 - b[i]).abs() < 1e-7,
+                    "q' s {s} i {i}: {fd1} vs {}",
+                    b[i]
+                );
+                assert!(
+                    (fd2 - c[i]).abs() < 1e-5,
+                    "q'' s {s} i {i}: {fd2} vs {}",
+                    c[i]
+                );
             }
             let speed = b.iter().map(|x| x * x).sum::<f64>().sqrt();
             assert!((speed / p.length_rad() - 1.0).abs() < 1e-3, "|q'| {speed}");

@@ -95,7 +95,10 @@ impl RetimeSettings {
             return Err(PlanError::setting(
                 "joint_velocity_limits",
                 v,
-                &format!("has {} entries; give one value or {nq} (one per coordinate)", v.len()),
+                &format!(
+                    "has {} entries; give one value or {nq} (one per coordinate)",
+                    v.len()
+                ),
             ));
         }
         if v.iter().any(|x| x.is_nan() || *x <= 0.0) {

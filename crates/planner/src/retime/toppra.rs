@@ -265,10 +265,18 @@ pub fn topp_ra(
     let mut k_lo = vec![0.0; n + 1];
     let mut k_hi = vec![0.0; n + 1];
     for i in (0..n).rev() {
-        stage.fill(coef, bounds, &b, &c, i, s[i + 1] - s[i], (k_lo[i + 1], k_hi[i + 1]));
+        stage.fill(
+            coef,
+            bounds,
+            &b,
+            &c,
+            i,
+            s[i + 1] - s[i],
+            (k_lo[i + 1], k_hi[i + 1]),
+        );
         let (lo, hi) = stage.feasible_x();
         let lo = lo.max(0.0);
-        if !(lo <= hi) {
+        if lo.is_nan() || hi.is_nan() || lo > hi {
             return Err(Infeasible { point: i });
         }
         k_lo[i] = lo;
@@ -396,6 +404,9 @@ mod tests {
             hi: &hi,
             x_cap: &cap,
         };
-        assert_eq!(second_order(&coef, &b).unwrap_err(), Infeasible { point: 7 });
+        assert_eq!(
+            second_order(&coef, &b).unwrap_err(),
+            Infeasible { point: 7 }
+        );
     }
 }
