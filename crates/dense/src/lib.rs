@@ -1,5 +1,6 @@
 //! Small dense kernels on row-major `f64` slices, shared by `softplan-model` (forward dynamics),
-//! `softplan-sim` (the plant's implicit step) and `softplan-optim` (the SQP's Hessian tests).
+//! `softplan-sim` (the plant's implicit step) and `softplan-optim` (the SQP's Hessian tests), and
+//! a banded Cholesky for the planner's retiming (its Newton systems over a path grid).
 //!
 //! The matrices in softplan are small (a 6x6 mass matrix, an 18x18 quasi-Newton Hessian), the hot
 //! loops must not allocate, and the caller owns the storage. This crate therefore works on plain
