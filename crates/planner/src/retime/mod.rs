@@ -9,19 +9,6 @@
 //! (`rows.rs`) on the continuous law's stencils (`law.rs`), the barrier method that adds them
 //! (`barrier.rs`) and where it starts (`start.rs`), the sampled trajectory (`output.rs`), the
 //! status of a solution (`report.rs`), and what is returned (`result.rs`).
-//!
-//! ```
-//! use softplan_model::SoftArm;
-//! use softplan_planner::{Planner, RetimeSettings, preset, retime};
-//!
-//! let robot = SoftArm::default_robot();
-//! let (start, task, settings) = preset("paper-line")?.resolve(&robot)?;
-//! let plan = Planner::new(&robot, settings.clone())?.plan(&start, &task, None)?;
-//! let fast = retime(&robot, &plan.trajectory, &RetimeSettings::from_planner(&settings))?;
-//! assert!(fast.summary.check.feasible);
-//! assert!(fast.summary.duration_after_s < fast.summary.duration_before_s);
-//! # Ok::<(), softplan_planner::PlanError>(())
-//! ```
 
 mod barrier;
 mod coefficients;
@@ -67,11 +54,30 @@ const MAX_INTERVAL_PERIODS: f64 = 2.0;
 /// Slowdown steps of 1 % the final repair tries, at most.
 const REPAIR_STEPS: usize = 30;
 
-/// Retime `traj` on `model` (module documentation): the fastest rest-to-rest time law along its
-/// path within the limits of `settings`, slowed by its speed factor, sampled at its control rate.
+/// Retime `traj` on `model`: keep its path `q(s)` and find the fastest time law `s(t)` from rest
+/// to rest under which the chamber pressures stay within their limits (with the margin of
+/// `settings`) and, with `settings.rate_limit`, their rates within the lag-implied bound or the
+/// constant box at the control rate, within any joint-velocity limits; slowed by the speed
+/// factor, sampled at the control rate. TOPP-RA solves the pressure limits, a log-barrier
+/// interior-point method adds the rate bound; the output is checked and, where the checker
+/// refuses a sample, the grid refined (`docs/planner.md`, section 10).
+///
 /// Errors for bad settings or input, a model without pressure actuation, or a path no time law
 /// can follow within the limits ([`PlanError::PathNotRetimeable`]); how the retiming went,
-/// including the checker's verdict on the output, is data in the result.
+/// including the checker's verdict on the output, is data in the result ([`RetimeSummary`]).
+///
+/// ```
+/// use softplan_model::SoftArm;
+/// use softplan_planner::{Planner, RetimeSettings, preset, retime};
+///
+/// let robot = SoftArm::default_robot();
+/// let (start, task, settings) = preset("paper-line")?.resolve(&robot)?;
+/// let plan = Planner::new(&robot, settings.clone())?.plan(&start, &task, None)?;
+/// let fast = retime(&robot, &plan.trajectory, &RetimeSettings::from_planner(&settings))?;
+/// assert!(fast.summary.check.feasible);
+/// assert!(fast.summary.duration_after_s < fast.summary.duration_before_s);
+/// # Ok::<(), softplan_planner::PlanError>(())
+/// ```
 pub fn retime(
     model: &dyn RobotModel,
     traj: &Trajectory,
