@@ -6,13 +6,14 @@ use std::path::{Path, PathBuf};
 
 use anyhow::bail;
 use clap::{Args, ValueEnum};
+use softplan_experiment::{InputFormat, layout};
+use softplan_files::OutputLock;
 use softplan_model::RobotModel;
 use softplan_planner::{
     CheckReport, CheckSettings, PlannerSettings, RateLimit, RetimeSettings, RetimeSummary, Retimed,
-    Trajectory, TrajectoryFormat,
+    Trajectory,
 };
 
-use crate::files;
 use crate::output;
 use crate::robot;
 
@@ -68,7 +69,7 @@ pub struct RetimeArgs {
     pub rate_hz: f64,
     /// File format of the input (as `check --format`).
     #[arg(long)]
-    pub format: Option<TrajectoryFormat>,
+    pub format: Option<InputFormat>,
     /// The bag topic to read (as `check --topic`).
     #[arg(long)]
     pub topic: Option<String>,
@@ -185,7 +186,7 @@ pub fn retime_into(
         ("csv", r.trajectory.to_csv()),
     ] {
         let path = dir.join(format!("{stem}.{ext}"));
-        files::write_text(&path, &text)?;
+        layout::write_text(&path, &text)?;
         files.push(path.display().to_string());
     }
     let report = RetimeReport {
@@ -258,20 +259,24 @@ pub fn summary_lines(r: &RetimeReport) -> Vec<String> {
 pub fn run(a: RetimeArgs) -> anyhow::Result<()> {
     let robot = robot::load(a.robot.as_deref(), None)?;
     let model = robot.as_ref();
-    let (imported, bag_rate) =
-        crate::trajectory_input::read(&a.trajectory, a.format, a.topic.as_deref(), model)?;
+    let imported =
+        softplan_experiment::read_trajectory(&a.trajectory, a.format, a.topic.as_deref(), model)?;
     let traj = &imported.trajectory;
-    let recorded = traj.summary.as_ref().map(|s| s.rate_limit).or(bag_rate);
+    let recorded = traj
+        .summary
+        .as_ref()
+        .map(|s| s.rate_limit)
+        .or(imported.rate_limit);
     let settings = settings(&a, recorded)?;
-    let _lock = files::OutputLock::acquire(&a.out)?;
+    let _lock = OutputLock::acquire(&a.out)?;
     let (r, mut report) = retime_into(model, traj, &settings, &a.out, "trajectory")?;
     if let Some(path) = &a.export_constraints {
-        files::write_text(path, &serde_json::to_string(&r.problem)?)?;
+        layout::write_text(path, &serde_json::to_string(&r.problem)?)?;
         report.files.push(path.display().to_string());
     }
     let summary = a.out.join("summary.json");
     report.files.push(summary.display().to_string());
-    files::write_text(&summary, &serde_json::to_string_pretty(&report)?)?;
+    layout::write_text(&summary, &serde_json::to_string_pretty(&report)?)?;
     if a.json {
         output::json(&report)?;
     } else {

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 /// Everything that can go wrong reading or writing an interop file. Each variant names the file
 /// (or the message, topic or field) and what was wrong with it.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum InteropError {
     /// Reading or writing a file or directory failed.
     #[error("{action} {path}: {source}")]
@@ -55,6 +56,9 @@ pub enum InteropError {
         /// Why it cannot be written.
         reason: String,
     },
+    /// Writing a file or a bag directory atomically failed (`softplan-files`).
+    #[error(transparent)]
+    File(#[from] softplan_files::FileError),
     /// The destination exists and is not something this crate wrote (refused, not replaced).
     #[error("{path}: {reason}")]
     Refused {

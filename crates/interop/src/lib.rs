@@ -23,30 +23,13 @@ pub mod yaml;
 
 pub use bag::{Bag, BagWriter, read_bag};
 pub use error::InteropError;
-pub use joints::{
-    BagContents, JointSamples, JointSeries, METADATA_RECORD, PressureSeries,
-    TOPIC_CHAMBER_PRESSURE, TOPIC_JOINT_STATES, TOPIC_JOINT_TRAJECTORY, TOPIC_PRESSURE_REFERENCE,
-    joint_samples, joint_trajectory_message, write_bag,
+pub use joints::read::{JointSamples, joint_samples};
+pub use joints::topics::{
+    METADATA_RECORD, TOPIC_CHAMBER_PRESSURE, TOPIC_JOINT_STATES, TOPIC_JOINT_TRAJECTORY,
+    TOPIC_PRESSURE_REFERENCE,
 };
+pub use joints::write::{BagContents, joint_trajectory_message, write_bag};
+pub use joints::{JointSeries, PressureSeries};
 pub use msg::{JointTrajectory, MessageType, Time};
 pub use npz::NpzWriter;
 pub use yaml::{follow_joint_trajectory_goal_yaml, joint_trajectory_yaml};
-
-use std::io::Write;
-use std::path::Path;
-
-/// Write `bytes` to `path` atomically: a temporary file beside it, renamed over it.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), InteropError> {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    std::fs::create_dir_all(dir).map_err(|e| InteropError::io("creating", dir, e))?;
-    let mut f = tempfile::NamedTempFile::new_in(dir)
-        .map_err(|e| InteropError::io("creating a temporary file in", dir, e))?;
-    f.write_all(bytes)
-        .map_err(|e| InteropError::io("writing", f.path().to_path_buf(), e))?;
-    f.persist(path)
-        .map_err(|e| InteropError::io("writing", path, e.error))?;
-    Ok(())
-}

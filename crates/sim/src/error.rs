@@ -104,14 +104,6 @@ pub enum SimError {
         /// The bound it exceeded.
         limit: f64,
     },
-    /// Refused to write output that contains a non-finite number.
-    #[error("refusing to write {path}: non-finite value in {field}", path = path.display())]
-    NonFiniteOutput {
-        /// The file that was not written.
-        path: PathBuf,
-        /// Which field held the value.
-        field: String,
-    },
     /// A file could not be read or written.
     #[error("cannot {action} {path}: {source}", path = path.display())]
     Io {
@@ -160,6 +152,15 @@ impl SimError {
         let context = context.into();
         move |source| SimError::Model { context, source }
     }
+}
+
+/// The pressure actuation of `model`, or the [`SimError::Model`] of a model without one
+/// (`NotPressureActuated`), its context saying what was being done (`"building the plant"`).
+pub(crate) fn actuation_of<'m>(
+    model: &'m dyn softplan_model::RobotModel,
+    context: &str,
+) -> Result<&'m softplan_model::PressureActuation, SimError> {
+    model.pressure_actuation().map_err(SimError::model(context))
 }
 
 /// Validation helpers for settings.

@@ -7,8 +7,7 @@ use softplan_model::{RobotModel, SoftArm};
 use softplan_mpc::{MpcController, MpcSettings, Target, TrackReference};
 use softplan_planner::{Planner, Trajectory};
 use softplan_sim::{
-    ControllerSettings, PlantSettings, Reference, ReferenceTrajectory, Simulation,
-    SimulationResult, SimulationSettings,
+    ControllerSettings, PlantSettings, Reference, Simulation, SimulationResult, SimulationSettings,
 };
 
 /// The default arm.
@@ -38,27 +37,23 @@ pub fn short_line() -> &'static Trajectory {
         let mut t = line().clone();
         let n = 7.min(t.t.len());
         t.t.truncate(n);
-        t.q.truncate(n);
-        t.qd.truncate(n);
-        t.qdd.truncate(n);
-        t.pressures.truncate(n);
-        t.p_dot.truncate(n);
         t.tip.truncate(n);
+        for v in [
+            &mut t.q,
+            &mut t.qd,
+            &mut t.qdd,
+            &mut t.pressures,
+            &mut t.p_dot,
+        ] {
+            v.truncate(n);
+        }
         t
     })
 }
 
-/// The simulator's reference of a plan.
+/// The simulator's reference of a plan (the one bridge, `softplan_experiment::reference`).
 pub fn reference_of(traj: &Trajectory) -> Reference {
-    Reference::Trajectory(ReferenceTrajectory {
-        t: traj.t.clone(),
-        q: traj.q.clone(),
-        qd: traj.qd.clone(),
-        qdd: Some(traj.qdd.clone()),
-        pressures: Some(traj.pressures.clone()),
-        p_dot: Some(traj.p_dot.clone()),
-        tip: Some(traj.tip.clone()),
-    })
+    softplan_experiment::reference(traj)
 }
 
 /// Default simulation settings on `plant`.

@@ -26,7 +26,8 @@ use softplan_model::{RobotModel, algorithms};
 use super::path::Path;
 use super::toppra::{Profile, interval_time};
 use crate::error::PlanError;
-use crate::trajectory::{MAX_RESAMPLED_SAMPLES, Sampling, Trajectory};
+use crate::trajectory::resample::MAX_RESAMPLED_SAMPLES;
+use crate::trajectory::{Sampling, Trajectory};
 
 /// Gauss-Legendre nodes and weights on [0, 1] (10 points).
 const GAUSS: [(f64, f64); 10] = {

@@ -13,7 +13,8 @@
 
 use crate::error::PlanError;
 use crate::spline::spline_derivatives;
-use crate::trajectory::{Trajectory, quintic};
+use crate::trajectory::Trajectory;
+use crate::trajectory::resample::quintic;
 
 /// The path has at least this many points (the input's samples and sub-steps between them).
 pub const MIN_PATH_POINTS: usize = 400;

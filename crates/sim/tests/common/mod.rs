@@ -1,9 +1,13 @@
 //! Shared helpers of the integration tests (included with `mod common;`).
 #![allow(dead_code)]
 
+pub mod paper_line;
+#[allow(unused_imports)]
+pub use paper_line::{paper_line_configurations, paper_line_points, paper_line_reference};
+
 use std::sync::Arc;
 
-use softplan_model::{RobotModel, SoftArm, description::Segment};
+use softplan_model::{RobotModel, Segment, SoftArm};
 use softplan_sim::{IntegratorSettings, Plant, ValveSettings};
 
 /// The default arm with every joint's damping set to `factor` times its value.
