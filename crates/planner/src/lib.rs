@@ -8,6 +8,7 @@ mod error;
 pub mod horizon;
 mod import;
 mod receding;
+mod retime;
 mod settings;
 pub mod spline;
 mod statics;
@@ -28,6 +29,10 @@ pub use import::format::TrajectoryFormat;
 pub use import::samples::{RawSamples, import_samples};
 pub use import::{parse_trajectory, read_trajectory};
 pub use receding::{Plan, PlanObserver, PlanOutcome, Planner, StepRecord};
+pub use retime::{
+    ActiveConstraint, MAX_CONTROL_RATE_HZ, MAX_GRID_INTERVALS, RatePart, RetimeCheck,
+    RetimeSettings, RetimeSummary, Retimed, SecondOrderProblem, retime,
+};
 pub use settings::{
     HorizonSettings, MAX_DT_S, MAX_DURATION_S, MAX_EPSILON_M, MAX_KNOTS, MAX_STEPS, MAX_WEIGHT,
     PlannerSettings, RateLimit, RowLayout, Scheme, Weights, default_solver,

@@ -37,6 +37,9 @@ pub enum Sampling {
     QuinticHermite,
     /// Read from a plain joint trajectory (JSON or CSV, [`crate::read_trajectory`]).
     Imported,
+    /// Another trajectory's path under a new time law, sampled at the control rate
+    /// ([`crate::retime()`]).
+    Retimed,
 }
 
 /// A joint trajectory with its pressures (one row per sample).

@@ -106,7 +106,7 @@ impl Trajectory {
 
 /// Quintic Hermite on an interval of length `dt` at fraction `s`: value, first and second time
 /// derivatives from `(y, v, a)` at both ends.
-fn quintic(dt: f64, s: f64, l: [f64; 3], r: [f64; 3]) -> (f64, f64, f64) {
+pub(crate) fn quintic(dt: f64, s: f64, l: [f64; 3], r: [f64; 3]) -> (f64, f64, f64) {
     let c0 = l[0];
     let c1 = l[1] * dt;
     let c2 = 0.5 * l[2] * dt * dt;
